@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(mother VERSION 0.1 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(MOTHER_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MOTHER_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(PkgConfig REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio objdetect)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(apriltag REQUIRED)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
+pkg_check_modules(LIBCAMERA IMPORTED_TARGET libcamera)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# Repository root, so tests and tools find fixtures/ without guessing.
+add_compile_definitions(MOTHER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Rooms, in dependency order: capture <- calib <- model <- render <- tracker; speech uses model;
+# sim uses only capture's recording writer and its own code; apps uses all.
+foreach(room capture calib model render tracker speech sim)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/${room}/CMakeLists.txt)
+    add_subdirectory(${room})
+  endif()
+endforeach()
+add_subdirectory(apps)
+
+if(MOTHER_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(MOTHER_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,172 @@
+// `mother build-model INPUT --labels LABELS --out model.yaml [--report model.json] [--truth T]`:
+// the guided PCA over the training postures (model/). INPUT is a points file written by
+// `mother measure`, a simulator truth JSON (its points_in_head: the truth-derived model), or a
+// corpus recording (.mkv, measured here: needs --rig and a bead reference, see `measure`).
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "apps/command.hpp"
+#include "model/build.hpp"
+#include "model/measure.hpp"
+
+namespace {
+
+using namespace mother;
+
+struct Args {
+  std::string input, rig, labels, out, report, truth, head_beads, calib_rec, layout, names_from;
+  bool no_loo = false;
+};
+
+bool is_truth_json(const std::string& path) {
+  std::ifstream f(path);
+  char buf[4096] = {};
+  f.read(buf, sizeof buf - 1);
+  const std::string head(buf);
+  return head.find("\"rig\"") != std::string::npos || head.find("\"articulator_names\"") != std::string::npos;
+}
+
+int run(const Args& a) {
+  const std::string cmd = "build-model";
+  model::Labels labels;
+  const bool have_labels = !a.labels.empty();
+  if (have_labels) {
+    capture::Status s = model::load_labels(a.labels, &labels);
+    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+  }
+  model::PointsFile pf;
+  std::string source;
+  const bool mkv = a.input.size() > 4 && a.input.substr(a.input.size() - 4) == ".mkv";
+  if (mkv) {
+    if (a.rig.empty()) return apps::fail(2, cmd, "a recording needs --rig rig.yaml");
+    if (!have_labels) return apps::fail(2, cmd, "a recording needs --labels LABELS");
+    calib::Rig rig;
+    capture::Status s = calib::Rig::load(a.rig, &rig);
+    if (!s.ok()) return apps::fail(2, cmd, s.message);
+    model::HeadBeads ref;
+    std::string log;
+    if (!a.head_beads.empty()) {
+      s = model::HeadBeads::load(a.head_beads, &ref);
+    } else if (!a.calib_rec.empty()) {
+      calib::TargetLayout layout;
+      s = calib::TargetLayout::load(a.layout, &layout);
+      if (!s.ok()) return apps::fail(2, cmd, s.message);
+      model::Truth names;
+      if (!a.names_from.empty()) {
+        s = model::load_truth(a.names_from, &names);
+        if (!s.ok()) return apps::fail(2, cmd, s.message);
+      }
+      s = model::head_beads_from_calibration(a.calib_rec, rig, layout, {}, a.names_from.empty() ? nullptr : &names,
+                                             &ref, &log);
+    } else {
+      return apps::fail(2, cmd, "a recording needs --head-beads FILE or --calib-rec REC --layout FILE");
+    }
+    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+    s = model::measure_recording(a.input, rig, ref, &labels, {}, "", &pf, &log);
+    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+    std::cerr << log;
+    source = "measured";
+  } else if (is_truth_json(a.input)) {
+    model::Truth t;
+    capture::Status s = model::load_truth(a.input, &t);
+    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+    pf.rigid = t.rigid;
+    for (const model::TruthFrame& f : t.frames) pf.frames.push_back({f.index, "", f.points, f.camera_from_head});
+    source = "truth";
+  } else {
+    capture::Status s = model::load_points(a.input, &pf);
+    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+    source = "points";
+  }
+  std::vector<model::Posture> postures;
+  std::string why;
+  if (!model::select_postures(pf, have_labels ? &labels : nullptr, &postures, &why))
+    return apps::fail(2, cmd, a.input + ": " + why);
+  model::BuildOptions opt;
+  opt.leave_one_out = !a.no_loo;
+  model::FaceModel m;
+  model::BuildReport r;
+  if (!model::build_model(postures, pf.rigid, opt, &m, &r, &why)) return apps::fail(2, cmd, a.input + ": " + why);
+  capture::Status s = m.save(a.out);
+  if (!s.ok()) return apps::fail(1, cmd, s.message);
+
+  nlohmann::json j;
+  j["source"] = source;
+  j["postures"] = int(postures.size());
+  j["parameter_names"] = model::parameter_names();
+  j["variance"] = {{"steps", r.variance}, {"total", r.variance_total}, {"imputed_values", r.imputed_values},
+                   {"em_iterations", r.em_iterations}};
+  nlohmann::json lc = nlohmann::json::array();
+  for (const auto& c : r.loadings) lc.push_back({{"name", c.name}, {"ok", c.ok}, {"detail", c.detail}});
+  j["loadings"] = lc;
+  j["lip_rank"] = r.lip_rank;
+  if (r.loo_rmse_mm >= 0) {
+    j["loo_rmse_mm"] = r.loo_rmse_mm;
+    nlohmann::json per = nlohmann::json::object();
+    for (size_t i = 0; i < postures.size(); ++i) per[postures[i].name] = r.loo_per_posture_mm[i];
+    j["loo_per_posture_mm"] = per;
+  }
+  j["jaw"] = {{"condyle_in_head", {m.jaw.condyle_in_head.x(), m.jaw.condyle_in_head.y(), m.jaw.condyle_in_head.z()}},
+              {"rms_mm", m.jaw.rms_mm}};
+  int counts[3] = {0, 0, 0};
+  for (const auto& p : postures)
+    for (int g = 0; g < 3; ++g) counts[g] += p.points.count_valid(model::PointGroup(g));
+  j["measured_points"] = {{"beads", counts[0]}, {"lips", counts[1]}, {"incisors", counts[2]}};
+  if (!a.truth.empty()) {
+    model::Truth t;
+    s = model::load_truth(a.truth, &t);
+    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+    std::vector<model::PointSet> meas, tru;
+    for (const auto& p : postures) {
+      const model::TruthFrame* f = t.frame(p.frame);
+      if (!f) return apps::fail(2, cmd, a.truth + ": no frame " + std::to_string(p.frame));
+      meas.push_back(p.points);
+      tru.push_back(f->points);
+    }
+    nlohmann::json e;
+    const char* names[3] = {"beads", "lips", "incisors"};
+    for (int g = 0; g < 3; ++g) {
+      int n = 0;
+      const double v = model::rms_distance(meas, tru, model::PointGroup(g), &n);
+      e[names[g]] = n ? nlohmann::json(v) : nlohmann::json(nullptr);
+    }
+    j["errors_mm"] = e;
+  }
+  std::printf("%-16s %8s\n", "parameter", "variance");
+  for (int k = 0; k < model::kParams; ++k)
+    std::printf("%-16s %7.1f %%%s\n", model::parameter_names()[k].c_str(), 100 * r.variance[k],
+                r.loadings[k].ok ? "" : "   (loadings do not match the label)");
+  std::printf("%-16s %7.1f %%\n", "total", 100 * r.variance_total);
+  if (r.loo_rmse_mm >= 0) std::printf("leave-one-out reconstruction: %.3f mm RMS\n", r.loo_rmse_mm);
+  if (j.contains("errors_mm")) std::printf("measured vs truth (mm RMS): %s\n", j["errors_mm"].dump().c_str());
+  if (!a.report.empty()) {
+    std::ofstream o(a.report);
+    o << j.dump(2) << "\n";
+    if (!o) return apps::fail(1, cmd, a.report + ": cannot write");
+  }
+  return 0;
+}
+
+void setup(CLI::App& root, apps::Runner* run_out) {
+  auto* c = root.add_subcommand("build-model", "Build the 6-parameter articulatory model (guided PCA)");
+  auto a = std::make_shared<Args>();
+  c->add_option("input", a->input, "points.json, a simulator truth JSON, or a corpus recording (.mkv)")
+      ->required();
+  c->add_option("--labels", a->labels, "Labels YAML: the postures' central frames");
+  c->add_option("--out", a->out, "Model file to write (model.yaml)")->required();
+  c->add_option("--report", a->report, "Report JSON (variance, loadings, leave-one-out, errors)");
+  c->add_option("--truth", a->truth, "Truth JSON: adds errors_mm of the points against it");
+  c->add_option("--rig", a->rig, "rig.yaml (recording input)");
+  c->add_option("--head-beads", a->head_beads, "Bead reference in the head frame (recording input)");
+  c->add_option("--calib-rec", a->calib_rec, "Calibration recording: bead reference (recording input)");
+  c->add_option("--layout", a->layout, "Target layout YAML (with --calib-rec)");
+  c->add_option("--names-from", a->names_from, "Truth JSON whose first posture names the beads");
+  c->add_flag("--no-loo", a->no_loo, "Skip the leave-one-out figure");
+  *run_out = [a] { return run(*a); };
+}
+MOTHER_COMMAND(62, setup);
+
+}  // namespace

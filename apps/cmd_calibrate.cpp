@@ -1,0 +1,162 @@
+// `mother calibrate REC.mkv [REC2.mkv …] --layout LAYOUT.yaml --out rig.yaml [--report calib.json]
+// [--intrinsics FILE] [--plot calib.png] [--truth TRUTH.json]`: mirror-rig calibration from the
+// AprilTags of the bite-plane target (calib/calibrate.hpp). Progress goes to stderr; the summary
+// (and, with --truth, the figures against a simulator truth, ours beside the baseline) to stdout.
+// Bad input (no tags, one view empty, one pose only, unknown ids, unreadable files): exit 2.
+#include <iostream>
+#include <sstream>
+
+#include "apps/command.hpp"
+#include "calib/calibrate.hpp"
+#include "calib/frames.hpp"
+#include "calib/layout.hpp"
+#include "calib/report.hpp"
+
+namespace mother::apps {
+namespace {
+
+using namespace mother::calib;
+
+struct CalibrateCmd {
+  std::vector<std::string> recordings;
+  std::string layout, out, report, intrinsics, plot, truth, split;
+  bool quiet = false;
+  bool no_baseline = false;
+  DetectorOptions detector;
+  CalibOptions calib;
+};
+
+// "x,y,w,h:x,y,w,h" (direct:mirror), full-frame pixels.
+bool parse_split(const std::string& s, capture::SplitGeometry* g) {
+  int v[8];
+  char c[7];
+  std::istringstream in(s);
+  in >> v[0] >> c[0] >> v[1] >> c[1] >> v[2] >> c[2] >> v[3] >> c[3] >> v[4] >> c[4] >> v[5] >>
+      c[5] >> v[6] >> c[6] >> v[7];
+  if (!in || c[3] != ':') return false;
+  g->direct = {v[0], v[1], v[2], v[3]};
+  g->mirror = {v[4], v[5], v[6], v[7]};
+  return true;
+}
+
+int run_calibrate(const CalibrateCmd& o) {
+  const char* cmd = "calibrate";
+  auto say = [&](const std::string& m) {
+    if (!o.quiet) std::cerr << "calibrate: " << m << "\n";
+  };
+  std::string why;
+  if (!o.detector.check(&why)) return fail(2, cmd, "detector options: " + why);
+  CalibOptions copt = o.calib;
+  copt.baseline = !o.no_baseline;
+  if (!copt.check(&why)) return fail(2, cmd, why);
+  TargetLayout layout;
+  capture::Status s = TargetLayout::load(o.layout, &layout);
+  if (!s.ok()) return fail(2, cmd, s.message);
+  Rig fixed;
+  if (!o.intrinsics.empty()) {
+    s = Rig::load(o.intrinsics, &fixed);
+    if (!s.ok()) return fail(2, cmd, s.message);
+  }
+  capture::SplitGeometry split_arg;
+  if (!o.split.empty() && !parse_split(o.split, &split_arg))
+    return fail(2, cmd, "--split must be x,y,w,h:x,y,w,h (direct:mirror), got '" + o.split + "'");
+
+  TagDetector detector(o.detector);
+  std::vector<FrameTags> frames;
+  cv::Size size;
+  for (const std::string& rec : o.recordings) {
+    cv::Size this_size;
+    int skipped = 0;
+    s = detect_recording(rec, &detector, o.split.empty() ? nullptr : &split_arg,
+                         int(frames.size()), &frames, &this_size, say, &skipped);
+    if (!s.ok()) return fail(2, cmd, s.message);
+    if (size.area() && this_size != size)
+      return fail(2, cmd, rec + ": frame size differs from the first recording's");
+    size = this_size;
+    size_t tags = 0;
+    for (const FrameTags& f : frames) tags += f.source == rec ? f.tags.size() : 0;
+    say(rec + ": " + std::to_string(tags) + " tag detections" +
+        (skipped ? ", " + std::to_string(skipped) + " undecodable frames skipped" : ""));
+  }
+  const capture::SplitGeometry split =
+      o.split.empty() ? capture::SplitGeometry::halves(size.width, size.height) : split_arg;
+  if (!o.intrinsics.empty() && fixed.image_size != size)
+    return fail(2, cmd, o.intrinsics + ": intrinsics are for " + std::to_string(fixed.image_size.width) +
+                            "x" + std::to_string(fixed.image_size.height) + " frames, the recordings are " +
+                            std::to_string(size.width) + "x" + std::to_string(size.height));
+
+  CalibResult res;
+  s = calibrate(frames, layout, size, split, copt, &res, o.intrinsics.empty() ? nullptr : &fixed, say);
+  if (!s.ok()) return fail(s.exit_code(), cmd, s.message);
+  s = res.rig.save(o.out);
+  if (!s.ok()) return fail(1, cmd, s.message);
+
+  TruthFigures ours, base;
+  bool have_truth = false;
+  if (!o.truth.empty()) {
+    s = compare_with_truth(o.truth, res, layout, &ours, &base);
+    if (!s.ok()) return fail(2, cmd, s.message);
+    have_truth = true;
+  }
+  if (!o.report.empty()) {
+    ReportInputs in{o.recordings, o.layout, o.intrinsics};
+    s = write_text(o.report, report_json(res, in, have_truth ? &ours : nullptr, have_truth ? &base : nullptr));
+    if (!s.ok()) return fail(1, cmd, s.message);
+  }
+  if (!o.plot.empty()) {
+    s = write_plot(o.plot, res);
+    if (!s.ok()) return fail(1, cmd, s.message);
+  }
+
+  const Rig& g = res.rig;
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(3);
+  out << "rig: " << o.out << "\n"
+      << "  frames used " << g.frames_used << " of " << frames.size() << ", rejected "
+      << res.rejected.size() << "\n"
+      << "  RMS px: direct " << g.rms_direct_px << ", mirror " << g.rms_mirror_px << ", all "
+      << g.rms_all_px << "\n"
+      << "  fx " << g.K(0, 0) << " fy " << g.K(1, 1) << " cx " << g.K(0, 2) << " cy " << g.K(1, 2)
+      << "\n  dist " << g.dist[0] << " " << g.dist[1] << " " << g.dist[2] << " " << g.dist[3]
+      << " " << g.dist[4] << "\n";
+  out.precision(5);
+  out << "  mirror n (" << g.mirror_normal.x() << ", " << g.mirror_normal.y() << ", "
+      << g.mirror_normal.z() << "), d " << g.mirror_distance_mm << " mm\n";
+  out.precision(3);
+  out << "  coverage: direct " << 100 * res.coverage_direct << " %, mirror "
+      << 100 * res.coverage_mirror << " %\n";
+  if (res.baseline.ok)
+    out << "  baseline (" << res.baseline.method << "): RMS px direct " << res.baseline.rms_direct_px
+        << ", mirror " << res.baseline.rms_mirror_px << ", all " << res.baseline.rms_px << "\n";
+  else if (copt.baseline)
+    out << "  baseline: not run (" << res.baseline.why << ")\n";
+  for (const Rejection& j : res.rejected) out << "  rejected frame " << j.index << ": " << j.why << "\n";
+  if (have_truth) out << "vs truth " << o.truth << ":\n" << figures_table(ours, base);
+  std::cout << out.str();
+  return 0;
+}
+
+void setup(CLI::App& root, Runner* run) {
+  auto* cmd = root.add_subcommand("calibrate", "Calibrate the mirror rig from AprilTag recordings");
+  auto o = std::make_shared<CalibrateCmd>();
+  cmd->add_option("recordings", o->recordings, "Calibration recordings (.mkv)")->required();
+  cmd->add_option("--layout", o->layout, "Target layout YAML (e.g. fixtures/target.yaml)")->required();
+  cmd->add_option("--out", o->out, "Rig file to write (OpenCV YAML)")->required();
+  cmd->add_option("--report", o->report, "Report JSON to write");
+  cmd->add_option("--intrinsics", o->intrinsics, "Rig file whose K and dist are kept fixed");
+  cmd->add_option("--plot", o->plot, "PNG of per-frame errors and coverage");
+  cmd->add_option("--truth", o->truth, "Simulator truth JSON: print the errors against it");
+  cmd->add_option("--split", o->split, "Views as x,y,w,h:x,y,w,h (direct:mirror); default halves");
+  cmd->add_option("--decimate", o->detector.quad_decimate, "AprilTag quad_decimate (1..4)");
+  cmd->add_option("--min-margin", o->detector.min_decision_margin, "Minimum decision margin");
+  cmd->add_option("--min-tags", o->calib.min_tags_direct, "Minimum tags in the direct view");
+  cmd->add_flag("--estimate-k3", o->calib.estimate_k3, "Estimate k3 too (wide lenses)");
+  cmd->add_flag("--no-baseline", o->no_baseline, "Skip the two-free-cameras baseline");
+  cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
+  *run = [o] { return run_calibrate(*o); };
+}
+MOTHER_COMMAND(40, setup);
+
+}  // namespace
+}  // namespace mother::apps

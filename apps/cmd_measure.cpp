@@ -1,0 +1,98 @@
+// `mother measure REC.mkv --rig rig.yaml [--labels L] (--calib-rec C.mkv --layout T.yaml |
+//  --head-beads F) --out points.json [--draw DIR] [--write-head-beads F]`: the beads of every
+// (labelled) frame in both views, labelled, in the head frame, with the head pose (model/).
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "apps/command.hpp"
+#include "model/measure.hpp"
+
+namespace {
+
+using namespace mother;
+
+struct Args {
+  std::string rec, rig, labels, out, draw, calib_rec, layout, head_beads, write_head_beads, names_from,
+      truth;
+};
+
+int run(const Args& a) {
+  const std::string cmd = "measure";
+  calib::Rig rig;
+  capture::Status s = calib::Rig::load(a.rig, &rig);
+  if (!s.ok()) return apps::fail(2, cmd, s.message);
+  model::Labels labels;
+  if (!a.labels.empty()) {
+    s = model::load_labels(a.labels, &labels);
+    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+  }
+  model::HeadBeads ref;
+  std::string log;
+  if (!a.head_beads.empty()) {
+    s = model::HeadBeads::load(a.head_beads, &ref);
+  } else if (!a.calib_rec.empty()) {
+    if (a.layout.empty()) return apps::fail(2, cmd, "--calib-rec needs --layout (the target's YAML)");
+    calib::TargetLayout layout;
+    s = calib::TargetLayout::load(a.layout, &layout);
+    if (!s.ok()) return apps::fail(2, cmd, s.message);
+    model::Truth names;
+    if (!a.names_from.empty()) {
+      s = model::load_truth(a.names_from, &names);
+      if (!s.ok()) return apps::fail(2, cmd, s.message);
+    }
+    s = model::head_beads_from_calibration(a.calib_rec, rig, layout, {},
+                                           a.names_from.empty() ? nullptr : &names, &ref, &log);
+  } else {
+    return apps::fail(2, cmd, "give --calib-rec REC --layout FILE or --head-beads FILE (bead reference)");
+  }
+  if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+  if (!a.write_head_beads.empty()) {
+    s = ref.save(a.write_head_beads);
+    if (!s.ok()) return apps::fail(1, cmd, s.message);
+  }
+  model::PointsFile pf;
+  s = model::measure_recording(a.rec, rig, ref, a.labels.empty() ? nullptr : &labels, {}, a.draw, &pf, &log);
+  if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+  std::cerr << log;
+  s = model::save_points(a.out, pf);
+  if (!s.ok()) return apps::fail(1, cmd, s.message);
+  if (!a.truth.empty()) {  // RMS of the measured points against the simulator's truth
+    model::Truth t;
+    s = model::load_truth(a.truth, &t);
+    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+    std::vector<model::PointSet> meas, tru;
+    for (const model::MeasuredFrame& f : pf.frames)
+      if (const model::TruthFrame* tf = t.frame(f.index)) meas.push_back(f.points), tru.push_back(tf->points);
+    const char* names[3] = {"beads", "lips", "incisors"};
+    std::printf("measured vs truth over %zu frames:", meas.size());
+    for (int g = 0; g < 3; ++g) {
+      int n = 0;
+      const double v = model::rms_distance(meas, tru, model::PointGroup(g), &n);
+      if (n) std::printf("  %s %.3f mm (%d points)", names[g], v, n);
+      else std::printf("  %s none measured", names[g]);
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
+
+void setup(CLI::App& root, apps::Runner* run_out) {
+  auto* c = root.add_subcommand("measure", "Measure the beads of training frames (head frame)");
+  auto a = std::make_shared<Args>();
+  c->add_option("recording", a->rec, "Corpus recording (.mkv)")->required();
+  c->add_option("--rig", a->rig, "rig.yaml from `mother calibrate`")->required();
+  c->add_option("--labels", a->labels, "Labels YAML: measure only the labelled segments");
+  c->add_option("--out", a->out, "points.json to write")->required();
+  c->add_option("--draw", a->draw, "Directory for overlay PNGs");
+  c->add_option("--calib-rec", a->calib_rec, "Calibration recording (speaker biting the target)");
+  c->add_option("--layout", a->layout, "Target layout YAML (with --calib-rec)");
+  c->add_option("--head-beads", a->head_beads, "Bead reference file (instead of --calib-rec)");
+  c->add_option("--write-head-beads", a->write_head_beads, "Save the bead reference found");
+  c->add_option("--names-from", a->names_from, "Truth JSON whose first posture names the beads");
+  c->add_option("--truth", a->truth, "Truth JSON: print the RMS error of the measured points");
+  *run_out = [a] { return run(*a); };
+}
+MOTHER_COMMAND(61, setup);
+
+}  // namespace

@@ -1,0 +1,76 @@
+// Simulator speed: frames rendered per second at 640x480 (speaker pose, direct + mirror passes,
+// composite, distortion warp, noise) and with MJPEG encoding, beside one cv::imencode as the
+// baseline. Run: build-X/bin/mother_bench_sim
+#include <benchmark/benchmark.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "sim/simulate.hpp"
+
+namespace {
+
+using namespace mother::sim;
+
+Scene bench_scene() {
+  Scene s;
+  std::string why;
+  if (!load_scene(std::string(MOTHER_SOURCE_DIR) + "/fixtures/scenes/apa-ipi-upu.yaml", &s, &why)) {
+    std::fprintf(stderr, "%s\n", why.c_str());
+    std::abort();
+  }
+  return s;
+}
+
+void BM_RenderFrame(benchmark::State& state) {
+  Scene s = bench_scene();
+  FrameSimulator sim(s, int(state.range(0)));
+  cv::Mat bgr;
+  TruthFrame t;
+  int i = 0;
+  for (auto _ : state) sim.render(i++ % 169, &bgr, &t);
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_RenderAndEncodeMjpeg(benchmark::State& state) {
+  Scene s = bench_scene();
+  FrameSimulator sim(s, 2);
+  cv::Mat bgr;
+  TruthFrame t;
+  mother::capture::Frame f;
+  int i = 0;
+  for (auto _ : state) {
+    sim.render(i++ % 169, &bgr, &t);
+    encode_frame(bgr, mother::capture::kFourccMJPG, 85, &f);
+  }
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderAndEncodeMjpeg)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_CalibFrameWithTarget(benchmark::State& state) {
+  Scene s;
+  std::string why;
+  if (!load_scene(std::string(MOTHER_SOURCE_DIR) + "/fixtures/scenes/calib.yaml", &s, &why)) std::abort();
+  FrameSimulator sim(s, 2);
+  cv::Mat bgr;
+  TruthFrame t;
+  int i = 0;
+  for (auto _ : state) sim.render(i++ % 75, &bgr, &t);
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_CalibFrameWithTarget)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ImencodeBaseline(benchmark::State& state) {
+  Scene s = bench_scene();
+  FrameSimulator sim(s, 2);
+  cv::Mat bgr;
+  sim.render(40, &bgr, nullptr);
+  std::vector<uint8_t> buf;
+  for (auto _ : state) cv::imencode(".jpg", bgr, buf, {cv::IMWRITE_JPEG_QUALITY, 85});
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ImencodeBaseline)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,34 @@
+// calib/baseline.hpp — the comparison every mirror calibration should beat: OpenCV's
+// stereoCalibrate treating the direct view and the (flipped) mirror view as two free cameras.
+//
+//   std::vector<calib::BaselineFrame> frames = ...;   // same detections as the main calibration
+//   calib::BaselineResult b = calib::run_baseline(frames, {640, 480}, split, start_rig);
+//   if (b.ok) { Eigen::Vector3d x; b.triangulate(direct_px, mirror_px, &x); }
+//
+// Camera 1 is the direct view in full-frame pixels. Camera 2 is the mirror view flipped
+// horizontally (u₂ = roi.x + roi.w − 1 − u, v₂ = v − roi.y): reflection + flip is a proper
+// camera that sees the real (unmirrored) target, with its own K₂ and distortion (p2 flips sign).
+// It ignores that both views share one lens and that the mirror leaves 3 DOF, not 6: 12 more
+// parameters to fit from the same corners. Only tags seen in *both* views of a frame enter
+// stereoCalibrate (it needs the same object points in both images); per-camera calibrateCamera
+// runs first on all tags of that view, started from the main calibration's closed-form start.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "calib/calibrate.hpp"
+
+namespace mother::calib {
+
+struct BaselineFrame {
+  int index = 0;
+  std::vector<cv::Point3d> obj[2];  // [direct, mirror] target corners, 4 per tag
+  std::vector<cv::Point2d> px[2];   // full-frame pixels
+  std::vector<int> ids[2];          // one id per tag
+};
+
+BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size image_size,
+                            const capture::SplitGeometry& split, const Rig& start);
+
+}  // namespace mother::calib

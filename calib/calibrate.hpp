@@ -1,0 +1,127 @@
+// calib/calibrate.hpp — mirror-rig calibration from AprilTag detections on the bite-plane target.
+//
+//   std::vector<calib::FrameTags> frames = ...;      // detections per frame (frames.hpp)
+//   calib::CalibOptions opt;                         // defaults suit the rendered fixture
+//   calib::CalibResult res;
+//   capture::Status s = calib::calibrate(frames, layout, {640, 480},
+//                                        capture::SplitGeometry::halves(640, 480), opt, &res);
+//   if (!s.ok()) { std::cerr << s.message; return s.exit_code(); }   // kBadInput → exit 2
+//   res.rig.save("rig.yaml");
+//
+// Model: one camera (fx fy cx cy, k1 k2 p1 p2 k3) and a mirror plane n·x = d (3 DOF, n on the
+// unit sphere); frame i's target pose camera_from_target_i (6 DOF). A target corner X is seen
+// directly at π(R_i X + t_i) and in the mirror at π(reflect(R_i X + t_i)), π with the same
+// intrinsics. Start: intrinsics from homographies of coplanar tag groups in the direct view
+// (cv::calibrateCamera), poses by PnP, the mirror from the direct pose vs the pose PnP finds for
+// the reflected target (reflection = R_m S Rᵀ, d = n·(t + t_m)/2). Then one joint robust (Huber)
+// Ceres refinement over all corners of both views, frames with large residuals rejected, repeat.
+//
+// Pitfalls: k3 is weakly observable over a small field and trades against k1/k2 (and focal): it
+// stays fixed at 0 unless estimate_k3. Frames at a single pose make intrinsics unobservable:
+// refused (kBadInput) unless intrinsics are fixed.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "calib/detect.hpp"
+#include "calib/layout.hpp"
+#include "calib/rig.hpp"
+#include "capture/status.hpp"
+
+namespace mother::calib {
+
+// Detections of one frame.
+struct FrameTags {
+  int index = 0;                    // frame index over all input recordings, in order
+  std::string source;               // recording it came from
+  int frame_in_source = 0;          // index inside that recording
+  std::vector<TagDetection> tags;   // both views, full-frame pixels
+};
+
+struct CalibOptions {
+  int min_tags_direct = 2;        // frames with fewer known tags in the direct view are rejected
+  int min_tags_mirror = 1;        // ... and in the mirror view
+  double blur_ratio = 0.3;        // reject frames whose tag sharpness < ratio × median (0 = off)
+  double huber_px = 1.0;          // robust loss scale, px: corners beyond it count linearly
+  double max_frame_rms_px = 1.0;  // reject frames with RMS above max(this, outlier_factor×median)
+  double outlier_factor = 4.0;    // ... relative to the median frame RMS
+  bool estimate_k3 = false;       // k3 free (wide lenses) or fixed at its start value (0)
+  bool estimate_tangential = true;  // p1, p2 free
+  double min_rotation_spread_deg = 4;  // degenerate below this spread of target orientations
+  int max_iterations = 200;       // Ceres iterations per solve
+  int threads = 2;                // Ceres threads
+  bool baseline = true;           // also run cv::stereoCalibrate as the baseline
+
+  bool check(std::string* why) const;
+};
+
+struct FrameResult {
+  int index = 0;
+  Eigen::Matrix4d camera_from_target = Eigen::Matrix4d::Identity();
+  Eigen::Matrix4d camera_from_head = Eigen::Matrix4d::Identity();
+  double rms_direct_px = 0, rms_mirror_px = 0, rms_px = 0;
+  int tags_direct = 0, tags_mirror = 0;
+};
+
+struct Rejection {
+  int index = 0;
+  std::string why;
+};
+
+// The two views as two free cameras (the mirror view flipped into an ordinary image): OpenCV's
+// stereoCalibrate when tags are seen in both views, else its objective over all corners.
+struct BaselineResult {
+  bool ok = false;
+  std::string why;                    // when !ok
+  std::string method;                 // which of the two formulations ran (see baseline.hpp)
+  double rms_px = 0;                  // stereoCalibrate's RMS (both cameras)
+  double rms_direct_px = 0, rms_mirror_px = 0;
+  int frames = 0;                     // frames with common tags
+  cv::Matx33d K1, K2;                 // K2 in flipped-view pixels
+  cv::Vec<double, 5> dist1, dist2;
+  cv::Matx33d R;                      // x_view2 = R x_cam1 + T
+  cv::Vec3d T;
+  capture::PixelRect mirror_roi;      // for mapping full-frame mirror pixels to view 2
+  Eigen::Vector3d implied_normal{1, 0, 0};  // mirror plane implied by (R, T), camera 1 frame
+  double implied_distance_mm = 0;
+  std::vector<int> frame_index;       // per baseline frame: FrameTags::index
+  std::vector<Eigen::Matrix4d> camera_from_target;  // per baseline frame (camera 1)
+
+  // Camera 2 pixel from a full-frame mirror pixel.
+  cv::Point2d to_view2(cv::Point2d full) const;
+  // Triangulates with the baseline's two cameras (DLT on undistorted points).
+  bool triangulate(cv::Point2d direct_px, cv::Point2d mirror_full_px, Eigen::Vector3d* x) const;
+};
+
+struct CalibResult {
+  Rig rig;
+  std::vector<FrameResult> frames;      // used frames, in index order
+  std::vector<Rejection> rejected;      // with reasons
+  double coverage_direct = 0, coverage_mirror = 0;  // fraction of a 10×10 grid per view
+  int corners_direct = 0, corners_mirror = 0;       // corner observations used
+  std::vector<cv::Point2d> corners_px[2];           // [direct, mirror] used corners, full frame
+  std::vector<std::string> warnings;    // unknown ids etc.
+  BaselineResult baseline;
+  Rig start;                            // the closed-form start (before refinement)
+};
+
+using Progress = std::function<void(const std::string&)>;
+
+// `intrinsics`: when non-null, K and dist are fixed to its values.
+capture::Status calibrate(const std::vector<FrameTags>& frames, const TargetLayout& layout,
+                          cv::Size image_size, const capture::SplitGeometry& split,
+                          const CalibOptions& options, CalibResult* result,
+                          const Rig* intrinsics = nullptr, const Progress& progress = {});
+
+// Helpers, exposed for tests and tools.
+Eigen::Matrix4d pose_from_rvec_tvec(const cv::Vec3d& rvec, const cv::Vec3d& tvec);
+// Mirror plane from the direct pose and the pose PnP found for the reflected target (whose
+// object points were mirrored by S = diag(1, −1, 1) in the target frame).
+bool mirror_from_poses(const Eigen::Matrix4d& camera_from_target,
+                       const Eigen::Matrix4d& camera_from_reflected, Eigen::Vector3d* n, double* d);
+
+}  // namespace mother::calib

@@ -1,0 +1,147 @@
+#include "calib/detect.hpp"
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace mother::calib {
+
+const char* tag_view_name(TagView v) {
+  switch (v) {
+    case TagView::kDirect: return "direct";
+    case TagView::kMirror: return "mirror";
+    default: return "whole";
+  }
+}
+
+bool DetectorOptions::check(std::string* why) const {
+  auto bad = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(quad_decimate >= 1 && quad_decimate <= 4)) return bad("quad_decimate must be in 1..4");
+  if (!(quad_sigma >= 0 && quad_sigma <= 2)) return bad("quad_sigma must be in 0..2");
+  if (!(decode_sharpening >= 0 && decode_sharpening <= 1))
+    return bad("decode_sharpening must be in 0..1");
+  if (nthreads < 1 || nthreads > 64) return bad("nthreads must be in 1..64");
+  if (max_hamming < 0 || max_hamming > 2) return bad("max_hamming must be in 0..2");
+  if (!(min_decision_margin >= 0 && min_decision_margin <= 255))
+    return bad("min_decision_margin must be in 0..255");
+  if (subpix_half_window < 0 || subpix_half_window > 10)
+    return bad("subpix_half_window must be in 0..10");
+  return true;
+}
+
+// RAII over the detector and its family (the family must outlive the detector).
+struct TagDetector::Impl {
+  apriltag_family_t* family = nullptr;
+  apriltag_detector_t* detector = nullptr;
+  ~Impl() {
+    if (detector) apriltag_detector_destroy(detector);
+    if (family) tag36h11_destroy(family);
+  }
+};
+
+TagDetector::TagDetector(const DetectorOptions& options)
+    : impl_(std::make_unique<Impl>()), options_(options) {
+  impl_->family = tag36h11_create();
+  impl_->detector = apriltag_detector_create();
+  apriltag_detector_add_family_bits(impl_->detector, impl_->family, options.max_hamming);
+  impl_->detector->quad_decimate = float(options.quad_decimate);
+  impl_->detector->quad_sigma = float(options.quad_sigma);
+  impl_->detector->refine_edges = options.refine_edges;
+  impl_->detector->decode_sharpening = options.decode_sharpening;
+  impl_->detector->nthreads = options.nthreads;
+}
+
+TagDetector::~TagDetector() = default;
+
+namespace {
+
+cv::Mat to_gray8(const cv::Mat& in) {
+  cv::Mat g;
+  if (in.channels() == 3)
+    cv::cvtColor(in, g, cv::COLOR_BGR2GRAY);
+  else if (in.channels() == 4)
+    cv::cvtColor(in, g, cv::COLOR_BGRA2GRAY);
+  else
+    g = in;
+  if (g.depth() != CV_8U) g.convertTo(g, CV_8U);
+  return g.isContinuous() ? g : g.clone();
+}
+
+// Mean squared Laplacian inside the tag's bounding box (view pixels): falls with blur.
+double tag_sharpness(const cv::Mat& gray, const std::array<cv::Point2f, 4>& c) {
+  cv::Rect box = cv::boundingRect(std::vector<cv::Point2f>(c.begin(), c.end()));
+  box &= cv::Rect(0, 0, gray.cols, gray.rows);
+  if (box.width < 3 || box.height < 3) return 0;
+  cv::Mat lap;
+  cv::Laplacian(gray(box), lap, CV_32F);
+  return cv::mean(lap.mul(lap))[0];
+}
+
+}  // namespace
+
+std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagView view,
+                                                    const capture::ViewMap& map) {
+  cv::Mat gray = to_gray8(view_in);
+  image_u8_t im{gray.cols, gray.rows, int32_t(gray.step[0]), gray.data};
+  zarray_t* found = apriltag_detector_detect(impl_->detector, &im);
+  std::vector<TagDetection> out;
+  for (int i = 0; i < zarray_size(found); ++i) {
+    apriltag_detection_t* det = nullptr;
+    zarray_get(found, i, &det);
+    if (det->hamming > options_.max_hamming || det->decision_margin < options_.min_decision_margin)
+      continue;
+    std::array<cv::Point2f, 4> c;
+    for (int k = 0; k < 4; ++k) c[k] = {float(det->p[k][0]), float(det->p[k][1])};
+    if (options_.subpix_half_window > 0) {
+      double side = 0;
+      for (int k = 0; k < 4; ++k) side += cv::norm(c[k] - c[(k + 1) % 4]) / 4;
+      int half = std::min(options_.subpix_half_window, int(side / 10));
+      if (half >= 1) {
+        std::vector<cv::Point2f> v(c.begin(), c.end());
+        cv::cornerSubPix(gray, v, cv::Size(half, half), cv::Size(-1, -1),
+                         cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.005));
+        // Keep apriltag's corner when the refinement wandered (not a clean corner there).
+        for (int k = 0; k < 4; ++k)
+          if (cv::norm(v[k] - c[k]) < 1.5) c[k] = v[k];
+      }
+    }
+    TagDetection t;
+    t.view = view;
+    t.id = det->id;
+    t.hamming = det->hamming;
+    t.decision_margin = det->decision_margin;
+    t.sharpness = tag_sharpness(gray, c);
+    for (int k = 0; k < 4; ++k) t.corners[k] = map.to_full({c[k].x, c[k].y});
+    t.center = map.to_full({det->c[0], det->c[1]});
+    out.push_back(t);
+  }
+  apriltag_detections_destroy(found);
+  std::sort(out.begin(), out.end(), [](const TagDetection& a, const TagDetection& b) {
+    return a.id < b.id;
+  });
+  return out;
+}
+
+std::vector<TagDetection> TagDetector::detect_views(const cv::Mat& gray,
+                                                    const capture::MirrorSplit& split) {
+  const capture::PixelRect& d = split.geometry().direct;
+  cv::Mat direct = gray(cv::Rect(d.x, d.y, d.w, d.h)), mirror;
+  split.mirror_view(gray, &mirror);
+  std::vector<TagDetection> out = detect_image(direct, TagView::kDirect, split.map(capture::ViewKind::kDirect));
+  std::vector<TagDetection> m = detect_image(mirror, TagView::kMirror, split.map(capture::ViewKind::kMirror));
+  out.insert(out.end(), m.begin(), m.end());
+  return out;
+}
+
+std::vector<TagDetection> TagDetector::detect_whole(const cv::Mat& gray) {
+  capture::ViewMap identity{{0, 0, gray.cols, gray.rows}, false};
+  return detect_image(gray, TagView::kWhole, identity);
+}
+
+}  // namespace mother::calib

@@ -1,0 +1,84 @@
+// calib/detect.hpp — AprilTag 3.3 (tag36h11) detection on both views of a mirror-rig frame.
+//
+//   calib::DetectorOptions opt;            // defaults suit calibration (full resolution)
+//   std::string why;
+//   if (!opt.check(&why)) die(why);
+//   calib::TagDetector det(opt);
+//   capture::MirrorSplit split(capture::SplitGeometry::halves(gray.cols, gray.rows));
+//   std::vector<calib::TagDetection> tags = det.detect_views(gray, split);   // both views
+//   std::vector<calib::TagDetection> photo = det.detect_whole(gray);         // a plain photo
+//
+// Corner order: corners[k] is apriltag's p[k], i.e. the same *physical* corner of the tag in
+// every view: k = 0..3 ↔ tag-image coordinates (−1,+1), (+1,+1), (+1,−1), (−1,−1) (x right,
+// y down in the picture `apriltag_to_image` draws: bottom-left, bottom-right, top-right,
+// top-left). A tag seen in the mirror is mirrored and does not decode, so the mirror view is
+// flipped back first; reflection + flip is a proper view, so corner identities survive, and the
+// corners are then mapped to full-frame pixels with ViewMap::to_full — where their winding is
+// reversed relative to the direct view (clockwise instead of counter-clockwise). Layouts must
+// list corners in this identity order.
+//
+// Pitfalls: a detector is not thread-safe (one per thread; nthreads parallelises inside);
+// quad_decimate > 1 is faster but costs corner accuracy; tags need a white margin.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "capture/split.hpp"
+
+namespace mother::calib {
+
+struct DetectorOptions {
+  double quad_decimate = 1.0;   // 1..4: detect quads on a decimated image; 2 ≈ 2.7× faster,
+                                // less accurate and misses small tags
+  double quad_sigma = 0.0;      // 0..2 px: Gaussian blur before quad detection (noisy images)
+  bool refine_edges = true;     // snap quad edges to strong gradients (keep on)
+  double decode_sharpening = 0.25;  // 0..1: sharpen the decoded bits (helps blurry small tags)
+  int nthreads = 2;             // 1..64 worker threads inside the detector
+  int max_hamming = 1;          // 0..2: accepted bit errors; 2 raises false positives
+  double min_decision_margin = 25;  // 0..255: reject weak decodes (photos: ~20, renders: ~40+)
+  int subpix_half_window = 2;   // 0 = off; else cornerSubPix half-window in px, capped to 1/10
+                                // of the tag side so the window never reaches the data bits
+
+  bool check(std::string* why) const;
+};
+
+enum class TagView { kDirect = 0, kMirror = 1, kWhole = 2 };
+const char* tag_view_name(TagView v);  // "direct", "mirror", "whole"
+
+struct TagDetection {
+  TagView view = TagView::kDirect;
+  int id = -1;
+  std::array<cv::Point2d, 4> corners;  // full-frame pixels, apriltag p[k] identity (see above)
+  cv::Point2d center;                  // full-frame pixels
+  double decision_margin = 0;          // apriltag's decode confidence
+  int hamming = 0;                     // corrected bit errors
+  double sharpness = 0;                // mean |Laplacian|² inside the tag (blur indicator)
+};
+
+class TagDetector {
+ public:
+  explicit TagDetector(const DetectorOptions& options = {});
+  ~TagDetector();
+  TagDetector(const TagDetector&) = delete;
+  TagDetector& operator=(const TagDetector&) = delete;
+
+  // `gray`: 8-bit single channel (BGR is converted). Direct view as is, mirror view flipped as
+  // the split says; both mapped to full-frame pixels. Sorted by (view, id).
+  std::vector<TagDetection> detect_views(const cv::Mat& gray, const capture::MirrorSplit& split);
+  // The unsplit image (an ordinary photograph of printed tags).
+  std::vector<TagDetection> detect_whole(const cv::Mat& gray);
+  const DetectorOptions& options() const { return options_; }
+
+ private:
+  std::vector<TagDetection> detect_image(const cv::Mat& gray_view, TagView view,
+                                         const capture::ViewMap& map);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  DetectorOptions options_;
+};
+
+}  // namespace mother::calib

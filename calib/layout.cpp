@@ -1,0 +1,184 @@
+#include "calib/layout.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <set>
+
+namespace mother::calib {
+
+Eigen::Vector3d TagGeometry::center() const {
+  return (corners_in_target[0] + corners_in_target[1] + corners_in_target[2] +
+          corners_in_target[3]) / 4;
+}
+
+Eigen::Vector3d TagGeometry::normal() const {
+  // Corners 0→1 run along tag-image +x, 1→2 along −y. Seen from the front (the side the camera
+  // must be on), image x right and y down give a normal into the print: x × y. Outward = −(x × y).
+  Eigen::Vector3d x = corners_in_target[1] - corners_in_target[0];
+  Eigen::Vector3d y = corners_in_target[1] - corners_in_target[2];
+  return -x.cross(y).normalized();
+}
+
+const TagGeometry* TargetLayout::find(int id) const {
+  for (const TagGeometry& t : tags)
+    if (t.id == id) return &t;
+  return nullptr;
+}
+
+std::vector<TagPlane> TargetLayout::planes(double tol_mm) const {
+  std::vector<TagPlane> out;
+  std::vector<bool> used(tags.size(), false);
+  for (size_t i = 0; i < tags.size(); ++i) {
+    if (used[i]) continue;
+    const Eigen::Vector3d n = tags[i].normal(), o = tags[i].center();
+    TagPlane p;
+    for (size_t j = i; j < tags.size(); ++j) {
+      if (used[j] || tags[j].normal().dot(n) < 0.9999) continue;
+      bool on = true;
+      for (const auto& c : tags[j].corners_in_target) on = on && std::abs(n.dot(c - o)) < tol_mm;
+      if (!on) continue;
+      used[j] = true;
+      p.ids.push_back(tags[j].id);
+    }
+    // Plane axes: x along the first tag's image +x, z outward, y = z × x.
+    Eigen::Vector3d x = (tags[i].corners_in_target[1] - tags[i].corners_in_target[0]).normalized();
+    Eigen::Vector3d z = n;
+    x = (x - z * z.dot(x)).normalized();
+    Eigen::Vector3d y = z.cross(x);
+    p.target_from_plane.block<3, 1>(0, 0) = x;
+    p.target_from_plane.block<3, 1>(0, 1) = y;
+    p.target_from_plane.block<3, 1>(0, 2) = z;
+    p.target_from_plane.block<3, 1>(0, 3) = o;
+    out.push_back(p);
+  }
+  return out;
+}
+
+bool TargetLayout::check(std::string* why) const {
+  auto bad = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (family != "tag36h11") return bad("family '" + family + "' is not supported (tag36h11 only)");
+  if (tags.empty()) return bad("the layout has no tags");
+  std::set<int> ids;
+  for (const TagGeometry& t : tags) {
+    if (t.id < 0 || t.id >= 587) return bad("tag id " + std::to_string(t.id) + " is not a tag36h11 id");
+    if (!ids.insert(t.id).second) return bad("tag id " + std::to_string(t.id) + " appears twice");
+    for (int k = 0; k < 4; ++k) {
+      double e = (t.corners_in_target[(k + 1) % 4] - t.corners_in_target[k]).norm();
+      if (std::abs(e - t.size_mm) > 0.01 * t.size_mm + 1e-3)
+        return bad("tag " + std::to_string(t.id) + ": edge " + std::to_string(k) + " is " +
+                   std::to_string(e) + " mm, not the tag size " + std::to_string(t.size_mm));
+    }
+    double diag = (t.corners_in_target[2] - t.corners_in_target[0]).norm();
+    if (std::abs(diag - t.size_mm * std::sqrt(2.0)) > 0.02 * t.size_mm)
+      return bad("tag " + std::to_string(t.id) + ": corners do not form a square");
+  }
+  Eigen::Matrix3d R = target_from_head.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0)
+    return bad("target_from_head is not a rigid transform");
+  return true;
+}
+
+namespace {
+
+Eigen::Vector3d vec3(const YAML::Node& n, const std::string& what) {
+  if (!n || !n.IsSequence() || n.size() != 3) throw std::runtime_error(what + " must be [x, y, z]");
+  return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()};
+}
+
+Eigen::Matrix4d mat4(const YAML::Node& n, const std::string& what) {
+  Eigen::Matrix4d m;
+  if (n.IsSequence() && n.size() == 16) {
+    for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = n[i].as<double>();
+  } else if (n.IsSequence() && n.size() == 4) {
+    for (int r = 0; r < 4; ++r) {
+      if (!n[r].IsSequence() || n[r].size() != 4) throw std::runtime_error(what + ": 4 rows of 4");
+      for (int c = 0; c < 4; ++c) m(r, c) = n[r][c].as<double>();
+    }
+  } else if (n.IsMap() && n["rotation"] && n["translation"]) {
+    m.setIdentity();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m(r, c) = n["rotation"][r][c].as<double>();
+    m.block<3, 1>(0, 3) = vec3(n["translation"], what + ".translation");
+  } else {
+    throw std::runtime_error(what + " must be a 4x4 matrix (4 rows or 16 numbers)");
+  }
+  return m;
+}
+
+}  // namespace
+
+capture::Status TargetLayout::load(const std::string& path, TargetLayout* layout) {
+  TargetLayout L;
+  L.source = path;
+  try {
+    YAML::Node root = YAML::LoadFile(path);
+    if (root["target"] && root["target"].IsMap() && !root["tags"]) root = root["target"];
+    if (root["family"]) L.family = root["family"].as<std::string>();
+    for (const char* key : {"tag_size_mm", "tag_size"})
+      if (root[key]) L.tag_size_mm = root[key].as<double>();
+    if (root["target_from_head"]) L.target_from_head = mat4(root["target_from_head"], "target_from_head");
+    const YAML::Node tags = root["tags"];
+    if (!tags || !tags.IsSequence())
+      return capture::Status::Error(capture::Status::kBadInput,
+                                    path + ": no 'tags' list (not a target layout?)");
+    for (size_t i = 0; i < tags.size(); ++i) {
+      const YAML::Node t = tags[i];
+      const std::string what = "tags[" + std::to_string(i) + "]";
+      TagGeometry g;
+      if (!t["id"]) throw std::runtime_error(what + " has no id");
+      g.id = t["id"].as<int>();
+      g.size_mm = t["size_mm"] ? t["size_mm"].as<double>() : L.tag_size_mm;
+      if (t["corners"]) {
+        const YAML::Node c = t["corners"];
+        if (!c.IsSequence() || c.size() != 4) throw std::runtime_error(what + ".corners: 4 points");
+        for (int k = 0; k < 4; ++k) g.corners_in_target[k] = vec3(c[k], what + ".corners");
+        if (!(g.size_mm > 0)) g.size_mm = (g.corners_in_target[1] - g.corners_in_target[0]).norm();
+      } else if (t["center"] && t["x_axis"] && t["y_axis"]) {
+        if (!(g.size_mm > 0)) throw std::runtime_error(what + ": no size_mm and no tag_size_mm");
+        Eigen::Vector3d c = vec3(t["center"], what + ".center");
+        Eigen::Vector3d x = vec3(t["x_axis"], what + ".x_axis").normalized();
+        Eigen::Vector3d y = vec3(t["y_axis"], what + ".y_axis").normalized();
+        const double h = g.size_mm / 2;
+        const double sx[4] = {-1, 1, 1, -1}, sy[4] = {1, 1, -1, -1};  // apriltag p[k]
+        for (int k = 0; k < 4; ++k) g.corners_in_target[k] = c + h * (sx[k] * x + sy[k] * y);
+      } else {
+        throw std::runtime_error(what + " needs 'corners' or 'center' + 'x_axis' + 'y_axis'");
+      }
+      L.tags.push_back(g);
+    }
+  } catch (const YAML::BadFile&) {
+    return capture::Status::Error(capture::Status::kBadInput, path + ": cannot read the layout file");
+  } catch (const std::exception& e) {
+    return capture::Status::Error(capture::Status::kBadInput, path + ": " + e.what());
+  }
+  std::string why;
+  if (!L.check(&why)) return capture::Status::Error(capture::Status::kBadInput, path + ": " + why);
+  *layout = std::move(L);
+  return capture::Status::Ok();
+}
+
+TargetLayout TargetLayout::grid(int rows, int cols, double tag_mm, double gap_mm, int first_id) {
+  TargetLayout L;
+  L.tag_size_mm = tag_mm;
+  L.source = "grid";
+  const double pitch = tag_mm + gap_mm, h = tag_mm / 2;
+  const double sx[4] = {-1, 1, 1, -1}, sy[4] = {1, 1, -1, -1};
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      TagGeometry g;
+      g.id = first_id + r * cols + c;
+      g.size_mm = tag_mm;
+      // Target axes = print axes: x right, y down, z into the paper (a camera looks along +z).
+      const Eigen::Vector3d ctr(c * pitch + h, r * pitch + h, 0);
+      for (int k = 0; k < 4; ++k) g.corners_in_target[k] = ctr + Eigen::Vector3d(sx[k] * h, sy[k] * h, 0);
+      L.tags.push_back(g);
+    }
+  return L;
+}
+
+}  // namespace mother::calib

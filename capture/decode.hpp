@@ -1,0 +1,29 @@
+// capture/decode.hpp — camera payloads to OpenCV images (BGR or gray).
+//
+//   cv::Mat bgr;
+//   Decoder dec;                       // keeps scratch buffers: reuse one per thread
+//   Status s = dec.to_bgr(frame, &bgr);
+//
+// Supported: MJPG (libjpeg via OpenCV), YUYV, NV12, BGR3, GREY. Pitfalls: corrupt frames and
+// truncated JPEGs give kBadInput, never a half-decoded image; the output Mat is reallocated only
+// when the size changes, so hold on to it between frames.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "capture/frame.hpp"
+#include "capture/status.hpp"
+
+namespace mother::capture {
+
+class Decoder {
+ public:
+  Status to_bgr(const Frame& frame, cv::Mat* bgr);
+  Status to_gray(const Frame& frame, cv::Mat* gray);
+
+ private:
+  cv::Mat scratch_;
+};
+
+}  // namespace mother::capture

@@ -1,0 +1,138 @@
+#include "model/build.hpp"
+
+#include <cmath>
+#include <map>
+
+namespace mother::model {
+namespace {
+
+Eigen::MatrixXd stack(const std::vector<Posture>& ps, int skip = -1) {
+  Eigen::MatrixXd X(int(ps.size()) - (skip >= 0), kDims);
+  int r = 0;
+  for (int i = 0; i < int(ps.size()); ++i)
+    if (i != skip) X.row(r++) = ps[i].points.flat().transpose();
+  return X;
+}
+
+}  // namespace
+
+bool BuildOptions::check(std::string* why) const {
+  if (!(min_bead_fraction > 0 && min_bead_fraction <= 1)) {
+    if (why) *why = "min_bead_fraction must be in (0, 1]";
+    return false;
+  }
+  return pca.check(why);
+}
+
+bool select_postures(const PointsFile& pf, const Labels* labels, std::vector<Posture>* out,
+                     std::string* why) {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  out->clear();
+  std::map<int, const MeasuredFrame*> by_index;
+  for (const MeasuredFrame& f : pf.frames) by_index[f.index] = &f;
+  if (labels) {
+    std::string w;
+    if (!labels->check(&w)) return fail("inconsistent labels: " + w);
+    for (const Segment& s : labels->segments) {
+      const int c = s.central_frame();
+      auto it = by_index.find(c);
+      if (it == by_index.end())
+        return fail("inconsistent labels: posture '" + s.name + "' names frame " +
+                    std::to_string(c) + ", which was not measured");
+      if (!it->second->label.empty() && it->second->label != s.name)
+        return fail("inconsistent labels: frame " + std::to_string(c) + " is labelled '" +
+                    it->second->label + "' in the points file but '" + s.name + "' in the labels");
+      out->push_back({s.name, c, it->second->points});
+    }
+  } else {
+    std::map<std::string, int> seen;
+    for (const MeasuredFrame& f : pf.frames) {
+      if (f.label.empty()) continue;
+      if (seen.count(f.label))
+        return fail("inconsistent labels: posture '" + f.label + "' appears on frames " +
+                    std::to_string(seen[f.label]) + " and " + std::to_string(f.index) +
+                    " (give --labels to pick the central frame)");
+      seen[f.label] = f.index;
+      out->push_back({f.label, f.index, f.points});
+    }
+  }
+  if (out->empty()) return fail("no labelled postures (give --labels)");
+  return true;
+}
+
+double leave_one_out(const std::vector<Posture>& ps, const GuidedPcaOptions& options,
+                     std::vector<double>* per) {
+  per->assign(ps.size(), -1);
+  double sum = 0;
+  int n = 0;
+  for (int i = 0; i < int(ps.size()); ++i) {
+    GuidedPca g;
+    std::string why;
+    if (!guided_pca(stack(ps, i), options, &g, &why)) continue;
+    const Eigen::VectorXd x = ps[i].points.flat();
+    const Eigen::VectorXd p = fit_params(g.mean, g.basis, x);
+    const Eigen::VectorXd rec = g.mean + g.basis * p;
+    double s = 0;
+    int m = 0;
+    for (int k = 0; k < kPoints; ++k) {
+      if (!ps[i].points.valid[k]) continue;
+      s += (rec.segment<3>(3 * k) - ps[i].points.x[k]).squaredNorm();
+      ++m;
+    }
+    if (m == 0) continue;
+    (*per)[i] = std::sqrt(s / m);
+    sum += s, n += m;
+  }
+  return n ? std::sqrt(sum / n) : -1;
+}
+
+bool build_model(const std::vector<Posture>& ps, const std::vector<bool>& rigid,
+                 const BuildOptions& options, FaceModel* model, BuildReport* report,
+                 std::string* why) {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!options.check(why)) return false;
+  if (int(ps.size()) < kParams + 1)
+    return fail(std::to_string(ps.size()) + " postures: the 6 components need at least " +
+                std::to_string(kParams + 1));
+  for (const Posture& p : ps) {
+    const int beads = p.points.count_valid(PointGroup::kBead);
+    if (beads < options.min_bead_fraction * kBeads)
+      return fail("posture '" + p.name + "' (frame " + std::to_string(p.frame) + "): only " +
+                  std::to_string(beads) + " of 32 beads measured");
+  }
+  GuidedPca g;
+  if (!guided_pca(stack(ps), options.pca, &g, why)) return false;
+  FaceModel m;
+  m.mean = g.mean;
+  m.basis = g.basis;
+  m.scale = g.scale;
+  m.variance = g.variance;
+  m.variance_total = g.total;
+  m.imputed_values = g.imputed_values;
+  if (rigid.size() == kPoints) m.rigid = rigid;
+  for (int i = 0; i < int(ps.size()); ++i)
+    m.postures.push_back({ps[i].name, ps[i].frame, g.params.row(i).transpose()});
+  m.topology = build_topology(PointSet::from_flat(g.mean));
+  std::vector<Eigen::Vector3d> lt;
+  for (int i = 0; i < int(ps.size()); ++i) lt.push_back(g.completed.row(i).segment<3>(3 * kLT).transpose());
+  if (!fit_jaw(lt, g.params, &m.jaw, why)) return false;
+  BuildReport r;
+  r.variance = g.variance;
+  r.variance_total = g.total;
+  r.imputed_values = g.imputed_values;
+  r.em_iterations = g.iterations;
+  r.loadings = check_loadings(g.basis);
+  r.lip_rank = g.lip_rank;
+  if (options.leave_one_out) r.loo_rmse_mm = leave_one_out(ps, options.pca, &r.loo_per_posture_mm);
+  *model = std::move(m);
+  if (report) *report = std::move(r);
+  return true;
+}
+
+}  // namespace mother::model

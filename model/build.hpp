@@ -1,0 +1,61 @@
+// model/build.hpp — from measured training postures to a FaceModel, with the figures that say
+// how good it is (variance per step, leave-one-out reconstruction, loadings check).
+//
+//   std::vector<model::Posture> postures;
+//   std::string why;
+//   if (!model::select_postures(points_file, &labels, &postures, &why)) die(why);  // central frames
+//   model::FaceModel m;
+//   model::BuildReport report;
+//   if (!model::build_model(postures, points_file.rigid, {}, &m, &report, &why)) die(why);
+//   // report.loo_rmse_mm: each posture left out, fitted by its 6 parameters, RMS over its points
+//
+// Bad input is refused with a message naming it: fewer postures than 6 components need, a
+// posture with most of its beads missing, labels that do not match the points' frames.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "model/face_model.hpp"
+#include "model/points.hpp"
+
+namespace mother::model {
+
+struct Posture {
+  std::string name;
+  int frame = -1;
+  PointSet points;
+};
+
+struct BuildOptions {
+  GuidedPcaOptions pca;
+  double min_bead_fraction = 0.5;  // a posture needs at least this share of its beads, (0, 1]
+  bool leave_one_out = true;       // compute loo_rmse_mm (N more guided PCAs)
+  bool check(std::string* why) const;
+};
+
+struct BuildReport {
+  std::array<double, kParams> variance{};
+  double variance_total = 0;
+  int imputed_values = 0, em_iterations = 0;
+  double loo_rmse_mm = -1;                 // -1: not computed
+  std::vector<double> loo_per_posture_mm;  // same order as the postures
+  std::vector<LoadingCheck> loadings;
+  std::array<int, 3> lip_rank{};
+};
+
+// The labelled central frame of each posture (labels given), or every frame with a label
+// (labels null: points.json frames carry them). Fails on labels naming frames not measured.
+bool select_postures(const PointsFile& pf, const Labels* labels, std::vector<Posture>* out,
+                     std::string* why);
+
+bool build_model(const std::vector<Posture>& postures, const std::vector<bool>& rigid,
+                 const BuildOptions& options, FaceModel* model, BuildReport* report,
+                 std::string* why);
+
+// Leave-one-out: for each posture, a guided PCA on the others, its parameters fitted to its own
+// points, the reconstruction's RMS 3D error over those points. Returns the overall RMS.
+double leave_one_out(const std::vector<Posture>& postures, const GuidedPcaOptions& options,
+                     std::vector<double>* per_posture);
+
+}  // namespace mother::model

@@ -1,0 +1,117 @@
+// model/points.hpp — the 64 facial points of one posture, and the files that carry them.
+//
+// A posture is 64 named 3D points in the head (occlusal) frame, mm: 32 beads B01..B32, 30 lip
+// points L01..L30 and the incisors UT, LT, in that fixed order (the simulator's `point_names`).
+// Any point may be missing (hidden in a view, not detected): it is then *absent*, never guessed.
+//
+//   model::PointsFile pf;
+//   capture::Status s = model::load_points("points.json", &pf);     // written by `mother measure`
+//   Eigen::VectorXd x = pf.frames[0].points.flat();                 // 192 values, NaN = missing
+//
+//   model::Truth truth;                                             // the simulator's truth JSON
+//   s = model::load_truth("fixtures/corpus.truth.json", &truth);
+//   model::Labels labels;                                           // its labels YAML
+//   s = model::load_labels("fixtures/corpus.labels.yaml", &labels);
+//
+// points.json: {"format": "mother-points-1", "point_names": [64], "rigid": [64 bools],
+//   "frames": [{"index", "label" | null, "points_in_head": [64 x ([x,y,z] | null)],
+//               "camera_from_head": 4x4 row-major | null}]}
+// Head frame: origin at the upper incisors' edge midpoint, +x forward, +y speaker's left, +z up.
+//
+// Pitfalls: the flat layout is point-major (x0 y0 z0 x1 …); NaN marks a missing coordinate and
+// a point is missing as a whole. Truth files are big (every rendered frame): load once.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "calib/rig.hpp"
+#include "capture/status.hpp"
+
+namespace mother::model {
+
+inline constexpr int kPoints = 64, kBeads = 32, kLipPoints = 30, kDims = 3 * kPoints;
+inline constexpr int kFirstLip = 32, kUT = 62, kLT = 63;
+
+// "B01".."B32", "L01".."L30", "UT", "LT".
+const std::vector<std::string>& point_names();
+// Index of a point name, -1 when unknown.
+int point_index(const std::string& name);
+enum class PointGroup { kBead, kLip, kIncisor };
+PointGroup point_group(int index);
+
+struct PointSet {
+  std::array<Eigen::Vector3d, kPoints> x;  // head frame, mm (meaningless where !valid)
+  std::array<bool, kPoints> valid{};       // false: missing
+
+  PointSet() { x.fill(Eigen::Vector3d::Zero()); }
+  int count_valid() const;
+  int count_valid(PointGroup g) const;
+  Eigen::VectorXd flat() const;  // 192 values, NaN where missing
+  static PointSet from_flat(const Eigen::VectorXd& v);  // NaN → missing
+  void set(int i, const Eigen::Vector3d& p) { x[i] = p, valid[i] = true; }
+};
+
+struct MeasuredFrame {
+  int index = 0;                    // frame index in the recording
+  std::string label;                // posture name ("" when unlabelled)
+  PointSet points;                  // head frame
+  std::optional<Eigen::Matrix4d> camera_from_head;  // absent when the pose failed
+};
+
+struct PointsFile {
+  std::vector<bool> rigid = std::vector<bool>(kPoints, false);  // beads rigid with the skull
+  std::vector<MeasuredFrame> frames;
+};
+
+capture::Status save_points(const std::string& path, const PointsFile& pf);
+capture::Status load_points(const std::string& path, PointsFile* pf);
+
+// The simulator's truth JSON, the parts model/ compares against.
+struct TruthFrame {
+  int index = 0;
+  std::string phoneme;  // "" when null
+  Eigen::Matrix4d camera_from_head = Eigen::Matrix4d::Identity();
+  std::optional<Eigen::Matrix4d> camera_from_target;
+  PointSet points;  // all valid
+  std::array<std::optional<Eigen::Vector2d>, kPoints> direct_px, mirror_px;
+};
+struct Truth {
+  calib::Rig rig;  // the true rig (development only: real figures use the calibrated one)
+  std::vector<std::string> point_names;
+  std::vector<bool> rigid;
+  std::optional<Eigen::Matrix4d> target_from_head;
+  std::vector<TruthFrame> frames;
+  const TruthFrame* frame(int index) const;  // by `index`, nullptr if absent
+};
+capture::Status load_truth(const std::string& path, Truth* truth);
+
+// Labels YAML (simulator's layout, also written by `mother record-corpus`): segments are
+// postures with inclusive frame ranges and an optional labelled central frame.
+struct Segment {
+  std::string name;
+  int first_frame = 0, last_frame = 0;
+  int center = -1;  // -1: none (use the middle of the range)
+  int central_frame() const { return center >= 0 ? center : (first_frame + last_frame) / 2; }
+};
+struct Labels {
+  std::string scene;
+  double fps = 25;
+  int frames = 0;
+  std::vector<Segment> segments;
+  // Non-empty names, first ≤ center ≤ last, ranges inside [0, frames) when frames > 0, no
+  // overlaps, no duplicate names: "inconsistent labels" otherwise.
+  bool check(std::string* why) const;
+};
+capture::Status load_labels(const std::string& path, Labels* labels);
+capture::Status save_labels(const std::string& path, const Labels& labels);
+
+// RMS of 3D distances between a and b over points valid in both and selected by `group`
+// (nullopt: all). *count receives the number of points used (0 → returns 0).
+double rms_distance(const std::vector<PointSet>& a, const std::vector<PointSet>& b,
+                    std::optional<PointGroup> group, int* count = nullptr);
+
+}  // namespace mother::model

@@ -1,0 +1,33 @@
+#!/bin/sh
+# Regenerates the simulator fixtures (fixtures/target.yaml, fixtures/X.mkv, X.truth.json,
+# X.labels.yaml) and the scene pictures (docs/img/scene-X.png) with build/bin/mother.
+#
+#   scripts/regen-fixtures.sh            # committed scenes: calib corpus apa-ipi-upu
+#   scripts/regen-fixtures.sh --all      # also vcv and free (large: not committed)
+#   MOTHER=build-sim/bin/mother scripts/regen-fixtures.sh
+#
+# Rendering is deterministic: the same scene and seed give the same bytes, and
+# tests/sim/fixtures_test.cpp checks that the first frames re-render identically. Keep all of
+# fixtures/ under 20 MB (the test checks that too).
+set -eu
+cd "$(dirname "$0")/.."
+MOTHER=${MOTHER:-build/bin/mother}
+[ -x "$MOTHER" ] || { echo "regen-fixtures: $MOTHER not built (cmake --build build --target mother)" >&2; exit 2; }
+mkdir -p fixtures docs/img
+"$MOTHER" simulate --write-layout fixtures/target.yaml
+scenes="calib corpus apa-ipi-upu"
+[ "${1:-}" = "--all" ] && scenes="$scenes vcv free"
+for s in $scenes; do
+  case "$s" in
+    calib) labels="" ;;
+    *) labels="--labels fixtures/$s.labels.yaml" ;;
+  esac
+  case "$s" in
+    calib|corpus|apa-ipi-upu) out=fixtures ;;
+    *) out=${OUT:-/tmp/mother-fixtures}; mkdir -p "$out"; labels="--labels $out/$s.labels.yaml" ;;
+  esac
+  # shellcheck disable=SC2086
+  "$MOTHER" simulate "fixtures/scenes/$s.yaml" --out "$out/$s.mkv" --truth "$out/$s.truth.json" \
+    $labels --png "docs/img/scene-$s.png"
+done
+du -cb fixtures/* | tail -1

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package mother needs (idempotent, non-interactive), then
+# configures and builds into build/. Usage: scripts/setup.sh [--no-build]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PKGS=(
+  build-essential cmake pkg-config git ca-certificates
+  libopencv-dev opencv-data libeigen3-dev libapriltag-dev
+  libglfw3-dev libepoxy-dev libglm-dev libcamera-dev
+  libv4l-dev v4l-utils
+  libavformat-dev libavcodec-dev libavutil-dev libswscale-dev ffmpeg
+  libespeak-ng-dev espeak-ng liblo-dev liblo-tools
+  libceres-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  xvfb xauth libgl1-mesa-dri mesa-utils
+)
+
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${#missing[@]} packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all packages present"
+fi
+
+[ "${1:-}" = "--no-build" ] && exit 0
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"

@@ -1,0 +1,348 @@
+#include "sim/rig_render.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+
+namespace mother::sim {
+namespace {
+
+constexpr int kBand = 32;          // supersampled rows per raster task
+constexpr int kLutSize = 16384;    // gamma table entries over linear [0, 1]
+constexpr int kNoiseTable = 4096;  // Gaussian samples (12-bit index)
+
+uint64_t splitmix(uint64_t& s) {
+  uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// Smooth value noise in [-1, 1] at (x, y) (units: cells), a few octaves: a painted wall.
+float wall_noise(double x, double y) {
+  auto h = [](int64_t i, int64_t j) {
+    uint64_t s = uint64_t(i) * 73856093ull ^ uint64_t(j) * 19349663ull ^ 0x5bd1e995ull;
+    return float(splitmix(s) >> 40) / float(1 << 24) * 2.f - 1.f;
+  };
+  float sum = 0, amp = 1, norm = 0;
+  for (int o = 0; o < 4; ++o) {
+    const double fx = std::floor(x), fy = std::floor(y);
+    const float tx = float(x - fx), ty = float(y - fy);
+    const float sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
+    const int64_t i = int64_t(fx), j = int64_t(fy);
+    const float a = h(i, j) + sx * (h(i + 1, j) - h(i, j));
+    const float b = h(i, j + 1) + sx * (h(i + 1, j + 1) - h(i, j + 1));
+    sum += amp * (a + sy * (b - a));
+    norm += amp;
+    amp *= 0.5f;
+    x *= 2.7;
+    y *= 2.7;
+  }
+  return sum / norm;
+}
+
+double srgb(double l) { return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055; }
+
+}  // namespace
+
+struct RigRenderer::Impl {
+  WorkerPool pool;
+  explicit Impl(int threads) : pool(threads) {}
+  RasterView view;                 // supersampled ideal pinhole
+  double ox = 0, oy = 0;           // ideal image origin in real-camera pixel units
+  FrameBuffer direct, mirror;
+  std::vector<float> init_iz;      // direct pass initial depth: the mirror where it is seen
+  std::vector<uint8_t> init_id;
+  int mx0 = 0, mx1 = 0, my0 = 0, my1 = 0;  // mirror bounding box, supersampled pixels
+  std::vector<float> back_albedo, side_albedo;  // per ideal (1x) pixel
+  std::vector<float> acc;          // linear BGR accumulator, ideal 1x
+  std::vector<uint16_t> ideal16;   // 8.8 fixed-point sRGB, ideal 1x
+  std::vector<int32_t> map_idx;    // per output pixel: top-left tap (pixel index in ideal)
+  std::vector<uint8_t> map_w;      // per output pixel: wx, wy in 0..128
+  std::vector<uint16_t> lut;       // linear → 8.8 sRGB
+  std::vector<int32_t> noise;      // σ N(0,1) × 256
+  RasterPass pass_d, pass_m;
+  cv::Vec3f tint;                  // BGR reflectance × tint
+};
+
+RigRenderer::RigRenderer(const Rig& rig_in, int threads) : rig_(rig_in) {
+  rig_.update();
+  impl_ = std::make_unique<Impl>(threads);
+  Impl& m = *impl_;
+  const CameraModel& cam = rig_.camera;
+  ss_ = rig_.sensor.supersample;
+  // Ideal image bounds: undistort the output border.
+  double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+  auto visit = [&](double u, double v) {
+    Eigen::Vector2d xn = cam.undistort({u, v});
+    const double ui = cam.fx * xn.x() + cam.cx, vi = cam.fy * xn.y() + cam.cy;
+    x0 = std::min(x0, ui), x1 = std::max(x1, ui), y0 = std::min(y0, vi), y1 = std::max(y1, vi);
+  };
+  for (int u = 0; u < cam.width; ++u) visit(u, -0.5), visit(u, cam.height - 0.5);
+  for (int v = 0; v < cam.height; ++v) visit(-0.5, v), visit(cam.width - 0.5, v);
+  m.ox = std::floor(x0) - 2;
+  m.oy = std::floor(y0) - 2;
+  iw_ = int(std::ceil(x1) + 3 - m.ox);
+  ih_ = int(std::ceil(y1) + 3 - m.oy);
+  const int ws = iw_ * ss_, hs = ih_ * ss_;
+  m.view.width = ws;
+  m.view.height = hs;
+  m.view.fx = ss_ * cam.fx;
+  m.view.fy = ss_ * cam.fy;
+  m.view.cx = ss_ * (cam.cx - m.ox + 0.5) - 0.5;
+  m.view.cy = ss_ * (cam.cy - m.oy + 0.5) - 0.5;
+  m.direct.resize(ws, hs);
+  m.mirror.resize(ws, hs);
+  // Where the mirror rectangle is seen directly, and how far.
+  m.init_iz.assign(size_t(ws) * hs, 0.f);
+  m.init_id.assign(size_t(ws) * hs, kIdNothing);
+  m.mx0 = ws, m.my0 = hs, m.mx1 = 0, m.my1 = 0;
+  for (int y = 0; y < hs; ++y)
+    for (int x = 0; x < ws; ++x) {
+      const Eigen::Vector3d ray((x - m.view.cx) / m.view.fx, (y - m.view.cy) / m.view.fy, 1);
+      const double nr = rig_.mirror_normal.dot(ray);
+      if (nr <= 0) continue;
+      const Eigen::Vector3d p = ray * (rig_.mirror_distance / nr);
+      const Eigen::Vector3d q = p - rig_.mirror_center;
+      if (std::abs(q.dot(rig_.mirror_axis_h)) > 0.5 * rig_.mirror.width_mm ||
+          std::abs(q.dot(rig_.mirror_axis_v)) > 0.5 * rig_.mirror.height_mm)
+        continue;
+      m.init_iz[size_t(y) * ws + x] = float(1 / p.z());
+      m.init_id[size_t(y) * ws + x] = kIdMirror;
+      m.mx0 = std::min(m.mx0, x), m.mx1 = std::max(m.mx1, x + 1);
+      m.my0 = std::min(m.my0, y), m.my1 = std::max(m.my1, y + 1);
+    }
+  // Wall albedo per ideal pixel (direct: back wall; mirror: side wall seen by reflection).
+  m.back_albedo.assign(size_t(iw_) * ih_, rig_.back_wall.albedo);
+  m.side_albedo.assign(size_t(iw_) * ih_, rig_.side_wall.albedo);
+  const Eigen::Vector3d nb(rig_.back_wall.normal[0], rig_.back_wall.normal[1],
+                           rig_.back_wall.normal[2]);
+  const Eigen::Vector3d ns(rig_.side_wall.normal[0], rig_.side_wall.normal[1],
+                           rig_.side_wall.normal[2]);
+  const Eigen::Matrix3d Rm = rig_.reflection().topLeftCorner<3, 3>();
+  for (int y = 0; y < ih_; ++y)
+    for (int x = 0; x < iw_; ++x) {
+      const Eigen::Vector3d ray((x + m.ox - cam.cx) / cam.fx, (y + m.oy - cam.cy) / cam.fy, 1);
+      double den = nb.dot(ray);
+      if (std::abs(den) > 1e-9) {
+        const Eigen::Vector3d p = ray * (rig_.back_wall.offset_mm / den);
+        m.back_albedo[size_t(y) * iw_ + x] =
+            rig_.back_wall.albedo * (1 + rig_.back_wall.texture * wall_noise(p.x() / 40, p.y() / 40));
+      }
+      den = ns.dot(Rm * ray);
+      const double num = rig_.side_wall.offset_mm - 2 * rig_.mirror_distance * ns.dot(rig_.mirror_normal);
+      if (std::abs(den) > 1e-9 && num / den > 0) {
+        const Eigen::Vector3d p = rig_.reflect(ray * (num / den));
+        m.side_albedo[size_t(y) * iw_ + x] =
+            rig_.side_wall.albedo * (1 + rig_.side_wall.texture * wall_noise(p.z() / 40, p.y() / 40));
+      }
+    }
+  // Distortion warp: output pixel → ideal 1x image, bilinear taps (weights /128).
+  const int W = cam.width, H = cam.height;
+  m.map_idx.resize(size_t(W) * H);
+  m.map_w.resize(size_t(W) * H * 2);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      Eigen::Vector2d xn = cam.undistort({double(u), double(v)});
+      const double ui = cam.fx * xn.x() + cam.cx - m.ox, vi = cam.fy * xn.y() + cam.cy - m.oy;
+      int xi = int(std::floor(ui)), yi = int(std::floor(vi));
+      int wx = int(std::lround((ui - xi) * 128)), wy = int(std::lround((vi - yi) * 128));
+      if (wx == 128) ++xi, wx = 0;
+      if (wy == 128) ++yi, wy = 0;
+      xi = std::clamp(xi, 0, iw_ - 2);
+      yi = std::clamp(yi, 0, ih_ - 2);
+      m.map_idx[size_t(v) * W + u] = yi * iw_ + xi;
+      m.map_w[2 * (size_t(v) * W + u)] = uint8_t(wx);
+      m.map_w[2 * (size_t(v) * W + u) + 1] = uint8_t(wy);
+    }
+  m.lut.resize(kLutSize + 1);
+  for (int i = 0; i <= kLutSize; ++i)
+    m.lut[i] = uint16_t(std::lround(std::clamp(srgb(double(i) / kLutSize), 0.0, 1.0) * 255 * 256));
+  m.noise.resize(kNoiseTable);
+  {
+    // Fixed table of Gaussian samples (quantiles, so the table itself has exactly N(0,1) shape).
+    std::vector<double> q(kNoiseTable);
+    for (int i = 0; i < kNoiseTable; ++i) {
+      const double p = (i + 0.5) / kNoiseTable;
+      // Inverse normal CDF by bisection on erfc (exact enough, done once).
+      double lo = -8, hi = 8;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      q[i] = 0.5 * (lo + hi);
+    }
+    for (int i = 0; i < kNoiseTable; ++i)
+      m.noise[i] = int32_t(std::lround(q[i] * rig_.sensor.noise_sigma * 256));
+  }
+  m.acc.assign(size_t(iw_) * ih_ * 3, 0.f);
+  m.ideal16.assign(size_t(iw_) * ih_ * 3, 0);
+  const float refl = rig_.mirror.reflectance;
+  m.tint = cv::Vec3f(refl * rig_.mirror.tint[2], refl * rig_.mirror.tint[1], refl * rig_.mirror.tint[0]);
+}
+
+RigRenderer::~RigRenderer() = default;
+
+void RigRenderer::begin_frame() { std::fill(impl_->acc.begin(), impl_->acc.end(), 0.f); }
+
+void RigRenderer::accumulate(const std::vector<SceneObject>& objects, const Lighting& lights,
+                             float weight) {
+  Impl& m = *impl_;
+  const Eigen::Matrix4d refl = rig_.reflection();
+  m.pass_d.begin(m.view, Eigen::Matrix4d::Identity(), false, Eigen::Vector3d::Zero(), lights, &m.pool);
+  RasterView mv = m.view;
+  mv.clip_x0 = m.mx0;
+  mv.clip_x1 = m.mx1;
+  m.pass_m.begin(mv, refl, true, rig_.virtual_camera_center(), lights, &m.pool);
+  for (const SceneObject& o : objects) {
+    m.pass_d.add(*o.mesh, o.camera_from_mesh, o.id);
+    if (m.mx1 > m.mx0) m.pass_m.add(*o.mesh, o.camera_from_mesh, o.id);
+  }
+  const int hs = m.view.height, ws = m.view.width;
+  const int nd = (hs + kBand - 1) / kBand;
+  const int mb0 = m.my0 / kBand, mb1 = m.mx1 > m.mx0 ? (m.my1 + kBand - 1) / kBand : mb0;
+  m.pool.run(nd + (mb1 - mb0), [&](int task) {
+    if (task < nd) {
+      const int y0 = task * kBand, y1 = std::min(hs, y0 + kBand);
+      const size_t a = size_t(y0) * ws, n = size_t(y1 - y0) * ws;
+      std::memcpy(m.direct.inv_z.data() + a, m.init_iz.data() + a, n * sizeof(float));
+      std::memcpy(m.direct.id.data() + a, m.init_id.data() + a, n);
+      m.pass_d.raster(&m.direct, y0, y1);
+    } else {
+      const int y0 = (mb0 + task - nd) * kBand, y1 = std::min(hs, y0 + kBand);
+      m.mirror.clear_rows(y0, y1);
+      m.pass_m.raster(&m.mirror, y0, y1);
+    }
+  });
+  // Composite + box downsample into the accumulator.
+  auto shade = [&](const Wall& w) {
+    cv::Vec3f s(lights.ambient, lights.ambient, lights.ambient);
+    for (const Light* l : {&lights.key, &lights.fill}) {
+      Eigen::Vector3d d(l->direction[0], l->direction[1], l->direction[2]);
+      const double c = std::max(0.0, d.normalized().dot(Eigen::Vector3d(w.normal[0], w.normal[1], w.normal[2])));
+      for (int k = 0; k < 3; ++k) s[k] += float(c * l->intensity * l->color[2 - k]);
+    }
+    return s;
+  };
+  const cv::Vec3f sb = shade(rig_.back_wall) * weight;
+  const cv::Vec3f sm = shade(rig_.side_wall).mul(m.tint) * weight;
+  const cv::Vec3f tint_w = m.tint * weight;
+  const int s = ss_;
+  const int rows_per = 16;
+  m.pool.run((ih_ + rows_per - 1) / rows_per, [&](int task) {
+    const int y0 = task * rows_per, y1 = std::min(ih_, y0 + rows_per);
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < iw_; ++x) {
+        const size_t p = size_t(y) * iw_ + x;
+        float b = 0, g = 0, r = 0;
+        for (int j = 0; j < s; ++j) {
+          const size_t row = size_t(y * s + j) * ws + size_t(x) * s;
+          for (int i = 0; i < s; ++i) {
+            const size_t q = row + i;
+            const uint8_t id = m.direct.id[q];
+            if (id == kIdNothing) {
+              const float a = m.back_albedo[p];
+              b += a * sb[0], g += a * sb[1], r += a * sb[2];
+            } else if (id == kIdMirror) {
+              if (m.mirror.id[q] == kIdNothing) {
+                const float a = m.side_albedo[p];
+                b += a * sm[0], g += a * sm[1], r += a * sm[2];
+              } else {
+                const float* c = &m.mirror.color[3 * q];
+                b += c[0] * tint_w[0], g += c[1] * tint_w[1], r += c[2] * tint_w[2];
+              }
+            } else {
+              const float* c = &m.direct.color[3 * q];
+              b += c[0] * weight, g += c[1] * weight, r += c[2] * weight;
+            }
+          }
+        }
+        float* o = &m.acc[3 * p];
+        o[0] += b / float(s * s);
+        o[1] += g / float(s * s);
+        o[2] += r / float(s * s);
+      }
+  });
+}
+
+void RigRenderer::finish(uint64_t seed, uint64_t frame, cv::Mat* bgr) {
+  Impl& m = *impl_;
+  const float gain = float(rig_.sensor.exposure) * kLutSize;
+  const int rows_per = 16;
+  m.pool.run((ih_ + rows_per - 1) / rows_per, [&](int task) {
+    const int y0 = task * rows_per, y1 = std::min(ih_, y0 + rows_per);
+    for (size_t i = size_t(y0) * iw_ * 3; i < size_t(y1) * iw_ * 3; ++i) {
+      const float v = m.acc[i] * gain;
+      const int k = v <= 0 ? 0 : v >= kLutSize ? kLutSize : int(v + 0.5f);
+      m.ideal16[i] = m.lut[k];
+    }
+  });
+  const int W = rig_.camera.width, H = rig_.camera.height;
+  bgr->create(H, W, CV_8UC3);
+  const bool noisy = rig_.sensor.noise_sigma > 0;
+  m.pool.run((H + rows_per - 1) / rows_per, [&](int task) {
+    const int v0 = task * rows_per, v1 = std::min(H, v0 + rows_per);
+    for (int v = v0; v < v1; ++v) {
+      uint64_t state = seed * 0x9E3779B97F4A7C15ull ^ (frame << 20) ^ uint64_t(v) ^ 0xD1B54A32D192ED03ull;
+      splitmix(state);
+      uint64_t bits = 0;
+      int left = 0;
+      uint8_t* out = bgr->ptr<uint8_t>(v);
+      for (int u = 0; u < W; ++u) {
+        const size_t p = size_t(v) * W + u;
+        const uint16_t* t = &m.ideal16[3 * size_t(m.map_idx[p])];
+        const uint16_t* tb = t + 3 * size_t(iw_);
+        const uint32_t wx = m.map_w[2 * p], wy = m.map_w[2 * p + 1];
+        for (int c = 0; c < 3; ++c) {
+          const uint32_t top = t[c] * (128 - wx) + t[3 + c] * wx;
+          const uint32_t bot = tb[c] * (128 - wx) + tb[3 + c] * wx;
+          int32_t val = int32_t((top * (128 - wy) + bot * wy + 8192) >> 14);  // 8.8 fixed
+          if (noisy) {
+            if (left == 0) bits = splitmix(state), left = 5;
+            val += m.noise[bits & (kNoiseTable - 1)];
+            bits >>= 12;
+            --left;
+          }
+          out[3 * u + c] = uint8_t(std::clamp((val + 128) >> 8, 0, 255));
+        }
+      }
+    }
+  });
+}
+
+bool RigRenderer::visible_direct(const Eigen::Vector3d& x, double tol) const {
+  const Impl& m = *impl_;
+  if (!(x.z() > m.view.near_mm)) return false;
+  const double us = m.view.fx * x.x() / x.z() + m.view.cx, vs = m.view.fy * x.y() / x.z() + m.view.cy;
+  const int xi = int(std::floor(us)), yi = int(std::floor(vs));
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      const int xx = xi + i, yy = yi + j;
+      if (xx < 0 || yy < 0 || xx >= m.view.width || yy >= m.view.height) continue;
+      const float iz = m.direct.inv_z[size_t(yy) * m.view.width + xx];
+      if (iz <= 0 || 1.0 / iz >= x.z() - tol) return true;
+    }
+  return false;
+}
+
+bool RigRenderer::visible_mirror(const Eigen::Vector3d& x_in_camera, double tol) const {
+  const Impl& m = *impl_;
+  const Eigen::Vector3d x = rig_.reflect(x_in_camera);
+  if (!(x.z() > m.view.near_mm) || !rig_.through_mirror(x)) return false;
+  const double us = m.view.fx * x.x() / x.z() + m.view.cx, vs = m.view.fy * x.y() / x.z() + m.view.cy;
+  const int xi = int(std::floor(us)), yi = int(std::floor(vs));
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      const int xx = xi + i, yy = yi + j;
+      if (xx < 0 || yy < 0 || xx >= m.view.width || yy >= m.view.height) continue;
+      const size_t q = size_t(yy) * m.view.width + xx;
+      if (m.direct.id[q] != kIdMirror) continue;  // something in front of the mirror
+      const float iz = m.mirror.inv_z[q];
+      if (iz <= 0 || 1.0 / iz >= x.z() - tol) return true;
+    }
+  return false;
+}
+
+}  // namespace mother::sim

@@ -1,0 +1,79 @@
+// sim/rig_render.hpp — renders one camera frame of the virtual rig: the direct pass, the mirror
+// pass (the scene seen by the reflected virtual camera), the composite through the finite
+// mirror, anti-aliasing, the lens distortion warp, gamma and sensor noise.
+//
+//   sim::RigRenderer r(rig);                     // precomputes maps (rig.update() done inside)
+//   std::vector<sim::SceneObject> objs = {{&head_mesh, camera_from_head, sim::kIdHead}};
+//   r.begin_frame();
+//   r.accumulate(objs, rig.lights, 1.0);         // or several sub-frames for motion blur
+//   cv::Mat bgr;                                  // 8-bit BGR, rig.camera size; reused
+//   r.finish(seed, frame_index, &bgr);
+//   bool seen = r.visible_direct(x_in_camera, 1.0);     // against the last accumulate()
+//
+// How: both passes are rendered into an *ideal* (undistorted) supersampled pinhole image that
+// is slightly wider than the real field of view; after box-downsampling, each output pixel
+// samples the ideal image at undistort(pixel) (bilinear, precomputed fixed-point map). So a
+// point projected with K and the distortion lands exactly where the image shows it.
+// Composite: where the mirror rectangle is the nearest thing seen directly, the pixel shows the
+// mirror pass × reflectance × tint; elsewhere the direct pass; where nothing was drawn, a
+// lightly textured grey wall (back wall directly, side wall in the mirror).
+//
+// Pitfalls: output is deterministic for a given (seed, frame) whatever the thread count: work is
+// split by rows and every row is computed from scratch. The renderer keeps pointers to nothing
+// after accumulate() returns, except the depth buffers used by visible_*().
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "sim/mesh.hpp"
+#include "sim/raster.hpp"
+#include "sim/rig.hpp"
+
+namespace mother::sim {
+
+inline constexpr uint8_t kIdNothing = 0;
+inline constexpr uint8_t kIdMirror = 1;
+inline constexpr uint8_t kIdHead = 2;
+inline constexpr uint8_t kIdTarget = 3;
+
+struct SceneObject {
+  const Mesh* mesh = nullptr;
+  Eigen::Matrix4d camera_from_mesh = Eigen::Matrix4d::Identity();
+  uint8_t id = kIdHead;
+};
+
+class RigRenderer {
+ public:
+  explicit RigRenderer(const Rig& rig, int threads = 2);
+  ~RigRenderer();
+
+  void begin_frame();
+  // Renders the objects and adds weight × the linear composite to the frame accumulator.
+  void accumulate(const std::vector<SceneObject>& objects, const Lighting& lights, float weight);
+  // Gamma, distortion warp and noise (σ = rig.sensor.noise_sigma, from (seed, frame)).
+  void finish(uint64_t seed, uint64_t frame, cv::Mat* bgr);
+
+  // Visibility tests against the depth buffers of the last accumulate(): the point (camera
+  // frame, mm) must be the nearest surface within tol_mm along its pixel's ray. For the mirror,
+  // pass the *unreflected* point: it is reflected here and must be seen through the rectangle,
+  // which itself must not be hidden by something in front of it.
+  bool visible_direct(const Eigen::Vector3d& x_in_camera, double tol_mm) const;
+  bool visible_mirror(const Eigen::Vector3d& x_in_camera, double tol_mm) const;
+
+  const Rig& rig() const { return rig_; }
+  int ideal_width() const { return iw_; }
+  int ideal_height() const { return ih_; }
+  int supersample() const { return ss_; }
+
+ private:
+  struct Impl;
+  Rig rig_;
+  int ss_ = 2, iw_ = 0, ih_ = 0;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mother::sim

@@ -1,0 +1,109 @@
+// sim/scene.hpp — a simulated recording session as a YAML file: rig, speaker, lights, sensor,
+// head placement and motion, and the motion script (what the speaker says or holds).
+//
+//   sim::Scene scene;
+//   std::string why;
+//   if (!sim::load_scene("fixtures/scenes/apa-ipi-upu.yaml", &scene, &why)) die(why);  // exit 2
+//   scene.frames = 10;                        // CLI overrides go straight into the struct
+//   sim::ScriptFrame f = scene.script_at(7);  // articulators + phoneme/posture of frame 7
+//   Eigen::Matrix4d camera_from_head = scene.camera_from_head(7);
+//
+// YAML keys (all optional except motion; see fixtures/scenes/*.yaml for complete examples):
+//   name, seed, frames, start_us,
+//   rig: {size: [W, H], fps, K: [[fx,0,cx],[0,fy,cy],[0,0,1]], dist: [k1,k2,p1,p2,k3],
+//         mirror: {angle_deg, distance_mm, width_mm, height_mm, inner_edge_u, reflectance,
+//                  tint: [r,g,b]}, split: {direct: [x,y,w,h], mirror: [x,y,w,h]}}
+//   speaker: {seed, bead_diameter_mm, beads, lip_makeup, texture_size, wrinkle_strength}
+//   lights: {ambient, shininess, key: {direction: [x,y,z], color: [r,g,b], intensity},
+//            fill: {...}, ramp: {key_intensity: I, first_frame, last_frame}}
+//   sensor: {noise_sigma, format: MJPG|YUYV, jpeg_quality, blur_subframes, shutter, exposure,
+//            supersample}
+//   head: {position_mm: [x,y,z], yaw_deg, pitch_deg, roll_deg}   (camera frame; the head
+//         faces the camera centre, then these rotations apply)
+//   head_motion: {scale, rotation_deg: [roll,pitch,yaw], translation_mm: [x,y,z], seed}
+//   target: {layout: PATH (relative to the scene file), articulators: {...}}
+//   motion: exactly one of
+//     utterance: "_ apa ipi upu _"   (+ tempo)           — sim::parse_utterance
+//     phonemes: [[a, 0.2], [p, 0.1], ...]               — explicit durations, seconds
+//     postures: [{name, phoneme | utterance + at | articulators: {...}, frames, center}]
+//
+// Pitfalls: head_motion.scale 0 gives a perfectly still head (the corpus scene). Frame times
+// are index / fps; the script is sampled at each frame's time (sub-frames for motion blur at
+// fractions of the shutter).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/phonetics.hpp"
+#include "sim/rig.hpp"
+#include "sim/speaker.hpp"
+#include "sim/target.hpp"
+
+namespace mother::sim {
+
+struct HeadMotion {
+  double scale = 1;                              // multiplies all amplitudes; 0 = still
+  std::array<double, 3> rotation_deg{1.5, 2.5, 3.0};  // roll (about head x), pitch (y), yaw (z)
+  std::array<double, 3> translation_mm{3, 2, 3};      // camera-frame x, y, z
+  uint64_t seed = 0;                             // 0: derived from the scene seed
+};
+
+struct Posture {
+  std::string name;           // label ("a", "apa")
+  std::string phoneme;        // phoneme the truth reports for its frames
+  Articulators articulators;  // what the speaker holds
+  int frames = 3;
+  bool center = true;         // label the central frame
+};
+
+struct LightRamp {
+  bool enabled = false;
+  float key_intensity = 0.4f;  // key intensity reached at last_frame (from lights.key)
+  int first_frame = 0, last_frame = 0;
+};
+
+struct ScriptFrame {
+  Articulators articulators;
+  std::optional<std::string> phoneme;  // null outside speech
+  int posture = -1;                    // index into postures, or -1
+};
+
+struct Scene {
+  std::string name = "scene";
+  std::string path;                    // file it was read from
+  uint64_t seed = 1;                   // noise, head motion; the speaker has its own seed
+  int frames = 0;                      // 0: the script's length
+  int64_t start_us = 1000000;          // timestamp of frame 0, µs
+  Rig rig;
+  SpeakerOptions speaker;
+  Lighting lights() const { return rig.lights; }
+  LightRamp ramp;
+  Eigen::Vector3d head_position_mm{-118, 28, 470};  // head-frame origin, camera frame
+  double head_yaw_deg = 0, head_pitch_deg = -4, head_roll_deg = 0;
+  HeadMotion head_motion;
+  bool target = false;
+  std::string target_layout;           // resolved path
+  TargetLayout layout;
+  Articulators target_articulators;    // speaker posture while biting
+  // Motion script (one kind).
+  std::vector<PhoneSegment> segments;  // utterance / phonemes
+  std::string utterance;               // the text of an utterance script (for word labels)
+  std::vector<Posture> postures;
+
+  bool check(std::string* why) const;
+  int frame_count() const;
+  double frame_time_s(double index) const { return index / rig.fps; }
+  ScriptFrame script_at(double index) const;
+  Eigen::Matrix4d camera_from_head(double index) const;
+  Lighting lights_at(int index) const;
+  // First frame index of each posture.
+  std::vector<int> posture_starts() const;
+};
+
+bool load_scene(const std::string& path, Scene* scene, std::string* why);
+
+}  // namespace mother::sim

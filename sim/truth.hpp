@@ -1,0 +1,81 @@
+// sim/truth.hpp — what the simulator knows about each frame it renders, written as JSON (truth)
+// and YAML (labels) for every later test to compare against.
+//
+//   sim::TruthWriter truth(scene.rig, "calib", /*has_target=*/true, target_from_head);
+//   truth.add(frame);                     // one sim::TruthFrame per rendered frame
+//   std::string why;
+//   if (!truth.write("fixtures/calib.truth.json", &why)) ...
+//
+// Truth JSON (mm, pixels in the full frame, transforms b_from_a as 4x4 row-major arrays):
+//   {"scene", "seed", "fps", "head_frame": "...", "rig": {image_size, K, dist, split, mirror},
+//    "point_names": [64], "rigid": [64 bools], "articulator_names": [...],
+//    "target_from_head" (calibration scenes),
+//    "frames": [{index, sequence, timestamp_us, phoneme | null, articulators {name: value},
+//                camera_from_head, camera_from_target?, points_in_head [64x3],
+//                points_px {direct: [64 x [u,v] | null], mirror: [...]}}]}
+// A point's mirror pixel is camera.project(reflect(camera_from_head · x)); null when hidden
+// (outside the view's split rectangle, behind the camera, occluded, or outside the mirror).
+// Numbers keep 4 decimals (pixels, mm) and 8 for rotations: far below any error we measure.
+//
+// Labels YAML: {scene, fps, frames, segments: [{name, first_frame, last_frame, center?}],
+// words: [...]} — segments are phonemes (speech scenes) or postures (corpus; `center` is the
+// labelled central frame). Frame ranges are inclusive.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/rig.hpp"
+#include "sim/speaker.hpp"
+
+namespace mother::sim {
+
+inline constexpr const char* kHeadFrameDoc =
+    "occlusal frame, fixed to the skull and defined by the bite plate: origin at the midpoint of "
+    "the upper incisors' cutting edge; +x forward (anterior, out of the face), +y to the "
+    "speaker's left, +z up; the occlusal plane is z = 0; mm";
+
+struct TruthFrame {
+  int index = 0;
+  uint64_t sequence = 0;
+  int64_t timestamp_us = 0;
+  std::optional<std::string> phoneme;
+  Articulators articulators;
+  Eigen::Matrix4d camera_from_head = Eigen::Matrix4d::Identity();
+  std::optional<Eigen::Matrix4d> camera_from_target;
+  PointArray points_in_head;
+  std::array<std::optional<Eigen::Vector2d>, kPointCount> direct, mirror;
+};
+
+class TruthWriter {
+ public:
+  TruthWriter(const Rig& rig, const std::string& scene, uint64_t seed,
+              std::optional<Eigen::Matrix4d> target_from_head);
+  void add(const TruthFrame& f);
+  size_t frames() const { return frames_.size(); }
+  std::string to_json() const;
+  bool write(const std::string& path, std::string* why) const;
+
+ private:
+  Rig rig_;
+  std::string scene_;
+  uint64_t seed_;
+  std::optional<Eigen::Matrix4d> target_from_head_;
+  std::vector<TruthFrame> frames_;
+};
+
+struct LabelSegment {
+  std::string name;
+  int first_frame = 0, last_frame = 0;
+  int center = -1;  // -1: none
+};
+
+std::string labels_to_yaml(const std::string& scene, double fps, int frames,
+                           const std::vector<LabelSegment>& segments,
+                           const std::vector<LabelSegment>& words);
+bool write_text(const std::string& path, const std::string& text, std::string* why);
+
+}  // namespace mother::sim

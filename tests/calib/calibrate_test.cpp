@@ -1,0 +1,179 @@
+// Calibration on synthetic detections of a known rig: recovers the truth, beats or matches the
+// stereoCalibrate baseline, and refuses bad input with a clear reason.
+#include "calib/calibrate.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <map>
+
+#include "tests/calib/synth_util.hpp"
+
+namespace mother::calib {
+namespace {
+
+struct Outcome {
+  capture::Status status;
+  CalibResult result;
+};
+
+Outcome run(const std::vector<FrameTags>& frames, const TargetLayout& layout, const Rig& rig,
+        const CalibOptions& opt = {}, const Rig* intr = nullptr) {
+  Outcome r;
+  r.status = calibrate(frames, layout, rig.image_size, rig.split, opt, &r.result, intr);
+  return r;
+}
+
+TEST(Calibrate, RecoversKnownRigFromNoisyCorners) {
+  for (double angle : {40.0, 45.0, 50.0}) {
+    Rig truth = synth::make_rig(angle);
+    TargetLayout layout = synth::make_layout();
+    synth::Scene scene = synth::make_scene(truth, layout, 40, 0.05, 11 + unsigned(angle));
+    Outcome r = run(scene.frames, layout, truth);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    const Rig& got = r.result.rig;
+    SCOPED_TRACE("angle " + std::to_string(angle));
+    std::printf("angle %.0f: fx %.3f fy %.3f cx %.2f cy %.2f k1 %.4f  n err %.3f deg d %.2f, %zu frames, "
+                "corners %d/%d, start fx %.1f\n", angle, got.K(0, 0), got.K(1, 1), got.K(0, 2),
+                got.K(1, 2), got.dist[0], synth::angle_deg(got.mirror_normal, truth.mirror_normal),
+                got.mirror_distance_mm, r.result.frames.size(), r.result.corners_direct,
+                r.result.corners_mirror, r.result.start.K(0, 0));
+    // A 100 mm target at ~560 mm spans a fifth of the frame: intrinsics are only moderately
+    // observable, so the bounds are those of this geometry at 0.05 px corner noise.
+    EXPECT_LT(got.rms_all_px, 0.07);
+    EXPECT_GT(got.rms_all_px, 0.03);  // the noise is 0.05 px: a lower figure would be overfitting
+    EXPECT_LT(synth::angle_deg(got.mirror_normal, truth.mirror_normal), 0.15);
+    EXPECT_NEAR(got.mirror_distance_mm, truth.mirror_distance_mm, 0.5);
+    EXPECT_NEAR(got.K(0, 0) / truth.K(0, 0), 1, 0.0015);
+    EXPECT_NEAR(got.K(1, 1) / truth.K(1, 1), 1, 0.0015);
+    EXPECT_NEAR(got.K(0, 2), truth.K(0, 2), 2.0);
+    EXPECT_NEAR(got.K(1, 2), truth.K(1, 2), 2.0);
+    ASSERT_GE(r.result.frames.size(), 30u);
+    for (const FrameResult& f : r.result.frames) {
+      double rot, t;
+      synth::pose_error(f.camera_from_target, scene.camera_from_target[f.index], &rot, &t);
+      EXPECT_LT(rot, 0.2);
+      EXPECT_LT(t, 1.5);
+      Eigen::Matrix4d head = scene.camera_from_target[f.index] * layout.target_from_head;
+      synth::pose_error(f.camera_from_head, head, &rot, &t);
+      EXPECT_LT(t, 2.0);  // 40–60 mm lever arm from the target to the head origin
+    }
+    EXPECT_GT(r.result.coverage_direct, 0.05);
+    EXPECT_GT(r.result.coverage_mirror, 0.05);
+    // Triangulated test points through the calibrated rig.
+    double sum = 0;
+    int n = 0;
+    for (int i = 0; i < 200; ++i) {
+      Eigen::Vector3d x(-80 + 0.4 * i, -30 + 0.3 * (i % 50), 540 + 0.2 * i);
+      Rig::Projection p = truth.project(x);
+      if (!p.direct_valid || !p.mirror_valid) continue;
+      Rig::Triangulation t = got.triangulate(p.direct, p.mirror);
+      sum += (t.x_in_camera - x).squaredNorm();
+      ++n;
+    }
+    ASSERT_GT(n, 50);
+    EXPECT_LT(std::sqrt(sum / n), 1.5);  // the mirror normal dominates: 0.1° ≈ 1 mm here
+    // The baseline ran on the same detections and did not beat us on the mirror.
+    ASSERT_TRUE(r.result.baseline.ok) << r.result.baseline.why;
+    EXPECT_GT(r.result.baseline.frames, 20);
+    const double base_angle = synth::angle_deg(r.result.baseline.implied_normal, truth.mirror_normal);
+    EXPECT_LT(synth::angle_deg(got.mirror_normal, truth.mirror_normal), base_angle + 1e-3);
+  }
+}
+
+TEST(Calibrate, ExactCornersGiveTheExactRig) {
+  Rig truth = synth::make_rig(45);
+  TargetLayout layout = synth::make_layout();
+  synth::Scene scene = synth::make_scene(truth, layout, 12, 0.0, 21);
+  CalibOptions opt;
+  opt.baseline = false;
+  Outcome r = run(scene.frames, layout, truth, opt);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_LT(r.result.rig.rms_all_px, 1e-6);
+  EXPECT_LT(synth::angle_deg(r.result.rig.mirror_normal, truth.mirror_normal), 1e-5);
+  EXPECT_NEAR(r.result.rig.mirror_distance_mm, truth.mirror_distance_mm, 1e-4);
+  EXPECT_NEAR(r.result.rig.K(0, 2), truth.K(0, 2), 1e-4);
+}
+
+TEST(Calibrate, FixedIntrinsicsStayFixed) {
+  Rig truth = synth::make_rig(45);
+  TargetLayout layout = synth::make_layout();
+  synth::Scene scene = synth::make_scene(truth, layout, 5, 0.1, 3);
+  Outcome r = run(scene.frames, layout, truth, {}, &truth);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_DOUBLE_EQ(r.result.rig.K(0, 0), truth.K(0, 0));
+  EXPECT_DOUBLE_EQ(r.result.rig.dist[0], truth.dist[0]);
+  EXPECT_LT(synth::angle_deg(r.result.rig.mirror_normal, truth.mirror_normal), 0.2);
+}
+
+TEST(Calibrate, RejectsFramesWithTooFewTagsOrLargeResiduals) {
+  Rig truth = synth::make_rig(45);
+  TargetLayout layout = synth::make_layout();
+  synth::Scene scene = synth::make_scene(truth, layout, 30, 0.05, 5);
+  // Frame 3: only one direct tag left. Frame 7: mirror corners displaced by 12 px (a bad frame).
+  auto& f3 = scene.frames[3].tags;
+  int direct_seen = 0;
+  std::vector<TagDetection> kept;
+  for (const TagDetection& t : f3)
+    if (t.view != TagView::kDirect || direct_seen++ < 1) kept.push_back(t);
+  f3 = kept;
+  for (TagDetection& t : scene.frames[7].tags)
+    if (t.view == TagView::kMirror)
+      for (auto& c : t.corners) c += cv::Point2d(10, -6);
+  Outcome r = run(scene.frames, layout, truth);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  std::map<int, std::string> why;
+  for (const Rejection& j : r.result.rejected) why[j.index] = j.why;
+  ASSERT_TRUE(why.count(3));
+  EXPECT_NE(why[3].find("too few tags"), std::string::npos) << why[3];
+  ASSERT_TRUE(why.count(7));
+  EXPECT_NE(why[7].find("large residual"), std::string::npos) << why[7];
+  EXPECT_LT(synth::angle_deg(r.result.rig.mirror_normal, truth.mirror_normal), 0.2);
+  EXPECT_LT(r.result.rig.rms_all_px, 0.08);
+}
+
+TEST(Calibrate, BadInputIsRefusedWithAReason) {
+  Rig truth = synth::make_rig(45);
+  TargetLayout layout = synth::make_layout();
+  synth::Scene scene = synth::make_scene(truth, layout, 20, 0.1, 9);
+  auto expect_refused = [&](const std::vector<FrameTags>& frames, const std::string& needle,
+                            const TargetLayout& L) {
+    Outcome r = run(frames, L, truth);
+    EXPECT_FALSE(r.status.ok());
+    EXPECT_EQ(r.status.exit_code(), 2) << r.status.message;
+    EXPECT_NE(r.status.message.find(needle), std::string::npos) << r.status.message;
+  };
+  // No tags at all.
+  std::vector<FrameTags> empty = scene.frames;
+  for (auto& f : empty) f.tags.clear();
+  expect_refused(empty, "no AprilTags", layout);
+  // Tags only in the direct view.
+  std::vector<FrameTags> direct_only = scene.frames;
+  for (auto& f : direct_only)
+    std::erase_if(f.tags, [](const TagDetection& t) { return t.view == TagView::kMirror; });
+  expect_refused(direct_only, "mirror view is empty or the split is wrong", layout);
+  // One pose repeated.
+  std::vector<FrameTags> still(10, scene.frames[0]);
+  for (int i = 0; i < 10; ++i) still[i].index = i;
+  expect_refused(still, "degenerate", layout);
+  // A layout that knows none of the ids.
+  TargetLayout other = TargetLayout::grid(2, 2, 12, 4, 100);
+  expect_refused(scene.frames, "wrong layout", other);
+}
+
+TEST(Calibrate, MirrorFromPosesInvertsTheReflection) {
+  Rig rig = synth::make_rig(44);
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
+  T.block<3, 1>(0, 3) = Eigen::Vector3d(-50, 10, 560);
+  Eigen::Matrix4d S = Eigen::Vector4d(1, -1, 1, 1).asDiagonal();
+  Eigen::Matrix4d reflected = rig.reflection() * T * S;  // proper: det(D) det(S) = +1
+  Eigen::Vector3d n;
+  double d;
+  ASSERT_TRUE(mirror_from_poses(T, reflected, &n, &d));
+  EXPECT_LT((n - rig.mirror_normal).norm(), 1e-9);
+  EXPECT_NEAR(d, rig.mirror_distance_mm, 1e-9);
+}
+
+}  // namespace
+}  // namespace mother::calib
