@@ -26,7 +26,8 @@ bool is_truth_json(const std::string& path) {
   char buf[4096] = {};
   f.read(buf, sizeof buf - 1);
   const std::string head(buf);
-  return head.find("\"rig\"") != std::string::npos || head.find("\"articulator_names\"") != std::string::npos;
+  return head.find("\"rig\"") != std::string::npos ||
+         head.find("\"articulator_names\"") != std::string::npos;
 }
 
 int run(const Args& a) {
@@ -44,8 +45,13 @@ int run(const Args& a) {
     if (a.rig.empty()) return apps::fail(2, cmd, "a recording needs --rig rig.yaml");
     if (!have_labels) return apps::fail(2, cmd, "a recording needs --labels LABELS");
     calib::Rig rig;
-    capture::Status s = calib::Rig::load(a.rig, &rig);
+    // Development only: a simulator truth JSON's true rig stands in for a calibrated rig.yaml.
+    const bool truth_rig = a.rig.size() > 5 && a.rig.substr(a.rig.size() - 5) == ".json";
+    model::Truth rig_truth;
+    capture::Status s =
+        truth_rig ? model::load_truth(a.rig, &rig_truth) : calib::Rig::load(a.rig, &rig);
     if (!s.ok()) return apps::fail(2, cmd, s.message);
+    if (truth_rig) rig = rig_truth.rig, rig_truth.frames.clear();
     model::HeadBeads ref;
     std::string log;
     if (!a.head_beads.empty()) {
@@ -59,10 +65,11 @@ int run(const Args& a) {
         s = model::load_truth(a.names_from, &names);
         if (!s.ok()) return apps::fail(2, cmd, s.message);
       }
-      s = model::head_beads_from_calibration(a.calib_rec, rig, layout, {}, a.names_from.empty() ? nullptr : &names,
-                                             &ref, &log);
+      s = model::head_beads_from_calibration(a.calib_rec, rig, layout, {},
+                                             a.names_from.empty() ? nullptr : &names, &ref, &log);
     } else {
-      return apps::fail(2, cmd, "a recording needs --head-beads FILE or --calib-rec REC --layout FILE");
+      return apps::fail(2, cmd,
+                        "a recording needs --head-beads FILE or --calib-rec REC --layout FILE");
     }
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     s = model::measure_recording(a.input, rig, ref, &labels, {}, "", &pf, &log);
@@ -74,7 +81,8 @@ int run(const Args& a) {
     capture::Status s = model::load_truth(a.input, &t);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     pf.rigid = t.rigid;
-    for (const model::TruthFrame& f : t.frames) pf.frames.push_back({f.index, "", f.points, f.camera_from_head});
+    for (const model::TruthFrame& f : t.frames)
+      pf.frames.push_back({f.index, "", f.points, f.camera_from_head});
     source = "truth";
   } else {
     capture::Status s = model::load_points(a.input, &pf);
@@ -89,7 +97,8 @@ int run(const Args& a) {
   opt.leave_one_out = !a.no_loo;
   model::FaceModel m;
   model::BuildReport r;
-  if (!model::build_model(postures, pf.rigid, opt, &m, &r, &why)) return apps::fail(2, cmd, a.input + ": " + why);
+  if (!model::build_model(postures, pf.rigid, opt, &m, &r, &why))
+    return apps::fail(2, cmd, a.input + ": " + why);
   capture::Status s = m.save(a.out);
   if (!s.ok()) return apps::fail(1, cmd, s.message);
 
@@ -97,10 +106,13 @@ int run(const Args& a) {
   j["source"] = source;
   j["postures"] = int(postures.size());
   j["parameter_names"] = model::parameter_names();
-  j["variance"] = {{"steps", r.variance}, {"total", r.variance_total}, {"imputed_values", r.imputed_values},
+  j["variance"] = {{"steps", r.variance},
+                   {"total", r.variance_total},
+                   {"imputed_values", r.imputed_values},
                    {"em_iterations", r.em_iterations}};
   nlohmann::json lc = nlohmann::json::array();
-  for (const auto& c : r.loadings) lc.push_back({{"name", c.name}, {"ok", c.ok}, {"detail", c.detail}});
+  for (const auto& c : r.loadings)
+    lc.push_back({{"name", c.name}, {"ok", c.ok}, {"detail", c.detail}});
   j["loadings"] = lc;
   j["lip_rank"] = r.lip_rank;
   if (r.loo_rmse_mm >= 0) {
@@ -109,7 +121,8 @@ int run(const Args& a) {
     for (size_t i = 0; i < postures.size(); ++i) per[postures[i].name] = r.loo_per_posture_mm[i];
     j["loo_per_posture_mm"] = per;
   }
-  j["jaw"] = {{"condyle_in_head", {m.jaw.condyle_in_head.x(), m.jaw.condyle_in_head.y(), m.jaw.condyle_in_head.z()}},
+  j["jaw"] = {{"condyle_in_head",
+               {m.jaw.condyle_in_head.x(), m.jaw.condyle_in_head.y(), m.jaw.condyle_in_head.z()}},
               {"rms_mm", m.jaw.rms_mm}};
   int counts[3] = {0, 0, 0};
   for (const auto& p : postures)
@@ -141,7 +154,8 @@ int run(const Args& a) {
                 r.loadings[k].ok ? "" : "   (loadings do not match the label)");
   std::printf("%-16s %7.1f %%\n", "total", 100 * r.variance_total);
   if (r.loo_rmse_mm >= 0) std::printf("leave-one-out reconstruction: %.3f mm RMS\n", r.loo_rmse_mm);
-  if (j.contains("errors_mm")) std::printf("measured vs truth (mm RMS): %s\n", j["errors_mm"].dump().c_str());
+  if (j.contains("errors_mm"))
+    std::printf("measured vs truth (mm RMS): %s\n", j["errors_mm"].dump().c_str());
   if (!a.report.empty()) {
     std::ofstream o(a.report);
     o << j.dump(2) << "\n";
@@ -151,17 +165,21 @@ int run(const Args& a) {
 }
 
 void setup(CLI::App& root, apps::Runner* run_out) {
-  auto* c = root.add_subcommand("build-model", "Build the 6-parameter articulatory model (guided PCA)");
+  auto* c =
+      root.add_subcommand("build-model", "Build the 6-parameter articulatory model (guided PCA)");
   auto a = std::make_shared<Args>();
-  c->add_option("input", a->input, "points.json, a simulator truth JSON, or a corpus recording (.mkv)")
+  c->add_option("input", a->input,
+                "points.json, a simulator truth JSON, or a corpus recording (.mkv)")
       ->required();
   c->add_option("--labels", a->labels, "Labels YAML: the postures' central frames");
   c->add_option("--out", a->out, "Model file to write (model.yaml)")->required();
   c->add_option("--report", a->report, "Report JSON (variance, loadings, leave-one-out, errors)");
   c->add_option("--truth", a->truth, "Truth JSON: adds errors_mm of the points against it");
   c->add_option("--rig", a->rig, "rig.yaml (recording input)");
-  c->add_option("--head-beads", a->head_beads, "Bead reference in the head frame (recording input)");
-  c->add_option("--calib-rec", a->calib_rec, "Calibration recording: bead reference (recording input)");
+  c->add_option("--head-beads", a->head_beads,
+                "Bead reference in the head frame (recording input)");
+  c->add_option("--calib-rec", a->calib_rec,
+                "Calibration recording: bead reference (recording input)");
   c->add_option("--layout", a->layout, "Target layout YAML (with --calib-rec)");
   c->add_option("--names-from", a->names_from, "Truth JSON whose first posture names the beads");
   c->add_flag("--no-loo", a->no_loo, "Skip the leave-one-out figure");

@@ -67,8 +67,8 @@ int run_calibrate(const CalibrateCmd& o) {
   for (const std::string& rec : o.recordings) {
     cv::Size this_size;
     int skipped = 0;
-    s = detect_recording(rec, &detector, o.split.empty() ? nullptr : &split_arg,
-                         int(frames.size()), &frames, &this_size, say, &skipped);
+    s = detect_recording(rec, &detector, o.split.empty() ? nullptr : &split_arg, int(frames.size()),
+                         &frames, &this_size, say, &skipped);
     if (!s.ok()) return fail(2, cmd, s.message);
     if (size.area() && this_size != size)
       return fail(2, cmd, rec + ": frame size differs from the first recording's");
@@ -81,12 +81,14 @@ int run_calibrate(const CalibrateCmd& o) {
   const capture::SplitGeometry split =
       o.split.empty() ? capture::SplitGeometry::halves(size.width, size.height) : split_arg;
   if (!o.intrinsics.empty() && fixed.image_size != size)
-    return fail(2, cmd, o.intrinsics + ": intrinsics are for " + std::to_string(fixed.image_size.width) +
-                            "x" + std::to_string(fixed.image_size.height) + " frames, the recordings are " +
-                            std::to_string(size.width) + "x" + std::to_string(size.height));
+    return fail(2, cmd,
+                o.intrinsics + ": intrinsics are for " + std::to_string(fixed.image_size.width) +
+                    "x" + std::to_string(fixed.image_size.height) + " frames, the recordings are " +
+                    std::to_string(size.width) + "x" + std::to_string(size.height));
 
   CalibResult res;
-  s = calibrate(frames, layout, size, split, copt, &res, o.intrinsics.empty() ? nullptr : &fixed, say);
+  s = calibrate(frames, layout, size, split, copt, &res, o.intrinsics.empty() ? nullptr : &fixed,
+                say);
   if (!s.ok()) return fail(s.exit_code(), cmd, s.message);
   s = res.rig.save(o.out);
   if (!s.ok()) return fail(1, cmd, s.message);
@@ -100,7 +102,8 @@ int run_calibrate(const CalibrateCmd& o) {
   }
   if (!o.report.empty()) {
     ReportInputs in{o.recordings, o.layout, o.intrinsics};
-    s = write_text(o.report, report_json(res, in, have_truth ? &ours : nullptr, have_truth ? &base : nullptr));
+    s = write_text(
+        o.report, report_json(res, in, have_truth ? &ours : nullptr, have_truth ? &base : nullptr));
     if (!s.ok()) return fail(1, cmd, s.message);
   }
   if (!o.plot.empty()) {
@@ -118,8 +121,8 @@ int run_calibrate(const CalibrateCmd& o) {
       << "  RMS px: direct " << g.rms_direct_px << ", mirror " << g.rms_mirror_px << ", all "
       << g.rms_all_px << "\n"
       << "  fx " << g.K(0, 0) << " fy " << g.K(1, 1) << " cx " << g.K(0, 2) << " cy " << g.K(1, 2)
-      << "\n  dist " << g.dist[0] << " " << g.dist[1] << " " << g.dist[2] << " " << g.dist[3]
-      << " " << g.dist[4] << "\n";
+      << "\n  dist " << g.dist[0] << " " << g.dist[1] << " " << g.dist[2] << " " << g.dist[3] << " "
+      << g.dist[4] << "\n";
   out.precision(5);
   out << "  mirror n (" << g.mirror_normal.x() << ", " << g.mirror_normal.y() << ", "
       << g.mirror_normal.z() << "), d " << g.mirror_distance_mm << " mm\n";
@@ -127,11 +130,13 @@ int run_calibrate(const CalibrateCmd& o) {
   out << "  coverage: direct " << 100 * res.coverage_direct << " %, mirror "
       << 100 * res.coverage_mirror << " %\n";
   if (res.baseline.ok)
-    out << "  baseline (" << res.baseline.method << "): RMS px direct " << res.baseline.rms_direct_px
-        << ", mirror " << res.baseline.rms_mirror_px << ", all " << res.baseline.rms_px << "\n";
+    out << "  baseline (" << res.baseline.method << "): RMS px direct "
+        << res.baseline.rms_direct_px << ", mirror " << res.baseline.rms_mirror_px << ", all "
+        << res.baseline.rms_px << "\n";
   else if (copt.baseline)
     out << "  baseline: not run (" << res.baseline.why << ")\n";
-  for (const Rejection& j : res.rejected) out << "  rejected frame " << j.index << ": " << j.why << "\n";
+  for (const Rejection& j : res.rejected)
+    out << "  rejected frame " << j.index << ": " << j.why << "\n";
   if (have_truth) out << "vs truth " << o.truth << ":\n" << figures_table(ours, base);
   std::cout << out.str();
   return 0;
@@ -141,7 +146,8 @@ void setup(CLI::App& root, Runner* run) {
   auto* cmd = root.add_subcommand("calibrate", "Calibrate the mirror rig from AprilTag recordings");
   auto o = std::make_shared<CalibrateCmd>();
   cmd->add_option("recordings", o->recordings, "Calibration recordings (.mkv)")->required();
-  cmd->add_option("--layout", o->layout, "Target layout YAML (e.g. fixtures/target.yaml)")->required();
+  cmd->add_option("--layout", o->layout, "Target layout YAML (e.g. fixtures/target.yaml)")
+      ->required();
   cmd->add_option("--out", o->out, "Rig file to write (OpenCV YAML)")->required();
   cmd->add_option("--report", o->report, "Report JSON to write");
   cmd->add_option("--intrinsics", o->intrinsics, "Rig file whose K and dist are kept fixed");
@@ -150,8 +156,13 @@ void setup(CLI::App& root, Runner* run) {
   cmd->add_option("--split", o->split, "Views as x,y,w,h:x,y,w,h (direct:mirror); default halves");
   cmd->add_option("--decimate", o->detector.quad_decimate, "AprilTag quad_decimate (1..4)");
   cmd->add_option("--min-margin", o->detector.min_decision_margin, "Minimum decision margin");
+  cmd->add_option("--gamma", o->detector.linearize_gamma,
+                  "Linearise grey levels with this gamma before detection (1 = off)");
   cmd->add_option("--min-tags", o->calib.min_tags_direct, "Minimum tags in the direct view");
   cmd->add_flag("--estimate-k3", o->calib.estimate_k3, "Estimate k3 too (wide lenses)");
+  cmd->add_flag("--square-pixels", o->calib.square_pixels, "Estimate one focal length (fy = fx)");
+  cmd->add_flag("--fix-principal-point", o->calib.fix_principal_point,
+                "Keep the principal point at the image centre");
   cmd->add_flag("--no-baseline", o->no_baseline, "Skip the two-free-cameras baseline");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   *run = [o] { return run_calibrate(*o); };

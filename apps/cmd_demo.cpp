@@ -85,9 +85,9 @@ RunResult run_stream(const std::string& spec, const SourceOptions& opt, double m
 void print_row(std::ostream& os, const std::string& name, const RunResult& r) {
   os << std::left << std::setw(22) << name << std::right << std::setw(5)
      << fourcc_to_string(r.info.fourcc) << std::setw(6) << r.info.width << "x" << std::left
-     << std::setw(5) << r.info.height << std::right << std::setw(8) << r.stats.delivered
-     << std::setw(8) << r.stats.driver_dropped << std::setw(8) << r.stats.consumer_dropped
-     << std::setw(8) << r.stats.corrupt << std::setw(9) << std::fixed << std::setprecision(1)
+     << std::setw(5) << r.info.height << std::right << std::setw(9) << r.stats.delivered
+     << std::setw(10) << r.stats.driver_dropped << std::setw(10) << r.stats.consumer_dropped
+     << std::setw(9) << r.stats.corrupt << std::setw(9) << std::fixed << std::setprecision(1)
      << r.stats.fps << std::setw(9) << std::setprecision(2) << r.consumer_ms << "\n";
 }
 
@@ -109,14 +109,16 @@ int run_demo(const DemoOptions& o) {
 
   std::ostringstream table;
   table << std::left << std::setw(22) << "stream" << std::right << std::setw(5) << "fmt"
-        << std::setw(12) << "size" << std::setw(8) << "frames" << std::setw(8) << "drv-drop"
-        << std::setw(8) << "con-drop" << std::setw(8) << "corrupt" << std::setw(9) << "fps"
+        << std::setw(12) << "size" << std::setw(9) << "frames" << std::setw(10) << "drv-drop"
+        << std::setw(10) << "con-drop" << std::setw(9) << "corrupt" << std::setw(9) << "fps"
         << std::setw(9) << "ms/frame"
         << "\n";
   int rc = 0;
   for (const auto& [name, spec] : streams) {
     std::cerr << "demo: replaying " << spec << " through the fake V4L2 device...\n";
-    RunResult r = run_stream(spec, {}, 60, o.out_dir, name);
+    SourceOptions replay;
+    replay.paced = true;  // at the recorded timestamps, as the camera delivered them
+    RunResult r = run_stream(spec, replay, 60, o.out_dir, name);
     if (!r.status.ok()) {
       std::cerr << "demo: " << name << ": " << r.status.message << "\n";
       rc = 1;

@@ -13,15 +13,20 @@ namespace {
 using namespace mother;
 
 struct Args {
-  std::string rec, rig, labels, out, draw, calib_rec, layout, head_beads, write_head_beads, names_from,
-      truth;
+  std::string rec, rig, labels, out, draw, calib_rec, layout, head_beads, write_head_beads,
+      names_from, truth;
 };
 
 int run(const Args& a) {
   const std::string cmd = "measure";
   calib::Rig rig;
-  capture::Status s = calib::Rig::load(a.rig, &rig);
+  // Development only: a simulator truth JSON's true rig stands in for a calibrated rig.yaml.
+  const bool truth_rig = a.rig.size() > 5 && a.rig.substr(a.rig.size() - 5) == ".json";
+  model::Truth rig_truth;
+  capture::Status s =
+      truth_rig ? model::load_truth(a.rig, &rig_truth) : calib::Rig::load(a.rig, &rig);
   if (!s.ok()) return apps::fail(2, cmd, s.message);
+  if (truth_rig) rig = rig_truth.rig, rig_truth.frames.clear();
   model::Labels labels;
   if (!a.labels.empty()) {
     s = model::load_labels(a.labels, &labels);
@@ -32,7 +37,8 @@ int run(const Args& a) {
   if (!a.head_beads.empty()) {
     s = model::HeadBeads::load(a.head_beads, &ref);
   } else if (!a.calib_rec.empty()) {
-    if (a.layout.empty()) return apps::fail(2, cmd, "--calib-rec needs --layout (the target's YAML)");
+    if (a.layout.empty())
+      return apps::fail(2, cmd, "--calib-rec needs --layout (the target's YAML)");
     calib::TargetLayout layout;
     s = calib::TargetLayout::load(a.layout, &layout);
     if (!s.ok()) return apps::fail(2, cmd, s.message);
@@ -44,7 +50,8 @@ int run(const Args& a) {
     s = model::head_beads_from_calibration(a.calib_rec, rig, layout, {},
                                            a.names_from.empty() ? nullptr : &names, &ref, &log);
   } else {
-    return apps::fail(2, cmd, "give --calib-rec REC --layout FILE or --head-beads FILE (bead reference)");
+    return apps::fail(2, cmd,
+                      "give --calib-rec REC --layout FILE or --head-beads FILE (bead reference)");
   }
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   if (!a.write_head_beads.empty()) {
@@ -52,7 +59,8 @@ int run(const Args& a) {
     if (!s.ok()) return apps::fail(1, cmd, s.message);
   }
   model::PointsFile pf;
-  s = model::measure_recording(a.rec, rig, ref, a.labels.empty() ? nullptr : &labels, {}, a.draw, &pf, &log);
+  s = model::measure_recording(a.rec, rig, ref, a.labels.empty() ? nullptr : &labels, {}, a.draw,
+                               &pf, &log);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   std::cerr << log;
   s = model::save_points(a.out, pf);
@@ -63,14 +71,17 @@ int run(const Args& a) {
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     std::vector<model::PointSet> meas, tru;
     for (const model::MeasuredFrame& f : pf.frames)
-      if (const model::TruthFrame* tf = t.frame(f.index)) meas.push_back(f.points), tru.push_back(tf->points);
+      if (const model::TruthFrame* tf = t.frame(f.index))
+        meas.push_back(f.points), tru.push_back(tf->points);
     const char* names[3] = {"beads", "lips", "incisors"};
     std::printf("measured vs truth over %zu frames:", meas.size());
     for (int g = 0; g < 3; ++g) {
       int n = 0;
       const double v = model::rms_distance(meas, tru, model::PointGroup(g), &n);
-      if (n) std::printf("  %s %.3f mm (%d points)", names[g], v, n);
-      else std::printf("  %s none measured", names[g]);
+      if (n)
+        std::printf("  %s %.3f mm (%d points)", names[g], v, n);
+      else
+        std::printf("  %s none measured", names[g]);
     }
     std::printf("\n");
   }

@@ -31,11 +31,14 @@ int run(const Args& a) {
               m.imputed_values);
   std::printf("%-16s %9s %12s\n", "parameter", "variance", "scale (mm)");
   for (int k = 0; k < model::kParams; ++k)
-    std::printf("%-16s %7.1f %% %12.3f\n", model::parameter_names()[k].c_str(), 100 * m.variance[k], m.scale[k]);
+    std::printf("%-16s %7.1f %% %12.3f\n", model::parameter_names()[k].c_str(), 100 * m.variance[k],
+                m.scale[k]);
   std::printf("%-16s %7.1f %%\n", "total", 100 * m.variance_total);
-  std::printf("mesh: %zu lip quads, %zu sewing triangles, %zu skin triangles; jaw condyle (%.1f, %.1f, %.1f) mm\n",
-              m.topology.quads.size(), m.topology.sewing.size(), m.topology.skin.size(),
-              m.jaw.condyle_in_head.x(), m.jaw.condyle_in_head.y(), m.jaw.condyle_in_head.z());
+  std::printf(
+      "mesh: %zu lip quads, %zu sewing triangles, %zu skin triangles; jaw condyle (%.1f, %.1f, "
+      "%.1f) mm\n",
+      m.topology.quads.size(), m.topology.sewing.size(), m.topology.skin.size(),
+      m.jaw.condyle_in_head.x(), m.jaw.condyle_in_head.y(), m.jaw.condyle_in_head.z());
   for (const auto& c : model::check_loadings(m.basis))
     std::printf("  %-16s %s  %s\n", c.name.c_str(), c.ok ? "ok  " : "MISMATCH", c.detail.c_str());
   if (a.out.empty()) return 0;

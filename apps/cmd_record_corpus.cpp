@@ -28,11 +28,11 @@ struct Args {
 const std::vector<std::pair<std::string, std::string>>& stimuli() {
   static const std::vector<std::pair<std::string, std::string>> s = [] {
     std::vector<std::pair<std::string, std::string>> v;
-    const char* vowels[][2] = {{"a", "[a] as in 'patte'"},  {"E", "[ɛ] as in 'père'"},
-                               {"e", "[e] as in 'été'"},    {"i", "[i] as in 'si'"},
-                               {"W", "[œ] as in 'peur'"},   {"Y", "[ø] as in 'peu'"},
-                               {"y", "[y] as in 'pu'"},     {"O", "[ɔ] as in 'porte'"},
-                               {"o", "[o] as in 'pot'"},    {"u", "[u] as in 'pou'"}};
+    const char* vowels[][2] = {{"a", "[a] as in 'patte'"}, {"E", "[ɛ] as in 'père'"},
+                               {"e", "[e] as in 'été'"},   {"i", "[i] as in 'si'"},
+                               {"W", "[œ] as in 'peur'"},  {"Y", "[ø] as in 'peu'"},
+                               {"y", "[y] as in 'pu'"},    {"O", "[ɔ] as in 'porte'"},
+                               {"o", "[o] as in 'pot'"},   {"u", "[u] as in 'pou'"}};
     for (auto& p : vowels) v.push_back({p[0], std::string("hold the vowel ") + p[1]});
     for (const char* ctx : {"a", "i", "u"})
       for (const char* c : {"p", "t", "k", "f", "s", "S", "r", "l"}) {
@@ -46,7 +46,8 @@ const std::vector<std::pair<std::string, std::string>>& stimuli() {
 
 int run(const Args& a) {
   const std::string cmd = "record-corpus";
-  if (!(a.seconds > 0.2 && a.seconds <= 30)) return apps::fail(2, cmd, "--seconds must be in (0.2, 30]");
+  if (!(a.seconds > 0.2 && a.seconds <= 30))
+    return apps::fail(2, cmd, "--seconds must be in (0.2, 30]");
   std::unique_ptr<capture::FrameSource> src;
   capture::SourceOptions so;
   so.paced = false;  // replays and patterns as fast as they come (a camera paces itself)
@@ -84,8 +85,8 @@ int run(const Args& a) {
         if (!s.ok()) {
           w.close();
           return apps::fail(s.is_end() ? 2 : s.exit_code(), cmd,
-                            a.source + ": the source ended before stimulus '" + st[i].first + "' (" +
-                                s.message + ")");
+                            a.source + ": the source ended before stimulus '" + st[i].first +
+                                "' (" + s.message + ")");
         }
         clip.push_back(std::move(f));
       }
@@ -100,7 +101,8 @@ int run(const Args& a) {
         s = w.write(f);
         if (!s.ok()) return apps::fail(1, cmd, s.message);
       }
-      labels.segments.push_back({st[i].first, written, written + clip_frames - 1, written + clip_frames / 2});
+      labels.segments.push_back(
+          {st[i].first, written, written + clip_frames - 1, written + clip_frames / 2});
       written += clip_frames;
       break;
     }

@@ -23,7 +23,8 @@ int run_simulate(const SimulateArgs& a) {
   const std::string cmd = "simulate";
   if (!a.write_layout.empty()) {
     std::string why;
-    if (!sim::save_layout(a.write_layout, sim::TargetLayout::standard(), &why)) return apps::fail(1, cmd, why);
+    if (!sim::save_layout(a.write_layout, sim::TargetLayout::standard(), &why))
+      return apps::fail(1, cmd, why);
     if (a.scene.empty()) return 0;
   }
   if (a.scene.empty()) return apps::fail(2, cmd, "no scene file given");
@@ -50,7 +51,8 @@ int run_simulate(const SimulateArgs& a) {
   if (a.head_motion >= 0) scene.head_motion.scale = a.head_motion;
   if (!a.format.empty()) {
     scene.rig.sensor.fourcc = capture::fourcc_from_string(a.format);
-    if (scene.rig.sensor.fourcc != capture::kFourccMJPG && scene.rig.sensor.fourcc != capture::kFourccYUYV)
+    if (scene.rig.sensor.fourcc != capture::kFourccMJPG &&
+        scene.rig.sensor.fourcc != capture::kFourccYUYV)
       return apps::fail(2, cmd, "--format '" + a.format + "': expected MJPG or YUYV");
   }
   if (a.frames > 0) scene.frames = a.frames;
@@ -66,8 +68,8 @@ int run_simulate(const SimulateArgs& a) {
   sim::SimulateStats st;
   if (!sim::simulate(scene, o, &st, &why)) return apps::fail(1, cmd, why);
   if (!a.quiet)
-    std::cerr << "simulate " << scene.name << ": " << st.frames << " frames, " << st.bytes << " bytes in "
-              << st.seconds << " s (" << st.fps << " fps) -> " << a.out << "\n";
+    std::cerr << "simulate " << scene.name << ": " << st.frames << " frames, " << st.bytes
+              << " bytes in " << st.seconds << " s (" << st.fps << " fps) -> " << a.out << "\n";
   return 0;
 }
 
@@ -79,7 +81,8 @@ void setup(CLI::App& root, mother::apps::Runner* run) {
   cmd->add_option("--truth", a->truth, "Truth JSON to write");
   cmd->add_option("--labels", a->labels, "Labels YAML to write (speech scenes)");
   cmd->add_option("--png", a->png, "Snapshot PNG of one frame (direct + mirror)");
-  cmd->add_option("--snapshot-frame", a->snapshot_frame, "Frame written by --png (default: middle)");
+  cmd->add_option("--snapshot-frame", a->snapshot_frame,
+                  "Frame written by --png (default: middle)");
   cmd->add_option("--seed", a->seed, "Noise / head motion seed (overrides the scene)");
   cmd->add_option("--size", a->size, "Image size WxH (intrinsics scale with it)");
   cmd->add_option("--fps", a->fps, "Frame rate");
@@ -88,8 +91,10 @@ void setup(CLI::App& root, mother::apps::Runner* run) {
   cmd->add_option("--head-motion", a->head_motion, "Head motion amplitude scale (0 = still)");
   cmd->add_option("--format", a->format, "MJPG or YUYV");
   cmd->add_option("--frames", a->frames, "Number of frames (default: the script's length)");
-  cmd->add_option("--threads", a->threads, "Render threads (output does not depend on it)")->check(CLI::Range(1, 16));
-  cmd->add_option("--write-layout", a->write_layout, "Write the standard bite-plane target layout YAML");
+  cmd->add_option("--threads", a->threads, "Render threads (output does not depend on it)")
+      ->check(CLI::Range(1, 16));
+  cmd->add_option("--write-layout", a->write_layout,
+                  "Write the standard bite-plane target layout YAML");
   cmd->add_flag("--quiet", a->quiet, "No progress line");
   *run = [a] { return run_simulate(*a); };
 }

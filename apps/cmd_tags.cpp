@@ -49,8 +49,11 @@ int run_tags(const TagsCmd& o) {
       o.whole ? det.detect_whole(gray) : det.detect_views(gray, capture::MirrorSplit(g));
 
   if (o.json) {
-    nlohmann::json j = {{"input", o.input}, {"frame", o.frame}, {"width", gray.cols},
-                        {"height", gray.rows}, {"whole", o.whole}};
+    nlohmann::json j = {{"input", o.input},
+                        {"frame", o.frame},
+                        {"width", gray.cols},
+                        {"height", gray.rows},
+                        {"whole", o.whole}};
     nlohmann::json arr = nlohmann::json::array();
     for (const TagDetection& t : tags) {
       nlohmann::json c = nlohmann::json::array();
@@ -89,7 +92,8 @@ int run_tags(const TagsCmd& o) {
       cv::rectangle(img, cv::Rect(g.mirror.x, g.mirror.y, g.mirror.w, g.mirror.h), {40, 140, 230});
     }
     for (const TagDetection& t : tags) {
-      const cv::Scalar col = t.view == TagView::kMirror ? cv::Scalar(40, 140, 230) : cv::Scalar(40, 200, 40);
+      const cv::Scalar col =
+          t.view == TagView::kMirror ? cv::Scalar(40, 140, 230) : cv::Scalar(40, 200, 40);
       for (int k = 0; k < 4; ++k)
         cv::line(img, t.corners[k], t.corners[(k + 1) % 4], col, 1, cv::LINE_AA);
       cv::circle(img, t.corners[0], 3, {0, 0, 255}, 1, cv::LINE_AA);  // corner 0 (bottom-left)
@@ -109,13 +113,16 @@ void setup(CLI::App& root, Runner* run) {
   auto* cmd = root.add_subcommand("tags", "Detect the AprilTags of an image or a recording frame");
   auto o = std::make_shared<TagsCmd>();
   cmd->add_option("input", o->input, "Image (PNG, JPEG, ...) or recording (.mkv)")->required();
-  cmd->add_option("--frame", o->frame, "Frame of a recording (0-based)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--frame", o->frame, "Frame of a recording (0-based)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--whole", o->whole, "Detect on the unsplit image (photos of printed tags)");
   cmd->add_flag("--json", o->json, "Machine-readable output");
   cmd->add_option("--draw", o->draw, "Write an overlay picture (PNG)");
   cmd->add_option("--split", o->split, "Views as x,y,w,h:x,y,w,h (direct:mirror); default halves");
   cmd->add_option("--decimate", o->detector.quad_decimate, "AprilTag quad_decimate (1..4)");
   cmd->add_option("--min-margin", o->detector.min_decision_margin, "Minimum decision margin");
+  cmd->add_option("--gamma", o->detector.linearize_gamma,
+                  "Linearise grey levels with this gamma before detection (1 = off)");
   *run = [o] { return run_tags(*o); };
 }
 MOTHER_COMMAND(38, setup);

@@ -28,7 +28,8 @@ void BM_RenderFrame(benchmark::State& state) {
   TruthFrame t;
   int i = 0;
   for (auto _ : state) sim.render(i++ % 169, &bgr, &t);
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -43,20 +44,23 @@ void BM_RenderAndEncodeMjpeg(benchmark::State& state) {
     sim.render(i++ % 169, &bgr, &t);
     encode_frame(bgr, mother::capture::kFourccMJPG, 85, &f);
   }
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderAndEncodeMjpeg)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_CalibFrameWithTarget(benchmark::State& state) {
   Scene s;
   std::string why;
-  if (!load_scene(std::string(MOTHER_SOURCE_DIR) + "/fixtures/scenes/calib.yaml", &s, &why)) std::abort();
+  if (!load_scene(std::string(MOTHER_SOURCE_DIR) + "/fixtures/scenes/calib.yaml", &s, &why))
+    std::abort();
   FrameSimulator sim(s, 2);
   cv::Mat bgr;
   TruthFrame t;
   int i = 0;
   for (auto _ : state) sim.render(i++ % 75, &bgr, &t);
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_CalibFrameWithTarget)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -67,7 +71,8 @@ void BM_ImencodeBaseline(benchmark::State& state) {
   sim.render(40, &bgr, nullptr);
   std::vector<uint8_t> buf;
   for (auto _ : state) cv::imencode(".jpg", bgr, buf, {cv::IMWRITE_JPEG_QUALITY, 85});
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ImencodeBaseline)->Unit(benchmark::kMillisecond)->UseRealTime();
 

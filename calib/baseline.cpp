@@ -12,6 +12,17 @@
 
 namespace mother::calib {
 
+Eigen::Matrix4d pose_from_rvec_tvec(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
+  cv::Matx33d R;
+  cv::Rodrigues(rvec, R);
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) T(r, c) = R(r, c);
+    T(r, 3) = tvec[r];
+  }
+  return T;
+}
+
 cv::Point2d BaselineResult::to_view2(cv::Point2d full) const {
   return {double(mirror_roi.x + mirror_roi.w - 1) - full.x, full.y - mirror_roi.y};
 }
@@ -58,7 +69,8 @@ struct StereoPoseCost {
     if (R) {
       Tp x2[3];
       for (int r = 0; r < 3; ++r)
-        x2[r] = Tp((*R)(r, 0)) * xc[0] + Tp((*R)(r, 1)) * xc[1] + Tp((*R)(r, 2)) * xc[2] + Tp((*T)[r]);
+        x2[r] =
+            Tp((*R)(r, 0)) * xc[0] + Tp((*R)(r, 1)) * xc[1] + Tp((*R)(r, 2)) * xc[2] + Tp((*T)[r]);
       for (int r = 0; r < 3; ++r) xc[r] = x2[r];
     }
     Tp in[4], di[5];
@@ -191,8 +203,8 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size i
       b.method = "cv::stereoCalibrate on the tags seen in both views";
       b.frames = int(os.size());
       cv::Mat R, T, E, F, per_view;
-      b.rms_px = cv::stereoCalibrate(os, s1, s2, K1, D1, K2, D2, image_size, R, T, E, F,
-                                     per_view, flags);
+      b.rms_px =
+          cv::stereoCalibrate(os, s1, s2, K1, D1, K2, D2, image_size, R, T, E, F, per_view, flags);
       double e1 = 0, e2 = 0, n = 0;
       for (int i = 0; i < per_view.rows; ++i) {
         const double m = double(os[i].size());
@@ -210,9 +222,10 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size i
       // camera: both cameras' intrinsics, a free 6-DOF camera2_from_camera1 and every frame's
       // pose, plain least squares (as stereoCalibrate), started from calibrateCamera per view
       // and the median of the per-frame relative poses (stereoCalibrate's own start).
-      b.method = "two free cameras: calibrateCamera per view, then stereoCalibrate's joint "
-                 "least squares over all corners (no tag is seen in both views, which "
-                 "cv::stereoCalibrate requires)";
+      b.method =
+          "two free cameras: calibrateCamera per view, then stereoCalibrate's joint "
+          "least squares over all corners (no tag is seen in both views, which "
+          "cv::stereoCalibrate requires)";
       b.frames = int(frames.size());
       std::vector<double> rel[6];
       std::vector<std::array<double, 6>> poses(frames.size());
@@ -325,13 +338,15 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size i
     double pose[6] = {rvec[0], rvec[1], rvec[2], tvec[0], tvec[1], tvec[2]};
     ceres::Problem problem;
     for (size_t i = 0; i < o1[f].size(); ++i)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<StereoPoseCost, 2, 6>(new StereoPoseCost(
-                                   i1[f][i], o1[f][i], in1, b.dist1.val, nullptr, nullptr)),
-                               nullptr, pose);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<StereoPoseCost, 2, 6>(
+              new StereoPoseCost(i1[f][i], o1[f][i], in1, b.dist1.val, nullptr, nullptr)),
+          nullptr, pose);
     for (size_t i = 0; i < o2[f].size(); ++i)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<StereoPoseCost, 2, 6>(new StereoPoseCost(
-                                   i2[f][i], o2[f][i], in2, b.dist2.val, &b.R, &b.T)),
-                               nullptr, pose);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<StereoPoseCost, 2, 6>(
+              new StereoPoseCost(i2[f][i], o2[f][i], in2, b.dist2.val, &b.R, &b.T)),
+          nullptr, pose);
     ceres::Solver::Options so;
     so.logging_type = ceres::SILENT;
     so.max_num_iterations = 50;

@@ -36,17 +36,6 @@ bool CalibOptions::check(std::string* why) const {
   return true;
 }
 
-Eigen::Matrix4d pose_from_rvec_tvec(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
-  cv::Matx33d R;
-  cv::Rodrigues(rvec, R);
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) T(r, c) = R(r, c);
-    T(r, 3) = tvec[r];
-  }
-  return T;
-}
-
 bool mirror_from_poses(const Eigen::Matrix4d& cft, const Eigen::Matrix4d& cfr, Eigen::Vector3d* n,
                        double* d) {
   const Eigen::Matrix3d S = Eigen::Vector3d(1, -1, 1).asDiagonal();
@@ -79,9 +68,11 @@ struct WorkFrame {
 };
 
 struct DirectCost {
-  DirectCost(cv::Point2d px, cv::Point3d X) : u(px.x), v(px.y), X{X.x, X.y, X.z} {}
+  DirectCost(cv::Point2d px, cv::Point3d X, bool square)  // square: fy := fx
+      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square) {}
   template <typename T>
-  bool operator()(const T* intr, const T* dist, const T* pose, T* res) const {
+  bool operator()(const T* intr_in, const T* dist, const T* pose, T* res) const {
+    const T intr[4] = {intr_in[0], sq ? intr_in[0] : intr_in[1], intr_in[2], intr_in[3]};
     T Xt[3] = {T(X[0]), T(X[1]), T(X[2])}, xc[3], uv[2];
     ceres::AngleAxisRotatePoint(pose, Xt, xc);
     for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
@@ -91,13 +82,16 @@ struct DirectCost {
     return true;
   }
   double u, v, X[3];
+  bool sq;
 };
 
 struct MirrorCost {
-  MirrorCost(cv::Point2d px, cv::Point3d X) : u(px.x), v(px.y), X{X.x, X.y, X.z} {}
+  MirrorCost(cv::Point2d px, cv::Point3d X, bool square)
+      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square) {}
   template <typename T>
-  bool operator()(const T* intr, const T* dist, const T* n, const T* d, const T* pose,
+  bool operator()(const T* intr_in, const T* dist, const T* n, const T* d, const T* pose,
                   T* res) const {
+    const T intr[4] = {intr_in[0], sq ? intr_in[0] : intr_in[1], intr_in[2], intr_in[3]};
     T Xt[3] = {T(X[0]), T(X[1]), T(X[2])}, xc[3], xr[3], uv[2];
     ceres::AngleAxisRotatePoint(pose, Xt, xc);
     for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
@@ -108,6 +102,7 @@ struct MirrorCost {
     return true;
   }
   double u, v, X[3];
+  bool sq;
 };
 
 struct Params {
@@ -146,18 +141,20 @@ void frame_rms(const Params& p, WorkFrame* f) {
 
 void solve(const CalibOptions& opt, bool fix_intrinsics, Params* p, std::vector<WorkFrame>* frames,
            std::string* summary) {
+  const bool square = opt.square_pixels && !fix_intrinsics;
+  if (square) p->intr[1] = p->intr[0];
   ceres::Problem problem;
   ceres::LossFunction* loss = new ceres::HuberLoss(opt.huber_px);
   ceres::Problem::Options po;
   for (WorkFrame& f : *frames) {
     for (size_t i = 0; i < f.obj[0].size(); ++i)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<DirectCost, 2, 4, 5, 6>(new DirectCost(f.px[0][i], f.obj[0][i])),
-          loss, p->intr, p->dist, f.pose);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DirectCost, 2, 4, 5, 6>(
+                                   new DirectCost(f.px[0][i], f.obj[0][i], square)),
+                               loss, p->intr, p->dist, f.pose);
     for (size_t i = 0; i < f.obj[1].size(); ++i)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<MirrorCost, 2, 4, 5, 3, 1, 6>(new MirrorCost(f.px[1][i], f.obj[1][i])),
-          loss, p->intr, p->dist, p->n, &p->d, f.pose);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MirrorCost, 2, 4, 5, 3, 1, 6>(
+                                   new MirrorCost(f.px[1][i], f.obj[1][i], square)),
+                               loss, p->intr, p->dist, p->n, &p->d, f.pose);
   }
   // One loss shared by all blocks: the Problem owns it and deletes it once.
   problem.SetManifold(p->n, new ceres::SphereManifold<3>());
@@ -169,6 +166,10 @@ void solve(const CalibOptions& opt, bool fix_intrinsics, Params* p, std::vector<
     if (!opt.estimate_tangential) fixed.insert(fixed.end(), {2, 3});
     if (!opt.estimate_k3) fixed.push_back(4);
     if (!fixed.empty()) problem.SetManifold(p->dist, new ceres::SubsetManifold(5, fixed));
+    std::vector<int> fixed_k;
+    if (opt.square_pixels) fixed_k.push_back(1);
+    if (opt.fix_principal_point) fixed_k.insert(fixed_k.end(), {2, 3});
+    if (!fixed_k.empty()) problem.SetManifold(p->intr, new ceres::SubsetManifold(4, fixed_k));
   }
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
@@ -181,6 +182,7 @@ void solve(const CalibOptions& opt, bool fix_intrinsics, Params* p, std::vector<
   ceres::Solver::Summary s;
   ceres::Solve(so, &problem, &s);
   if (summary) *summary = s.BriefReport();
+  if (square) p->intr[1] = p->intr[0];
   for (WorkFrame& f : *frames) frame_rms(*p, &f);
 }
 
@@ -242,9 +244,8 @@ bool init_intrinsics(const std::vector<WorkFrame>& frames, const TargetLayout& l
       p->intr[3] = K.at<double>(1, 2);
       for (int i = 0; i < 5; ++i) p->dist[i] = i < int(dist.total()) ? dist.at<double>(i) : 0;
       p->dist[2] = p->dist[3] = p->dist[4] = 0;
-      *note = "intrinsics start from " + std::to_string(obj.size()) +
-              " planar tag groups: fx " + fmt(p->intr[0], 1) + " fy " + fmt(p->intr[1], 1) +
-              " rms " + fmt(rms) + " px";
+      *note = "intrinsics start from " + std::to_string(obj.size()) + " planar tag groups: fx " +
+              fmt(p->intr[0], 1) + " fy " + fmt(p->intr[1], 1) + " rms " + fmt(rms) + " px";
       return true;
     } catch (const cv::Exception&) {
       continue;
@@ -300,9 +301,8 @@ double coverage(const std::vector<WorkFrame>& frames, int view, const capture::P
 }  // namespace
 
 Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout,
-                 cv::Size image_size, const capture::SplitGeometry& split,
-                 const CalibOptions& opt, CalibResult* result, const Rig* intrinsics,
-                 const Progress& progress) {
+                 cv::Size image_size, const capture::SplitGeometry& split, const CalibOptions& opt,
+                 CalibResult* result, const Rig* intrinsics, const Progress& progress) {
   auto say = [&](const std::string& m) {
     if (progress) progress(m);
   };
@@ -364,12 +364,13 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     say("warning: " + res.warnings.back());
   }
   if (any_mirror == 0)
-    return Status::Error(Status::kBadInput,
-                         "tags were found only in the direct view, never in the mirror view "
-                         "(mirror rectangle [" + std::to_string(split.mirror.x) + ", " +
-                             std::to_string(split.mirror.y) + ", " + std::to_string(split.mirror.w) +
-                             ", " + std::to_string(split.mirror.h) +
-                             "]): the mirror view is empty or the split is wrong");
+    return Status::Error(
+        Status::kBadInput,
+        "tags were found only in the direct view, never in the mirror view "
+        "(mirror rectangle [" +
+            std::to_string(split.mirror.x) + ", " + std::to_string(split.mirror.y) + ", " +
+            std::to_string(split.mirror.w) + ", " + std::to_string(split.mirror.h) +
+            "]): the mirror view is empty or the split is wrong");
   if (any_direct == 0)
     return Status::Error(Status::kBadInput,
                          "tags were found only in the mirror view, never in the direct view: the "
@@ -384,9 +385,9 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
                                                   "): wrong layout file?");
   }
   if (frames.empty())
-    return Status::Error(Status::kBadInput,
-                         "no frame shows enough tags in both views (" + res.rejected.front().why +
-                             " in frame " + std::to_string(res.rejected.front().index) + ")");
+    return Status::Error(Status::kBadInput, "no frame shows enough tags in both views (" +
+                                                res.rejected.front().why + " in frame " +
+                                                std::to_string(res.rejected.front().index) + ")");
 
   // 2. Blur: tags much less sharp than the typical frame.
   if (opt.blur_ratio > 0 && frames.size() >= 3) {
@@ -396,9 +397,8 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     std::vector<WorkFrame> kept;
     for (WorkFrame& f : frames) {
       if (f.sharpness < opt.blur_ratio * med)
-        res.rejected.push_back({f.index, "blurred: tag sharpness " + fmt(f.sharpness, 1) +
-                                             " < " + fmt(opt.blur_ratio, 2) + " x median " +
-                                             fmt(med, 1)});
+        res.rejected.push_back({f.index, "blurred: tag sharpness " + fmt(f.sharpness, 1) + " < " +
+                                             fmt(opt.blur_ratio, 2) + " x median " + fmt(med, 1)});
       else
         kept.push_back(std::move(f));
     }
@@ -428,6 +428,12 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     say(note);
   }
 
+  if (!fixed && opt.fix_principal_point) {
+    p.intr[2] = (image_size.width - 1) / 2.0;
+    p.intr[3] = (image_size.height - 1) / 2.0;
+  }
+  if (!fixed && opt.square_pixels) p.intr[0] = p.intr[1] = (p.intr[0] + p.intr[1]) / 2;
+
   // 4. Direct poses by PnP.
   {
     std::vector<WorkFrame> kept;
@@ -447,13 +453,11 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
   // 5. Degeneracy: orientations must vary for intrinsics to be observable.
   double spread = 0;
   {
-    const Eigen::Matrix3d R0 = params_to_pose(frames[0].pose).topLeftCorner<3, 3>();
     std::vector<Eigen::Matrix3d> Rs;
     for (const WorkFrame& f : frames) Rs.push_back(params_to_pose(f.pose).topLeftCorner<3, 3>());
     for (size_t i = 0; i < Rs.size(); ++i)
       for (size_t j = i + 1; j < Rs.size(); ++j)
         spread = std::max(spread, Eigen::AngleAxisd(Rs[i].transpose() * Rs[j]).angle());
-    (void)R0;
   }
   spread *= 180 / M_PI;
   if (!fixed && (frames.size() < 3 || spread < opt.min_rotation_spread_deg))
@@ -461,7 +465,8 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
         Status::kBadInput,
         "degenerate input: " + std::to_string(frames.size()) + " usable frame(s) whose target " +
             "orientations differ by at most " + fmt(spread, 2) + " deg (need >= 3 frames and " +
-            fmt(opt.min_rotation_spread_deg, 1) + " deg): focal length, principal point and "
+            fmt(opt.min_rotation_spread_deg, 1) +
+            " deg): focal length, principal point and "
             "distortion are not observable from one pose. Move the head between frames, or pass "
             "--intrinsics");
 
@@ -486,8 +491,8 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     n.normalize();
     for (int i = 0; i < 3; ++i) p.n[i] = n[i];
     p.d = median(ds);
-    say("mirror start from " + std::to_string(ds.size()) + " frames: n = (" + fmt(n.x(), 4) +
-        ", " + fmt(n.y(), 4) + ", " + fmt(n.z(), 4) + "), d = " + fmt(p.d, 1) + " mm");
+    say("mirror start from " + std::to_string(ds.size()) + " frames: n = (" + fmt(n.x(), 4) + ", " +
+        fmt(n.y(), 4) + ", " + fmt(n.z(), 4) + "), d = " + fmt(p.d, 1) + " mm");
   }
   auto to_rig = [&](const Params& q) {
     Rig r;
@@ -507,14 +512,15 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     solve(opt, fixed, &p, &frames, &summary);
     std::vector<double> rms;
     for (const WorkFrame& f : frames) rms.push_back(f.rms_all);
-    const double med = median(rms), limit = std::max(opt.max_frame_rms_px, opt.outlier_factor * med);
+    const double med = median(rms),
+                 limit = std::max(opt.max_frame_rms_px, opt.outlier_factor * med);
     say("refinement " + std::to_string(round + 1) + ": " + std::to_string(frames.size()) +
         " frames, median frame RMS " + fmt(med) + " px (" + summary + ")");
     std::vector<WorkFrame> kept;
     for (WorkFrame& f : frames) {
       if (f.rms_all > limit)
-        res.rejected.push_back({f.index, "large residual: RMS " + fmt(f.rms_all) + " px > " +
-                                             fmt(limit) + " px"});
+        res.rejected.push_back(
+            {f.index, "large residual: RMS " + fmt(f.rms_all) + " px > " + fmt(limit) + " px"});
       else
         kept.push_back(std::move(f));
     }
@@ -575,8 +581,8 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
       bf.push_back(std::move(b));
     }
     res.baseline = run_baseline(bf, image_size, split, res.start);
-    say(res.baseline.ok ? "baseline (stereoCalibrate): RMS " + fmt(res.baseline.rms_px) + " px on " +
-                              std::to_string(res.baseline.frames) + " frames"
+    say(res.baseline.ok ? "baseline (stereoCalibrate): RMS " + fmt(res.baseline.rms_px) +
+                              " px on " + std::to_string(res.baseline.frames) + " frames"
                         : "baseline failed: " + res.baseline.why);
   }
   *result = std::move(res);

@@ -36,10 +36,10 @@ namespace mother::calib {
 
 // Detections of one frame.
 struct FrameTags {
-  int index = 0;                    // frame index over all input recordings, in order
-  std::string source;               // recording it came from
-  int frame_in_source = 0;          // index inside that recording
-  std::vector<TagDetection> tags;   // both views, full-frame pixels
+  int index = 0;                   // frame index over all input recordings, in order
+  std::string source;              // recording it came from
+  int frame_in_source = 0;         // index inside that recording
+  std::vector<TagDetection> tags;  // both views, full-frame pixels
 };
 
 struct CalibOptions {
@@ -50,11 +50,15 @@ struct CalibOptions {
   double max_frame_rms_px = 1.0;  // reject frames with RMS above max(this, outlier_factor×median)
   double outlier_factor = 4.0;    // ... relative to the median frame RMS
   bool estimate_k3 = false;       // k3 free (wide lenses) or fixed at its start value (0)
-  bool estimate_tangential = true;  // p1, p2 free
+  bool estimate_tangential = true;   // p1, p2 free
+  bool square_pixels = false;        // fy = fx (one focal length): fewer unknowns for small targets
+  bool fix_principal_point = false;  // (cx, cy) at the image centre: when the target covers a
+                                     // small part of the frame, the principal point trades
+                                     // against the mirror and poses (several px, measured)
   double min_rotation_spread_deg = 4;  // degenerate below this spread of target orientations
-  int max_iterations = 200;       // Ceres iterations per solve
-  int threads = 2;                // Ceres threads
-  bool baseline = true;           // also run cv::stereoCalibrate as the baseline
+  int max_iterations = 200;            // Ceres iterations per solve
+  int threads = 2;                     // Ceres threads
+  bool baseline = true;                // also run cv::stereoCalibrate as the baseline
 
   bool check(std::string* why) const;
 };
@@ -76,19 +80,19 @@ struct Rejection {
 // stereoCalibrate when tags are seen in both views, else its objective over all corners.
 struct BaselineResult {
   bool ok = false;
-  std::string why;                    // when !ok
-  std::string method;                 // which of the two formulations ran (see baseline.hpp)
-  double rms_px = 0;                  // stereoCalibrate's RMS (both cameras)
+  std::string why;     // when !ok
+  std::string method;  // which of the two formulations ran (see baseline.hpp)
+  double rms_px = 0;   // stereoCalibrate's RMS (both cameras)
   double rms_direct_px = 0, rms_mirror_px = 0;
-  int frames = 0;                     // frames with common tags
-  cv::Matx33d K1, K2;                 // K2 in flipped-view pixels
+  int frames = 0;      // frames with common tags
+  cv::Matx33d K1, K2;  // K2 in flipped-view pixels
   cv::Vec<double, 5> dist1, dist2;
-  cv::Matx33d R;                      // x_view2 = R x_cam1 + T
+  cv::Matx33d R;  // x_view2 = R x_cam1 + T
   cv::Vec3d T;
-  capture::PixelRect mirror_roi;      // for mapping full-frame mirror pixels to view 2
+  capture::PixelRect mirror_roi;            // for mapping full-frame mirror pixels to view 2
   Eigen::Vector3d implied_normal{1, 0, 0};  // mirror plane implied by (R, T), camera 1 frame
   double implied_distance_mm = 0;
-  std::vector<int> frame_index;       // per baseline frame: FrameTags::index
+  std::vector<int> frame_index;                     // per baseline frame: FrameTags::index
   std::vector<Eigen::Matrix4d> camera_from_target;  // per baseline frame (camera 1)
 
   // Camera 2 pixel from a full-frame mirror pixel.
@@ -99,14 +103,14 @@ struct BaselineResult {
 
 struct CalibResult {
   Rig rig;
-  std::vector<FrameResult> frames;      // used frames, in index order
-  std::vector<Rejection> rejected;      // with reasons
+  std::vector<FrameResult> frames;                  // used frames, in index order
+  std::vector<Rejection> rejected;                  // with reasons
   double coverage_direct = 0, coverage_mirror = 0;  // fraction of a 10×10 grid per view
   int corners_direct = 0, corners_mirror = 0;       // corner observations used
   std::vector<cv::Point2d> corners_px[2];           // [direct, mirror] used corners, full frame
-  std::vector<std::string> warnings;    // unknown ids etc.
+  std::vector<std::string> warnings;                // unknown ids etc.
   BaselineResult baseline;
-  Rig start;                            // the closed-form start (before refinement)
+  Rig start;  // the closed-form start (before refinement)
 };
 
 using Progress = std::function<void(const std::string&)>;

@@ -11,9 +11,12 @@ namespace mother::calib {
 
 const char* tag_view_name(TagView v) {
   switch (v) {
-    case TagView::kDirect: return "direct";
-    case TagView::kMirror: return "mirror";
-    default: return "whole";
+    case TagView::kDirect:
+      return "direct";
+    case TagView::kMirror:
+      return "mirror";
+    default:
+      return "whole";
   }
 }
 
@@ -30,6 +33,8 @@ bool DetectorOptions::check(std::string* why) const {
   if (max_hamming < 0 || max_hamming > 2) return bad("max_hamming must be in 0..2");
   if (!(min_decision_margin >= 0 && min_decision_margin <= 255))
     return bad("min_decision_margin must be in 0..255");
+  if (!(linearize_gamma >= 1 && linearize_gamma <= 3))
+    return bad("linearize_gamma must be in 1..3");
   if (subpix_half_window < 0 || subpix_half_window > 10)
     return bad("subpix_half_window must be in 0..10");
   return true;
@@ -37,6 +42,8 @@ bool DetectorOptions::check(std::string* why) const {
 
 // RAII over the detector and its family (the family must outlive the detector).
 struct TagDetector::Impl {
+  cv::Mat lut;  // gamma linearisation (empty when off)
+  cv::Mat linear;
   apriltag_family_t* family = nullptr;
   apriltag_detector_t* detector = nullptr;
   ~Impl() {
@@ -55,6 +62,12 @@ TagDetector::TagDetector(const DetectorOptions& options)
   impl_->detector->refine_edges = options.refine_edges;
   impl_->detector->decode_sharpening = options.decode_sharpening;
   impl_->detector->nthreads = options.nthreads;
+  if (options.linearize_gamma > 1) {
+    impl_->lut.create(1, 256, CV_8U);
+    for (int v = 0; v < 256; ++v)
+      impl_->lut.at<uint8_t>(v) =
+          cv::saturate_cast<uint8_t>(255 * std::pow(v / 255.0, options.linearize_gamma));
+  }
 }
 
 TagDetector::~TagDetector() = default;
@@ -88,6 +101,10 @@ double tag_sharpness(const cv::Mat& gray, const std::array<cv::Point2f, 4>& c) {
 std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagView view,
                                                     const capture::ViewMap& map) {
   cv::Mat gray = to_gray8(view_in);
+  if (!impl_->lut.empty()) {
+    cv::LUT(gray, impl_->lut, impl_->linear);
+    gray = impl_->linear;
+  }
   image_u8_t im{gray.cols, gray.rows, int32_t(gray.step[0]), gray.data};
   zarray_t* found = apriltag_detector_detect(impl_->detector, &im);
   std::vector<TagDetection> out;
@@ -97,15 +114,18 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     if (det->hamming > options_.max_hamming || det->decision_margin < options_.min_decision_margin)
       continue;
     std::array<cv::Point2f, 4> c;
-    for (int k = 0; k < 4; ++k) c[k] = {float(det->p[k][0]), float(det->p[k][1])};
+    // AprilTag 3.3 reports pixel-edge coordinates (the top-left pixel's centre is (0.5, 0.5));
+    // ours put pixel centres at integers. Measured on area-sampled renders: exactly +½ px.
+    for (int k = 0; k < 4; ++k) c[k] = {float(det->p[k][0] - 0.5), float(det->p[k][1] - 0.5)};
     if (options_.subpix_half_window > 0) {
       double side = 0;
       for (int k = 0; k < 4; ++k) side += cv::norm(c[k] - c[(k + 1) % 4]) / 4;
       int half = std::min(options_.subpix_half_window, int(side / 10));
       if (half >= 1) {
         std::vector<cv::Point2f> v(c.begin(), c.end());
-        cv::cornerSubPix(gray, v, cv::Size(half, half), cv::Size(-1, -1),
-                         cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.005));
+        cv::cornerSubPix(
+            gray, v, cv::Size(half, half), cv::Size(-1, -1),
+            cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.005));
         // Keep apriltag's corner when the refinement wandered (not a clean corner there).
         for (int k = 0; k < 4; ++k)
           if (cv::norm(v[k] - c[k]) < 1.5) c[k] = v[k];
@@ -118,13 +138,12 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     t.decision_margin = det->decision_margin;
     t.sharpness = tag_sharpness(gray, c);
     for (int k = 0; k < 4; ++k) t.corners[k] = map.to_full({c[k].x, c[k].y});
-    t.center = map.to_full({det->c[0], det->c[1]});
+    t.center = map.to_full({det->c[0] - 0.5, det->c[1] - 0.5});
     out.push_back(t);
   }
   apriltag_detections_destroy(found);
-  std::sort(out.begin(), out.end(), [](const TagDetection& a, const TagDetection& b) {
-    return a.id < b.id;
-  });
+  std::sort(out.begin(), out.end(),
+            [](const TagDetection& a, const TagDetection& b) { return a.id < b.id; });
   return out;
 }
 
@@ -133,8 +152,10 @@ std::vector<TagDetection> TagDetector::detect_views(const cv::Mat& gray,
   const capture::PixelRect& d = split.geometry().direct;
   cv::Mat direct = gray(cv::Rect(d.x, d.y, d.w, d.h)), mirror;
   split.mirror_view(gray, &mirror);
-  std::vector<TagDetection> out = detect_image(direct, TagView::kDirect, split.map(capture::ViewKind::kDirect));
-  std::vector<TagDetection> m = detect_image(mirror, TagView::kMirror, split.map(capture::ViewKind::kMirror));
+  std::vector<TagDetection> out =
+      detect_image(direct, TagView::kDirect, split.map(capture::ViewKind::kDirect));
+  std::vector<TagDetection> m =
+      detect_image(mirror, TagView::kMirror, split.map(capture::ViewKind::kMirror));
   out.insert(out.end(), m.begin(), m.end());
   return out;
 }

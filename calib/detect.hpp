@@ -17,6 +17,9 @@
 // reversed relative to the direct view (clockwise instead of counter-clockwise). Layouts must
 // list corners in this identity order.
 //
+// AprilTag reports pixel-edge coordinates; they are shifted by −½ px to OpenCV's pixel-centre
+// convention here.
+//
 // Pitfalls: a detector is not thread-safe (one per thread; nthreads parallelises inside);
 // quad_decimate > 1 is faster but costs corner accuracy; tags need a white margin.
 #pragma once
@@ -32,16 +35,24 @@
 namespace mother::calib {
 
 struct DetectorOptions {
-  double quad_decimate = 1.0;   // 1..4: detect quads on a decimated image; 2 ≈ 2.7× faster,
-                                // less accurate and misses small tags
-  double quad_sigma = 0.0;      // 0..2 px: Gaussian blur before quad detection (noisy images)
-  bool refine_edges = true;     // snap quad edges to strong gradients (keep on)
+  double quad_decimate = 1.0;       // 1..4: detect quads on a decimated image; 2 ≈ 2.7× faster,
+                                    // less accurate and misses small tags
+  double quad_sigma = 0.0;          // 0..2 px: Gaussian blur before quad detection (noisy images)
+  bool refine_edges = true;         // snap quad edges to strong gradients (keep on)
   double decode_sharpening = 0.25;  // 0..1: sharpen the decoded bits (helps blurry small tags)
-  int nthreads = 2;             // 1..64 worker threads inside the detector
-  int max_hamming = 1;          // 0..2: accepted bit errors; 2 raises false positives
+  int nthreads = 2;                 // 1..64 worker threads inside the detector
+  int max_hamming = 1;              // 0..2: accepted bit errors; 2 raises false positives
   double min_decision_margin = 25;  // 0..255: reject weak decodes (photos: ~20, renders: ~40+)
-  int subpix_half_window = 2;   // 0 = off; else cornerSubPix half-window in px, capped to 1/10
-                                // of the tag side so the window never reaches the data bits
+  double linearize_gamma = 1.5;     // 1..3, 1 = off; grey levels are mapped v ↦ 255 (v/255)^γ
+                                    // before detection. Cameras (and the simulator) encode light
+                                    // with a gamma, so a blurred edge's midpoint moves to the dark
+                                    // side and black squares shrink: −0.15 px on the simulator's
+                                    // renders at γ = 1 (off), −0.02 px at 1.5, +0.14 px at 2.2
+                                    // (measured). Tune per camera with a printed target
+  int subpix_half_window = 0;       // 0 = off; else cornerSubPix half-window in px (capped to 1/10
+                                    // of the tag side). Off: on L-shaped tag corners cornerSubPix
+                               // is biased ~0.2–0.4 px inward (measured), apriltag's edge fit
+                               // is not
 
   bool check(std::string* why) const;
 };

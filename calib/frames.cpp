@@ -30,7 +30,8 @@ Status detect_recording(const std::string& path, TagDetector* detector,
       continue;
     }
     if (!splitter) {
-      capture::SplitGeometry g = split ? *split : capture::SplitGeometry::halves(gray.cols, gray.rows);
+      capture::SplitGeometry g =
+          split ? *split : capture::SplitGeometry::halves(gray.cols, gray.rows);
       std::string why;
       if (!g.check(gray.cols, gray.rows, &why))
         return Status::Error(Status::kBadInput, path + ": " + why);
@@ -46,13 +47,11 @@ Status detect_recording(const std::string& path, TagDetector* detector,
     f.frame_in_source = i;
     f.tags = detector->detect_views(gray, *splitter);
     out->push_back(std::move(f));
-    if (progress && index % 10 == 0)
-      progress(path + ": " + std::to_string(index) + " frames read");
+    if (progress && index % 10 == 0) progress(path + ": " + std::to_string(index) + " frames read");
   }
   if (!s.is_end()) return Status::Error(Status::kBadInput, s.message);
   if (index == 0) return Status::Error(Status::kBadInput, path + ": the recording has no frames");
-  if (!splitter)
-    return Status::Error(Status::kBadInput, path + ": no frame could be decoded");
+  if (!splitter) return Status::Error(Status::kBadInput, path + ": no frame could be decoded");
   if (skipped) *skipped = bad;
   return Status::Ok();
 }
@@ -65,8 +64,7 @@ Status load_gray(const std::string& path, int frame, cv::Mat* gray) {
   if (ext != ".mkv" && ext != ".webm" && ext != ".avi" && ext != ".mp4") {
     cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
     if (!img.empty()) {
-      if (frame != 0)
-        return Status::Error(Status::kBadInput, path + ": an image has only frame 0");
+      if (frame != 0) return Status::Error(Status::kBadInput, path + ": an image has only frame 0");
       *gray = img;
       return Status::Ok();
     }
@@ -74,8 +72,8 @@ Status load_gray(const std::string& path, int frame, cv::Mat* gray) {
   capture::RecordingReader reader;
   Status s = reader.open(path);
   if (!s.ok())
-    return Status::Error(Status::kBadInput, path + ": neither an image nor a readable recording (" +
-                                                s.message + ")");
+    return Status::Error(Status::kBadInput,
+                         path + ": neither an image nor a readable recording (" + s.message + ")");
   capture::Frame f;
   capture::Decoder dec;
   for (int i = 0; i <= frame; ++i) {

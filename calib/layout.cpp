@@ -10,7 +10,8 @@ namespace mother::calib {
 
 Eigen::Vector3d TagGeometry::center() const {
   return (corners_in_target[0] + corners_in_target[1] + corners_in_target[2] +
-          corners_in_target[3]) / 4;
+          corners_in_target[3]) /
+         4;
 }
 
 Eigen::Vector3d TagGeometry::normal() const {
@@ -65,7 +66,8 @@ bool TargetLayout::check(std::string* why) const {
   if (tags.empty()) return bad("the layout has no tags");
   std::set<int> ids;
   for (const TagGeometry& t : tags) {
-    if (t.id < 0 || t.id >= 587) return bad("tag id " + std::to_string(t.id) + " is not a tag36h11 id");
+    if (t.id < 0 || t.id >= 587)
+      return bad("tag id " + std::to_string(t.id) + " is not a tag36h11 id");
     if (!ids.insert(t.id).second) return bad("tag id " + std::to_string(t.id) + " appears twice");
     for (int k = 0; k < 4; ++k) {
       double e = (t.corners_in_target[(k + 1) % 4] - t.corners_in_target[k]).norm();
@@ -121,7 +123,8 @@ capture::Status TargetLayout::load(const std::string& path, TargetLayout* layout
     if (root["family"]) L.family = root["family"].as<std::string>();
     for (const char* key : {"tag_size_mm", "tag_size"})
       if (root[key]) L.tag_size_mm = root[key].as<double>();
-    if (root["target_from_head"]) L.target_from_head = mat4(root["target_from_head"], "target_from_head");
+    if (root["target_from_head"])
+      L.target_from_head = mat4(root["target_from_head"], "target_from_head");
     const YAML::Node tags = root["tags"];
     if (!tags || !tags.IsSequence())
       return capture::Status::Error(capture::Status::kBadInput,
@@ -152,7 +155,8 @@ capture::Status TargetLayout::load(const std::string& path, TargetLayout* layout
       L.tags.push_back(g);
     }
   } catch (const YAML::BadFile&) {
-    return capture::Status::Error(capture::Status::kBadInput, path + ": cannot read the layout file");
+    return capture::Status::Error(capture::Status::kBadInput,
+                                  path + ": cannot read the layout file");
   } catch (const std::exception& e) {
     return capture::Status::Error(capture::Status::kBadInput, path + ": " + e.what());
   }
@@ -175,7 +179,8 @@ TargetLayout TargetLayout::grid(int rows, int cols, double tag_mm, double gap_mm
       g.size_mm = tag_mm;
       // Target axes = print axes: x right, y down, z into the paper (a camera looks along +z).
       const Eigen::Vector3d ctr(c * pitch + h, r * pitch + h, 0);
-      for (int k = 0; k < 4; ++k) g.corners_in_target[k] = ctr + Eigen::Vector3d(sx[k] * h, sy[k] * h, 0);
+      for (int k = 0; k < 4; ++k)
+        g.corners_in_target[k] = ctr + Eigen::Vector3d(sx[k] * h, sy[k] * h, 0);
       L.tags.push_back(g);
     }
   return L;

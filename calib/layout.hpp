@@ -40,8 +40,8 @@ namespace mother::calib {
 
 struct TagGeometry {
   int id = -1;
-  double size_mm = 0;                                  // black-square edge
-  std::array<Eigen::Vector3d, 4> corners_in_target;    // apriltag p[k] order, mm
+  double size_mm = 0;                                // black-square edge
+  std::array<Eigen::Vector3d, 4> corners_in_target;  // apriltag p[k] order, mm
   Eigen::Vector3d center() const;
   // Outward normal (toward whoever can read the tag).
   Eigen::Vector3d normal() const;

@@ -95,11 +95,12 @@ std::string report_json(const CalibResult& r, const ReportInputs& in, const Trut
   j["frames"] = fr;
   j["coverage"] = {{"direct", r.coverage_direct}, {"mirror", r.coverage_mirror}, {"grid", "10x10"}};
   j["warnings"] = r.warnings;
-  j["start"] = {{"K", mat(r.start.K)},
-                {"mirror",
-                 {{"normal", {r.start.mirror_normal.x(), r.start.mirror_normal.y(),
-                              r.start.mirror_normal.z()}},
-                  {"distance_mm", r.start.mirror_distance_mm}}}};
+  j["start"] = {
+      {"K", mat(r.start.K)},
+      {"mirror",
+       {{"normal",
+         {r.start.mirror_normal.x(), r.start.mirror_normal.y(), r.start.mirror_normal.z()}},
+        {"distance_mm", r.start.mirror_distance_mm}}}};
   const BaselineResult& b = r.baseline;
   if (b.ok) {
     j["baseline"] = {
@@ -110,8 +111,7 @@ std::string report_json(const CalibResult& r, const ReportInputs& in, const Trut
         {"dist", vec(b.dist1)},
         {"K_mirror_view", mat(b.K2)},
         {"dist_mirror_view", vec(b.dist2)},
-        {"mirror_view_from_camera",
-         {{"R", mat(b.R)}, {"T", {b.T[0], b.T[1], b.T[2]}}}},
+        {"mirror_view_from_camera", {{"R", mat(b.R)}, {"T", {b.T[0], b.T[1], b.T[2]}}}},
         {"mirror",
          {{"normal", {b.implied_normal.x(), b.implied_normal.y(), b.implied_normal.z()}},
           {"distance_mm", b.implied_distance_mm}}}};
@@ -163,13 +163,13 @@ Status write_plot(const std::string& path, const CalibResult& r) {
     };
     bar(f.rms_direct_px, x0 + 1, kDirect);
     bar(f.rms_mirror_px, x0 + 1 + w, kMirror);
-    if (n <= 40 || i % 5 == 0) text(std::to_string(f.index), {x0, chart.y + chart.height + 15}, 0.35);
+    if (n <= 40 || i % 5 == 0)
+      text(std::to_string(f.index), {x0, chart.y + chart.height + 15}, 0.35);
   }
   std::ostringstream title;
   title << std::fixed << std::setprecision(3) << "per-frame RMS reprojection error (px): direct "
-        << r.rig.rms_direct_px << ", mirror " << r.rig.rms_mirror_px << ", all "
-        << r.rig.rms_all_px << "   frames used " << r.frames.size() << ", rejected "
-        << r.rejected.size();
+        << r.rig.rms_direct_px << ", mirror " << r.rig.rms_mirror_px << ", all " << r.rig.rms_all_px
+        << "   frames used " << r.frames.size() << ", rejected " << r.rejected.size();
   text(title.str(), {chart.x, 30}, 0.55);
   if (r.baseline.ok) {
     std::ostringstream s;
@@ -193,7 +193,8 @@ Status write_plot(const std::string& path, const CalibResult& r) {
     const capture::PixelRect& pr = views[v];
     std::vector<bool> hit(100, false);
     for (const cv::Point2d& q : r.corners_px[v]) {
-      int cx = int(std::floor((q.x - pr.x + 0.5) * 10 / pr.w)), cy = int(std::floor((q.y - pr.y + 0.5) * 10 / pr.h));
+      int cx = int(std::floor((q.x - pr.x + 0.5) * 10 / pr.w)),
+          cy = int(std::floor((q.y - pr.y + 0.5) * 10 / pr.h));
       if (cx >= 0 && cx < 10 && cy >= 0 && cy < 10) hit[cy * 10 + cx] = true;
     }
     for (int c = 0; c < 100; ++c) {
@@ -222,7 +223,8 @@ Status write_plot(const std::string& path, const CalibResult& r) {
   const Rig& g = r.rig;
   lines.push_back("fx " + num(g.K(0, 0), 2) + "  fy " + num(g.K(1, 1), 2));
   lines.push_back("cx " + num(g.K(0, 2), 2) + "  cy " + num(g.K(1, 2), 2));
-  lines.push_back("k1 " + num(g.dist[0], 4) + " k2 " + num(g.dist[1], 4) + " k3 " + num(g.dist[4], 4));
+  lines.push_back("k1 " + num(g.dist[0], 4) + " k2 " + num(g.dist[1], 4) + " k3 " +
+                  num(g.dist[4], 4));
   lines.push_back("p1 " + num(g.dist[2], 5) + " p2 " + num(g.dist[3], 5));
   lines.push_back("mirror n (" + num(g.mirror_normal.x(), 4) + ", " + num(g.mirror_normal.y(), 4) +
                   ", " + num(g.mirror_normal.z(), 4) + ")");
@@ -252,12 +254,15 @@ Status compare_with_truth(const std::string& truth_path, const CalibResult& r,
                            rig.at("mirror").at("normal").at(1).get<double>(),
                            rig.at("mirror").at("normal").at(2).get<double>());
     const double d_true = rig.at("mirror").at("distance_mm").get<double>();
-    const double fx = rig.at("K").at(0).at(0).get<double>(), fy = rig.at("K").at(1).at(1).get<double>();
-    const double cx = rig.at("K").at(0).at(2).get<double>(), cy = rig.at("K").at(1).at(2).get<double>();
+    const double fx = rig.at("K").at(0).at(0).get<double>(),
+                 fy = rig.at("K").at(1).at(1).get<double>();
+    const double cx = rig.at("K").at(0).at(2).get<double>(),
+                 cy = rig.at("K").at(1).at(2).get<double>();
     std::map<int, const json*> frames;
     for (const json& fr : t.at("frames")) frames[fr.at("index").get<int>()] = &fr;
 
-    auto intrinsics = [&](TruthFigures* F, const cv::Matx33d& K, const Eigen::Vector3d& n, double d) {
+    auto intrinsics = [&](TruthFigures* F, const cv::Matx33d& K, const Eigen::Vector3d& n,
+                          double d) {
       F->normal_deg = angle_deg(n, n_true);
       F->distance_mm = std::abs(d - d_true);
       F->focal_pct = 100 * std::max(std::abs(K(0, 0) / fx - 1), std::abs(K(1, 1) / fy - 1));
@@ -280,14 +285,16 @@ Status compare_with_truth(const std::string& truth_path, const CalibResult& r,
       const json& pm = fr.at("points_px").at("mirror");
       for (size_t i = 0; i < pin.size(); ++i) {
         if (pd.at(i).is_null() || pm.at(i).is_null()) continue;
-        Eigen::Vector4d xh(pin[i][0].get<double>(), pin[i][1].get<double>(), pin[i][2].get<double>(), 1);
+        Eigen::Vector4d xh(pin[i][0].get<double>(), pin[i][1].get<double>(),
+                           pin[i][2].get<double>(), 1);
         const Eigen::Vector3d x = (cfh * xh).head<3>();
         const cv::Point2d a(pd[i][0].get<double>(), pd[i][1].get<double>());
         const cv::Point2d b(pm[i][0].get<double>(), pm[i][1].get<double>());
         Rig::Triangulation tr = r.rig.triangulate(a, b);
         if (tr.ok) s_ours += (tr.x_in_camera - x).squaredNorm(), ++n_ours;
         Eigen::Vector3d xb;
-        if (r.baseline.ok && r.baseline.triangulate(a, b, &xb)) s_base += (xb - x).squaredNorm(), ++n_base;
+        if (r.baseline.ok && r.baseline.triangulate(a, b, &xb))
+          s_base += (xb - x).squaredNorm(), ++n_base;
       }
     }
     ours->points = n_ours;
@@ -295,13 +302,15 @@ Status compare_with_truth(const std::string& truth_path, const CalibResult& r,
     base->points = n_base;
     base->points_rms_mm = n_base ? std::sqrt(s_base / n_base) : 0;
     // Head poses of the used frames.
-    auto poses = [&](TruthFigures* F, const std::vector<int>& idx, const std::vector<Eigen::Matrix4d>& cft) {
+    auto poses = [&](TruthFigures* F, const std::vector<int>& idx,
+                     const std::vector<Eigen::Matrix4d>& cft) {
       double sr = 0, st = 0;
       for (size_t i = 0; i < idx.size(); ++i) {
         auto it = frames.find(idx[i]);
         if (it == frames.end()) continue;
         double rot, tt;
-        pose_error(cft[i] * layout.target_from_head, mat4(it->second->at("camera_from_head")), &rot, &tt);
+        pose_error(cft[i] * layout.target_from_head, mat4(it->second->at("camera_from_head")), &rot,
+                   &tt);
         sr += rot * rot;
         st += tt * tt;
         F->head_rot_max_deg = std::max(F->head_rot_max_deg, rot);
@@ -315,11 +324,13 @@ Status compare_with_truth(const std::string& truth_path, const CalibResult& r,
     };
     std::vector<int> idx;
     std::vector<Eigen::Matrix4d> cft;
-    for (const FrameResult& f : r.frames) idx.push_back(f.index), cft.push_back(f.camera_from_target);
+    for (const FrameResult& f : r.frames)
+      idx.push_back(f.index), cft.push_back(f.camera_from_target);
     poses(ours, idx, cft);
     if (r.baseline.ok) poses(base, r.baseline.frame_index, r.baseline.camera_from_target);
   } catch (const std::exception& e) {
-    return Status::Error(Status::kBadInput, truth_path + ": not a simulator truth file (" + e.what() + ")");
+    return Status::Error(Status::kBadInput,
+                         truth_path + ": not a simulator truth file (" + e.what() + ")");
   }
   ours->ok = true;
   base->ok = r.baseline.ok;
@@ -334,7 +345,8 @@ std::string figures_table(const TruthFigures& o, const TruthFigures& b) {
       << std::setw(10) << x << std::setw(12) << (b.ok ? y : NAN) << "  " << unit << "\n";
   };
   s << "  " << std::left << std::setw(34) << "figure (vs truth)" << std::right << std::setw(10)
-    << "ours" << std::setw(12) << "baseline" << "\n";
+    << "ours" << std::setw(12) << "baseline"
+    << "\n";
   row("RMS reprojection", o.rms_px, b.rms_px, 4, "px");
   row("mirror normal error", o.normal_deg, b.normal_deg, 4, "deg");
   row("mirror distance error", o.distance_mm, b.distance_mm, 3, "mm");

@@ -34,13 +34,13 @@ struct ReportInputs {
 // Errors of one calibration against the truth (simulated recordings).
 struct TruthFigures {
   bool ok = false;
-  double rms_px = 0;              // reprojection RMS of that method (all corners)
-  double normal_deg = 0;          // angle between mirror normals
-  double distance_mm = 0;         // |d − d_true|
-  double focal_pct = 0;           // max(|fx/fx_true − 1|, |fy/fy_true − 1|) × 100
-  double principal_px = 0;        // |c − c_true|
-  double points_rms_mm = 0;       // truth points_px triangulated vs camera_from_head·points
-  int points = 0;                 // points triangulated (seen in both views)
+  double rms_px = 0;         // reprojection RMS of that method (all corners)
+  double normal_deg = 0;     // angle between mirror normals
+  double distance_mm = 0;    // |d − d_true|
+  double focal_pct = 0;      // max(|fx/fx_true − 1|, |fy/fy_true − 1|) × 100
+  double principal_px = 0;   // |c − c_true|
+  double points_rms_mm = 0;  // truth points_px triangulated vs camera_from_head·points
+  int points = 0;            // points triangulated (seen in both views)
   double head_rot_rms_deg = 0, head_rot_max_deg = 0;  // camera_from_head, over used frames
   double head_t_rms_mm = 0, head_t_max_mm = 0;
   int frames = 0;

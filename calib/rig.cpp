@@ -86,7 +86,8 @@ Rig::Triangulation Rig::triangulate(cv::Point2d direct_px, cv::Point2d mirror_px
   for (int i = 0; i < 5; ++i) dst[i] = J(dist[i]);
   for (int i = 0; i < 3; ++i) n[i] = J(mirror_normal[i]);
   const double obs[4] = {direct_px.x, direct_px.y, mirror_px.x, mirror_px.y};
-  auto evaluate = [&](const Eigen::Vector3d& p, Eigen::Vector4d* r, Eigen::Matrix<double, 4, 3>* jac) {
+  auto evaluate = [&](const Eigen::Vector3d& p, Eigen::Vector4d* r,
+                      Eigen::Matrix<double, 4, 3>* jac) {
     J xp[3] = {J(p[0], 0), J(p[1], 1), J(p[2], 2)}, xr[3], uv[4];
     project_pinhole(intr, dst, xp, uv);
     reflect_point(n, d, xp, xr);
@@ -152,7 +153,8 @@ capture::Status Rig::load(const std::string& path, Rig* rig) {
   try {
     cv::FileStorage fs(path, cv::FileStorage::READ);
     if (!fs.isOpened())
-      return capture::Status::Error(capture::Status::kBadInput, path + ": cannot open as a rig file");
+      return capture::Status::Error(capture::Status::kBadInput,
+                                    path + ": cannot open as a rig file");
     auto need = [&](const char* key) { return !fs[key].empty(); };
     for (const char* k : {"image_width", "image_height", "K", "dist", "split_direct",
                           "split_mirror", "mirror_normal", "mirror_distance_mm"})
@@ -183,7 +185,8 @@ capture::Status Rig::load(const std::string& path, Rig* rig) {
     std::vector<double> n;
     fs["mirror_normal"] >> n;
     if (n.size() != 3)
-      return capture::Status::Error(capture::Status::kBadInput, path + ": mirror_normal needs 3 values");
+      return capture::Status::Error(capture::Status::kBadInput,
+                                    path + ": mirror_normal needs 3 values");
     r.mirror_normal = Eigen::Vector3d(n[0], n[1], n[2]);
     fs["mirror_distance_mm"] >> r.mirror_distance_mm;
     if (!fs["rms_direct_px"].empty()) fs["rms_direct_px"] >> r.rms_direct_px;

@@ -30,15 +30,15 @@
 namespace mother::calib {
 
 struct Rig {
-  cv::Size image_size{640, 480};                // frame size, pixels
-  cv::Matx33d K = cv::Matx33d::eye();           // intrinsics, pixels
-  cv::Vec<double, 5> dist{0, 0, 0, 0, 0};       // k1 k2 p1 p2 k3 (OpenCV order)
-  capture::SplitGeometry split;                 // where each view is in the frame
-  Eigen::Vector3d mirror_normal{1, 0, 0};       // unit, camera → mirror
-  double mirror_distance_mm = 1;                // d > 0
+  cv::Size image_size{640, 480};                                // frame size, pixels
+  cv::Matx33d K = cv::Matx33d::eye();                           // intrinsics, pixels
+  cv::Vec<double, 5> dist{0, 0, 0, 0, 0};                       // k1 k2 p1 p2 k3 (OpenCV order)
+  capture::SplitGeometry split;                                 // where each view is in the frame
+  Eigen::Vector3d mirror_normal{1, 0, 0};                       // unit, camera → mirror
+  double mirror_distance_mm = 1;                                // d > 0
   double rms_direct_px = 0, rms_mirror_px = 0, rms_all_px = 0;  // calibration residuals
-  int frames_used = 0;                          // frames the calibration used
-  std::string date;                             // ISO 8601 UTC, when calibrated
+  int frames_used = 0;                                          // frames the calibration used
+  std::string date;                                             // ISO 8601 UTC, when calibrated
 
   struct Projection {
     cv::Point2d direct, mirror;  // full-frame pixels

@@ -75,14 +75,20 @@ bool layout_page(const TargetLayout& L, const PrintOptions& o, Page* page, std::
   page->h = o.page_h_mm;
   const double m = o.margin_mm;
   double x = m, y = m + 16, row_h = 0;
-  page->texts.push_back({o.title.empty() ? "mother target: " + L.source : o.title, {m, m + 5}, 4.5});
+  page->texts.push_back(
+      {o.title.empty() ? "mother target: " + L.source : o.title, {m, m + 5}, 4.5});
   page->texts.push_back({"tag36h11, tag size " + num(L.tag_size_mm) +
                              " mm (black square). Print at 100 % (actual size), not fit to page.",
-                         {m, m + 11}, 3.0});
+                         {m, m + 11},
+                         3.0});
   int k = 0;
   for (const TagPlane& pl : L.planes()) {
     const Eigen::Matrix4d plane_from_target = pl.target_from_plane.inverse();
-    struct Q { int id; cv::Point2d c[4]; double size; };
+    struct Q {
+      int id;
+      cv::Point2d c[4];
+      double size;
+    };
     std::vector<Q> qs;
     double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
     for (int id : pl.ids) {
@@ -101,9 +107,12 @@ bool layout_page(const TargetLayout& L, const PrintOptions& o, Page* page, std::
     if (x + pw > page->w - m) x = m, y += row_h + 8, row_h = 0;
     if (pw > page->w - 2 * m) page->w = pw + 2 * m;
     const cv::Point2d off(x - u0, y + 6 - v0);
-    page->texts.push_back({"panel " + std::to_string(++k) + " (" + std::to_string(pl.ids.size()) +
-                               " tags, " + num(pw, 0) + " x " + num(ph - 6, 0) + " mm)",
-                           {x, y + 3.5}, 2.6});
+    std::string ids;
+    for (int id : pl.ids) ids += (ids.empty() ? "" : ",") + std::to_string(id);
+    page->texts.push_back({"panel " + std::to_string(++k) + ": ids " + ids + " (" + num(pw, 0) +
+                               " x " + num(ph - 6, 0) + " mm)",
+                           {x, y + 3.5},
+                           2.6});
     const cv::Point2d a(x, y + 6), b(x + pw, y + 6 + ph - 6);
     page->lines.push_back({a, cv::Point2d(b.x, a.y)});
     page->lines.push_back({cv::Point2d(b.x, a.y), b});
@@ -111,8 +120,8 @@ bool layout_page(const TargetLayout& L, const PrintOptions& o, Page* page, std::
     page->lines.push_back({cv::Point2d(a.x, b.y), a});
     for (const Q& q : qs)  // corners: 0 BL, 1 BR, 2 TR, 3 TL
       page->tags.push_back({q.id, q.c[3] + off, q.c[2] + off, q.c[0] + off});
-    for (const Q& q : qs)
-      page->texts.push_back({std::to_string(q.id), q.c[0] + off + cv::Point2d(0, q.size / 8 + 2.5), 2.2});
+    // No per-tag labels: text in a tag's white margin breaks its detection; ids are listed in
+    // the panel label instead.
     x += pw + 8;
     row_h = std::max(row_h, ph);
   }
@@ -121,7 +130,8 @@ bool layout_page(const TargetLayout& L, const PrintOptions& o, Page* page, std::
   if (sy + 12 > page->h - m) page->h = sy + 12 + m;
   for (int i = 0; i < 5; ++i) {
     const double x0 = m + 10 * i;
-    const std::array<cv::Point2d, 4> box{cv::Point2d(x0, sy), {x0 + 10, sy}, {x0 + 10, sy + 3}, {x0, sy + 3}};
+    const std::array<cv::Point2d, 4> box{
+        cv::Point2d(x0, sy), {x0 + 10, sy}, {x0 + 10, sy + 3}, {x0, sy + 3}};
     if (i % 2 == 0) page->fills.push_back(box);
     page->lines.push_back({box[0], box[1]});
     page->lines.push_back({box[3], box[2]});
@@ -169,12 +179,14 @@ Status render_png(const Page& page, const std::string& path, double dpi) {
       for (int x = 0; x < 10; ++x) tag.at<uint8_t>(y, x) = cells[y][x] ? 0 : 255;
     // Tag pixel centres: black square corners at edge coords 1 and 9 → centre coords 0.5, 8.5.
     const cv::Point2f src[3] = {{0.5f, 0.5f}, {8.5f, 0.5f}, {0.5f, 8.5f}};
-    const cv::Point2f dst[3] = {cv::Point2f(px(t.tl)), cv::Point2f(px(t.tr)), cv::Point2f(px(t.bl))};
+    const cv::Point2f dst[3] = {cv::Point2f(px(t.tl)), cv::Point2f(px(t.tr)),
+                                cv::Point2f(px(t.bl))};
     cv::warpAffine(tag, img, cv::getAffineTransform(src, dst), img.size(), cv::INTER_NEAREST,
                    cv::BORDER_TRANSPARENT);
   }
   const int lw = std::max(1, int(std::lround(0.15 * s)));
-  for (const auto& l : page.lines) cv::line(img, px(l[0]), px(l[1]), cv::Scalar(150), lw, cv::LINE_AA);
+  for (const auto& l : page.lines)
+    cv::line(img, px(l[0]), px(l[1]), cv::Scalar(150), lw, cv::LINE_AA);
   for (const auto& q : page.fills) {
     std::vector<cv::Point> pts;
     for (const auto& p : q) pts.push_back(px(p));
@@ -232,8 +244,7 @@ Status render_pdf(const Page& page, const std::string& path) {
       << ") Tj ET\n";
   const std::string content = c.str();
   std::vector<std::string> objs = {
-      "<< /Type /Catalog /Pages 2 0 R >>",
-      "<< /Type /Pages /Kids [3 0 R] /Count 1 >>",
+      "<< /Type /Catalog /Pages 2 0 R >>", "<< /Type /Pages /Kids [3 0 R] /Count 1 >>",
       "<< /Type /Page /Parent 2 0 R /MediaBox [0 0 " + num(page.w * k, 3) + " " + num(H, 3) +
           "] /Resources << /Font << /F1 5 0 R >> >> /Contents 4 0 R >>",
       "<< /Length " + std::to_string(content.size()) + " >>\nstream\n" + content + "endstream",

@@ -21,11 +21,11 @@
 namespace mother::calib {
 
 struct PrintOptions {
-  double page_w_mm = 210;   // page size (A4 portrait); grows when the panels do not fit
+  double page_w_mm = 210;  // page size (A4 portrait); grows when the panels do not fit
   double page_h_mm = 297;
-  double margin_mm = 12;    // page margin, 5..50 (printers cannot print to the edge)
-  double dpi = 600;         // PNG resolution, 72..2400 (≥ 300 keeps tag edges sharp)
-  std::string title;        // printed at the top; empty: the layout file name
+  double margin_mm = 12;  // page margin, 5..50 (printers cannot print to the edge)
+  double dpi = 600;       // PNG resolution, 72..2400 (≥ 300 keeps tag edges sharp)
+  std::string title;      // printed at the top; empty: the layout file name
 
   bool check(std::string* why) const;
 };

@@ -28,7 +28,8 @@
 // Pitfalls:
 // - timestamp_us is CLOCK_BOOTTIME (libcamera's SensorTimestamp), not V4L2's CLOCK_MONOTONIC:
 //   the two differ by the time the machine spent suspended.
-// - The hand-off queue holds as many frames as libcamera granted buffers; when the consumer falls further behind, the
+// - The hand-off queue holds as many frames as libcamera granted buffers; when the consumer falls
+// further behind, the
 //   oldest frame is dropped and counted in SourceStats::driver_dropped together with the gaps in
 //   the driver's own sequence numbers (both show up as gaps in Frame::sequence).
 // - Frames libcamera flags as failed (FrameMetadata status) are counted as corrupt and skipped.

@@ -120,7 +120,8 @@ bool build_model(const std::vector<Posture>& ps, const std::vector<bool>& rigid,
     m.postures.push_back({ps[i].name, ps[i].frame, g.params.row(i).transpose()});
   m.topology = build_topology(PointSet::from_flat(g.mean));
   std::vector<Eigen::Vector3d> lt;
-  for (int i = 0; i < int(ps.size()); ++i) lt.push_back(g.completed.row(i).segment<3>(3 * kLT).transpose());
+  for (int i = 0; i < int(ps.size()); ++i)
+    lt.push_back(g.completed.row(i).segment<3>(3 * kLT).transpose());
   if (!fit_jaw(lt, g.params, &m.jaw, why)) return false;
   BuildReport r;
   r.variance = g.variance;

@@ -3,10 +3,9 @@
 //
 //   std::vector<model::Posture> postures;
 //   std::string why;
-//   if (!model::select_postures(points_file, &labels, &postures, &why)) die(why);  // central frames
-//   model::FaceModel m;
-//   model::BuildReport report;
-//   if (!model::build_model(postures, points_file.rigid, {}, &m, &report, &why)) die(why);
+//   if (!model::select_postures(points_file, &labels, &postures, &why)) die(why);  // central
+//   frames model::FaceModel m; model::BuildReport report; if (!model::build_model(postures,
+//   points_file.rigid, {}, &m, &report, &why)) die(why);
 //   // report.loo_rmse_mm: each posture left out, fitted by its 6 parameters, RMS over its points
 //
 // Bad input is refused with a message naming it: fewer postures than 6 components need, a

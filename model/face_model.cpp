@@ -23,7 +23,8 @@ void vec(YAML::Emitter& e, const Eigen::VectorXd& v) {
 
 Eigen::VectorXd read_vec(const YAML::Node& n, int size, const std::string& what) {
   if (!n || !n.IsSequence() || int(n.size()) != size)
-    throw std::runtime_error("'" + what + "' must be a list of " + std::to_string(size) + " numbers");
+    throw std::runtime_error("'" + what + "' must be a list of " + std::to_string(size) +
+                             " numbers");
   Eigen::VectorXd v(size);
   for (int i = 0; i < size; ++i) v(i) = n[i].as<double>();
   return v;
@@ -39,7 +40,8 @@ std::vector<std::array<int, K>> read_cells(const YAML::Node& n, const std::strin
     std::array<int, K> a;
     for (int k = 0; k < K; ++k) {
       a[k] = c[k].as<int>();
-      if (a[k] < 0 || a[k] >= nv) throw std::runtime_error("'" + what + "': vertex index out of range");
+      if (a[k] < 0 || a[k] >= nv)
+        throw std::runtime_error("'" + what + "': vertex index out of range");
     }
     out.push_back(a);
   }
@@ -76,8 +78,8 @@ Status FaceModel::save(const std::string& path) const {
   e << YAML::Key << "imputed_values" << YAML::Value << imputed_values << YAML::EndMap;
   e << YAML::Key << "postures" << YAML::Value << YAML::BeginSeq;
   for (const PostureRecord& p : postures) {
-    e << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << p.name
-      << YAML::Key << "frame" << YAML::Value << p.frame << YAML::Key << "params" << YAML::Value;
+    e << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << p.name << YAML::Key
+      << "frame" << YAML::Value << p.frame << YAML::Key << "params" << YAML::Value;
     vec(e, p.params);
     e << YAML::EndMap;
   }
@@ -86,7 +88,8 @@ Status FaceModel::save(const std::string& path) const {
   e << YAML::Key << "lip_cols" << YAML::Value << topology.lip_cols;
   e << YAML::Key << "lip_rows" << YAML::Value << topology.lip_rows;
   e << YAML::Key << "lip_weights" << YAML::Value << YAML::BeginSeq;
-  for (int r = 0; r < topology.lip_weights.rows(); ++r) vec(e, topology.lip_weights.row(r).transpose());
+  for (int r = 0; r < topology.lip_weights.rows(); ++r)
+    vec(e, topology.lip_weights.row(r).transpose());
   e << YAML::EndSeq;
   auto cells = [&](const char* key, const auto& list) {
     e << YAML::Key << key << YAML::Value << YAML::BeginSeq;
@@ -141,7 +144,8 @@ Status FaceModel::load(const std::string& path, FaceModel* out) {
     const Eigen::VectorXd va = read_vec(r["variance"]["steps"], kParams, "variance.steps");
     for (int k = 0; k < kParams; ++k) m.scale[k] = sc(k), m.variance[k] = va(k);
     m.variance_total = r["variance"]["total"].as<double>();
-    if (r["variance"]["imputed_values"]) m.imputed_values = r["variance"]["imputed_values"].as<int>();
+    if (r["variance"]["imputed_values"])
+      m.imputed_values = r["variance"]["imputed_values"].as<int>();
     for (const YAML::Node& p : r["postures"]) {
       PostureRecord pr;
       pr.name = p["name"].as<std::string>();

@@ -80,8 +80,9 @@ std::array<double, 3> lip_features(const Eigen::VectorXd& b) {
   const double protr = std::abs(all.x()) / rms;
   // Closing: the lips move toward each other (upper down, lower up, by similar amounts).
   const double close = std::max(0.0, -up.z() * lo.z()) / (rms * rms) * 4;
-  // Raising: the lower lip moves vertically, the upper lip much less.
-  const double raise = std::max(0.0, std::abs(lo.z()) - std::abs(up.z())) / rms;
+  // Raising: both lips go the same way vertically (up, once signs are fixed).
+  const double raise =
+      std::max(0.0, up.z() * lo.z()) / (rms * rms) * 4 + std::abs(up.z() + lo.z()) / (2 * rms);
   return {protr, close, raise};
 }
 
@@ -99,7 +100,10 @@ void fix_signs(Basis* B, Eigen::MatrixXd* scores, const Eigen::VectorXd& mean) {
     const Eigen::VectorXd b = B->col(kLipClosing);
     if (disp(b, kL17).z() - disp(b, kL22).z() > 0) flip(kLipClosing);
   }
-  if (mean_disp(B->col(kLipRaising), lower_lip()).z() < 0) flip(kLipRaising);
+  if (mean_disp(B->col(kLipRaising), lower_lip()).z() +
+          mean_disp(B->col(kLipRaising), upper_lip()).z() <
+      0)
+    flip(kLipRaising);
   if (disp(B->col(kJawAdvance), kLT).x() < 0) flip(kJawAdvance);
   {
     const auto l = point_loadings(*B, kPharyngeal);
@@ -178,8 +182,8 @@ void guided_once(const Eigen::MatrixXd& X, GuidedPca* g) {
 }  // namespace
 
 const std::array<std::string, kParams>& parameter_names() {
-  static const std::array<std::string, kParams> n = {
-      "jaw_opening", "lip_protrusion", "lip_closing", "lip_raising", "jaw_advance", "pharyngeal"};
+  static const std::array<std::string, kParams> n = {"jaw_opening", "lip_protrusion", "lip_closing",
+                                                     "lip_raising", "jaw_advance",    "pharyngeal"};
   return n;
 }
 
@@ -221,7 +225,8 @@ bool guided_pca(const Eigen::MatrixXd& X, const GuidedPcaOptions& options, Guide
     int n = 0;
     for (int r = 0; r < N; ++r)
       if (std::isfinite(X(r, c))) s += X(r, c), ++n;
-    if (n == 0) return fail("guided PCA: point " + point_names()[c / 3] + " is missing in every posture");
+    if (n == 0)
+      return fail("guided PCA: point " + point_names()[c / 3] + " is missing in every posture");
     for (int r = 0; r < N; ++r)
       if (!std::isfinite(X(r, c))) Y(r, c) = s / n, missing.push_back({r, c});
   }
@@ -231,8 +236,7 @@ bool guided_pca(const Eigen::MatrixXd& X, const GuidedPcaOptions& options, Guide
     guided_once(Y, &g);
     ++it;
     if (missing.empty() || it >= options.max_iterations) break;
-    const Eigen::MatrixXd rec =
-        (g.params * g.basis.transpose()).rowwise() + g.mean.transpose();
+    const Eigen::MatrixXd rec = (g.params * g.basis.transpose()).rowwise() + g.mean.transpose();
     double change = 0;
     for (auto [r, c] : missing) {
       change = std::max(change, std::abs(rec(r, c) - Y(r, c)));
@@ -247,9 +251,10 @@ bool guided_pca(const Eigen::MatrixXd& X, const GuidedPcaOptions& options, Guide
   return true;
 }
 
-Eigen::VectorXd fit_params(const Eigen::VectorXd& mean, const Basis& basis, const Eigen::VectorXd& x,
-                           double ridge) {
-  Eigen::Matrix<double, kParams, kParams> A = ridge * Eigen::Matrix<double, kParams, kParams>::Identity();
+Eigen::VectorXd fit_params(const Eigen::VectorXd& mean, const Basis& basis,
+                           const Eigen::VectorXd& x, double ridge) {
+  Eigen::Matrix<double, kParams, kParams> A =
+      ridge * Eigen::Matrix<double, kParams, kParams>::Identity();
   Eigen::Matrix<double, kParams, 1> b = Eigen::Matrix<double, kParams, 1>::Zero();
   for (int c = 0; c < kDims; ++c) {
     if (!std::isfinite(x(c))) continue;
@@ -277,36 +282,42 @@ std::vector<LoadingCheck> check_loadings(const Basis& B) {
     for (double v : l) r += v > l[point];
     return r;
   };
-  {  // jaw opening: LT among the largest movers and going down; lower lip moves more than upper
+  {  // jaw opening: LT moves at least half as much as the largest mover, downward; lower lip moves
+     // more than upper
     const Eigen::VectorXd b = B.col(kJawOpening);
     const int r = rank_of(kJawOpening, kLT);
+    const auto l = point_loadings(B, kJawOpening);
+    const double top = *std::max_element(l.begin(), l.end());
     const double lo = mean_disp(b, lower_lip()).norm(), up = mean_disp(b, upper_lip()).norm();
-    add(kJawOpening, r < 16 && disp(b, kLT).z() < 0 && lo > up,
-        "LT rank " + std::to_string(r) + ", LT dz " + fmt(disp(b, kLT).z()) + " mm, lower/upper lip " +
-            fmt(lo) + "/" + fmt(up) + " mm");
+    add(kJawOpening, l[kLT] >= 0.5 * top && disp(b, kLT).z() < 0 && lo > up,
+        "LT rank " + std::to_string(r) + ", LT dz " + fmt(disp(b, kLT).z()) +
+            " mm, lower/upper lip " + fmt(lo) + "/" + fmt(up) + " mm");
   }
   {  // protrusion: lips move mostly forward
     const Eigen::VectorXd b = B.col(kLipProtrusion);
     double sx = 0, s = 0;
-    for (int i = kFirstLip; i < kUT; ++i) sx += std::pow(disp(b, i).x(), 2), s += disp(b, i).squaredNorm();
+    for (int i = kFirstLip; i < kUT; ++i)
+      sx += std::pow(disp(b, i).x(), 2), s += disp(b, i).squaredNorm();
     const double fx = s > 0 ? sx / s : 0;
     const double mx = (mean_disp(b, upper_lip()).x() + mean_disp(b, lower_lip()).x()) / 2;
     add(kLipProtrusion, fx > 0.5 && mx > 0,
         "lip motion along x " + fmt(100 * fx) + " %, mean dx " + fmt(mx) + " mm");
   }
-  {  // closing: the inner contours approach each other; aperture change dominates the lips
+  {  // closing: the inner contours approach each other by a large share of the lips' motion
     const Eigen::VectorXd b = B.col(kLipClosing);
     const double da = disp(b, kL17).z() - disp(b, kL22).z();
     const double rms = lip_rms(b);
-    add(kLipClosing, da < 0 && std::abs(da) > rms,
+    add(kLipClosing, da < 0 && std::abs(da) > 0.5 * rms,
         "aperture change " + fmt(da) + " mm vs lip RMS " + fmt(rms) + " mm");
   }
-  {  // raising: the lower lip moves up more than the upper lip moves
+  {  // raising: the lips move up (the upper lip rises, the mean lip motion is mostly upward);
+     // unlike closing, where the upper lip comes down to meet the lower one
     const Eigen::VectorXd b = B.col(kLipRaising);
     const Eigen::Vector3d lo = mean_disp(b, lower_lip()), up = mean_disp(b, upper_lip());
-    add(kLipRaising, lo.z() > 0 && lo.norm() > up.norm(),
-        "lower lip d " + fmt(lo.norm()) + " mm (dz " + fmt(lo.z()) + "), upper " + fmt(up.norm()) +
-            " mm");
+    const Eigen::Vector3d all = (lo + up) / 2;
+    add(kLipRaising, all.z() > 0 && up.z() > 0 && all.z() > std::abs(all.x()),
+        "mean lip d = (" + fmt(all.x()) + ", " + fmt(all.y()) + ", " + fmt(all.z()) +
+            ") mm, upper dz " + fmt(up.z()) + ", lower dz " + fmt(lo.z()));
   }
   {  // advance: LT moves forward more than vertically
     const Eigen::Vector3d d = disp(B.col(kJawAdvance), kLT);

@@ -18,10 +18,11 @@
 //   4. PCA on the whole residual → first score = "pharyngeal".
 // Parameters are scaled to unit variance over the corpus; basis columns are mm per unit.
 // The three lip components are labelled a posteriori from their loadings (protrusion = lips
-// move forward, closing = the inner lip contours close, raising = the lower lip moves up
-// relative to the upper) and reordered so the parameter order is always parameter_names().
-// Signs: opening positive = LT down, protrusion = lips forward, closing = aperture shrinks,
-// raising = lower lip up, advance = LT forward, pharyngeal = its largest-moving point goes up.
+// move forward, closing = the inner lip contours close, raising = the lips move up, the
+// upper lip rising (the labiodental pattern)) and reordered so the parameter order is always
+// parameter_names(). Signs: opening positive = LT down, protrusion = lips forward, closing =
+// aperture shrinks, raising = lips up, advance = LT forward, pharyngeal = its largest-moving point
+// goes up.
 //
 // Missing values: EM-style — start from column means, run the guided PCA, replace missing
 // values by the 6-parameter reconstruction, repeat until the imputed values settle. A column
@@ -45,17 +46,17 @@ enum Param { kJawOpening = 0, kLipProtrusion, kLipClosing, kLipRaising, kJawAdva
 const std::array<std::string, kParams>& parameter_names();
 
 struct GuidedPcaOptions {
-  int max_iterations = 300;      // EM imputation rounds, 1..10000 (no missing data: 1 round)
-  double tolerance_mm = 1e-6;    // stop when no imputed value moves more than this, > 0
+  int max_iterations = 300;    // EM imputation rounds, 1..10000 (no missing data: 1 round)
+  double tolerance_mm = 1e-6;  // stop when no imputed value moves more than this, > 0
   bool check(std::string* why) const;
 };
 
 using Basis = Eigen::Matrix<double, kDims, kParams>;
 
 struct GuidedPca {
-  Eigen::VectorXd mean;                 // kDims, the mean posture (mm)
-  Basis basis;                          // column k: mm per unit of parameter k
-  std::array<double, kParams> scale{};  // std of each raw score over the corpus (mm)
+  Eigen::VectorXd mean;                    // kDims, the mean posture (mm)
+  Basis basis;                             // column k: mm per unit of parameter k
+  std::array<double, kParams> scale{};     // std of each raw score over the corpus (mm)
   std::array<double, kParams> variance{};  // fraction of total variance, per parameter
   double total = 0;                        // sum of variance[]
   Eigen::MatrixXd params;                  // N × 6, per posture (unit variance, zero mean)

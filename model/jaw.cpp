@@ -10,14 +10,16 @@ namespace {
 constexpr int kOpen = 0, kAdvance = 4;  // parameter indices (see guided_pca.hpp)
 constexpr double kPriorSigmaMm = 40;
 
-// Unknowns: cx, cz, a_open, a_adv (rad), b_open, b_adv (mm).
-using Vec6 = Eigen::Matrix<double, 6, 1>;
+// Unknowns: cx, cz, a_open, a_adv (rad), b_open, b_adv (mm), LT at p = 0 (x, z): the mean LT
+// of a rotating jaw lies inside the arc, so the rest position is fitted, not averaged.
+constexpr int kU = 8;
+using VecU = Eigen::Matrix<double, kU, 1>;
 
-Eigen::Vector3d predict(const Vec6& u, const Eigen::Vector3d& rest, double p1, double p5) {
+Eigen::Vector3d predict(const VecU& u, double y, double p1, double p5) {
   const double th = u(2) * p1 + u(3) * p5, t = u(4) * p1 + u(5) * p5;
   const double c = std::cos(th), s = std::sin(th);
-  const double dx = rest.x() - u(0), dz = rest.z() - u(1);
-  return {u(0) + c * dx + s * dz + t, rest.y(), u(1) - s * dx + c * dz};
+  const double dx = u(6) - u(0), dz = u(7) - u(1);
+  return {u(0) + c * dx + s * dz + t, y, u(1) - s * dx + c * dz};
 }
 
 }  // namespace
@@ -41,8 +43,8 @@ bool fit_jaw(const std::vector<Eigen::Vector3d>& lt, const Eigen::MatrixXd& para
   for (const auto& p : lt) rest += p;
   rest /= N;  // parameters are zero-mean, so the mean LT is the rest posture's (to first order)
   const Eigen::Vector2d prior(rest.x() - 90, rest.z() + 20);
-  Vec6 u;
-  u << prior.x(), prior.y(), 0, 0, 0, 0;
+  VecU u;
+  u << prior.x(), prior.y(), 0, 0, 0, 0, rest.x(), rest.z();
   // Linear start for the slopes: LT displacement ≈ (R'(0)(rest − C)) θ + t e_x.
   {
     Eigen::MatrixXd A(2 * N, 4);
@@ -55,12 +57,12 @@ bool fit_jaw(const std::vector<Eigen::Vector3d>& lt, const Eigen::MatrixXd& para
       b(2 * i) = lt[i].x() - rest.x();
       b(2 * i + 1) = lt[i].z() - rest.z();
     }
-    u.tail<4>() = A.colPivHouseholderQr().solve(b);
+    u.segment<4>(2) = A.colPivHouseholderQr().solve(b);
   }
-  auto residual = [&](const Vec6& v) {
+  auto residual = [&](const VecU& v) {
     Eigen::VectorXd r(2 * N + 2);
     for (int i = 0; i < N; ++i) {
-      const Eigen::Vector3d q = predict(v, rest, params(i, kOpen), params(i, kAdvance));
+      const Eigen::Vector3d q = predict(v, rest.y(), params(i, kOpen), params(i, kAdvance));
       r(2 * i) = q.x() - lt[i].x();
       r(2 * i + 1) = q.z() - lt[i].z();
     }
@@ -71,10 +73,10 @@ bool fit_jaw(const std::vector<Eigen::Vector3d>& lt, const Eigen::MatrixXd& para
   double lambda = 1e-3;
   Eigen::VectorXd r = residual(u);
   for (int it = 0; it < 200; ++it) {
-    Eigen::MatrixXd J(r.size(), 6);
-    for (int k = 0; k < 6; ++k) {
-      Vec6 v = u;
-      const double h = k < 2 ? 1e-4 : 1e-7;
+    Eigen::MatrixXd J(r.size(), kU);
+    for (int k = 0; k < kU; ++k) {
+      VecU v = u;
+      const double h = (k < 2 || k >= 6) ? 1e-4 : 1e-7;
       v(k) += h;
       J.col(k) = (residual(v) - r) / h;
     }
@@ -84,8 +86,8 @@ bool fit_jaw(const std::vector<Eigen::Vector3d>& lt, const Eigen::MatrixXd& para
     for (int tries = 0; tries < 10 && !improved; ++tries) {
       Eigen::MatrixXd Hd = H;
       Hd.diagonal() *= 1 + lambda;
-      const Vec6 step = -Hd.ldlt().solve(g);
-      const Vec6 v = u + step;
+      const VecU step = -Hd.ldlt().solve(g);
+      const VecU v = u + step;
       const Eigen::VectorXd rv = residual(v);
       if (rv.squaredNorm() < r.squaredNorm()) {
         improved = true;
@@ -107,7 +109,7 @@ bool fit_jaw(const std::vector<Eigen::Vector3d>& lt, const Eigen::MatrixXd& para
   j.rad_per_param(kAdvance) = u(3);
   j.mm_per_param(kOpen) = u(4);
   j.mm_per_param(kAdvance) = u(5);
-  j.lt_rest = rest;
+  j.lt_rest = Eigen::Vector3d(u(6), rest.y(), u(7));
   double s = 0;
   for (int i = 0; i < N; ++i) s += r(2 * i) * r(2 * i) + r(2 * i + 1) * r(2 * i + 1);
   j.rms_mm = std::sqrt(s / N);

@@ -89,7 +89,8 @@ bool MeasureOptions::check(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (!(hue_min >= 0 && hue_max <= 180 && hue_min < hue_max)) return fail("hue range must be in 0..180");
+  if (!(min_excess > 0)) return fail("min_excess must be > 0");
+  if (sat_min < 0 || sat_min > 255) return fail("sat_min must be in 0..255");
   if (!(min_area_px > 0 && max_area_px > min_area_px)) return fail("bad blob area range");
   if (!(max_residual_px > 0)) return fail("max_residual_px must be > 0");
   if (min_rigid < 3) return fail("min_rigid must be ≥ 3");
@@ -100,17 +101,26 @@ bool MeasureOptions::check(std::string* why) const {
 std::vector<Blob> detect_beads(const cv::Mat& bgr, const capture::PixelRect& roi,
                                const MeasureOptions& o) {
   const cv::Rect r = cv::Rect(roi.x, roi.y, roi.w, roi.h) & cv::Rect(0, 0, bgr.cols, bgr.rows);
-  cv::Mat hsv, mask;
-  cv::cvtColor(bgr(r), hsv, cv::COLOR_BGR2HSV);
-  cv::inRange(hsv, cv::Scalar(o.hue_min, o.sat_min, o.val_min), cv::Scalar(o.hue_max, 255, 255), mask);
-  // Weight: greenness g − max(r, b), which peaks at the bead centre and fades at its rim.
+  // Greenness g − max(r, b): positive on the beads, negative on skin (red > green) and on the
+  // blue lips. The mirror's tint and MJPEG's halved chroma leave a bead only a few levels above
+  // its surroundings, so the test is local: greenness in excess of its 11×11 neighbourhood mean
+  // (which a 2–4 px bead barely raises), plus a loose absolute floor.
   std::vector<cv::Mat> ch;
   cv::split(bgr(r), ch);
-  cv::Mat g, rb, w;
+  cv::Mat g, rb, e, bg, w, mask;
   ch[1].convertTo(g, CV_32F);
   cv::max(ch[0], ch[2], rb);
   rb.convertTo(rb, CV_32F);
-  w = cv::max(g - rb, 0);
+  e = g - rb;
+  cv::blur(e, bg, cv::Size(11, 11));
+  w = cv::max(e - bg, 0);
+  mask = (w > o.min_excess) & (e > o.min_greenness);
+  if (o.sat_min > 0) {  // optional saturation floor (0 = off): rejects grey noise in bright areas
+    cv::Mat hsv, sat;
+    cv::cvtColor(bgr(r), hsv, cv::COLOR_BGR2HSV);
+    cv::extractChannel(hsv, sat, 1);
+    mask &= sat >= o.sat_min;
+  }
   cv::Mat labels, stats, cents;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
   std::vector<Blob> out;
@@ -127,11 +137,13 @@ std::vector<Blob> detect_beads(const cv::Mat& bgr, const capture::PixelRect& roi
         for (int dy = -1; dy <= 1 && !near; ++dy)
           for (int dx = -1; dx <= 1 && !near; ++dx) {
             const int yy = y + dy, xx = x + dx;
-            near = yy >= 0 && xx >= 0 && yy < mask.rows && xx < mask.cols && labels.at<int>(yy, xx) == k;
+            near = yy >= 0 && xx >= 0 && yy < mask.rows && xx < mask.cols &&
+                   labels.at<int>(yy, xx) == k;
           }
         if (!near) continue;
         const double wt = w.at<float>(y, x);
-        sw += wt, sx += wt * x, sy += wt * y, sxx += wt * x * x, syy += wt * y * y, sxy += wt * x * y;
+        sw += wt, sx += wt * x, sy += wt * y, sxx += wt * x * x, syy += wt * y * y,
+            sxy += wt * x * y;
       }
     if (sw <= 0) continue;
     const double mx = sx / sw, my = sy / sw;
@@ -158,20 +170,33 @@ std::vector<Bead3> match_beads(const std::vector<Blob>& d, const std::vector<Blo
       // Cheap gate first: the mirror pair lies roughly on the same image row band.
       if (std::abs(d[i].px.y - m[j].px.y) > 0.5 * rig.image_size.height) continue;
       const calib::Rig::Triangulation t = rig.triangulate(d[i].px, m[j].px);
-      if (t.ok && t.residual_px < o.max_residual_px) c.push_back({t.residual_px, i, j, t.x_in_camera});
+      if (t.ok && t.residual_px < o.max_residual_px)
+        c.push_back({t.residual_px, i, j, t.x_in_camera});
     }
   std::sort(c.begin(), c.end(), [](const Cand& a, const Cand& b) { return a.res < b.res; });
+  // Greedy by residual, refusing ambiguous pairs: when another still-free pair sharing a blob
+  // fits almost as well (beads at the same height lie on nearly the same epipolar curve), the
+  // bead is left missing rather than guessed.
   std::vector<bool> ud(d.size()), um(m.size());
   std::vector<Bead3> out;
-  for (const Cand& k : c) {
+  for (size_t a = 0; a < c.size(); ++a) {
+    const Cand& k = c[a];
     if (ud[k.i] || um[k.j]) continue;
+    bool ambiguous = false;
+    for (size_t b = 0; b < c.size() && !ambiguous; ++b) {
+      if (b == a || ud[c[b].i] || um[c[b].j]) continue;
+      if ((c[b].i == k.i || c[b].j == k.j) && c[b].res < o.ambiguity_ratio * k.res + 0.05)
+        ambiguous = true;
+    }
+    if (ambiguous) continue;
     ud[k.i] = um[k.j] = true;
     out.push_back({k.x, d[k.i].px, m[k.j].px, k.res});
   }
   return out;
 }
 
-Eigen::Matrix4d fit_rigid(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+Eigen::Matrix4d fit_rigid(const std::vector<Eigen::Vector3d>& a,
+                          const std::vector<Eigen::Vector3d>& b) {
   const int n = int(a.size());
   Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
   for (int i = 0; i < n; ++i) ca += a[i], cb += b[i];
@@ -268,7 +293,8 @@ Status HeadBeads::save(const std::string& path) const {
   j["rigid"] = rigid;
   nlohmann::json pts = nlohmann::json::array();
   for (int b = 0; b < kBeads; ++b)
-    pts.push_back(valid[b] ? nlohmann::json::array({x[b].x(), x[b].y(), x[b].z()}) : nlohmann::json(nullptr));
+    pts.push_back(valid[b] ? nlohmann::json::array({x[b].x(), x[b].y(), x[b].z()})
+                           : nlohmann::json(nullptr));
   j["beads_in_head"] = pts;
   std::ofstream f(path);
   f << j.dump(1) << "\n";
@@ -285,10 +311,12 @@ Status HeadBeads::load(const std::string& path, HeadBeads* out) {
     h.frames_used = j.value("frames_used", 0);
     h.rigid = j.at("rigid").get<std::vector<bool>>();
     const auto& p = j.at("beads_in_head");
-    if (h.rigid.size() != kPoints || p.size() != kBeads) return bad(path + ": need 64 rigid flags, 32 beads");
+    if (h.rigid.size() != kPoints || p.size() != kBeads)
+      return bad(path + ": need 64 rigid flags, 32 beads");
     for (int b = 0; b < kBeads; ++b)
       if (p[b].is_array())
-        h.x[b] = Eigen::Vector3d(p[b][0].get<double>(), p[b][1].get<double>(), p[b][2].get<double>()),
+        h.x[b] =
+            Eigen::Vector3d(p[b][0].get<double>(), p[b][1].get<double>(), p[b][2].get<double>()),
         h.valid[b] = true;
   } catch (const std::exception& e) {
     return bad(path + ": not a head-beads file: " + e.what());
@@ -333,7 +361,8 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     }
     if (obj.size() < 8) continue;
     cv::Vec3d rv, tv;
-    if (!cv::solvePnP(obj, img, cv::Mat(rig.K), cv::Mat(rig.dist), rv, tv, false, cv::SOLVEPNP_SQPNP))
+    if (!cv::solvePnP(obj, img, cv::Mat(rig.K), cv::Mat(rig.dist), rv, tv, false,
+                      cv::SOLVEPNP_SQPNP))
       continue;
     cv::solvePnPRefineLM(obj, img, cv::Mat(rig.K), cv::Mat(rig.dist), rv, tv);
     cv::Matx33d R;
@@ -356,7 +385,8 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     }
   }
   if (!s.is_end()) return s;
-  if (used < 3) return bad(path + ": target pose found in only " + std::to_string(used) + " frames");
+  if (used < 3)
+    return bad(path + ": target pose found in only " + std::to_string(used) + " frames");
   std::vector<Eigen::Vector3d> beads;
   for (const Cluster& c : cl)
     if (c.n >= std::max(2, int(0.3 * used))) beads.push_back(c.mean());
@@ -374,10 +404,12 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     std::sort(c.begin(), c.end(), [](const Cand& a, const Cand& b) { return a.d < b.d; });
     std::vector<bool> uj(beads.size());
     for (const Cand& k : c)
-      if (!uj[k.j] && !h.valid[k.b] && k.d < 5) uj[k.j] = true, h.valid[k.b] = true, h.x[k.b] = beads[k.j];
+      if (!uj[k.j] && !h.valid[k.b] && k.d < 5)
+        uj[k.j] = true, h.valid[k.b] = true, h.x[k.b] = beads[k.j];
     h.rigid = names_from->rigid;
   } else {
-    std::sort(beads.begin(), beads.end(), [](const auto& a, const auto& b) { return a.z() > b.z(); });
+    std::sort(beads.begin(), beads.end(),
+              [](const auto& a, const auto& b) { return a.z() > b.z(); });
     for (int b = 0; b < kBeads && b < int(beads.size()); ++b) {
       h.x[b] = beads[b], h.valid[b] = true;
       h.rigid[b] = beads[b].z() > o.rigid_above_z_mm;
@@ -386,8 +418,9 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
   int nv = 0;
   for (bool v : h.valid) nv += v;
   if (log)
-    *log += path + ": " + std::to_string(used) + "/" + std::to_string(frames) + " frames with a target pose, " +
-            std::to_string(nv) + " beads located in the head frame\n";
+    *log += path + ": " + std::to_string(used) + "/" + std::to_string(frames) +
+            " frames with a target pose, " + std::to_string(nv) +
+            " beads located in the head frame\n";
   *out = h;
   return Status::Ok();
 }
@@ -403,7 +436,8 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   std::map<int, std::string> wanted;
   if (labels)
     for (const Segment& g : labels->segments)
-      for (int i = g.first_frame; i <= g.last_frame; ++i) wanted[i] = i == g.central_frame() ? g.name : "";
+      for (int i = g.first_frame; i <= g.last_frame; ++i)
+        wanted[i] = i == g.central_frame() ? g.name : "";
   if (!draw_dir.empty()) std::filesystem::create_directories(draw_dir);
   PointsFile pf;
   pf.rigid = ref.rigid;

@@ -8,27 +8,26 @@
 //   model::PointsFile pf;
 //   model::measure_recording("fixtures/corpus.mkv", rig, ref, &labels, {}, "", &pf, &log);
 //
-// Beads: green blobs (HSV threshold, connected components, size and shape filters, sub-pixel
-// centroids weighted by greenness) in each view's split rectangle, full-frame pixels. Matching:
-// every direct/mirror pair is triangulated through the mirror rig; pairs whose reprojection
-// residual is below max_residual_px are accepted greedily by increasing residual (one-to-one):
-// the residual *is* the distance to the mirror's epipolar curve, measured in both views.
-// Reference: in the calibration recording the speaker bites the target, so camera_from_head =
-// camera_from_target · target_from_head (target pose by PnP on the direct view's tag corners);
-// the beads triangulated there, in the head frame, clustered over the frames, are the
-// reference. Names: nearest bead of a template (`names_from`: a posture of a truth file, used
-// for the names and rigid flags only) or, without one, sorted from the top of the head down.
-// Rigid beads without a template: those above the upper-lip region (z > rigid_above_z_mm),
-// forehead, nose and upper cheek, which no articulator moves.
-// Head pose per frame: the rigid reference beads are matched to the frame's 3D beads by a
-// distance-invariant triplet search (then all inliers, least-squares Kabsch) or from the
-// previous frame's pose; every bead then goes to the head frame and is labelled by nearest
-// neighbour to its last labelled position, in rounds: confident matches first, then the others
-// predicted from their labelled neighbours' displacements. A bead seen in one view only is
-// missing, never guessed.
-// UT: the head frame's origin is the upper incisors' edge (the bite plate defines it), so UT is
-// set to the origin in every posed frame. Pitfalls: lips and LT are not measured from images
-// yet: those points are missing in the PointsFile.
+// Beads: green blobs (greenness g − max(r, b) in excess of its neighbourhood, connected
+// components, size and shape filters, sub-pixel centroids weighted by the excess) in each view's
+// split rectangle, full-frame pixels. Matching: every direct/mirror pair is triangulated through
+// the mirror rig; pairs whose reprojection residual is below max_residual_px are accepted greedily
+// by increasing residual (one-to-one, ambiguous pairs refused): the residual *is* the distance to
+// the mirror's epipolar curve, measured in both views. Reference: in the calibration recording the
+// speaker bites the target, so camera_from_head = camera_from_target · target_from_head (target
+// pose by PnP on the direct view's tag corners); the beads triangulated there, in the head frame,
+// clustered over the frames, are the reference. Names: nearest bead of a template (`names_from`: a
+// posture of a truth file, used for the names and rigid flags only) or, without one, sorted from
+// the top of the head down. Rigid beads without a template: those above the upper-lip region (z >
+// rigid_above_z_mm), forehead, nose and upper cheek, which no articulator moves. Head pose per
+// frame: the rigid reference beads are matched to the frame's 3D beads by a distance-invariant
+// triplet search (then all inliers, least-squares Kabsch) or from the previous frame's pose; every
+// bead then goes to the head frame and is labelled by nearest neighbour to its last labelled
+// position, in rounds: confident matches first, then the others predicted from their labelled
+// neighbours' displacements. A bead seen in one view only is missing, never guessed. UT: the head
+// frame's origin is the upper incisors' edge (the bite plate defines it), so UT is set to the
+// origin in every posed frame. Pitfalls: lips and LT are not measured from images yet: those points
+// are missing in the PointsFile.
 #pragma once
 
 #include <array>
@@ -43,19 +42,20 @@
 namespace mother::model {
 
 struct MeasureOptions {
-  int hue_min = 40, hue_max = 85;  // bead hue range, OpenCV units (0..180; green ≈ 60)
-  int sat_min = 80;                // 0..255: below this a pixel is not bead-green
-  int val_min = 40;                // 0..255: dark pixels ignored
-  double min_area_px = 2;          // blob area range, pixels: smaller = noise, larger = not a bead
+  double min_excess = 7;       // greenness g − max(r, b) above its 11×11 mean, grey levels
+  double min_greenness = -12;  // absolute greenness floor (skin is about −20 in the mirror)
+  int sat_min = 0;             // optional HSV saturation floor, 0..255 (0 = off)
+  double min_area_px = 1;      // blob area range, pixels: smaller = noise, larger = not a bead
   double max_area_px = 200;
-  double max_aspect = 3.5;         // blob elongation limit (ellipse axes ratio)
-  double max_residual_px = 1.5;    // direct/mirror pair accepted below this RMS reprojection error
-  double rigid_gate_mm = 2.5;      // head pose: a rigid bead matches within this distance
-  int min_rigid = 4;               // rigid beads needed for a head pose (≥ 3)
-  double label_gate_mm = 3.0;      // labelling: first-round gate; later rounds grow by 50 %
-  int label_rounds = 4;            // 1..10
-  double rigid_above_z_mm = 26;    // rigid beads without a template: head-frame z above this
-  double cluster_gate_mm = 2.0;    // calibration reference: same bead across frames within this
+  double max_aspect = 3.5;       // blob elongation limit (ellipse axes ratio)
+  double max_residual_px = 1.0;  // direct/mirror pair accepted below this RMS reprojection error
+  double ambiguity_ratio = 2.5;  // ... unless a rival pair sharing a blob fits within this factor
+  double rigid_gate_mm = 2.5;    // head pose: a rigid bead matches within this distance
+  int min_rigid = 4;             // rigid beads needed for a head pose (≥ 3)
+  double label_gate_mm = 3.0;    // labelling: first-round gate; later rounds grow by 50 %
+  int label_rounds = 4;          // 1..10
+  double rigid_above_z_mm = 26;  // rigid beads without a template: head-frame z above this
+  double cluster_gate_mm = 2.0;  // calibration reference: same bead across frames within this
   bool check(std::string* why) const;
 };
 
@@ -75,7 +75,8 @@ std::vector<Bead3> match_beads(const std::vector<Blob>& direct, const std::vecto
                                const calib::Rig& rig, const MeasureOptions& options);
 
 // Least-squares rigid transform b = T a (Kabsch/Umeyama without scale). Needs ≥ 3 points.
-Eigen::Matrix4d fit_rigid(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b);
+Eigen::Matrix4d fit_rigid(const std::vector<Eigen::Vector3d>& a,
+                          const std::vector<Eigen::Vector3d>& b);
 
 struct HeadBeads {
   std::array<Eigen::Vector3d, kBeads> x;  // head frame, mm

@@ -15,8 +15,8 @@ constexpr int kRingBeads = 15;
 constexpr double kUnwrapAxisX = -60;  // mm: the unwrapping cylinder's axis, behind the incisors
 
 struct Contour {
-  std::vector<int> lip;    // lip indices 0..29 (L-number − 1)
-  std::vector<double> s;   // nominal positions along the mouth
+  std::vector<int> lip;   // lip indices 0..29 (L-number − 1)
+  std::vector<double> s;  // nominal positions along the mouth
 };
 
 Contour contour(int first, int last, std::vector<double> s) {
@@ -29,11 +29,13 @@ Contour contour(int first, int last, std::vector<double> s) {
 // Weights over the 30 lip points of the contour's position at s (corner blend + (1−s²)·LS
 // quadratic through the interior points).
 Eigen::VectorXd contour_weights(const Contour& c, double s) {
-  const int n = int(c.s.size());
-  Eigen::MatrixXd V(n, 3);
-  for (int j = 0; j < n; ++j) V.row(j) << 1, c.s[j], c.s[j] * c.s[j];
-  const Eigen::MatrixXd G = (V.transpose() * V).ldlt().solve(V.transpose());  // 3 × n
-  const Eigen::RowVector3d vs(1, s, s * s);
+  const int n = int(c.s.size()), deg = std::min(n - 1, 4);
+  Eigen::MatrixXd V(n, deg + 1);
+  for (int j = 0; j < n; ++j)
+    for (int k = 0; k <= deg; ++k) V(j, k) = std::pow(c.s[j], k);
+  const Eigen::MatrixXd G = (V.transpose() * V).ldlt().solve(V.transpose());  // (deg+1) × n
+  Eigen::RowVectorXd vs(deg + 1);
+  for (int k = 0; k <= deg; ++k) vs(k) = std::pow(s, k);
   const Eigen::RowVectorXd q = vs * G;  // q(s) = Σ q_j r_j
   Eigen::VectorXd w = Eigen::VectorXd::Zero(kLipPoints);
   w(0) += (1 - s) / 2;
@@ -72,7 +74,8 @@ Topology build_topology(const PointSet& ref) {
       for (int r = 0; r <= R; ++r) {
         const double u = double(r) / R;
         const double l0 = 2 * (u - .5) * (u - 1), l1 = -4 * u * (u - 1), l2 = 2 * u * (u - .5);
-        t.lip_weights.row(l * per_lip + (c - 1) * (R + 1) + r) = (l0 * w0 + l1 * w1 + l2 * w2).transpose();
+        t.lip_weights.row(l * per_lip + (c - 1) * (R + 1) + r) =
+            (l0 * w0 + l1 * w1 + l2 * w2).transpose();
       }
     }
   auto vid = [&](int l, int c, int r) {
@@ -148,7 +151,8 @@ Topology build_topology(const PointSet& ref) {
     pts.push_back(cv::Point2f(float(u.x()), float(u.y())));
   }
   cv::Rect2f box = cv::boundingRect(pts);
-  cv::Subdiv2D sd(cv::Rect(int(box.x) - 10, int(box.y) - 10, int(box.width) + 20, int(box.height) + 20));
+  cv::Subdiv2D sd(
+      cv::Rect(int(box.x) - 10, int(box.y) - 10, int(box.width) + 20, int(box.height) + 20));
   for (const auto& p : pts) sd.insert(p);
   std::vector<cv::Vec6f> tris;
   sd.getTriangleList(tris);

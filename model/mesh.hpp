@@ -9,10 +9,10 @@
 // the right corner (s = −1) to the left one (s = +1), rows across the lip from the outer
 // contour (vermilion border) over the most anterior line to the inner contour (contact edge).
 // Polynomial interpolation, after Revéret & Benoit (1998): along s, each contour is the corner
-// blend L01(1−s)/2 + L02(1+s)/2 plus (1 − s²)·q(s), q a least-squares quadratic through the
-// contour's own points at their nominal s (so every contour passes through both corners);
-// across the lip, a quadratic through the three contours (outer t = 0, anterior ½, inner 1).
-// Both steps are linear in the points: the lip vertices are a fixed matrix times the 30 lip
+// blend L01(1−s)/2 + L02(1+s)/2 plus (1 − s²)·q(s), q a least-squares polynomial (degree ≤ 4)
+// through the contour's own points at their nominal s (so every contour passes through both
+// corners); across the lip, a quadratic through the three contours (outer t = 0, anterior ½, inner
+// 1). Both steps are linear in the points: the lip vertices are a fixed matrix times the 30 lip
 // points (`lip_weights`), so a renderer only needs a matrix product.
 // Skin: a band of 39 triangles sews the lips' outer boundary (24 vertices) to the 15 beads
 // nearest the mouth (zipper over the angle around the mouth centre); the rest is a Delaunay
@@ -32,12 +32,12 @@
 namespace mother::model {
 
 struct Topology {
-  int lip_cols = 12;                 // quads along each lip
-  int lip_rows = 6;                  // quads across each lip
-  Eigen::MatrixXd lip_weights;       // (extra vertices) × 30: extra = W · [L01..L30]
-  std::vector<std::array<int, 4>> quads;      // lip quads (indices into mesh_vertices)
-  std::vector<std::array<int, 3>> sewing;     // lip ↔ skin band
-  std::vector<std::array<int, 3>> skin;       // bead triangulation
+  int lip_cols = 12;                       // quads along each lip
+  int lip_rows = 6;                        // quads across each lip
+  Eigen::MatrixXd lip_weights;             // (extra vertices) × 30: extra = W · [L01..L30]
+  std::vector<std::array<int, 4>> quads;   // lip quads (indices into mesh_vertices)
+  std::vector<std::array<int, 3>> sewing;  // lip ↔ skin band
+  std::vector<std::array<int, 3>> skin;    // bead triangulation
   int vertex_count() const { return kPoints + int(lip_weights.rows()); }
 };
 

@@ -146,7 +146,8 @@ Status load_points(const std::string& path, PointsFile* out) {
   try {
     if (!j.contains("frames") || !j["frames"].is_array())
       return bad(path + ": no 'frames' array (not a points file?)");
-    if (j.contains("point_names") && j["point_names"].get<std::vector<std::string>>() != point_names())
+    if (j.contains("point_names") &&
+        j["point_names"].get<std::vector<std::string>>() != point_names())
       return bad(path + ": point_names differ from B01..B32 L01..L30 UT LT");
     if (j.contains("rigid")) pf.rigid = j["rigid"].get<std::vector<bool>>();
     if (pf.rigid.size() != kPoints) return bad(path + ": 'rigid' must have 64 entries");

@@ -50,15 +50,15 @@ struct PointSet {
   PointSet() { x.fill(Eigen::Vector3d::Zero()); }
   int count_valid() const;
   int count_valid(PointGroup g) const;
-  Eigen::VectorXd flat() const;  // 192 values, NaN where missing
+  Eigen::VectorXd flat() const;                         // 192 values, NaN where missing
   static PointSet from_flat(const Eigen::VectorXd& v);  // NaN → missing
   void set(int i, const Eigen::Vector3d& p) { x[i] = p, valid[i] = true; }
 };
 
 struct MeasuredFrame {
-  int index = 0;                    // frame index in the recording
-  std::string label;                // posture name ("" when unlabelled)
-  PointSet points;                  // head frame
+  int index = 0;                                    // frame index in the recording
+  std::string label;                                // posture name ("" when unlabelled)
+  PointSet points;                                  // head frame
   std::optional<Eigen::Matrix4d> camera_from_head;  // absent when the pose failed
 };
 

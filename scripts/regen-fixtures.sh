@@ -26,8 +26,12 @@ for s in $scenes; do
     calib|corpus|apa-ipi-upu) out=fixtures ;;
     *) out=${OUT:-/tmp/mother-fixtures}; mkdir -p "$out"; labels="--labels $out/$s.labels.yaml" ;;
   esac
+  # The pictured frame: something telling (an open [a] with teeth, a [p] closure, ...).
+  case "$s" in
+    corpus) snap=1 ;; apa-ipi-upu) snap=23 ;; calib) snap=30 ;; vcv) snap=60 ;; *) snap=150 ;;
+  esac
   # shellcheck disable=SC2086
   "$MOTHER" simulate "fixtures/scenes/$s.yaml" --out "$out/$s.mkv" --truth "$out/$s.truth.json" \
-    $labels --png "docs/img/scene-$s.png"
+    $labels --png "docs/img/scene-$s.png" --snapshot-frame "$snap"
 done
 du -cb fixtures/* | tail -1

@@ -70,8 +70,8 @@ bool CameraModel::check(std::string* why) const {
     e << "distortion coefficients too large (|k| ≤ 0.5, |p| ≤ 0.02); ";
   if (e.tellp() == 0) {
     // Radial monotonicity up to 1.2x the image half-diagonal, so undistort() is well posed.
-    const double rmax = 1.2 * std::hypot(std::max(cx, width - cx) / fx,
-                                          std::max(cy, height - cy) / fy);
+    const double rmax =
+        1.2 * std::hypot(std::max(cx, width - cx) / fx, std::max(cy, height - cy) / fy);
     double prev = 0;
     for (int i = 1; i <= 200; ++i) {
       const double r = rmax * i / 200, r2 = r * r;

@@ -22,15 +22,15 @@
 namespace mother::sim {
 
 struct CameraModel {
-  int width = 640;       // image width, pixels (16..4096)
-  int height = 480;      // image height, pixels (16..4096)
-  double fx = 650;       // focal length, pixels; 650 at 640 px ≈ 52° horizontal field of view
-  double fy = 650;       // focal length, pixels (square pixels: fy = fx)
-  double cx = 321.3;     // principal point, pixels (near the centre, never exactly on it)
+  int width = 640;    // image width, pixels (16..4096)
+  int height = 480;   // image height, pixels (16..4096)
+  double fx = 650;    // focal length, pixels; 650 at 640 px ≈ 52° horizontal field of view
+  double fy = 650;    // focal length, pixels (square pixels: fy = fx)
+  double cx = 321.3;  // principal point, pixels (near the centre, never exactly on it)
   double cy = 238.2;
-  double k1 = -0.06;     // radial distortion (barrel < 0); |k| ≲ 0.3
+  double k1 = -0.06;  // radial distortion (barrel < 0); |k| ≲ 0.3
   double k2 = 0.04;
-  double p1 = 0.0008;    // tangential distortion (decentring); |p| ≲ 0.01
+  double p1 = 0.0008;  // tangential distortion (decentring); |p| ≲ 0.01
   double p2 = -0.0005;
   double k3 = 0.0;
 

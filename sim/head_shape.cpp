@@ -361,13 +361,3 @@ cv::Mat skin_texture(const Skin& skin, int size, uint64_t seed) {
 }
 
 }  // namespace mother::sim::head
-
-// Link workaround: sim/mesh.cpp calls Vector3f::cross() without including <Eigen/Geometry>,
-// so it only has a declaration. Emit the definition of that exact instantiation here. Remove
-// once sim/mesh.cpp includes <Eigen/Geometry> (reported to the lead).
-namespace Eigen {
-using MotherDiff3f =
-    CwiseBinaryOp<internal::scalar_difference_op<float, float>, const Vector3f, const Vector3f>;
-template MatrixBase<MotherDiff3f>::cross_product_return_type<MotherDiff3f>::type
-MatrixBase<MotherDiff3f>::cross<MotherDiff3f>(const MatrixBase<MotherDiff3f>&) const;
-}  // namespace Eigen

@@ -1,5 +1,7 @@
 #include "sim/mesh.hpp"
 
+#include <Eigen/Geometry>  // cross()
+
 namespace mother::sim {
 
 void Mesh::compute_normals() {

@@ -169,8 +169,8 @@ void RasterPass::setup(const ViewVert* in[3], float spec, const cv::Mat* tex, ui
     float ymin = std::min({t.v[0].y, t.v[1].y, t.v[2].y});
     float ymax = std::max({t.v[0].y, t.v[1].y, t.v[2].y});
     t.xmin = std::max(int(std::ceil(std::max(xmin, -1e6f))), std::max(0, view_.clip_x0));
-    t.xmax = std::min(int(std::floor(std::min(xmax, 1e6f))),
-                      std::min(view_.width, view_.clip_x1) - 1);
+    t.xmax =
+        std::min(int(std::floor(std::min(xmax, 1e6f))), std::min(view_.width, view_.clip_x1) - 1);
     t.ymin = std::max(int(std::ceil(std::max(ymin, -1e6f))), 0);
     t.ymax = std::min(int(std::floor(std::min(ymax, 1e6f))), view_.height - 1);
     if (t.xmin > t.xmax || t.ymin > t.ymax) continue;
@@ -239,9 +239,10 @@ void RasterPass::add(const Mesh& mesh, const Eigen::Matrix4d& world_from_mesh, u
       const Eigen::Vector3i& tri = mesh.triangles[i];
       const ViewVert* in[3] = {&verts_[tri[0]], &verts_[tri[1]], &verts_[tri[2]]};
       const int tx = i < mesh.texture.size() ? mesh.texture[i] : -1;
-      const cv::Mat* tex = tx >= 0 && size_t(tx) < mesh.textures.size() && !mesh.textures[tx].empty()
-                               ? &mesh.textures[tx]
-                               : nullptr;
+      const cv::Mat* tex =
+          tx >= 0 && size_t(tx) < mesh.textures.size() && !mesh.textures[tx].empty()
+              ? &mesh.textures[tx]
+              : nullptr;
       const float sp = i < mesh.specular.size() ? mesh.specular[i] : 0.f;
       int n = 0;
       setup(in, sp, tex, id, &scratch_[2 * i], &n);
@@ -270,9 +271,12 @@ void RasterPass::raster(FrameBuffer* fb, int y0, int y1) const {
     // Plane coefficients of 1/z and of every attribute/z.
     float px[1 + kAttr], py[1 + kAttr], pc[1 + kAttr];
     {
-      const float q0[1 + kAttr] = {a.iz, a.a[0], a.a[1], a.a[2], a.a[3], a.a[4], a.a[5], a.a[6], a.a[7]};
-      const float q1[1 + kAttr] = {b.iz, b.a[0], b.a[1], b.a[2], b.a[3], b.a[4], b.a[5], b.a[6], b.a[7]};
-      const float q2[1 + kAttr] = {c.iz, c.a[0], c.a[1], c.a[2], c.a[3], c.a[4], c.a[5], c.a[6], c.a[7]};
+      const float q0[1 + kAttr] = {a.iz,   a.a[0], a.a[1], a.a[2], a.a[3],
+                                   a.a[4], a.a[5], a.a[6], a.a[7]};
+      const float q1[1 + kAttr] = {b.iz,   b.a[0], b.a[1], b.a[2], b.a[3],
+                                   b.a[4], b.a[5], b.a[6], b.a[7]};
+      const float q2[1 + kAttr] = {c.iz,   c.a[0], c.a[1], c.a[2], c.a[3],
+                                   c.a[4], c.a[5], c.a[6], c.a[7]};
       for (int k = 0; k <= kAttr; ++k) {
         px[k] = (A[0] * q0[k] + A[1] * q1[k] + A[2] * q2[k]) * inv_area;
         py[k] = (B[0] * q0[k] + B[1] * q1[k] + B[2] * q2[k]) * inv_area;
@@ -295,7 +299,8 @@ void RasterPass::raster(FrameBuffer* fb, int y0, int y1) const {
           empty = true;
       }
       if (empty || lo > hi) continue;
-      const int xa = std::max(t.xmin, int(std::ceil(lo))), xb = std::min(t.xmax, int(std::floor(hi)));
+      const int xa = std::max(t.xmin, int(std::ceil(lo))),
+                xb = std::min(t.xmax, int(std::floor(hi)));
       const float r0 = B[0] * fy + C[0], r1 = B[1] * fy + C[1], r2 = B[2] * fy + C[2];
       float rowc[1 + kAttr];
       for (int k = 0; k <= kAttr; ++k) rowc[k] = py[k] * fy + pc[k];

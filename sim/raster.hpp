@@ -62,17 +62,17 @@ class WorkerPool {
 };
 
 struct RasterView {
-  int width = 0, height = 0;        // render target size, pixels
+  int width = 0, height = 0;              // render target size, pixels
   double fx = 1, fy = 1, cx = 0, cy = 0;  // ideal pinhole intrinsics of the target
-  float near_mm = 5;                 // near clipping plane (view z)
-  int clip_x0 = 0, clip_x1 = 1 << 30;  // columns [x0, x1) that may be written
+  float near_mm = 5;                      // near clipping plane (view z)
+  int clip_x0 = 0, clip_x1 = 1 << 30;     // columns [x0, x1) that may be written
 };
 
 struct FrameBuffer {
   int width = 0, height = 0;
-  std::vector<float> color;   // 3 per pixel, BGR linear
-  std::vector<float> inv_z;   // 1 / view depth (mm⁻¹); 0 = empty
-  std::vector<uint8_t> id;    // what covers the pixel (0 = nothing)
+  std::vector<float> color;  // 3 per pixel, BGR linear
+  std::vector<float> inv_z;  // 1 / view depth (mm⁻¹); 0 = empty
+  std::vector<uint8_t> id;   // what covers the pixel (0 = nothing)
   void resize(int w, int h);
   void clear_rows(int y0, int y1);  // inv_z = 0, id = 0 (colour left as is)
 };
@@ -90,21 +90,21 @@ class RasterPass {
 
   static constexpr int kAttr = 8;  // B G R diffuse·albedo, B G R specular, u, v
   struct Vert {
-    float x, y, iz;         // screen position, 1/z
-    float a[kAttr];         // attributes / z
+    float x, y, iz;  // screen position, 1/z
+    float a[kAttr];  // attributes / z
   };
   struct Tri {
     Vert v[3];
     int ymin, ymax, xmin, xmax;
-    float spec;             // specular strength
-    const cv::Mat* tex;     // or null
+    float spec;          // specular strength
+    const cv::Mat* tex;  // or null
     uint8_t id;
   };
 
  private:
   struct ViewVert {
-    Eigen::Vector3f p;      // view position
-    float attr[kAttr];      // un-divided attributes
+    Eigen::Vector3f p;  // view position
+    float attr[kAttr];  // un-divided attributes
   };
   void setup(const ViewVert* v[3], float spec, const cv::Mat* tex, uint8_t id, Tri* out, int* n);
   Vert project(const ViewVert& v) const;
@@ -116,7 +116,7 @@ class RasterPass {
   Lighting lights_;
   WorkerPool* pool_ = nullptr;
   std::vector<ViewVert> verts_;
-  std::vector<Tri> scratch_;     // 2 slots per source triangle (near-plane split)
+  std::vector<Tri> scratch_;  // 2 slots per source triangle (near-plane split)
   std::vector<uint8_t> counts_;
   std::vector<Tri> tris_;
 };

@@ -27,13 +27,16 @@ bool light_ok(const Light& l) {
 
 bool SensorOptions::check(std::string* why) const {
   std::ostringstream e;
-  if (!(noise_sigma >= 0 && noise_sigma <= 20)) e << "noise sigma " << noise_sigma << " not in 0..20; ";
-  if (blur_subframes < 1 || blur_subframes > 8) e << "blur subframes " << blur_subframes << " not in 1..8; ";
+  if (!(noise_sigma >= 0 && noise_sigma <= 20))
+    e << "noise sigma " << noise_sigma << " not in 0..20; ";
+  if (blur_subframes < 1 || blur_subframes > 8)
+    e << "blur subframes " << blur_subframes << " not in 1..8; ";
   if (!(exposure >= 0.2 && exposure <= 4)) e << "exposure " << exposure << " not in 0.2..4; ";
   if (!(shutter > 0 && shutter <= 1)) e << "shutter " << shutter << " not in (0, 1]; ";
   if (fourcc != 0 && fourcc != capture::kFourccMJPG && fourcc != capture::kFourccYUYV)
     e << "format " << capture::fourcc_to_string(fourcc) << " is not MJPG or YUYV; ";
-  if (jpeg_quality < 10 || jpeg_quality > 100) e << "jpeg quality " << jpeg_quality << " not in 10..100; ";
+  if (jpeg_quality < 10 || jpeg_quality > 100)
+    e << "jpeg quality " << jpeg_quality << " not in 10..100; ";
   if (supersample < 1 || supersample > 4) e << "supersample " << supersample << " not in 1..4; ";
   return finish(e, why);
 }

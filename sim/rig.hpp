@@ -32,12 +32,12 @@
 namespace mother::sim {
 
 struct MirrorOptions {
-  double angle_deg = 45;       // mirror plane vs optical axis, 30..60 (45: 90° between views)
-  double distance_mm = 450;    // d of n·x = d, 150..3000: moves the mirror image sideways
-  double width_mm = 300;       // rectangle size in the plane (horizontal extent)
-  double height_mm = 420;      // vertical extent
-  double inner_edge_u = -1;    // image column where the inner edge is seen; <0: W/2 + W/64
-  float reflectance = 0.85f;   // 0.5..1: fraction of light a real (silvered glass) mirror returns
+  double angle_deg = 45;      // mirror plane vs optical axis, 30..60 (45: 90° between views)
+  double distance_mm = 450;   // d of n·x = d, 150..3000: moves the mirror image sideways
+  double width_mm = 300;      // rectangle size in the plane (horizontal extent)
+  double height_mm = 420;     // vertical extent
+  double inner_edge_u = -1;   // image column where the inner edge is seen; <0: W/2 + W/64
+  float reflectance = 0.85f;  // 0.5..1: fraction of light a real (silvered glass) mirror returns
   std::array<float, 3> tint{0.93f, 0.97f, 0.95f};  // RGB multiplier of the glass (greenish)
 };
 
@@ -51,45 +51,45 @@ struct ViewRect {
 
 struct Light {
   std::array<double, 3> direction{0, 0, -1};  // camera frame, from the scene toward the light
-  std::array<float, 3> color{1, 1, 1};         // linear RGB
-  float intensity = 1;                          // multiplier, 0..4
+  std::array<float, 3> color{1, 1, 1};        // linear RGB
+  float intensity = 1;                        // multiplier, 0..4
 };
 
 struct Lighting {
   float ambient = 0.22f;  // uniform light from everywhere, 0..1
-  Light key{{0.45, -0.55, -0.70}, {1.0f, 0.97f, 0.92f}, 0.80f};   // upper right, warm
+  Light key{{0.45, -0.55, -0.70}, {1.0f, 0.97f, 0.92f}, 0.80f};    // upper right, warm
   Light fill{{-0.75, -0.15, -0.65}, {0.90f, 0.95f, 1.0f}, 0.35f};  // left, cool, weaker
-  float shininess = 24;   // Blinn-Phong exponent, 2..200 (skin ≈ 10..40)
+  float shininess = 24;  // Blinn-Phong exponent, 2..200 (skin ≈ 10..40)
 };
 
 struct SensorOptions {
-  double noise_sigma = 2.0;   // Gaussian noise, grey levels (0..20); deterministic per seed
-  int blur_subframes = 1;     // motion blur: average of N sub-frame renders over the exposure
-                              // (1 = off, 2..8)
-  double exposure = 1.0;      // linear gain before gamma, 0.2..4 (auto exposure is off)
-  double shutter = 0.5;       // exposure time as a fraction of the frame interval (for blur)
-  uint32_t fourcc = 0;        // capture::kFourccMJPG (0 means MJPG) or kFourccYUYV
-  int jpeg_quality = 85;      // MJPEG quality 10..100
-  int supersample = 2;        // anti-aliasing: s×s samples per pixel, 1..4 (cost ∝ s²)
+  double noise_sigma = 2.0;  // Gaussian noise, grey levels (0..20); deterministic per seed
+  int blur_subframes = 1;    // motion blur: average of N sub-frame renders over the exposure
+                             // (1 = off, 2..8)
+  double exposure = 1.0;     // linear gain before gamma, 0.2..4 (auto exposure is off)
+  double shutter = 0.5;      // exposure time as a fraction of the frame interval (for blur)
+  uint32_t fourcc = 0;       // capture::kFourccMJPG (0 means MJPG) or kFourccYUYV
+  int jpeg_quality = 85;     // MJPEG quality 10..100
+  int supersample = 2;       // anti-aliasing: s×s samples per pixel, 1..4 (cost ∝ s²)
 
   bool check(std::string* why) const;
 };
 
 struct Wall {
-  std::array<double, 3> normal{0, 0, -1};   // unit, camera frame, facing the scene
-  double offset_mm = -1400;                  // plane n·x = offset
-  float albedo = 0.45f;                      // mean grey albedo
-  float texture = 0.06f;                     // relative albedo variation (0..0.3)
+  std::array<double, 3> normal{0, 0, -1};  // unit, camera frame, facing the scene
+  double offset_mm = -1400;                // plane n·x = offset
+  float albedo = 0.45f;                    // mean grey albedo
+  float texture = 0.06f;                   // relative albedo variation (0..0.3)
 };
 
 struct Rig {
   CameraModel camera;
-  double fps = 25;              // frame rate, 1..240
+  double fps = 25;  // frame rate, 1..240
   MirrorOptions mirror;
-  ViewRect direct, mirror_view; // split; w = 0 → default halves (direct left, mirror right)
+  ViewRect direct, mirror_view;  // split; w = 0 → default halves (direct left, mirror right)
   Lighting lights;
   SensorOptions sensor;
-  Wall back_wall;               // seen directly behind the head
+  Wall back_wall;                                 // seen directly behind the head
   Wall side_wall{{1, 0, 0}, -900, 0.42f, 0.07f};  // left of the head: behind it in the mirror
 
   bool check(std::string* why) const;

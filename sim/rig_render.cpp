@@ -50,21 +50,21 @@ double srgb(double l) { return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 
 struct RigRenderer::Impl {
   WorkerPool pool;
   explicit Impl(int threads) : pool(threads) {}
-  RasterView view;                 // supersampled ideal pinhole
-  double ox = 0, oy = 0;           // ideal image origin in real-camera pixel units
+  RasterView view;        // supersampled ideal pinhole
+  double ox = 0, oy = 0;  // ideal image origin in real-camera pixel units
   FrameBuffer direct, mirror;
-  std::vector<float> init_iz;      // direct pass initial depth: the mirror where it is seen
+  std::vector<float> init_iz;  // direct pass initial depth: the mirror where it is seen
   std::vector<uint8_t> init_id;
-  int mx0 = 0, mx1 = 0, my0 = 0, my1 = 0;  // mirror bounding box, supersampled pixels
+  int mx0 = 0, mx1 = 0, my0 = 0, my1 = 0;       // mirror bounding box, supersampled pixels
   std::vector<float> back_albedo, side_albedo;  // per ideal (1x) pixel
-  std::vector<float> acc;          // linear BGR accumulator, ideal 1x
-  std::vector<uint16_t> ideal16;   // 8.8 fixed-point sRGB, ideal 1x
-  std::vector<int32_t> map_idx;    // per output pixel: top-left tap (pixel index in ideal)
-  std::vector<uint8_t> map_w;      // per output pixel: wx, wy in 0..128
-  std::vector<uint16_t> lut;       // linear → 8.8 sRGB
-  std::vector<int32_t> noise;      // σ N(0,1) × 256
+  std::vector<float> acc;                       // linear BGR accumulator, ideal 1x
+  std::vector<uint16_t> ideal16;                // 8.8 fixed-point sRGB, ideal 1x
+  std::vector<int32_t> map_idx;  // per output pixel: top-left tap (pixel index in ideal)
+  std::vector<uint8_t> map_w;    // per output pixel: wx, wy in 0..128
+  std::vector<uint16_t> lut;     // linear → 8.8 sRGB
+  std::vector<int32_t> noise;    // σ N(0,1) × 256
   RasterPass pass_d, pass_m;
-  cv::Vec3f tint;                  // BGR reflectance × tint
+  cv::Vec3f tint;  // BGR reflectance × tint
 };
 
 RigRenderer::RigRenderer(const Rig& rig_in, int threads) : rig_(rig_in) {
@@ -129,14 +129,17 @@ RigRenderer::RigRenderer(const Rig& rig_in, int threads) : rig_(rig_in) {
       if (std::abs(den) > 1e-9) {
         const Eigen::Vector3d p = ray * (rig_.back_wall.offset_mm / den);
         m.back_albedo[size_t(y) * iw_ + x] =
-            rig_.back_wall.albedo * (1 + rig_.back_wall.texture * wall_noise(p.x() / 40, p.y() / 40));
+            rig_.back_wall.albedo *
+            (1 + rig_.back_wall.texture * wall_noise(p.x() / 40, p.y() / 40));
       }
       den = ns.dot(Rm * ray);
-      const double num = rig_.side_wall.offset_mm - 2 * rig_.mirror_distance * ns.dot(rig_.mirror_normal);
+      const double num =
+          rig_.side_wall.offset_mm - 2 * rig_.mirror_distance * ns.dot(rig_.mirror_normal);
       if (std::abs(den) > 1e-9 && num / den > 0) {
         const Eigen::Vector3d p = rig_.reflect(ray * (num / den));
         m.side_albedo[size_t(y) * iw_ + x] =
-            rig_.side_wall.albedo * (1 + rig_.side_wall.texture * wall_noise(p.z() / 40, p.y() / 40));
+            rig_.side_wall.albedo *
+            (1 + rig_.side_wall.texture * wall_noise(p.z() / 40, p.y() / 40));
       }
     }
   // Distortion warp: output pixel → ideal 1x image, bilinear taps (weights /128).
@@ -180,7 +183,8 @@ RigRenderer::RigRenderer(const Rig& rig_in, int threads) : rig_(rig_in) {
   m.acc.assign(size_t(iw_) * ih_ * 3, 0.f);
   m.ideal16.assign(size_t(iw_) * ih_ * 3, 0);
   const float refl = rig_.mirror.reflectance;
-  m.tint = cv::Vec3f(refl * rig_.mirror.tint[2], refl * rig_.mirror.tint[1], refl * rig_.mirror.tint[0]);
+  m.tint =
+      cv::Vec3f(refl * rig_.mirror.tint[2], refl * rig_.mirror.tint[1], refl * rig_.mirror.tint[0]);
 }
 
 RigRenderer::~RigRenderer() = default;
@@ -191,7 +195,8 @@ void RigRenderer::accumulate(const std::vector<SceneObject>& objects, const Ligh
                              float weight) {
   Impl& m = *impl_;
   const Eigen::Matrix4d refl = rig_.reflection();
-  m.pass_d.begin(m.view, Eigen::Matrix4d::Identity(), false, Eigen::Vector3d::Zero(), lights, &m.pool);
+  m.pass_d.begin(m.view, Eigen::Matrix4d::Identity(), false, Eigen::Vector3d::Zero(), lights,
+                 &m.pool);
   RasterView mv = m.view;
   mv.clip_x0 = m.mx0;
   mv.clip_x1 = m.mx1;
@@ -221,7 +226,8 @@ void RigRenderer::accumulate(const std::vector<SceneObject>& objects, const Ligh
     cv::Vec3f s(lights.ambient, lights.ambient, lights.ambient);
     for (const Light* l : {&lights.key, &lights.fill}) {
       Eigen::Vector3d d(l->direction[0], l->direction[1], l->direction[2]);
-      const double c = std::max(0.0, d.normalized().dot(Eigen::Vector3d(w.normal[0], w.normal[1], w.normal[2])));
+      const double c =
+          std::max(0.0, d.normalized().dot(Eigen::Vector3d(w.normal[0], w.normal[1], w.normal[2])));
       for (int k = 0; k < 3; ++k) s[k] += float(c * l->intensity * l->color[2 - k]);
     }
     return s;
@@ -285,7 +291,8 @@ void RigRenderer::finish(uint64_t seed, uint64_t frame, cv::Mat* bgr) {
   m.pool.run((H + rows_per - 1) / rows_per, [&](int task) {
     const int v0 = task * rows_per, v1 = std::min(H, v0 + rows_per);
     for (int v = v0; v < v1; ++v) {
-      uint64_t state = seed * 0x9E3779B97F4A7C15ull ^ (frame << 20) ^ uint64_t(v) ^ 0xD1B54A32D192ED03ull;
+      uint64_t state =
+          seed * 0x9E3779B97F4A7C15ull ^ (frame << 20) ^ uint64_t(v) ^ 0xD1B54A32D192ED03ull;
       splitmix(state);
       uint64_t bits = 0;
       int left = 0;
@@ -315,7 +322,8 @@ void RigRenderer::finish(uint64_t seed, uint64_t frame, cv::Mat* bgr) {
 bool RigRenderer::visible_direct(const Eigen::Vector3d& x, double tol) const {
   const Impl& m = *impl_;
   if (!(x.z() > m.view.near_mm)) return false;
-  const double us = m.view.fx * x.x() / x.z() + m.view.cx, vs = m.view.fy * x.y() / x.z() + m.view.cy;
+  const double us = m.view.fx * x.x() / x.z() + m.view.cx,
+               vs = m.view.fy * x.y() / x.z() + m.view.cy;
   const int xi = int(std::floor(us)), yi = int(std::floor(vs));
   for (int j = 0; j < 2; ++j)
     for (int i = 0; i < 2; ++i) {
@@ -331,7 +339,8 @@ bool RigRenderer::visible_mirror(const Eigen::Vector3d& x_in_camera, double tol)
   const Impl& m = *impl_;
   const Eigen::Vector3d x = rig_.reflect(x_in_camera);
   if (!(x.z() > m.view.near_mm) || !rig_.through_mirror(x)) return false;
-  const double us = m.view.fx * x.x() / x.z() + m.view.cx, vs = m.view.fy * x.y() / x.z() + m.view.cy;
+  const double us = m.view.fx * x.x() / x.z() + m.view.cx,
+               vs = m.view.fy * x.y() / x.z() + m.view.cy;
   const int xi = int(std::floor(us)), yi = int(std::floor(vs));
   for (int j = 0; j < 2; ++j)
     for (int i = 0; i < 2; ++i) {

@@ -41,7 +41,8 @@ struct KeyError : std::runtime_error {
 // Typed access to a YAML mapping that remembers key paths and rejects unknown keys.
 class Map {
  public:
-  Map(const YAML::Node& n, std::string path, std::set<std::string> allowed) : n_(n), path_(std::move(path)) {
+  Map(const YAML::Node& n, std::string path, std::set<std::string> allowed)
+      : n_(n), path_(std::move(path)) {
     if (!n_.IsMap()) throw KeyError(path_.empty() ? "(top level)" : path_, "expected a mapping");
     for (auto it = n_.begin(); it != n_.end(); ++it) {
       const std::string k = it->first.as<std::string>();
@@ -64,7 +65,8 @@ class Map {
   void get_array(const std::string& k, std::array<T, N>* out) const {
     if (!n_[k]) return;
     const YAML::Node a = n_[k];
-    if (!a.IsSequence() || a.size() != N) throw KeyError(key(k), "expected " + std::to_string(N) + " numbers");
+    if (!a.IsSequence() || a.size() != N)
+      throw KeyError(key(k), "expected " + std::to_string(N) + " numbers");
     try {
       for (size_t i = 0; i < N; ++i) (*out)[i] = a[i].as<T>();
     } catch (const YAML::Exception&) {
@@ -122,7 +124,8 @@ void parse_rig(const Map& top, Rig* rig) {
   }
   if (m.has("mirror")) {
     Map mm(m.node("mirror"), "rig.mirror",
-           {"angle_deg", "distance_mm", "width_mm", "height_mm", "inner_edge_u", "reflectance", "tint"});
+           {"angle_deg", "distance_mm", "width_mm", "height_mm", "inner_edge_u", "reflectance",
+            "tint"});
     mm.get("angle_deg", &rig->mirror.angle_deg);
     mm.get("distance_mm", &rig->mirror.distance_mm);
     mm.get("width_mm", &rig->mirror.width_mm);
@@ -207,7 +210,8 @@ void parse_script(const Map& top, Scene* s) {
         int found = -1;
         for (size_t j = 0; j < segs.size(); ++j)
           if (segs[j].phoneme == at) found = int(j);
-        if (found < 0 || at.empty()) throw KeyError(pm.key("at"), "phoneme '" + at + "' not in the utterance");
+        if (found < 0 || at.empty())
+          throw KeyError(pm.key("at"), "phoneme '" + at + "' not in the utterance");
         // The middle occurrence for VCV: the consonant is unique; for vowels take the first.
         for (size_t j = 0; j < segs.size(); ++j)
           if (segs[j].phoneme == at) {
@@ -224,16 +228,19 @@ void parse_script(const Map& top, Scene* s) {
         pos.articulators = phoneme_target(pos.phoneme);
       }
       if (pm.has("articulators"))
-        pos.articulators = parse_articulators(pm.node("articulators"), pm.key("articulators"), pos.articulators);
-      if (pos.name.empty()) pos.name = pos.phoneme.empty() ? "posture" + std::to_string(i) : pos.phoneme;
+        pos.articulators =
+            parse_articulators(pm.node("articulators"), pm.key("articulators"), pos.articulators);
+      if (pos.name.empty())
+        pos.name = pos.phoneme.empty() ? "posture" + std::to_string(i) : pos.phoneme;
       s->postures.push_back(pos);
     }
   }
 }
 
 void parse(const YAML::Node& root, const std::string& path, Scene* s) {
-  Map top(root, "", {"name", "seed", "frames", "start_us", "rig", "speaker", "lights", "sensor", "head",
-                     "head_motion", "target", "motion"});
+  Map top(root, "",
+          {"name", "seed", "frames", "start_us", "rig", "speaker", "lights", "sensor", "head",
+           "head_motion", "target", "motion"});
   top.get("name", &s->name);
   top.get("seed", &s->seed);
   top.get("frames", &s->frames);
@@ -265,7 +272,8 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
   }
   if (top.has("sensor")) {
     Map m(top.node("sensor"), "sensor",
-          {"noise_sigma", "format", "jpeg_quality", "blur_subframes", "shutter", "exposure", "supersample"});
+          {"noise_sigma", "format", "jpeg_quality", "blur_subframes", "shutter", "exposure",
+           "supersample"});
     m.get("noise_sigma", &s->rig.sensor.noise_sigma);
     m.get("jpeg_quality", &s->rig.sensor.jpeg_quality);
     m.get("blur_subframes", &s->rig.sensor.blur_subframes);
@@ -276,13 +284,15 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
       std::string f;
       m.get("format", &f);
       s->rig.sensor.fourcc = capture::fourcc_from_string(f);
-      if (s->rig.sensor.fourcc != capture::kFourccMJPG && s->rig.sensor.fourcc != capture::kFourccYUYV)
+      if (s->rig.sensor.fourcc != capture::kFourccMJPG &&
+          s->rig.sensor.fourcc != capture::kFourccYUYV)
         throw KeyError("sensor.format", "'" + f + "' is not MJPG or YUYV");
     }
   }
   if (top.has("head")) {
     Map m(top.node("head"), "head", {"position_mm", "yaw_deg", "pitch_deg", "roll_deg"});
-    std::array<double, 3> p{s->head_position_mm.x(), s->head_position_mm.y(), s->head_position_mm.z()};
+    std::array<double, 3> p{s->head_position_mm.x(), s->head_position_mm.y(),
+                            s->head_position_mm.z()};
     m.get_array("position_mm", &p);
     s->head_position_mm = Eigen::Vector3d(p[0], p[1], p[2]);
     m.get("yaw_deg", &s->head_yaw_deg);
@@ -290,7 +300,8 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
     m.get("roll_deg", &s->head_roll_deg);
   }
   if (top.has("head_motion")) {
-    Map m(top.node("head_motion"), "head_motion", {"scale", "rotation_deg", "translation_mm", "seed"});
+    Map m(top.node("head_motion"), "head_motion",
+          {"scale", "rotation_deg", "translation_mm", "seed"});
     m.get("scale", &s->head_motion.scale);
     m.get_array("rotation_deg", &s->head_motion.rotation_deg);
     m.get_array("translation_mm", &s->head_motion.translation_mm);
@@ -357,8 +368,8 @@ bool Scene::check(std::string* why) const {
   if (!(head_position_mm.z() > 150 && head_position_mm.z() < 3000))
     e << "head.position_mm: z " << head_position_mm.z() << " not in 150..3000; ";
   if (!(head_motion.scale >= 0 && head_motion.scale <= 10)) e << "head_motion.scale not in 0..10; ";
-  if (ramp.enabled && (ramp.first_frame < 0 || ramp.last_frame < ramp.first_frame || ramp.key_intensity < 0 ||
-                       ramp.key_intensity > 4))
+  if (ramp.enabled && (ramp.first_frame < 0 || ramp.last_frame < ramp.first_frame ||
+                       ramp.key_intensity < 0 || ramp.key_intensity > 4))
     e << "lights.ramp: needs 0 <= first_frame <= last_frame and key_intensity in 0..4; ";
   if (e.tellp() == 0) return true;
   if (why) *why = e.str().substr(0, e.str().size() - 2);
@@ -407,9 +418,10 @@ ScriptFrame Scene::script_at(double index) const {
 Lighting Scene::lights_at(int index) const {
   Lighting l = rig.lights;
   if (ramp.enabled && index >= ramp.first_frame) {
-    const double s = ramp.last_frame > ramp.first_frame
-                         ? std::min(1.0, double(index - ramp.first_frame) / (ramp.last_frame - ramp.first_frame))
-                         : 1.0;
+    const double s =
+        ramp.last_frame > ramp.first_frame
+            ? std::min(1.0, double(index - ramp.first_frame) / (ramp.last_frame - ramp.first_frame))
+            : 1.0;
     l.key.intensity = float(l.key.intensity + s * (ramp.key_intensity - l.key.intensity));
   }
   return l;
@@ -437,7 +449,8 @@ Eigen::Matrix4d Scene::camera_from_head(double index) const {
     };
     const double t = frame_time_s(index);
     for (int k = 0; k < 6; ++k) {
-      const double amp = head_motion.scale * (k < 3 ? head_motion.rotation_deg[k] : head_motion.translation_mm[k - 3]);
+      const double amp = head_motion.scale *
+                         (k < 3 ? head_motion.rotation_deg[k] : head_motion.translation_mm[k - 3]);
       const double w[3] = {4 / 7.0, 2 / 7.0, 1 / 7.0};
       double v = 0;
       for (int j = 0; j < 3; ++j) {

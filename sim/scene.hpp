@@ -46,10 +46,10 @@
 namespace mother::sim {
 
 struct HeadMotion {
-  double scale = 1;                              // multiplies all amplitudes; 0 = still
+  double scale = 1;                                   // multiplies all amplitudes; 0 = still
   std::array<double, 3> rotation_deg{1.5, 2.5, 3.0};  // roll (about head x), pitch (y), yaw (z)
   std::array<double, 3> translation_mm{3, 2, 3};      // camera-frame x, y, z
-  uint64_t seed = 0;                             // 0: derived from the scene seed
+  uint64_t seed = 0;                                  // 0: derived from the scene seed
 };
 
 struct Posture {
@@ -57,7 +57,7 @@ struct Posture {
   std::string phoneme;        // phoneme the truth reports for its frames
   Articulators articulators;  // what the speaker holds
   int frames = 3;
-  bool center = true;         // label the central frame
+  bool center = true;  // label the central frame
 };
 
 struct LightRamp {
@@ -74,10 +74,10 @@ struct ScriptFrame {
 
 struct Scene {
   std::string name = "scene";
-  std::string path;                    // file it was read from
-  uint64_t seed = 1;                   // noise, head motion; the speaker has its own seed
-  int frames = 0;                      // 0: the script's length
-  int64_t start_us = 1000000;          // timestamp of frame 0, µs
+  std::string path;            // file it was read from
+  uint64_t seed = 1;           // noise, head motion; the speaker has its own seed
+  int frames = 0;              // 0: the script's length
+  int64_t start_us = 1000000;  // timestamp of frame 0, µs
   Rig rig;
   SpeakerOptions speaker;
   Lighting lights() const { return rig.lights; }
@@ -86,9 +86,9 @@ struct Scene {
   double head_yaw_deg = 0, head_pitch_deg = -4, head_roll_deg = 0;
   HeadMotion head_motion;
   bool target = false;
-  std::string target_layout;           // resolved path
+  std::string target_layout;  // resolved path
   TargetLayout layout;
-  Articulators target_articulators;    // speaker posture while biting
+  Articulators target_articulators;  // speaker posture while biting
   // Motion script (one kind).
   std::vector<PhoneSegment> segments;  // utterance / phonemes
   std::string utterance;               // the text of an utterance script (for word labels)

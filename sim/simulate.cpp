@@ -56,7 +56,8 @@ void FrameSimulator::render(int index, cv::Mat* bgr, TruthFrame* t) {
   t->points_in_head = points_;
   const double bead_tol = 1.0 + s.speaker.bead_diameter_mm;
   for (int i = 0; i < kPointCount; ++i) {
-    const Eigen::Vector3d x = (t->camera_from_head * points_[i].cast<double>().homogeneous()).head<3>();
+    const Eigen::Vector3d x =
+        (t->camera_from_head * points_[i].cast<double>().homogeneous()).head<3>();
     const double tol = i < 32 ? bead_tol : 1.0;
     Eigen::Vector2d px;
     t->direct[i].reset();
@@ -108,7 +109,8 @@ void encode_frame(const cv::Mat& bgr, uint32_t fourcc, int quality, capture::Fra
   }
 }
 
-void scene_labels(const Scene& s, std::vector<LabelSegment>* segs, std::vector<LabelSegment>* words) {
+void scene_labels(const Scene& s, std::vector<LabelSegment>* segs,
+                  std::vector<LabelSegment>* words) {
   segs->clear();
   words->clear();
   const int n = s.frame_count();
@@ -116,7 +118,8 @@ void scene_labels(const Scene& s, std::vector<LabelSegment>* segs, std::vector<L
     const std::vector<int> st = s.posture_starts();
     for (size_t k = 0; k < s.postures.size(); ++k) {
       const Posture& p = s.postures[k];
-      LabelSegment l{p.name, st[k], st[k] + p.frames - 1, p.center ? st[k] + (p.frames - 1) / 2 : -1};
+      LabelSegment l{p.name, st[k], st[k] + p.frames - 1,
+                     p.center ? st[k] + (p.frames - 1) / 2 : -1};
       if (l.first_frame >= n) break;
       l.last_frame = std::min(l.last_frame, n - 1);
       if (l.center >= n) l.center = -1;
@@ -136,6 +139,25 @@ void scene_labels(const Scene& s, std::vector<LabelSegment>* segs, std::vector<L
       l.center = (l.first_frame + l.last_frame) / 2;
       segs->push_back(l);
     }
+  }
+  if (s.utterance.empty()) {
+    // Explicit phoneme lists: a word is a maximal run of non-pause phonemes.
+    for (size_t i = 0; i < s.segments.size();) {
+      if (s.segments[i].phoneme == "_") {
+        ++i;
+        continue;
+      }
+      size_t j = i;
+      std::string name;
+      while (j < s.segments.size() && s.segments[j].phoneme != "_") name += s.segments[j++].phoneme;
+      LabelSegment l{name, 0, 0, -1};
+      if (frame_range(s.segments[i].start_s, s.segments[j - 1].end_s, &l)) {
+        l.center = (l.first_frame + l.last_frame) / 2;
+        words->push_back(l);
+      }
+      i = j;
+    }
+    return;
   }
   // Words: the utterance's space-separated groups, one phoneme per character.
   size_t seg = 0;
@@ -159,7 +181,8 @@ void scene_labels(const Scene& s, std::vector<LabelSegment>* segs, std::vector<L
   }
 }
 
-bool simulate(const Scene& scene, const SimulateOptions& o, SimulateStats* stats, std::string* why) {
+bool simulate(const Scene& scene, const SimulateOptions& o, SimulateStats* stats,
+              std::string* why) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   FrameSimulator sim(scene, o.threads);
@@ -208,7 +231,8 @@ bool simulate(const Scene& scene, const SimulateOptions& o, SimulateStats* stats
     }
     if (o.progress && (i % 10 == 9 || i == n - 1)) {
       const double s = std::chrono::duration<double>(clock::now() - t0).count();
-      std::fprintf(stderr, "\rsimulate %s: frame %d/%d  %.1f fps", scene.name.c_str(), i + 1, n, (i + 1) / s);
+      std::fprintf(stderr, "\rsimulate %s: frame %d/%d  %.1f fps", scene.name.c_str(), i + 1, n,
+                   (i + 1) / s);
       std::fflush(stderr);
     }
   }
@@ -222,7 +246,8 @@ bool simulate(const Scene& scene, const SimulateOptions& o, SimulateStats* stats
   if (!o.labels.empty()) {
     std::vector<LabelSegment> segs, words;
     scene_labels(scene, &segs, &words);
-    if (!write_text(o.labels, labels_to_yaml(scene.name, rig.fps, n, segs, words), why)) return false;
+    if (!write_text(o.labels, labels_to_yaml(scene.name, rig.fps, n, segs, words), why))
+      return false;
   }
   if (stats) {
     stats->frames = n;

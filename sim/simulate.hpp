@@ -31,20 +31,20 @@
 namespace mother::sim {
 
 struct SimulateOptions {
-  std::string out;            // recording (.mkv); required
-  std::string truth;          // truth JSON; empty = none
-  std::string labels;         // labels YAML; empty = none (speech scenes only)
-  std::string png;            // snapshot PNG path; empty = none
-  int snapshot_frame = -1;    // frame written to `png`; -1 = a frame in the middle
-  bool progress = false;      // a progress line on stderr
-  int threads = 2;            // render threads (the output does not depend on it)
+  std::string out;          // recording (.mkv); required
+  std::string truth;        // truth JSON; empty = none
+  std::string labels;       // labels YAML; empty = none (speech scenes only)
+  std::string png;          // snapshot PNG path; empty = none
+  int snapshot_frame = -1;  // frame written to `png`; -1 = a frame in the middle
+  bool progress = false;    // a progress line on stderr
+  int threads = 2;          // render threads (the output does not depend on it)
 };
 
 struct SimulateStats {
   int frames = 0;
   double seconds = 0;
-  double fps = 0;             // rendered frames per second (wall clock)
-  size_t bytes = 0;           // payload bytes written
+  double fps = 0;    // rendered frames per second (wall clock)
+  size_t bytes = 0;  // payload bytes written
 };
 
 class FrameSimulator {
@@ -71,8 +71,10 @@ void bgr_to_yuyv(const cv::Mat& bgr, std::vector<uint8_t>* yuyv);
 // Encodes one frame's payload (MJPG via cv::imencode at `quality`, or YUYV).
 void encode_frame(const cv::Mat& bgr, uint32_t fourcc, int quality, capture::Frame* frame);
 // Phoneme / posture / word labels of a scene.
-void scene_labels(const Scene& scene, std::vector<LabelSegment>* segments, std::vector<LabelSegment>* words);
+void scene_labels(const Scene& scene, std::vector<LabelSegment>* segments,
+                  std::vector<LabelSegment>* words);
 
-bool simulate(const Scene& scene, const SimulateOptions& options, SimulateStats* stats, std::string* why);
+bool simulate(const Scene& scene, const SimulateOptions& options, SimulateStats* stats,
+              std::string* why);
 
 }  // namespace mother::sim

@@ -65,7 +65,9 @@ void add_quad(Mesh* m, const std::array<Eigen::Vector3f, 4>& q, const Eigen::Vec
 // Quad centred at c with image axes r (right) and d (down), half sizes hr, hd; outward d × r.
 std::array<Eigen::Vector3f, 4> quad(const Eigen::Vector3d& c, const Eigen::Vector3d& r,
                                     const Eigen::Vector3d& d, double hr, double hd) {
-  auto p = [&](double a, double b) { return Eigen::Vector3f((c + a * hr * r + b * hd * d).cast<float>()); };
+  auto p = [&](double a, double b) {
+    return Eigen::Vector3f((c + a * hr * r + b * hd * d).cast<float>());
+  };
   return {p(-1, -1), p(1, -1), p(1, 1), p(-1, 1)};
 }
 
@@ -94,7 +96,8 @@ TargetLayout TargetLayout::standard() {
 bool TargetLayout::check(std::string* why) const {
   std::ostringstream e;
   if (family != "tag36h11") e << "family '" << family << "' (only tag36h11 is supported); ";
-  if (!(tag_size_mm >= 5 && tag_size_mm <= 200)) e << "tag_size_mm " << tag_size_mm << " not in 5..200; ";
+  if (!(tag_size_mm >= 5 && tag_size_mm <= 200))
+    e << "tag_size_mm " << tag_size_mm << " not in 5..200; ";
   const Eigen::Matrix3d R = target_from_head.topLeftCorner<3, 3>();
   if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0 ||
       (target_from_head.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-12)
@@ -120,19 +123,31 @@ std::string layout_to_yaml(const TargetLayout& L) {
   o << "# Bite-plane calibration target layout (mother sim; read by calib/).\n"
        "#\n"
        "# Units: mm. Target frame: origin at the front end of the bite plate, on the speaker's\n"
-       "# mid-sagittal plane and on the occlusal plane (the plate's upper surface, where the upper\n"
-       "# incisors rest); axes parallel to the head frame: +x forward (out of the mouth), +y to the\n"
+       "# mid-sagittal plane and on the occlusal plane (the plate's upper surface, where the "
+       "upper\n"
+       "# incisors rest); axes parallel to the head frame: +x forward (out of the mouth), +y to "
+       "the\n"
        "# speaker's left, +z up.\n"
-       "# target_from_head: 4x4 row-major, maps head-frame points to target-frame points. The head\n"
-       "# frame (see sim/speaker.hpp) has its origin at the midpoint of the upper incisors' cutting\n"
+       "# target_from_head: 4x4 row-major, maps head-frame points to target-frame points. The "
+       "head\n"
+       "# frame (see sim/speaker.hpp) has its origin at the midpoint of the upper incisors' "
+       "cutting\n"
        "# edge, +x forward, +y left, +z up, occlusal plane z = 0.\n"
        "# tag_size_mm: side of each tag's black border square (8 of the 10 cells of tag36h11; the\n"
        "# outer white ring is one more cell on each side, and the panels are white around it).\n"
        "# corners: the 4 outer corners of the black border in the AprilTag library's detection\n"
-       "# order, p[0..3] = bottom-left, bottom-right, top-right, top-left of the tag's own upright\n"
-       "# image (counter-clockwise as seen in that image, y down). 'front' tags face the camera and\n"
+       "# order, p[0..3] = bottom-left, bottom-right, top-right, top-left of the tag's own "
+       "upright\n"
+       "# image (counter-clockwise as seen in that image, y down). 'front' tags face the camera "
+       "and\n"
        "# are upright in the direct view; 'wing' tags face the mirror and are upright in the\n"
-       "# horizontally flipped mirror view (flip it, detect, then map corners back: u' = W_view-1-u).\n"
+       "# horizontally flipped mirror view (flip it, detect, then map corners back).\n"
+       "# Pixel convention: AprilTag 3.3 reports corners with pixel centres at +0.5 (origin at "
+       "the\n"
+       "# top-left pixel's outer corner); OpenCV and the truth files put centres at integers. So\n"
+       "# u = p.x - 0.5 (direct view), and in the flipped mirror view u = x0 + w - 0.5 - p.x, "
+       "with\n"
+       "# (x0, w) the mirror split's column range.\n"
        "# plate: the plastic body as boxes (center, size along x/y/z), for rendering only.\n";
   o << "family: " << L.family << "\n";
   o << "tag_size_mm: " << fmt(L.tag_size_mm) << "\n";
@@ -144,7 +159,8 @@ std::string layout_to_yaml(const TargetLayout& L) {
   }
   o << "plate:\n";
   for (const TargetBox& b : L.plate)
-    o << "  - {name: " << b.name << ", center: " << vec(b.center) << ", size: " << vec(b.size) << "}\n";
+    o << "  - {name: " << b.name << ", center: " << vec(b.center) << ", size: " << vec(b.size)
+      << "}\n";
   o << "tags:\n";
   for (const TargetTag& t : L.tags) {
     o << "  - id: " << t.id << "\n    panel: " << t.panel << "\n    corners:\n";
@@ -184,7 +200,8 @@ bool load_layout(const std::string& path, TargetLayout* out, std::string* why) {
     const YAML::Node m = n["target_from_head"];
     if (!m.IsSequence() || m.size() != 4) throw YAML::Exception(m.Mark(), "expected 4 rows");
     for (int r = 0; r < 4; ++r) {
-      if (!m[r].IsSequence() || m[r].size() != 4) throw YAML::Exception(m.Mark(), "expected 4 columns");
+      if (!m[r].IsSequence() || m[r].size() != 4)
+        throw YAML::Exception(m.Mark(), "expected 4 columns");
       for (int c = 0; c < 4; ++c) L.target_from_head(r, c) = m[r][c].as<double>();
     }
     if (n["plate"]) {
@@ -208,7 +225,8 @@ bool load_layout(const std::string& path, TargetLayout* out, std::string* why) {
       key = k + ".corners";
       const YAML::Node c = tags[i]["corners"];
       if (!c.IsSequence() || c.size() != 4) throw YAML::Exception(c.Mark(), "expected 4 corners");
-      for (int j = 0; j < 4; ++j) t.corners[j] = v3(c[j], k + ".corners[" + std::to_string(j) + "]");
+      for (int j = 0; j < 4; ++j)
+        t.corners[j] = v3(c[j], k + ".corners[" + std::to_string(j) + "]");
       L.tags.push_back(t);
     }
     std::string sub;

@@ -35,8 +35,8 @@ namespace mother::sim {
 
 struct TargetTag {
   int id = 0;
-  std::string panel;                          // "front" or "wing"
-  std::array<Eigen::Vector3d, 4> corners;     // target frame, detection order (see above)
+  std::string panel;                       // "front" or "wing"
+  std::array<Eigen::Vector3d, 4> corners;  // target frame, detection order (see above)
 };
 
 struct TargetBox {
@@ -49,7 +49,7 @@ struct TargetLayout {
   std::string family = "tag36h11";  // the only family the simulator renders
   double tag_size_mm = 26;          // side of the black border square (8 of the 10 cells)
   Eigen::Matrix4d target_from_head = Eigen::Matrix4d::Identity();
-  std::vector<TargetBox> plate;     // the plastic body
+  std::vector<TargetBox> plate;  // the plastic body
   std::vector<TargetTag> tags;
 
   // The default layout: 6 tags on the front panel, 4 on the wing.

@@ -54,14 +54,16 @@ std::string TruthWriter::to_json() const {
   rig["image_size"] = {c.width, c.height};
   rig["K"] = {{c.fx, 0.0, c.cx}, {0.0, c.fy, c.cy}, {0.0, 0.0, 1.0}};
   rig["dist"] = {c.k1, c.k2, c.p1, c.p2, c.k3};
-  rig["split"] = {{"direct", {rig_.direct.x, rig_.direct.y, rig_.direct.w, rig_.direct.h}},
-                  {"mirror", {rig_.mirror_view.x, rig_.mirror_view.y, rig_.mirror_view.w, rig_.mirror_view.h}}};
-  rig["mirror"] = {{"normal", {rig_.mirror_normal.x(), rig_.mirror_normal.y(), rig_.mirror_normal.z()}},
-                   {"distance_mm", rig_.mirror_distance},
-                   {"angle_deg", rig_.mirror.angle_deg},
-                   {"reflectance", rig_.mirror.reflectance},
-                   {"center_mm", {rig_.mirror_center.x(), rig_.mirror_center.y(), rig_.mirror_center.z()}},
-                   {"size_mm", {rig_.mirror.width_mm, rig_.mirror.height_mm}}};
+  rig["split"] = {
+      {"direct", {rig_.direct.x, rig_.direct.y, rig_.direct.w, rig_.direct.h}},
+      {"mirror", {rig_.mirror_view.x, rig_.mirror_view.y, rig_.mirror_view.w, rig_.mirror_view.h}}};
+  rig["mirror"] = {
+      {"normal", {rig_.mirror_normal.x(), rig_.mirror_normal.y(), rig_.mirror_normal.z()}},
+      {"distance_mm", rig_.mirror_distance},
+      {"angle_deg", rig_.mirror.angle_deg},
+      {"reflectance", rig_.mirror.reflectance},
+      {"center_mm", {rig_.mirror_center.x(), rig_.mirror_center.y(), rig_.mirror_center.z()}},
+      {"size_mm", {rig_.mirror.width_mm, rig_.mirror.height_mm}}};
   rig["fps"] = rig_.fps;
   j["rig"] = rig;
   j["point_names"] = Speaker::point_names();

@@ -18,7 +18,7 @@ foreach(room capture calib model render tracker speech sim apps)
     target_link_libraries(${exe} PRIVATE mother_${room})
   endif()
   target_link_libraries(${exe} PRIVATE GTest::gtest_main GTest::gmock Threads::Threads
-    nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+    nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
   target_compile_definitions(${exe} PRIVATE MOTHER_BIN="$<TARGET_FILE:mother>")
   add_dependencies(${exe} mother)
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${room})

@@ -18,7 +18,7 @@ struct Outcome {
 };
 
 Outcome run(const std::vector<FrameTags>& frames, const TargetLayout& layout, const Rig& rig,
-        const CalibOptions& opt = {}, const Rig* intr = nullptr) {
+            const CalibOptions& opt = {}, const Rig* intr = nullptr) {
   Outcome r;
   r.status = calibrate(frames, layout, rig.image_size, rig.split, opt, &r.result, intr);
   return r;
@@ -33,11 +33,6 @@ TEST(Calibrate, RecoversKnownRigFromNoisyCorners) {
     ASSERT_TRUE(r.status.ok()) << r.status.message;
     const Rig& got = r.result.rig;
     SCOPED_TRACE("angle " + std::to_string(angle));
-    std::printf("angle %.0f: fx %.3f fy %.3f cx %.2f cy %.2f k1 %.4f  n err %.3f deg d %.2f, %zu frames, "
-                "corners %d/%d, start fx %.1f\n", angle, got.K(0, 0), got.K(1, 1), got.K(0, 2),
-                got.K(1, 2), got.dist[0], synth::angle_deg(got.mirror_normal, truth.mirror_normal),
-                got.mirror_distance_mm, r.result.frames.size(), r.result.corners_direct,
-                r.result.corners_mirror, r.result.start.K(0, 0));
     // A 100 mm target at ~560 mm spans a fifth of the frame: intrinsics are only moderately
     // observable, so the bounds are those of this geometry at 0.05 px corner noise.
     EXPECT_LT(got.rms_all_px, 0.07);
@@ -76,7 +71,8 @@ TEST(Calibrate, RecoversKnownRigFromNoisyCorners) {
     // The baseline ran on the same detections and did not beat us on the mirror.
     ASSERT_TRUE(r.result.baseline.ok) << r.result.baseline.why;
     EXPECT_GT(r.result.baseline.frames, 20);
-    const double base_angle = synth::angle_deg(r.result.baseline.implied_normal, truth.mirror_normal);
+    const double base_angle =
+        synth::angle_deg(r.result.baseline.implied_normal, truth.mirror_normal);
     EXPECT_LT(synth::angle_deg(got.mirror_normal, truth.mirror_normal), base_angle + 1e-3);
   }
 }

@@ -38,9 +38,13 @@ cv::Point2d expected_corner(int k, double x0, double y0, int scale, bool flipped
 TEST(Detect, FindsTagsInBothViewsWithPhysicalCornerIdentity) {
   cv::Mat frame(480, 640, CV_8U, cv::Scalar(200));
   const int s = 6;
-  struct Placed { int id; int x, y; bool mirror; };
-  const Placed placed[] = {{3, 40, 60, false}, {17, 170, 250, false}, {3, 380, 80, true},
-                           {25, 500, 300, true}};
+  struct Placed {
+    int id;
+    int x, y;
+    bool mirror;
+  };
+  const Placed placed[] = {
+      {3, 40, 60, false}, {17, 170, 250, false}, {3, 380, 80, true}, {25, 500, 300, true}};
   for (const Placed& p : placed) {
     cv::Mat patch = tag_patch(p.id, s);
     if (p.mirror) cv::flip(patch, patch, 1);  // what a mirror shows
@@ -100,12 +104,63 @@ TEST(Detect, WholeImagePhotoWithPerspectiveBlurAndNoise) {
   EXPECT_NEAR(tags[0].corners[3].y, out[0].y, 1.0);
 }
 
+// A tag rendered as a camera would see it (area-sampled, slightly rotated, subpixel position):
+// the detected corners must not sit inside or outside the true square (a size bias turns into
+// a depth bias, and from there into focal and mirror-distance errors).
+TEST(Detect, CornersAreUnbiasedOnAnAntiAliasedTag) {
+  const int ss = 8;  // supersampling
+  cv::Mat tag = tag_patch(11, 1), big(480 * ss / 2, 640 * ss / 2, CV_8U, cv::Scalar(230));
+  const double side = 40, ang = 0.2;     // black square side, px; rotation, rad
+  const cv::Point2d c0(160.37, 180.81);  // centre, px (direct view)
+  // Affine from tag pixel-edge coordinates (black square 1..9) to output pixel-centre coords.
+  const double k = side / 8;
+  cv::Matx23d A(k * std::cos(ang), -k * std::sin(ang), 0, k * std::sin(ang), k * std::cos(ang), 0);
+  A(0, 2) = c0.x - (A(0, 0) * 5 + A(0, 1) * 5);
+  A(1, 2) = c0.y - (A(1, 0) * 5 + A(1, 1) * 5);
+  // Supersampled: output pixel-centre p ↔ big pixel-edge ss·(p + ½).
+  cv::Matx23d Abig = A * ss;
+  Abig(0, 2) += ss * 0.5;
+  Abig(1, 2) += ss * 0.5;
+  // warpAffine maps destination pixel centres: shift the edge convention by −½ on both sides.
+  cv::Matx33d E(1, 0, 0.5, 0, 1, 0.5, 0, 0, 1), F(1, 0, -0.5, 0, 1, -0.5, 0, 0, 1);
+  cv::Matx33d A3(Abig(0, 0), Abig(0, 1), Abig(0, 2), Abig(1, 0), Abig(1, 1), Abig(1, 2), 0, 0, 1);
+  cv::Matx33d M = F * A3 * E;
+  cv::warpAffine(tag, big, cv::Mat(cv::Matx23d(M.val)), big.size(), cv::INTER_NEAREST,
+                 cv::BORDER_TRANSPARENT);
+  cv::Mat img;
+  cv::resize(big, img, {}, 1.0 / ss, 1.0 / ss, cv::INTER_AREA);
+  cv::Mat frame(480, 640, CV_8U, cv::Scalar(230));
+  img.copyTo(frame(cv::Rect(0, 0, img.cols, img.rows)));
+  const double xs[4] = {1, 9, 9, 1}, ys[4] = {9, 9, 1, 1};  // p[k] in tag edge coordinates
+  for (int sub : {0}) {
+    DetectorOptions opt;
+    opt.subpix_half_window = sub;
+    opt.linearize_gamma = 1;  // this render is linear (area sampling, no camera gamma)
+    TagDetector det(opt);
+    auto tags =
+        det.detect_views(frame, capture::MirrorSplit(capture::SplitGeometry::halves(640, 480)));
+    ASSERT_EQ(tags.size(), 1u);
+    double outward = 0, rms = 0;
+    for (int q = 0; q < 4; ++q) {
+      cv::Point2d e(A(0, 0) * xs[q] + A(0, 1) * ys[q] + A(0, 2),
+                    A(1, 0) * xs[q] + A(1, 1) * ys[q] + A(1, 2));
+      cv::Point2d err = tags[0].corners[q] - e, dir = (e - c0) / cv::norm(e - c0);
+      outward += err.dot(dir) / 4;
+      rms += err.dot(err) / 8;
+    }
+    std::printf("subpix %d: outward bias %.3f px, rms %.3f px\n", sub, outward, std::sqrt(rms));
+    EXPECT_LT(std::abs(outward), 0.05);  // the default options: unbiased and accurate
+    EXPECT_LT(std::sqrt(rms), 0.08);
+  }
+}
+
 TEST(Detect, NothingInAnEmptyOrNoiseImage) {
   cv::Mat noise(480, 640, CV_8U);
   cv::randu(noise, 0, 255);
   TagDetector det;
-  EXPECT_TRUE(det.detect_views(noise, capture::MirrorSplit(capture::SplitGeometry::halves(640, 480)))
-                  .empty());
+  EXPECT_TRUE(
+      det.detect_views(noise, capture::MirrorSplit(capture::SplitGeometry::halves(640, 480)))
+          .empty());
 }
 
 TEST(Detect, OptionsCheck) {

@@ -28,8 +28,8 @@ TEST(Rig, MirrorProjectionMatchesOpenCvOnTheReflectedPoint) {
   EXPECT_NEAR(p.direct.y, px[0].y, 1e-9);
   EXPECT_NEAR(p.mirror.x, px[1].x, 1e-9);
   EXPECT_NEAR(p.mirror.y, px[1].y, 1e-9);
-  EXPECT_LT(p.direct.x, 320);   // left half
-  EXPECT_GT(p.mirror.x, 320);   // right half
+  EXPECT_LT(p.direct.x, 320);  // left half
+  EXPECT_GT(p.mirror.x, 320);  // right half
   const Eigen::Matrix3d D3 = rig.reflection().topLeftCorner<3, 3>();
   EXPECT_NEAR(D3.determinant(), -1, 1e-12);
   EXPECT_TRUE((rig.reflection() * rig.reflection()).isIdentity(1e-12));

@@ -51,8 +51,8 @@ calib::TargetLayout make_layout(bool bevel) {
   if (bevel)
     for (int r = 0; r < 2; ++r)
       L.tags.push_back(tag(id++, {10, -15 + r * p, -12}, {1, 0, 1}, {0, 1, 0}, s));
-  Eigen::Affine3d tfh = Eigen::Translation3d(5, -20, 40) *
-                        Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX());
+  Eigen::Affine3d tfh =
+      Eigen::Translation3d(5, -20, 40) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX());
   L.target_from_head = tfh.matrix();
   return L;
 }

@@ -25,7 +25,8 @@ std::string tmpdir(const std::string& name) {
 
 int sh(const std::string& args, std::string* out = nullptr) {
   const std::string log = (fs::temp_directory_path() / "mother_model_cli.log").string();
-  const int rc = std::system((std::string(MOTHER_BIN) + " " + args + " > " + log + " 2>&1").c_str());
+  const int rc =
+      std::system((std::string(MOTHER_BIN) + " " + args + " > " + log + " 2>&1").c_str());
   if (out) {
     std::ifstream f(log);
     out->assign(std::istreambuf_iterator<char>(f), {});
@@ -35,7 +36,8 @@ int sh(const std::string& args, std::string* out = nullptr) {
 
 PointsFile synthetic_points(int n) {
   PointsFile pf;
-  for (const Posture& p : synth::corpus(n, 31)) pf.frames.push_back({p.frame, p.name, p.points, std::nullopt});
+  for (const Posture& p : synth::corpus(n, 31))
+    pf.frames.push_back({p.frame, p.name, p.points, std::nullopt});
   return pf;
 }
 
@@ -43,7 +45,10 @@ TEST(Cli, BuildModelFromPointsThenShow) {
   const std::string d = tmpdir("build");
   ASSERT_TRUE(save_points(d + "/points.json", synthetic_points(34)).ok());
   std::string out;
-  ASSERT_EQ(sh("build-model " + d + "/points.json --out " + d + "/model.yaml --report " + d + "/model.json", &out), 0)
+  ASSERT_EQ(sh("build-model " + d + "/points.json --out " + d + "/model.yaml --report " + d +
+                   "/model.json",
+               &out),
+            0)
       << out;
   EXPECT_NE(out.find("jaw_opening"), std::string::npos);
   std::ifstream f(d + "/model.json");
@@ -70,7 +75,10 @@ TEST(Cli, BadInputExitsTwoWithTheReason) {
   EXPECT_NE(out.find("'P4'"), std::string::npos) << out;
   std::ofstream(d + "/labels.yaml") << "segments:\n  - {name: a, first_frame: 0, last_frame: 5}\n"
                                        "  - {name: a, first_frame: 6, last_frame: 9}\n";
-  EXPECT_EQ(sh("build-model " + d + "/holes.json --labels " + d + "/labels.yaml --out " + d + "/m.yaml", &out), 2);
+  EXPECT_EQ(
+      sh("build-model " + d + "/holes.json --labels " + d + "/labels.yaml --out " + d + "/m.yaml",
+         &out),
+      2);
   EXPECT_NE(out.find("inconsistent labels"), std::string::npos) << out;
   EXPECT_EQ(sh("model show " + d + "/nope.yaml", &out), 2);
   EXPECT_EQ(sh("build-model " + d + "/nope.json --out " + d + "/m.yaml", &out), 2);
@@ -102,7 +110,8 @@ TEST(Corpus, TruthDerivedModelMeetsThePaperFigures) {
   ASSERT_TRUE(load_labels(labels, &l).ok());
   PointsFile pf;
   pf.rigid = t.rigid;
-  for (const TruthFrame& f : t.frames) pf.frames.push_back({f.index, "", f.points, f.camera_from_head});
+  for (const TruthFrame& f : t.frames)
+    pf.frames.push_back({f.index, "", f.points, f.camera_from_head});
   std::vector<Posture> ps;
   std::string why;
   ASSERT_TRUE(select_postures(pf, &l, &ps, &why)) << why;

@@ -27,14 +27,18 @@ TEST(GuidedPca, ExplainsTheNonlinearFaceAndLabelsEachParameter) {
   EXPECT_GT(g.total, 0.95);
   EXPECT_LT(g.total, 1.0);  // the face is nonlinear: not everything is explained
   double sum = 0;
-  for (double v : g.variance) EXPECT_GE(v, 0), sum += v;
+  for (double v : g.variance) {
+    EXPECT_GE(v, 0);
+    sum += v;
+  }
   EXPECT_NEAR(sum, g.total, 1e-12);
   // Unit variance, zero mean parameters.
   for (int k = 0; k < kParams; ++k) {
     EXPECT_NEAR(g.params.col(k).mean(), 0, 1e-9);
     EXPECT_NEAR(g.params.col(k).squaredNorm() / 33, 1, 1e-9);
   }
-  for (const LoadingCheck& c : check_loadings(g.basis)) EXPECT_TRUE(c.ok) << c.name << ": " << c.detail;
+  for (const LoadingCheck& c : check_loadings(g.basis))
+    EXPECT_TRUE(c.ok) << c.name << ": " << c.detail;
 }
 
 TEST(GuidedPca, JawOpeningFollowsTheHiddenJawRotation) {
@@ -78,8 +82,8 @@ TEST(GuidedPca, ImputesMissingPointsInsteadOfDroppingThem) {
   }
   e = std::sqrt(e / hidden.size());
   e_mean = std::sqrt(e_mean / hidden.size());
-  EXPECT_LT(e, 0.6);             // mm: recovered from the other points
-  EXPECT_LT(e, 0.25 * e_mean);   // far better than filling in the mean posture
+  EXPECT_LT(e, 0.6);            // mm: recovered from the other points
+  EXPECT_LT(e, 0.25 * e_mean);  // far better than filling in the mean posture
 }
 
 TEST(GuidedPca, RefusesTooFewPosturesAndAPointNeverSeen) {

@@ -9,10 +9,10 @@ namespace {
 constexpr double kDeg = 3.14159265358979 / 180;
 // (y, z) bead sites; x from the face surface. 0..9 rigid.
 constexpr double kSites[kBeads][2] = {
-    {24, 108}, {4, 96},  {46, 98},  {60, 72},   {4, 62},   {0, 30},  {9, 42},  {48, 44},
-    {58, 38},  {36, 40}, {7, 14},   {17, 12},   {33, 2},   {44, 14}, {47, -6}, {36, 22},
-    {27, -13}, {0, -29}, {14, -25}, {6, -16},   {10, -40}, {40, -28}, {50, -18}, {56, -8},
-    {4, -62},  {30, -66}, {15, -49}, {12, -13}, {22, 18},  {38, -9}, {50, 14},  {22, -33}};
+    {24, 108}, {4, 96},   {46, 98},  {60, 72},  {4, 62},   {0, 30},   {9, 42},   {48, 44},
+    {58, 38},  {36, 40},  {7, 14},   {17, 12},  {33, 2},   {44, 14},  {47, -6},  {36, 22},
+    {27, -13}, {0, -29},  {14, -25}, {6, -16},  {10, -40}, {40, -28}, {50, -18}, {56, -8},
+    {4, -62},  {30, -66}, {15, -49}, {12, -13}, {22, 18},  {38, -9},  {50, 14},  {22, -33}};
 
 double surface_x(double y, double z) { return 14 - 0.011 * y * y - 0.0025 * (z + 10) * (z + 10); }
 
@@ -46,7 +46,8 @@ PointSet face(const Hidden& h) {
   // Lips: contours over s with nominal positions.
   const double spread = 1 + 0.12 * h.spread - 0.06 * h.protrusion / 8;
   const double half_w = 25 * spread;
-  auto lip = [&](double s, int which /*0 up-outer 1 up-ant 2 up-inner 3 lo-outer 4 lo-ant 5 lo-inner*/) {
+  auto lip = [&](double s,
+                 int which /*0 up-outer 1 up-ant 2 up-inner 3 lo-outer 4 lo-ant 5 lo-inner*/) {
     const bool lower = which >= 3;
     const int k = which % 3;
     const double c = 1 - s * s;
@@ -57,7 +58,7 @@ PointSet face(const Hidden& h) {
     z += lower ? -(open + thick) : (open + thick);
     Eigen::Vector3d q(x + h.protrusion * (0.9 + 0.3 * c) * (k == 1 ? 1.1 : 1.0), half_w * s, z);
     // closure: the inner edges meet, compression at contact
-    if (k == 2) q.z() += (lower ? 1 : -1) * h.closure * 1.4 * c;
+    if (k == 2) q.z() += (lower ? 1 : -1) * h.closure * 2.5 * c;
     if (lower) {
       q.z() += h.lip_raise * c * (k == 0 ? 0.7 : 1.0);
       q.x() -= 0.6 * h.lip_raise * c;
@@ -98,7 +99,7 @@ std::vector<Posture> corpus(int n, uint64_t seed, double noise_mm, std::vector<H
     h.jaw_fwd = -1 + 3 * u(rng);
     h.protrusion = 8 * u(rng) * u(rng) * 1.5;
     h.spread = 2 * u(rng) - 1;
-    h.closure = u(rng) < 0.25 ? u(rng) : 0;
+    h.closure = u(rng) < 0.4 ? u(rng) : 0;
     h.lip_raise = u(rng) < 0.2 ? 5 * u(rng) : 0;
     h.larynx = 4 * g(rng) * 0.5;
     PointSet p = face(h);

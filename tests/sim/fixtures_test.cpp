@@ -33,10 +33,12 @@ TEST_P(Fixture, RegeneratingTheFirstFramesReproducesTheCommittedOnes) {
   const fs::path mkv = kFixtures / (name + ".mkv"), truth = kFixtures / (name + ".truth.json");
   if (!fs::exists(mkv)) GTEST_SKIP() << mkv << " not rendered (scripts/regen-fixtures.sh)";
   ASSERT_TRUE(fs::exists(truth));
-  const fs::path d = fs::temp_directory_path() / ("mother_fix_" + name + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("mother_fix_" + name + std::to_string(::getpid()));
   fs::create_directories(d);
   const std::string out = (d / "x.mkv").string(), tj = (d / "x.json").string();
-  const std::string cmd = std::string(MOTHER_BIN) + " simulate " + (kFixtures / "scenes" / (name + ".yaml")).string() +
+  const std::string cmd = std::string(MOTHER_BIN) + " simulate " +
+                          (kFixtures / "scenes" / (name + ".yaml")).string() +
                           " --frames 3 --quiet --out " + out + " --truth " + tj;
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const auto a = read_frames(mkv.string(), 3), b = read_frames(out, 3);
@@ -74,7 +76,8 @@ TEST(Fixtures, TargetLayoutIsTheStandardOne) {
   EXPECT_LT((l.target_from_head - s.target_from_head).norm(), 1e-9);
   for (size_t i = 0; i < l.tags.size(); ++i) {
     EXPECT_EQ(l.tags[i].id, s.tags[i].id);
-    for (int k = 0; k < 4; ++k) EXPECT_LT((l.tags[i].corners[k] - s.tags[i].corners[k]).norm(), 1e-9);
+    for (int k = 0; k < 4; ++k)
+      EXPECT_LT((l.tags[i].corners[k] - s.tags[i].corners[k]).norm(), 1e-9);
   }
   EXPECT_EQ(l.tag_size_mm, s.tag_size_mm);
 }

@@ -1,12 +1,12 @@
 // The software rasteriser: coverage, colour, depth order, perspective-correct uv, culling,
 // near-plane clipping, and independence from how rows are split between threads.
+#include "sim/raster.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <atomic>
 #include <cmath>
-
-#include "sim/raster.hpp"
 
 namespace mother::sim {
 namespace {
@@ -92,7 +92,8 @@ TEST(Raster, NearerSurfaceWinsWhateverTheOrder) {
   Mesh near = quad({0, 0, 300}, 20 * kR, 20 * kD, {1, 0, 0});
   Mesh far = quad({0, 0, 500}, 60 * kR, 60 * kD, {0, 1, 0});
   for (int order = 0; order < 2; ++order) {
-    Rendered r = order ? render({{near, 1}, {far, 2}}, view(), &pool) : render({{far, 2}, {near, 1}}, view(), &pool);
+    Rendered r = order ? render({{near, 1}, {far, 2}}, view(), &pool)
+                       : render({{far, 2}, {near, 1}}, view(), &pool);
     EXPECT_EQ(r.fb.id[size_t(80) * 200 + 100], 1) << order;
     EXPECT_EQ(r.fb.id[size_t(80) * 200 + 100 + 18], 2) << order;
   }
@@ -156,7 +157,8 @@ TEST(Raster, NearPlaneClipsInsteadOfWrapping) {
   // Only the lower half of the image (y > cy) can see the floor; nothing above the horizon.
   int above = 0, below = 0;
   for (int y = 0; y < v.height; ++y)
-    for (int x = 0; x < v.width; ++x) (y < v.cy ? above : below) += r.fb.id[size_t(y) * v.width + x] == 5;
+    for (int x = 0; x < v.width; ++x)
+      (y < v.cy ? above : below) += r.fb.id[size_t(y) * v.width + x] == 5;
   EXPECT_EQ(above, 0);
   EXPECT_GT(below, 1000);
   for (size_t i = 0; i < r.fb.inv_z.size(); ++i)
@@ -165,8 +167,10 @@ TEST(Raster, NearPlaneClipsInsteadOfWrapping) {
 
 TEST(Raster, RowSplitDoesNotChangeAnyPixel) {
   WorkerPool pool2(2), pool1(1);
-  Mesh a = quad({10, -5, 350}, 50 * kR, 35 * Eigen::Vector3f(0.2f, 1, 0.3f).normalized(), {0.3f, 0.6f, 0.9f});
-  Mesh b = quad({-20, 10, 420}, 70 * Eigen::Vector3f(1, 0.1f, 0.4f).normalized(), 40 * kD, {0.9f, 0.4f, 0.1f});
+  Mesh a = quad({10, -5, 350}, 50 * kR, 35 * Eigen::Vector3f(0.2f, 1, 0.3f).normalized(),
+                {0.3f, 0.6f, 0.9f});
+  Mesh b = quad({-20, 10, 420}, 70 * Eigen::Vector3f(1, 0.1f, 0.4f).normalized(), 40 * kD,
+                {0.9f, 0.4f, 0.1f});
   Rendered r1 = render({{a, 1}, {b, 2}}, view(), &pool1, false, 1000);
   Rendered r2 = render({{a, 1}, {b, 2}}, view(), &pool2, false, 7);
   EXPECT_EQ(r1.fb.id, r2.fb.id);
@@ -177,8 +181,7 @@ TEST(Raster, RowSplitDoesNotChangeAnyPixel) {
 TEST(Raster, WorkerPoolRunsEveryTaskOnce) {
   WorkerPool pool(2);
   std::vector<std::atomic<int>> hits(1000);
-  for (int rep = 0; rep < 20; ++rep)
-    pool.run(1000, [&](int i) { hits[i].fetch_add(1); });
+  for (int rep = 0; rep < 20; ++rep) pool.run(1000, [&](int i) { hits[i].fetch_add(1); });
   for (auto& h : hits) EXPECT_EQ(h.load(), 20);
 }
 

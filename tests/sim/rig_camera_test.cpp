@@ -19,8 +19,8 @@ TEST(RigCamera, ProjectMatchesOpenCV) {
   cv::Mat K = (cv::Mat_<double>(3, 3) << cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
   cv::Mat dist = (cv::Mat_<double>(1, 5) << cam.k1, cam.k2, cam.p1, cam.p2, cam.k3);
   std::vector<cv::Point2d> img;
-  ASSERT_TRUE(testing::reference_project(obj, cv::Mat::zeros(3, 1, CV_64F), cv::Mat::zeros(3, 1, CV_64F), K,
-                                         dist, &img))
+  ASSERT_TRUE(testing::reference_project(obj, cv::Mat::zeros(3, 1, CV_64F),
+                                         cv::Mat::zeros(3, 1, CV_64F), K, dist, &img))
       << "cv::projectPoints not found in libopencv_calib3d";
   for (size_t i = 0; i < obj.size(); ++i) {
     Eigen::Vector2d px;
@@ -41,8 +41,8 @@ TEST(RigCamera, CheckRejectsBadModels) {
   std::string why;
   EXPECT_TRUE(cam.check(&why)) << why;
   CameraModel bad = cam;
-  bad.k1 = -0.45;  // folds over inside the image
-  bad.k2 = 0;
+  bad.k1 = -0.5;  // folds over inside the image
+  bad.k2 = -0.3;
   EXPECT_FALSE(bad.check(&why));
   EXPECT_NE(why.find("monotonic"), std::string::npos) << why;
   bad = cam;

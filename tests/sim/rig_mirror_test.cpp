@@ -23,7 +23,8 @@ TEST(RigMirror, ReflectionIsAnInvolutionWithNegativeDeterminant) {
   // Points on the plane stay; the camera centre goes to 2dn.
   const Eigen::Vector3d on = rig.mirror_center + 37 * rig.mirror_axis_v - 12 * rig.mirror_axis_h;
   EXPECT_NEAR((rig.reflect(on) - on).norm(), 0.0, 1e-9);
-  EXPECT_NEAR((rig.reflect(Eigen::Vector3d::Zero()) - rig.virtual_camera_center()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((rig.reflect(Eigen::Vector3d::Zero()) - rig.virtual_camera_center()).norm(), 0.0,
+              1e-12);
   const Eigen::Vector3d x(-100, 20, 480);
   EXPECT_NEAR((rig.reflect(rig.reflect(x)) - x).norm(), 0.0, 1e-9);
   EXPECT_TRUE((M * x.homogeneous()).head<3>().isApprox(rig.reflect(x)));

@@ -1,5 +1,7 @@
 // The render loop: determinism, sensor formats, AprilTags that decode like calib/ will decode
 // them, CLI overrides and errors, labels.
+#include "sim/simulate.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -9,7 +11,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "capture/recording.hpp"
-#include "sim/simulate.hpp"
 
 extern "C" {
 #include <apriltag/apriltag.h>
@@ -24,18 +25,21 @@ namespace fs = std::filesystem;
 Scene load(const std::string& name) {
   Scene s;
   std::string why;
-  EXPECT_TRUE(load_scene(std::string(MOTHER_SOURCE_DIR) + "/fixtures/scenes/" + name, &s, &why)) << why;
+  EXPECT_TRUE(load_scene(std::string(MOTHER_SOURCE_DIR) + "/fixtures/scenes/" + name, &s, &why))
+      << why;
   return s;
 }
 
 fs::path tmpdir(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("mother_simtest_" + tag + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("mother_simtest_" + tag + std::to_string(::getpid()));
   fs::create_directories(d);
   return d;
 }
 
 int run(const std::string& args, std::string* err) {
-  const std::string errf = (fs::temp_directory_path() / ("mother_err" + std::to_string(::getpid()))).string();
+  const std::string errf =
+      (fs::temp_directory_path() / ("mother_err" + std::to_string(::getpid()))).string();
   const int rc = std::system((std::string(MOTHER_BIN) + " " + args + " 2> " + errf).c_str());
   std::ifstream f(errf);
   err->assign(std::istreambuf_iterator<char>(f), {});
@@ -56,7 +60,8 @@ TEST(Simulate, SameSeedSameBytesWhateverTheThreads) {
   encode_frame(ia, capture::kFourccMJPG, 85, &fa);
   encode_frame(ib, capture::kFourccMJPG, 85, &fb);
   EXPECT_EQ(fa.payload, fb.payload);
-  for (int i = 0; i < kPointCount; ++i) EXPECT_EQ(ta.direct[i].has_value(), tb.direct[i].has_value());
+  for (int i = 0; i < kPointCount; ++i)
+    EXPECT_EQ(ta.direct[i].has_value(), tb.direct[i].has_value());
   // Another seed: other noise, same picture underneath (σ = 2: mean |diff| ≈ 2.3 levels).
   s.seed = 999;
   FrameSimulator c(s, 2);
@@ -67,6 +72,7 @@ TEST(Simulate, SameSeedSameBytesWhateverTheThreads) {
   EXPECT_LT(diff, 4.0);
   // Noise off: identical whatever the seed.
   s.rig.sensor.noise_sigma = 0;
+  s.head_motion.seed = 77;  // the head motion follows the scene seed unless pinned
   FrameSimulator d(s, 2);
   s.seed = 5;
   FrameSimulator e(s, 2);
@@ -79,7 +85,8 @@ TEST(Simulate, SameSeedSameBytesWhateverTheThreads) {
 TEST(Simulate, YuyvMatchesOpenCvsDecoder) {
   cv::Mat bgr(48, 64, CV_8UC3);
   for (int y = 0; y < bgr.rows; ++y)
-    for (int x = 0; x < bgr.cols; ++x) bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(20 + 3 * x, 40 + 2 * y, 200 - 2 * x);
+    for (int x = 0; x < bgr.cols; ++x)
+      bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(20 + 3 * x, 40 + 2 * y, 200 - 2 * x);
   std::vector<uint8_t> yuyv;
   bgr_to_yuyv(bgr, &yuyv);
   ASSERT_EQ(yuyv.size(), size_t(64 * 48 * 2));
@@ -119,6 +126,8 @@ TEST(Simulate, CalibrationTagsDecodeInBothViewsWhereTheLayoutSays) {
   FrameSimulator sim(s, 2);
   const Rig& rig = sim.rig();
   int direct_total = 0, mirror_total = 0;
+  double sdx = 0, sdy = 0;
+  int sn = 0;
   for (int frame : {0, 37, 60}) {
     cv::Mat bgr, gray;
     TruthFrame t;
@@ -145,7 +154,11 @@ TEST(Simulate, CalibrationTagsDecodeInBothViewsWhereTheLayoutSays) {
         for (int k = 0; k < 4; ++k) {
           const Eigen::Vector2d e = corner(tag, k, false);
           const cv::Point2d& p = direct.at(tag.id)[k];
-          EXPECT_LT(std::hypot(p.x + dv.x - e.x(), p.y + dv.y - e.y()), 1.0) << "tag " << tag.id << " corner " << k;
+          // AprilTag puts pixel centres at +0.5 (its origin is the top-left pixel's corner);
+          // OpenCV and our truth put them at integers.
+          const double u = p.x - 0.5 + dv.x, v = p.y - 0.5 + dv.y;
+          EXPECT_LT(std::hypot(u - e.x(), v - e.y()), 0.8) << "tag " << tag.id << " corner " << k;
+          sdx += u - e.x(), sdy += v - e.y(), ++sn;
         }
         ++direct_total;
       }
@@ -154,8 +167,9 @@ TEST(Simulate, CalibrationTagsDecodeInBothViewsWhereTheLayoutSays) {
         for (int k = 0; k < 4; ++k) {
           const Eigen::Vector2d e = corner(tag, k, true);
           const cv::Point2d& p = mirror.at(tag.id)[k];
-          const double u = mv.x + (mv.w - 1 - p.x);  // flip back to full-frame pixels
-          EXPECT_LT(std::hypot(u - e.x(), p.y + mv.y - e.y()), 1.2) << "tag " << tag.id << " corner " << k;
+          // Flip back to full-frame OpenCV pixels (AprilTag's +0.5 convention, see above).
+          const double u = mv.x + mv.w - 0.5 - p.x, v = p.y - 0.5 + mv.y;
+          EXPECT_LT(std::hypot(u - e.x(), v - e.y()), 0.8) << "tag " << tag.id << " corner " << k;
         }
         ++mirror_total;
       }
@@ -163,6 +177,9 @@ TEST(Simulate, CalibrationTagsDecodeInBothViewsWhereTheLayoutSays) {
     EXPECT_GE(direct.size(), 3u) << "frame " << frame;
     EXPECT_GE(mirror.size(), 2u) << "frame " << frame;
   }
+  // No bias left once the conventions agree.
+  EXPECT_LT(std::abs(sdx / sn), 0.15);
+  EXPECT_LT(std::abs(sdy / sn), 0.15);
   EXPECT_GE(direct_total, 9);
   EXPECT_GE(mirror_total, 6);
 }
@@ -171,9 +188,10 @@ TEST(Simulate, CommandLineOverridesAndRecordingFields) {
   const fs::path d = tmpdir("cli");
   const std::string scene = std::string(MOTHER_SOURCE_DIR) + "/fixtures/scenes/corpus.yaml";
   std::string err;
-  const std::string out = (d / "c.mkv").string(), truth = (d / "c.json").string(), labels = (d / "c.yaml").string();
-  ASSERT_EQ(run("simulate " + scene + " --out " + out + " --truth " + truth + " --labels " + labels +
-                    " --frames 3 --size 320x240 --format YUYV --fps 30 --noise 0 --quiet",
+  const std::string out = (d / "c.mkv").string(), truth = (d / "c.json").string(),
+                    labels = (d / "c.yaml").string();
+  ASSERT_EQ(run("simulate " + scene + " --out " + out + " --truth " + truth + " --labels " +
+                    labels + " --frames 3 --size 320x240 --format YUYV --fps 30 --noise 0 --quiet",
                 &err),
             0)
       << err;
@@ -194,7 +212,8 @@ TEST(Simulate, CommandLineOverridesAndRecordingFields) {
   EXPECT_EQ(n, 3);
   std::ifstream lf(labels);
   const std::string ly((std::istreambuf_iterator<char>(lf)), {});
-  EXPECT_NE(ly.find("- {name: \"a\", first_frame: 0, last_frame: 2, center: 1}"), std::string::npos) << ly;
+  EXPECT_NE(ly.find("- {name: \"a\", first_frame: 0, last_frame: 2, center: 1}"), std::string::npos)
+      << ly;
   fs::remove_all(d);
 }
 
@@ -221,7 +240,8 @@ TEST(Simulate, SceneLabelsCoverTheScripts) {
   EXPECT_EQ(words.size(), 24u);
   EXPECT_EQ(words.front().name, "apa");
   EXPECT_EQ(words.back().name, "ulu");
-  for (size_t i = 1; i < segs.size(); ++i) EXPECT_EQ(segs[i].first_frame, segs[i - 1].last_frame + 1);
+  for (size_t i = 1; i < segs.size(); ++i)
+    EXPECT_EQ(segs[i].first_frame, segs[i - 1].last_frame + 1);
   scene_labels(load("corpus.yaml"), &segs, &words);
   ASSERT_EQ(segs.size(), 34u);
   EXPECT_EQ(segs[10].name, "apa");
@@ -241,7 +261,8 @@ TEST(Simulate, ArticulatorNamesMatchTheSceneParser) {
   std::string why;
   const fs::path d = tmpdir("art");
   std::string yaml = "name: x\nmotion:\n  postures:\n    - {name: p, frames: 1, articulators: {";
-  for (size_t i = 0; i < names.size(); ++i) yaml += (i ? ", " : "") + names[i] + ": " + std::to_string(0.1 * (i + 1));
+  for (size_t i = 0; i < names.size(); ++i)
+    yaml += (i ? ", " : "") + names[i] + ": " + std::to_string(0.1 * (i + 1));
   yaml += "}}\n";
   std::ofstream(d / "a.yaml") << yaml;
   ASSERT_TRUE(load_scene((d / "a.yaml").string(), &s, &why)) << why;

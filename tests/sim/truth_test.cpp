@@ -28,9 +28,12 @@ Eigen::Matrix4d mat(const json& j) {
 json render_truth(const std::string& scene_file, int frames, const std::string& tag) {
   Scene scene;
   std::string why;
-  EXPECT_TRUE(load_scene(std::string(MOTHER_SOURCE_DIR) + "/fixtures/scenes/" + scene_file, &scene, &why)) << why;
+  EXPECT_TRUE(
+      load_scene(std::string(MOTHER_SOURCE_DIR) + "/fixtures/scenes/" + scene_file, &scene, &why))
+      << why;
   scene.frames = frames;
-  const fs::path dir = fs::temp_directory_path() / ("mother_truth_" + tag + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("mother_truth_" + tag + std::to_string(::getpid()));
   fs::create_directories(dir);
   SimulateOptions o;
   o.out = (dir / "x.mkv").string();
@@ -42,7 +45,8 @@ json render_truth(const std::string& scene_file, int frames, const std::string& 
   return j;
 }
 
-void check_consistency(const json& t, int* direct_beads, int* mirror_beads, int* direct_lips, int* mirror_lips) {
+void check_consistency(const json& t, int* direct_beads, int* mirror_beads, int* direct_lips,
+                       int* mirror_lips) {
   Rig rig;
   rig.camera.width = t["rig"]["image_size"][0];
   rig.camera.height = t["rig"]["image_size"][1];
@@ -51,12 +55,15 @@ void check_consistency(const json& t, int* direct_beads, int* mirror_beads, int*
   rig.camera.fy = t["rig"]["K"][1][1];
   rig.camera.cy = t["rig"]["K"][1][2];
   const auto& d = t["rig"]["dist"];
-  rig.camera.k1 = d[0], rig.camera.k2 = d[1], rig.camera.p1 = d[2], rig.camera.p2 = d[3], rig.camera.k3 = d[4];
+  rig.camera.k1 = d[0], rig.camera.k2 = d[1], rig.camera.p1 = d[2], rig.camera.p2 = d[3],
+  rig.camera.k3 = d[4];
   const Eigen::Vector3d n(t["rig"]["mirror"]["normal"][0], t["rig"]["mirror"]["normal"][1],
                           t["rig"]["mirror"]["normal"][2]);
   const double dm = t["rig"]["mirror"]["distance_mm"];
-  cv::Mat K = (cv::Mat_<double>(3, 3) << rig.camera.fx, 0, rig.camera.cx, 0, rig.camera.fy, rig.camera.cy, 0, 0, 1);
-  cv::Mat dist = (cv::Mat_<double>(1, 5) << rig.camera.k1, rig.camera.k2, rig.camera.p1, rig.camera.p2, rig.camera.k3);
+  cv::Mat K = (cv::Mat_<double>(3, 3) << rig.camera.fx, 0, rig.camera.cx, 0, rig.camera.fy,
+               rig.camera.cy, 0, 0, 1);
+  cv::Mat dist = (cv::Mat_<double>(1, 5) << rig.camera.k1, rig.camera.k2, rig.camera.p1,
+                  rig.camera.p2, rig.camera.k3);
   *direct_beads = *mirror_beads = *direct_lips = *mirror_lips = 0;
   for (const json& f : t["frames"]) {
     const Eigen::Matrix4d cfh = mat(f["camera_from_head"]);
@@ -78,10 +85,11 @@ void check_consistency(const json& t, int* direct_beads, int* mirror_beads, int*
         const cv::Point2d& ref = view ? pm[i] : pd[i];
         Eigen::Vector2d own;
         ASSERT_TRUE(rig.camera.project(view ? Eigen::Vector3d(xm[i].x, xm[i].y, xm[i].z)
-                                             : Eigen::Vector3d(xd[i].x, xd[i].y, xd[i].z),
+                                            : Eigen::Vector3d(xd[i].x, xd[i].y, xd[i].z),
                                        &own));
         EXPECT_LT(std::hypot(px[0].get<double>() - ref.x, px[1].get<double>() - ref.y), 0.01) << i;
-        EXPECT_LT(std::hypot(px[0].get<double>() - own.x(), px[1].get<double>() - own.y()), 0.01) << i;
+        EXPECT_LT(std::hypot(px[0].get<double>() - own.x(), px[1].get<double>() - own.y()), 0.01)
+            << i;
         const double u = px[0];
         if (view == 0) {
           EXPECT_LT(u, rig.camera.width / 2.0);
@@ -135,7 +143,8 @@ TEST(Truth, CalibrationFramesCarryTheTargetPose) {
 
 TEST(Truth, LabelsYamlListsSegments) {
   const std::string y = labels_to_yaml("x", 25, 10, {{"a", 0, 2, 1}, {"p", 3, 4, -1}}, {});
-  EXPECT_NE(y.find("- {name: \"a\", first_frame: 0, last_frame: 2, center: 1}"), std::string::npos) << y;
+  EXPECT_NE(y.find("- {name: \"a\", first_frame: 0, last_frame: 2, center: 1}"), std::string::npos)
+      << y;
   EXPECT_NE(y.find("- {name: \"p\", first_frame: 3, last_frame: 4}"), std::string::npos);
   EXPECT_NE(y.find("words: []"), std::string::npos);
 }
