@@ -5,7 +5,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "sim/phonetics.hpp"
 #include "sim/simulate.hpp"
+#include "sim/speaker.hpp"
 
 namespace {
 
@@ -32,6 +34,22 @@ void BM_RenderFrame(benchmark::State& state) {
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The virtual speaker alone: one pose() of the whole head (part of every rendered frame).
+void BM_SpeakerPose(benchmark::State& state) {
+  Speaker speaker{SpeakerOptions{}};
+  const Articulators postures[] = {phoneme_target("a"), phoneme_target("i"), phoneme_target("u"),
+                                   phoneme_target("p")};
+  Mesh mesh;
+  PointArray pts;
+  int i = 0;
+  for (auto _ : state) {
+    speaker.pose(postures[i++ % 4], &mesh, &pts);
+    benchmark::DoNotOptimize(mesh.positions.data());
+  }
+  state.counters["vertices"] = double(mesh.vertex_count());
+}
+BENCHMARK(BM_SpeakerPose)->Unit(benchmark::kMillisecond);
 
 void BM_RenderAndEncodeMjpeg(benchmark::State& state) {
   Scene s = bench_scene();
