@@ -72,10 +72,9 @@ Status CaptureThread::status() const {
 
 CaptureStats CaptureThread::stats() const {
   std::lock_guard<std::mutex> lock(mu_);
+  // Source counters are copied by the capture thread (sources are single-threaded: reading
+  // them here while next() runs would race).
   CaptureStats st = stats_;
-  SourceStats ss = source_->stats();
-  st.driver_dropped = ss.driver_dropped;
-  st.corrupt = ss.corrupt;
   st.consumer_dropped = slot_ ? slot_->overwritten() : 0;
   return st;
 }
@@ -104,8 +103,11 @@ void CaptureThread::run() {
     last_frame = Clock::now();
     if (hook_) hook_(frame);
     const int64_t ts = frame.timestamp_us;
+    const SourceStats ss = source_->stats();
     slot_->put(&frame);
     std::lock_guard<std::mutex> lock(mu_);
+    stats_.driver_dropped = ss.driver_dropped;
+    stats_.corrupt = ss.corrupt;
     if (stats_.delivered == 0) first = last_frame;
     ++stats_.delivered;
     double secs = std::chrono::duration<double>(Clock::now() - first).count();
@@ -119,8 +121,11 @@ void CaptureThread::run() {
     }
   }
   {
+    const SourceStats ss = source_->stats();  // counts from the last, frameless calls too
     std::lock_guard<std::mutex> lock(mu_);
     status_ = end;
+    stats_.driver_dropped = ss.driver_dropped;
+    stats_.corrupt = ss.corrupt;
   }
   finished_ = true;
   slot_->close();
