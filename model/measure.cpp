@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "calib/calibrate.hpp"
 #include "calib/detect.hpp"
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
@@ -365,13 +366,7 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
                       cv::SOLVEPNP_SQPNP))
       continue;
     cv::solvePnPRefineLM(obj, img, cv::Mat(rig.K), cv::Mat(rig.dist), rv, tv);
-    cv::Matx33d R;
-    cv::Rodrigues(rv, R);
-    Eigen::Matrix4d cft = Eigen::Matrix4d::Identity();
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) cft(a, b) = R(a, b);
-      cft(a, 3) = tv[a];
-    }
+    const Eigen::Matrix4d cft = calib::pose_from_rvec_tvec(rv, tv);  // camera_from_target
     const Eigen::Matrix4d head_from_camera = inverse(cft * layout.target_from_head);
     ++used;
     for (const Bead3& b : frame_beads(bgr, rig, o)) {
