@@ -24,6 +24,13 @@ find_package(apriltag REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 pkg_check_modules(LIBCAMERA IMPORTED_TARGET libcamera)
 
+# ccache when present: several build directories share one cache (see docs/HELPERS.md).
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 # Repository root, so tests and tools find fixtures/ without guessing.

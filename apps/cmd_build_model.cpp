@@ -2,11 +2,14 @@
 // the guided PCA over the training postures (model/). INPUT is a points file written by
 // `mother measure`, a simulator truth JSON (its points_in_head: the truth-derived model), or a
 // corpus recording (.mkv, measured here: needs --rig and a bead reference, see `measure`).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "apps/command.hpp"
 #include "model/build.hpp"
@@ -40,6 +43,7 @@ int run(const Args& a) {
   }
   model::PointsFile pf;
   std::string source;
+  std::optional<model::PointSet> chart;  // fills points never measured (model/build.hpp)
   const bool mkv = a.input.size() > 4 && a.input.substr(a.input.size() - 4) == ".mkv";
   if (mkv) {
     if (a.rig.empty()) return apps::fail(2, cmd, "a recording needs --rig rig.yaml");
@@ -72,6 +76,7 @@ int run(const Args& a) {
                         "a recording needs --head-beads FILE or --calib-rec REC --layout FILE");
     }
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+    if (ref.has_chart) chart = ref.chart;
     s = model::measure_recording(a.input, rig, ref, &labels, {}, "", &pf, &log);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     std::cerr << log;
@@ -93,44 +98,12 @@ int run(const Args& a) {
   std::string why;
   if (!model::select_postures(pf, have_labels ? &labels : nullptr, &postures, &why))
     return apps::fail(2, cmd, a.input + ": " + why);
-  model::BuildOptions opt;
-  opt.leave_one_out = !a.no_loo;
-  model::FaceModel m;
-  model::BuildReport r;
-  if (!model::build_model(postures, pf.rigid, opt, &m, &r, &why))
-    return apps::fail(2, cmd, a.input + ": " + why);
-  capture::Status s = m.save(a.out);
-  if (!s.ok()) return apps::fail(1, cmd, s.message);
-
+  // Measured points against the simulator's truth first: the figure is wanted even when the
+  // points cannot make a model (e.g. a point group not measured at all).
   nlohmann::json j;
-  j["source"] = source;
-  j["postures"] = int(postures.size());
-  j["parameter_names"] = model::parameter_names();
-  j["variance"] = {{"steps", r.variance},
-                   {"total", r.variance_total},
-                   {"imputed_values", r.imputed_values},
-                   {"em_iterations", r.em_iterations}};
-  nlohmann::json lc = nlohmann::json::array();
-  for (const auto& c : r.loadings)
-    lc.push_back({{"name", c.name}, {"ok", c.ok}, {"detail", c.detail}});
-  j["loadings"] = lc;
-  j["lip_rank"] = r.lip_rank;
-  if (r.loo_rmse_mm >= 0) {
-    j["loo_rmse_mm"] = r.loo_rmse_mm;
-    nlohmann::json per = nlohmann::json::object();
-    for (size_t i = 0; i < postures.size(); ++i) per[postures[i].name] = r.loo_per_posture_mm[i];
-    j["loo_per_posture_mm"] = per;
-  }
-  j["jaw"] = {{"condyle_in_head",
-               {m.jaw.condyle_in_head.x(), m.jaw.condyle_in_head.y(), m.jaw.condyle_in_head.z()}},
-              {"rms_mm", m.jaw.rms_mm}};
-  int counts[3] = {0, 0, 0};
-  for (const auto& p : postures)
-    for (int g = 0; g < 3; ++g) counts[g] += p.points.count_valid(model::PointGroup(g));
-  j["measured_points"] = {{"beads", counts[0]}, {"lips", counts[1]}, {"incisors", counts[2]}};
   if (!a.truth.empty()) {
     model::Truth t;
-    s = model::load_truth(a.truth, &t);
+    capture::Status s = model::load_truth(a.truth, &t);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     std::vector<model::PointSet> meas, tru;
     for (const auto& p : postures) {
@@ -147,15 +120,94 @@ int run(const Args& a) {
       e[names[g]] = n ? nlohmann::json(v) : nlohmann::json(nullptr);
     }
     j["errors_mm"] = e;
+    // Per lip point and LT: RMS over the postures and the mean error vector (bias), to tell a
+    // systematic model error from noise.
+    nlohmann::json pp = nlohmann::json::object();
+    for (int q = model::kFirstLip; q < model::kPoints; ++q) {
+      Eigen::Vector3d bias = Eigen::Vector3d::Zero();
+      double s2 = 0;
+      int n = 0;
+      for (size_t k = 0; k < meas.size(); ++k)
+        if (meas[k].valid[q] && tru[k].valid[q])
+          bias += meas[k].x[q] - tru[k].x[q], s2 += (meas[k].x[q] - tru[k].x[q]).squaredNorm(), ++n;
+      if (n == 0) continue;
+      bias /= n;
+      pp[model::point_names()[q]] = {{"rms", std::sqrt(s2 / n)},
+                                     {"bias", {bias.x(), bias.y(), bias.z()}}};
+    }
+    j["errors_per_point_mm"] = pp;
+    // The bead RMS is dominated by a few misnamed beads: also the median and the RMS of the
+    // others, with the number of misnamed (> 2 mm), to tell the error sources apart.
+    std::vector<double> d;
+    for (size_t k = 0; k < meas.size(); ++k)
+      for (int p = 0; p < model::kBeads; ++p)
+        if (meas[k].valid[p] && tru[k].valid[p]) d.push_back((meas[k].x[p] - tru[k].x[p]).norm());
+    if (!d.empty()) {
+      std::sort(d.begin(), d.end());
+      double s2 = 0;
+      int n = 0;
+      for (double v : d)
+        if (v <= 2.0) s2 += v * v, ++n;
+      j["bead_error_detail"] = {{"median_mm", d[d.size() / 2]},
+                                {"rms_within_2mm", n ? std::sqrt(s2 / n) : 0.0},
+                                {"over_2mm", int(d.size()) - n},
+                                {"measured", int(d.size())}};
+      std::printf("beads: median %.3f mm, RMS of the %d within 2 mm %.3f mm, %d over 2 mm\n",
+                  d[d.size() / 2], n, n ? std::sqrt(s2 / n) : 0.0, int(d.size()) - n);
+    }
   }
+  if (j.contains("errors_mm"))
+    std::printf("measured vs truth (mm RMS): %s\n", j["errors_mm"].dump().c_str());
+  model::BuildOptions opt;
+  opt.leave_one_out = !a.no_loo;
+  model::FaceModel m;
+  model::BuildReport r;
+  if (!model::build_model(postures, pf.rigid, opt, &m, &r, &why, chart ? &*chart : nullptr)) {
+    if (!a.report.empty() && j.contains("errors_mm")) {
+      j["source"] = source, j["postures"] = int(postures.size()), j["error"] = why;
+      std::ofstream o(a.report);
+      o << j.dump(2) << "\n";
+    }
+    return apps::fail(2, cmd, a.input + ": " + why);
+  }
+  capture::Status s = m.save(a.out);
+  if (!s.ok()) return apps::fail(1, cmd, s.message);
+
+  j["source"] = source;
+  j["postures"] = int(postures.size());
+  j["parameter_names"] = model::parameter_names();
+  j["variance"] = {{"steps", r.variance},
+                   {"total", r.variance_total},
+                   {"imputed_values", r.imputed_values},
+                   {"em_iterations", r.em_iterations}};
+  nlohmann::json lc = nlohmann::json::array();
+  for (const auto& c : r.loadings)
+    lc.push_back({{"name", c.name}, {"ok", c.ok}, {"detail", c.detail}});
+  j["loadings"] = lc;
+  j["lip_rank"] = r.lip_rank;
+  j["imputed_from_chart"] = r.imputed_from_chart;
+  for (const std::string& n : r.imputed_from_chart)
+    std::fprintf(stderr, "warning: %s measured in no posture: set to the chart's position\n",
+                 n.c_str());
+  if (r.loo_rmse_mm >= 0) {
+    j["loo_rmse_mm"] = r.loo_rmse_mm;
+    nlohmann::json per = nlohmann::json::object();
+    for (size_t i = 0; i < postures.size(); ++i) per[postures[i].name] = r.loo_per_posture_mm[i];
+    j["loo_per_posture_mm"] = per;
+  }
+  j["jaw"] = {{"condyle_in_head",
+               {m.jaw.condyle_in_head.x(), m.jaw.condyle_in_head.y(), m.jaw.condyle_in_head.z()}},
+              {"rms_mm", m.jaw.rms_mm}};
+  int counts[3] = {0, 0, 0};
+  for (const auto& p : postures)
+    for (int g = 0; g < 3; ++g) counts[g] += p.points.count_valid(model::PointGroup(g));
+  j["measured_points"] = {{"beads", counts[0]}, {"lips", counts[1]}, {"incisors", counts[2]}};
   std::printf("%-16s %8s\n", "parameter", "variance");
   for (int k = 0; k < model::kParams; ++k)
     std::printf("%-16s %7.1f %%%s\n", model::parameter_names()[k].c_str(), 100 * r.variance[k],
                 r.loadings[k].ok ? "" : "   (loadings do not match the label)");
   std::printf("%-16s %7.1f %%\n", "total", 100 * r.variance_total);
   if (r.loo_rmse_mm >= 0) std::printf("leave-one-out reconstruction: %.3f mm RMS\n", r.loo_rmse_mm);
-  if (j.contains("errors_mm"))
-    std::printf("measured vs truth (mm RMS): %s\n", j["errors_mm"].dump().c_str());
   if (!a.report.empty()) {
     std::ofstream o(a.report);
     o << j.dump(2) << "\n";

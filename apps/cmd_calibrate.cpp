@@ -11,6 +11,7 @@
 #include "calib/frames.hpp"
 #include "calib/layout.hpp"
 #include "calib/report.hpp"
+#include "calib/truth_corners.hpp"
 
 namespace mother::apps {
 namespace {
@@ -22,6 +23,7 @@ struct CalibrateCmd {
   std::string layout, out, report, intrinsics, plot, truth, split;
   bool quiet = false;
   bool no_baseline = false;
+  bool no_refine = false;
   DetectorOptions detector;
   CalibOptions calib;
 };
@@ -45,7 +47,9 @@ int run_calibrate(const CalibrateCmd& o) {
     if (!o.quiet) std::cerr << "calibrate: " << m << "\n";
   };
   std::string why;
-  if (!o.detector.check(&why)) return fail(2, cmd, "detector options: " + why);
+  DetectorOptions dopt = o.detector;
+  dopt.refine_corners = !o.no_refine;
+  if (!dopt.check(&why)) return fail(2, cmd, "detector options: " + why);
   CalibOptions copt = o.calib;
   copt.baseline = !o.no_baseline;
   if (!copt.check(&why)) return fail(2, cmd, why);
@@ -61,7 +65,7 @@ int run_calibrate(const CalibrateCmd& o) {
   if (!o.split.empty() && !parse_split(o.split, &split_arg))
     return fail(2, cmd, "--split must be x,y,w,h:x,y,w,h (direct:mirror), got '" + o.split + "'");
 
-  TagDetector detector(o.detector);
+  TagDetector detector(dopt);
   std::vector<FrameTags> frames;
   cv::Size size;
   for (const std::string& rec : o.recordings) {
@@ -94,9 +98,12 @@ int run_calibrate(const CalibrateCmd& o) {
   if (!s.ok()) return fail(1, cmd, s.message);
 
   TruthFigures ours, base;
+  CornerErrors corner_err;
   bool have_truth = false;
   if (!o.truth.empty()) {
     s = compare_with_truth(o.truth, res, layout, &ours, &base);
+    if (!s.ok()) return fail(2, cmd, s.message);
+    s = corner_errors_vs_truth(o.truth, frames, layout, &corner_err);
     if (!s.ok()) return fail(2, cmd, s.message);
     have_truth = true;
   }
@@ -135,9 +142,15 @@ int run_calibrate(const CalibrateCmd& o) {
         << res.baseline.rms_px << "\n";
   else if (copt.baseline)
     out << "  baseline: not run (" << res.baseline.why << ")\n";
+  if (res.tags_at_border || res.tags_rejected)
+    out << "  tag sightings left out: " << res.tags_at_border << " near a view's edge, "
+        << res.tags_rejected << " outliers\n";
+  for (const std::string& w : res.warnings) out << "  warning: " << w << "\n";
   for (const Rejection& j : res.rejected)
     out << "  rejected frame " << j.index << ": " << j.why << "\n";
-  if (have_truth) out << "vs truth " << o.truth << ":\n" << figures_table(ours, base);
+  if (have_truth)
+    out << "vs truth " << o.truth << ":\n"
+        << figures_table(ours, base) << corner_errors_table(corner_err);
   std::cout << out.str();
   return 0;
 }
@@ -158,6 +171,10 @@ void setup(CLI::App& root, Runner* run) {
   cmd->add_option("--min-margin", o->detector.min_decision_margin, "Minimum decision margin");
   cmd->add_option("--gamma", o->detector.linearize_gamma,
                   "Linearise grey levels with this gamma before detection (1 = off)");
+  cmd->add_flag("--no-refine", o->no_refine,
+                "Keep apriltag's corners (no edge-based corner refinement), for comparison");
+  cmd->add_option("--refine-gamma", o->detector.refine_gamma,
+                  "Grey-level gamma undone by the corner refinement (1 = linear images)");
   cmd->add_option("--min-tags", o->calib.min_tags_direct, "Minimum tags in the direct view");
   cmd->add_flag("--estimate-k3", o->calib.estimate_k3, "Estimate k3 too (wide lenses)");
   cmd->add_flag("--square-pixels", o->calib.square_pixels, "Estimate one focal length (fy = fx)");

@@ -1,7 +1,8 @@
 // `mother demo`: the main job on the bundled fixtures (and a live camera when one is present).
-// For now: replays the fixture recordings through the fake V4L2 device on a capture thread, as a
-// live camera would run, decodes and mirror-splits the newest frame on a consumer thread, writes
-// the views as pictures and prints the statistics. Later rooms extend it.
+// First the capture layer: replays the fixture recordings through the fake V4L2 device on a
+// capture thread, as a live camera would run, decodes and mirror-splits the newest frame on a
+// consumer thread, writes the views as pictures and prints the statistics. Then the processing
+// chain (demo_pipeline.hpp): calibrate, measure, build the model and textures, track, summarise.
 #include <sys/stat.h>
 
 #include <chrono>
@@ -14,6 +15,7 @@
 #include <sstream>
 
 #include "apps/command.hpp"
+#include "apps/demo_pipeline.hpp"
 #include "capture/capture_thread.hpp"
 #include "capture/decode.hpp"
 #include "capture/devices.hpp"
@@ -30,6 +32,7 @@ struct DemoOptions {
   std::string fixtures = std::string(MOTHER_SOURCE_DIR) + "/fixtures";
   double live_seconds = 3;  // how long to capture from a live camera, when one is present
   bool live = true;         // try a live camera
+  bool pipeline = true;     // run the processing chain after the capture replays
 };
 
 struct RunResult {
@@ -148,7 +151,16 @@ int run_demo(const DemoOptions& o) {
   std::cout << table.str();
   std::ofstream(fs::path(o.out_dir) / "capture-summary.txt") << table.str();
   std::cout << "wrote " << o.out_dir << "/capture-summary.txt and *-direct.png / *-mirror.png\n";
-  return rc;
+  if (!o.pipeline) return rc;
+  PipelineOptions p;
+  p.fixtures = o.fixtures;
+  p.out_dir = o.out_dir;
+  std::string summary;
+  int prc = run_pipeline(p, &summary);
+  std::cout << "\n" << summary;
+  std::cout << "wrote " << o.out_dir
+            << "/summary.txt, rig.yaml, model.yaml, track.csv, track.png\n";
+  return rc ? rc : prc;
 }
 
 void setup(CLI::App& root, Runner* run) {
@@ -161,6 +173,8 @@ void setup(CLI::App& root, Runner* run) {
       ->check(CLI::Range(0.0, 600.0))
       ->capture_default_str();
   cmd->add_flag("!--no-live", o->live, "Do not try a live camera");
+  cmd->add_flag("!--no-pipeline", o->pipeline,
+                "Only the capture replays (skip calibrate, model, textures, track)");
   *run = [o] { return run_demo(*o); };
 }
 MOTHER_COMMAND(90, setup);

@@ -1,14 +1,21 @@
 // `mother model show model.yaml [--out DIR] [--k 3]`: prints the variance table of a model and
 // draws, like the paper's Figure 1, the mesh at −k and +k of each parameter in a front and a
-// profile orthographic view (DIR/param_<name>.png, DIR/figure1.png).
+// profile orthographic view (DIR/param_<name>.png, DIR/figure1.png). When the model has
+// textures (<model>.textures/, `mother textures`), also the textured synthesis at −k and +k of
+// each parameter in both views, at the neutral texture's head pose (DIR/textured_<name>.png,
+// DIR/textured.png).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "apps/command.hpp"
 #include "model/draw.hpp"
 #include "model/face_model.hpp"
+#include "render/face_mesh.hpp"
+#include "render/synth.hpp"
+#include "render/texture.hpp"
 
 namespace {
 
@@ -19,6 +26,70 @@ struct Args {
   double k = 3;
   int size = 320;
 };
+
+// A view's synthesis cropped to `box` and letterboxed into a size × size panel.
+cv::Mat panel(const render::ViewSynthesis& v, const cv::Rect& box, int size) {
+  cv::Mat out(size, size, CV_8UC3, cv::Scalar::all(0));
+  if (box.area() <= 0) return out;
+  const double s = double(size) / std::max(box.width, box.height);
+  cv::Mat r;
+  cv::resize(v.bgr(box), r,
+             cv::Size(std::max(1, int(box.width * s)), std::max(1, int(box.height * s))), 0, 0,
+             cv::INTER_AREA);
+  r.copyTo(out(cv::Rect((size - r.cols) / 2, (size - r.rows) / 2, r.cols, r.rows)));
+  return out;
+}
+
+// Textured extremes of each parameter: [direct −k | direct +k | mirror −k | mirror +k].
+int textured(const Args& a, const model::FaceModel& m) {
+  const std::string cmd = "model show";
+  render::TextureSet set;
+  capture::Status s = render::TextureSet::load(a.model, &set);
+  if (!s.ok() || !set.has_rig) {
+    std::printf("no textures (%s): textured pictures skipped\n",
+                render::textures_dir(a.model).c_str());
+    return 0;
+  }
+  const render::FaceMesh mesh = render::FaceMesh::from_model(m);
+  render::SynthOptions opt;
+  opt.textures = set.textures.size() >= 5 ? 5 : 1;
+  render::Synthesizer synth(m, mesh, set, set.rig, opt);
+  const Eigen::Isometry3d pose(set.textures[0].camera_from_head);
+  std::vector<cv::Mat> rows;
+  for (int k = 0; k < model::kParams; ++k) {
+    render::Synthesis lo, hi;
+    model::Params p = model::Params::Zero();
+    p[k] = -a.k;
+    synth.run(p, pose, &lo);
+    p[k] = a.k;
+    synth.run(p, pose, &hi);
+    std::vector<cv::Mat> cells;
+    for (int v = 0; v < 2; ++v) {
+      cv::Rect box = lo.view[size_t(v)].roi | hi.view[size_t(v)].roi;
+      const int pad = 4;
+      box = cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
+            cv::Rect(0, 0, lo.view[size_t(v)].bgr.cols, lo.view[size_t(v)].bgr.rows);
+      cells.push_back(panel(lo.view[size_t(v)], box, a.size));
+      cells.push_back(panel(hi.view[size_t(v)], box, a.size));
+    }
+    cv::Mat row;
+    cv::hconcat(cells, row);
+    const std::string name = model::parameter_names()[k];
+    char cap[96];
+    std::snprintf(cap, sizeof cap, "%s  -%.1f | +%.1f  (direct, mirror)", name.c_str(), a.k, a.k);
+    cv::putText(row, cap, {6, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1,
+                cv::LINE_AA);
+    const std::string path = a.out + "/textured_" + name + ".png";
+    if (!cv::imwrite(path, row)) return apps::fail(1, cmd, path + ": cannot write");
+    rows.push_back(row);
+  }
+  cv::Mat fig;
+  cv::vconcat(rows, fig);
+  const std::string path = a.out + "/textured.png";
+  if (!cv::imwrite(path, fig)) return apps::fail(1, cmd, path + ": cannot write");
+  std::printf("wrote %s and 6 textured_*.png (%d textures)\n", path.c_str(), opt.textures);
+  return 0;
+}
 
 int run(const Args& a) {
   const std::string cmd = "model show";
@@ -57,7 +128,7 @@ int run(const Args& a) {
   const std::string path = a.out + "/figure1.png";
   if (!cv::imwrite(path, fig)) return apps::fail(1, cmd, path + ": cannot write");
   std::printf("wrote %s and 6 param_*.png\n", path.c_str());
-  return 0;
+  return textured(a, m);
 }
 
 void setup(CLI::App& root, apps::Runner* run_out) {

@@ -25,12 +25,15 @@ struct TagsCmd {
   std::string draw;
   std::string split;  // x,y,w,h:x,y,w,h
   DetectorOptions detector;
+  bool no_refine = false;
 };
 
 int run_tags(const TagsCmd& o) {
   const char* cmd = "tags";
   std::string why;
-  if (!o.detector.check(&why)) return fail(2, cmd, why);
+  DetectorOptions dopt = o.detector;
+  dopt.refine_corners = !o.no_refine;
+  if (!dopt.check(&why)) return fail(2, cmd, why);
   cv::Mat gray;
   capture::Status s = load_gray(o.input, o.frame, &gray);
   if (!s.ok()) return fail(2, cmd, s.message);
@@ -44,7 +47,7 @@ int run_tags(const TagsCmd& o) {
     g.mirror = {v[4], v[5], v[6], v[7]};
     if (!g.check(gray.cols, gray.rows, &why)) return fail(2, cmd, why);
   }
-  TagDetector det(o.detector);
+  TagDetector det(dopt);
   std::vector<TagDetection> tags =
       o.whole ? det.detect_whole(gray) : det.detect_views(gray, capture::MirrorSplit(g));
 
@@ -63,7 +66,8 @@ int run_tags(const TagsCmd& o) {
                      {"corners", c},
                      {"center", {t.center.x, t.center.y}},
                      {"decision_margin", t.decision_margin},
-                     {"hamming", t.hamming}});
+                     {"hamming", t.hamming},
+                     {"refined", t.refined}});
     }
     j["tags"] = arr;
     std::cout << j.dump(2) << "\n";
@@ -121,6 +125,8 @@ void setup(CLI::App& root, Runner* run) {
   cmd->add_option("--split", o->split, "Views as x,y,w,h:x,y,w,h (direct:mirror); default halves");
   cmd->add_option("--decimate", o->detector.quad_decimate, "AprilTag quad_decimate (1..4)");
   cmd->add_option("--min-margin", o->detector.min_decision_margin, "Minimum decision margin");
+  cmd->add_flag("--no-refine", o->no_refine,
+                "Keep apriltag's corners (no edge-based corner refinement), for comparison");
   cmd->add_option("--gamma", o->detector.linearize_gamma,
                   "Linearise grey levels with this gamma before detection (1 = off)");
   *run = [o] { return run_tags(*o); };

@@ -14,6 +14,7 @@
 
 #include "calib/baseline.hpp"
 #include "calib/camera_model.hpp"
+#include "calib/refine.hpp"
 
 namespace mother::calib {
 
@@ -30,6 +31,9 @@ bool CalibOptions::check(std::string* why) const {
   if (!(huber_px > 0)) return bad("huber_px must be > 0");
   if (!(max_frame_rms_px > 0)) return bad("max_frame_rms_px must be > 0");
   if (!(outlier_factor > 1)) return bad("outlier_factor must be > 1");
+  if (!(border_px >= 0 && border_px < 100)) return bad("border_px must be in [0, 100)");
+  if (!(max_tag_rms_px > 0)) return bad("max_tag_rms_px must be > 0");
+  if (!(tag_outlier_factor > 1)) return bad("tag_outlier_factor must be > 1");
   if (!(min_rotation_spread_deg >= 0)) return bad("min_rotation_spread_deg must be >= 0");
   if (max_iterations < 1) return bad("max_iterations must be >= 1");
   if (threads < 1 || threads > 64) return bad("threads must be in 1..64");
@@ -55,250 +59,7 @@ bool mirror_from_poses(const Eigen::Matrix4d& cft, const Eigen::Matrix4d& cfr, E
   return dd > 0;
 }
 
-namespace {
-
-struct WorkFrame {
-  int index = 0;
-  std::vector<cv::Point3d> obj[2];  // [direct, mirror] target corners
-  std::vector<cv::Point2d> px[2];   // full-frame pixels
-  std::vector<int> ids[2];          // tag id per tag (not per corner)
-  double sharpness = 0;
-  double pose[6] = {0, 0, 0, 0, 0, 0};  // angle-axis, t (camera_from_target)
-  double rms[2] = {0, 0}, rms_all = 0;
-};
-
-struct DirectCost {
-  DirectCost(cv::Point2d px, cv::Point3d X, bool square)  // square: fy := fx
-      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square) {}
-  template <typename T>
-  bool operator()(const T* intr_in, const T* dist, const T* pose, T* res) const {
-    const T intr[4] = {intr_in[0], sq ? intr_in[0] : intr_in[1], intr_in[2], intr_in[3]};
-    T Xt[3] = {T(X[0]), T(X[1]), T(X[2])}, xc[3], uv[2];
-    ceres::AngleAxisRotatePoint(pose, Xt, xc);
-    for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
-    project_pinhole(intr, dist, xc, uv);
-    res[0] = uv[0] - T(u);
-    res[1] = uv[1] - T(v);
-    return true;
-  }
-  double u, v, X[3];
-  bool sq;
-};
-
-struct MirrorCost {
-  MirrorCost(cv::Point2d px, cv::Point3d X, bool square)
-      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square) {}
-  template <typename T>
-  bool operator()(const T* intr_in, const T* dist, const T* n, const T* d, const T* pose,
-                  T* res) const {
-    const T intr[4] = {intr_in[0], sq ? intr_in[0] : intr_in[1], intr_in[2], intr_in[3]};
-    T Xt[3] = {T(X[0]), T(X[1]), T(X[2])}, xc[3], xr[3], uv[2];
-    ceres::AngleAxisRotatePoint(pose, Xt, xc);
-    for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
-    reflect_point(n, d[0], xc, xr);
-    project_pinhole(intr, dist, xr, uv);
-    res[0] = uv[0] - T(u);
-    res[1] = uv[1] - T(v);
-    return true;
-  }
-  double u, v, X[3];
-  bool sq;
-};
-
-struct Params {
-  double intr[4];
-  double dist[5];
-  double n[3];
-  double d;
-};
-
-// Reprojection of one corner with the current parameters.
-cv::Point2d reproject(const Params& p, const double* pose, const cv::Point3d& X, bool mirror) {
-  double Xt[3] = {X.x, X.y, X.z}, xc[3], xr[3], uv[2];
-  ceres::AngleAxisRotatePoint(pose, Xt, xc);
-  for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
-  if (mirror) {
-    reflect_point(p.n, p.d, xc, xr);
-    project_pinhole(p.intr, p.dist, xr, uv);
-  } else {
-    project_pinhole(p.intr, p.dist, xc, uv);
-  }
-  return {uv[0], uv[1]};
-}
-
-void frame_rms(const Params& p, WorkFrame* f) {
-  double sum[2] = {0, 0};
-  for (int v = 0; v < 2; ++v) {
-    for (size_t i = 0; i < f->obj[v].size(); ++i) {
-      cv::Point2d e = reproject(p, f->pose, f->obj[v][i], v == 1) - f->px[v][i];
-      sum[v] += e.dot(e);
-    }
-    f->rms[v] = f->obj[v].empty() ? 0 : std::sqrt(sum[v] / (2.0 * f->obj[v].size()));
-  }
-  size_t n = f->obj[0].size() + f->obj[1].size();
-  f->rms_all = n ? std::sqrt((sum[0] + sum[1]) / (2.0 * n)) : 0;
-}
-
-void solve(const CalibOptions& opt, bool fix_intrinsics, Params* p, std::vector<WorkFrame>* frames,
-           std::string* summary) {
-  const bool square = opt.square_pixels && !fix_intrinsics;
-  if (square) p->intr[1] = p->intr[0];
-  ceres::Problem problem;
-  ceres::LossFunction* loss = new ceres::HuberLoss(opt.huber_px);
-  ceres::Problem::Options po;
-  for (WorkFrame& f : *frames) {
-    for (size_t i = 0; i < f.obj[0].size(); ++i)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DirectCost, 2, 4, 5, 6>(
-                                   new DirectCost(f.px[0][i], f.obj[0][i], square)),
-                               loss, p->intr, p->dist, f.pose);
-    for (size_t i = 0; i < f.obj[1].size(); ++i)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MirrorCost, 2, 4, 5, 3, 1, 6>(
-                                   new MirrorCost(f.px[1][i], f.obj[1][i], square)),
-                               loss, p->intr, p->dist, p->n, &p->d, f.pose);
-  }
-  // One loss shared by all blocks: the Problem owns it and deletes it once.
-  problem.SetManifold(p->n, new ceres::SphereManifold<3>());
-  if (fix_intrinsics) {
-    problem.SetParameterBlockConstant(p->intr);
-    problem.SetParameterBlockConstant(p->dist);
-  } else {
-    std::vector<int> fixed;
-    if (!opt.estimate_tangential) fixed.insert(fixed.end(), {2, 3});
-    if (!opt.estimate_k3) fixed.push_back(4);
-    if (!fixed.empty()) problem.SetManifold(p->dist, new ceres::SubsetManifold(5, fixed));
-    std::vector<int> fixed_k;
-    if (opt.square_pixels) fixed_k.push_back(1);
-    if (opt.fix_principal_point) fixed_k.insert(fixed_k.end(), {2, 3});
-    if (!fixed_k.empty()) problem.SetManifold(p->intr, new ceres::SubsetManifold(4, fixed_k));
-  }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_SCHUR;
-  so.max_num_iterations = opt.max_iterations;
-  so.num_threads = opt.threads;
-  so.function_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-12;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary s;
-  ceres::Solve(so, &problem, &s);
-  if (summary) *summary = s.BriefReport();
-  if (square) p->intr[1] = p->intr[0];
-  for (WorkFrame& f : *frames) frame_rms(*p, &f);
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-std::string fmt(double x, int prec = 3) {
-  std::ostringstream s;
-  s.precision(prec);
-  s << std::fixed << x;
-  return s.str();
-}
-
-// Intrinsics start: homographies of the largest coplanar tag group seen directly per frame.
-bool init_intrinsics(const std::vector<WorkFrame>& frames, const TargetLayout& layout,
-                     cv::Size size, Params* p, std::string* note) {
-  std::vector<TagPlane> planes = layout.planes();
-  std::map<int, int> plane_of;
-  for (size_t i = 0; i < planes.size(); ++i)
-    for (int id : planes[i].ids) plane_of[id] = int(i);
-  for (int min_tags : {2, 1}) {
-    std::vector<std::vector<cv::Point3f>> obj;
-    std::vector<std::vector<cv::Point2f>> img;
-    for (const WorkFrame& f : frames) {
-      std::map<int, int> count;
-      for (int id : f.ids[0]) count[plane_of[id]]++;
-      int best = -1, best_n = 0;
-      for (auto [pl, c] : count)
-        if (c > best_n) best = pl, best_n = c;
-      if (best < 0 || best_n < min_tags) continue;
-      Eigen::Matrix4d plane_from_target = planes[best].target_from_plane.inverse();
-      std::vector<cv::Point3f> o;
-      std::vector<cv::Point2f> q;
-      for (size_t t = 0; t < f.ids[0].size(); ++t) {
-        if (plane_of[f.ids[0][t]] != best) continue;
-        for (int k = 0; k < 4; ++k) {
-          const cv::Point3d& X = f.obj[0][4 * t + k];
-          Eigen::Vector4d Xp = plane_from_target * Eigen::Vector4d(X.x, X.y, X.z, 1);
-          o.emplace_back(float(Xp.x()), float(Xp.y()), 0.f);
-          q.emplace_back(float(f.px[0][4 * t + k].x), float(f.px[0][4 * t + k].y));
-        }
-      }
-      obj.push_back(o);
-      img.push_back(q);
-    }
-    if (obj.size() < 3) continue;
-    try {
-      cv::Mat K, dist;
-      std::vector<cv::Mat> rv, tv;
-      double rms = cv::calibrateCamera(obj, img, size, K, dist, rv, tv,
-                                       cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST);
-      if (!(K.at<double>(0, 0) > 0) || !std::isfinite(rms)) continue;
-      p->intr[0] = K.at<double>(0, 0);
-      p->intr[1] = K.at<double>(1, 1);
-      p->intr[2] = K.at<double>(0, 2);
-      p->intr[3] = K.at<double>(1, 2);
-      for (int i = 0; i < 5; ++i) p->dist[i] = i < int(dist.total()) ? dist.at<double>(i) : 0;
-      p->dist[2] = p->dist[3] = p->dist[4] = 0;
-      *note = "intrinsics start from " + std::to_string(obj.size()) + " planar tag groups: fx " +
-              fmt(p->intr[0], 1) + " fy " + fmt(p->intr[1], 1) + " rms " + fmt(rms) + " px";
-      return true;
-    } catch (const cv::Exception&) {
-      continue;
-    }
-  }
-  return false;
-}
-
-bool pnp(const std::vector<cv::Point3d>& obj, const std::vector<cv::Point2d>& px, const Params& p,
-         Eigen::Matrix4d* pose) {
-  if (obj.size() < 4) return false;
-  cv::Matx33d K(p.intr[0], 0, p.intr[2], 0, p.intr[1], p.intr[3], 0, 0, 1);
-  cv::Vec<double, 5> dist(p.dist);
-  cv::Vec3d rvec, tvec;
-  try {
-    if (!cv::solvePnP(obj, px, K, dist, rvec, tvec, false, cv::SOLVEPNP_SQPNP)) return false;
-    cv::solvePnPRefineLM(obj, px, K, dist, rvec, tvec);
-  } catch (const cv::Exception&) {
-    return false;
-  }
-  if (!(tvec[2] > 0)) return false;
-  *pose = pose_from_rvec_tvec(rvec, tvec);
-  return true;
-}
-
-void pose_to_params(const Eigen::Matrix4d& T, double* pose) {
-  Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-  const double* Rd = R.data();
-  ceres::RotationMatrixToAngleAxis(ceres::ColumnMajorAdapter3x3(Rd), pose);
-  for (int i = 0; i < 3; ++i) pose[3 + i] = T(i, 3);
-}
-
-Eigen::Matrix4d params_to_pose(const double* pose) {
-  Eigen::Matrix3d R;
-  ceres::AngleAxisToRotationMatrix(pose, ceres::ColumnMajorAdapter3x3(R.data()));
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.topLeftCorner<3, 3>() = R;
-  T.block<3, 1>(0, 3) = Eigen::Vector3d(pose[3], pose[4], pose[5]);
-  return T;
-}
-
-double coverage(const std::vector<WorkFrame>& frames, int view, const capture::PixelRect& r) {
-  std::set<int> cells;
-  for (const WorkFrame& f : frames)
-    for (const cv::Point2d& q : f.px[view]) {
-      int cx = int(std::floor((q.x - r.x + 0.5) * 10 / r.w));
-      int cy = int(std::floor((q.y - r.y + 0.5) * 10 / r.h));
-      if (cx >= 0 && cx < 10 && cy >= 0 && cy < 10) cells.insert(cy * 10 + cx);
-    }
-  return cells.size() / 100.0;
-}
-
-}  // namespace
+using namespace detail;
 
 Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout,
                  cv::Size image_size, const capture::SplitGeometry& split, const CalibOptions& opt,
@@ -328,6 +89,16 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
       const TagGeometry* g = layout.find(t.id);
       if (!g) {
         unknown[t.id]++;
+        continue;
+      }
+      const capture::PixelRect& r = v ? split.mirror : split.direct;
+      bool inside = true;
+      for (const cv::Point2d& q : t.corners)
+        inside = inside && q.x >= r.x - 0.5 + opt.border_px &&
+                 q.x <= r.x + r.w - 0.5 - opt.border_px && q.y >= r.y - 0.5 + opt.border_px &&
+                 q.y <= r.y + r.h - 0.5 - opt.border_px;
+      if (!inside) {
+        ++res.tags_at_border;
         continue;
       }
       f.ids[v].push_back(t.id);
@@ -507,7 +278,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
   res.start = to_rig(p);
 
   // 7. Joint refinement; drop frames with large residuals and refine again.
-  for (int round = 0; round < 4; ++round) {
+  for (int round = 0; round < 8; ++round) {
     std::string summary;
     solve(opt, fixed, &p, &frames, &summary);
     std::vector<double> rms;
@@ -524,12 +295,34 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
       else
         kept.push_back(std::move(f));
     }
-    const bool changed = kept.size() != frames.size();
+    bool changed = kept.size() != frames.size();
+    if (!changed) {
+      // Whole frames are fine: look for single bad tags, and drop frames left too thin.
+      const int dropped = drop_outlier_tags(p, opt, &kept);
+      res.tags_rejected += dropped;
+      changed = dropped > 0;
+      if (dropped) say(std::to_string(dropped) + " tag sightings dropped as outliers");
+      std::vector<WorkFrame> thick;
+      for (WorkFrame& f : kept) {
+        const int nd = int(f.ids[0].size()), nm = int(f.ids[1].size());
+        if (nd < opt.min_tags_direct || nm < opt.min_tags_mirror)
+          res.rejected.push_back(
+              {f.index, "too few tags left after dropping outlier tags: " + std::to_string(nd) +
+                            " direct, " + std::to_string(nm) + " mirror"});
+        else
+          thick.push_back(std::move(f));
+      }
+      kept = std::move(thick);
+    }
     frames = std::move(kept);
-    if (!changed) break;
     if (frames.size() < 2)
       return Status::Error(Status::kBadInput, "too few frames left after rejecting outliers");
+    if (!changed) break;
+    if (round == 7) solve(opt, fixed, &p, &frames, &summary);  // the last cut still gets a solve
   }
+  if (res.tags_at_border)
+    say(std::to_string(res.tags_at_border) + " tag sightings within " + fmt(opt.border_px, 1) +
+        " px of a view's edge ignored");
 
   // 8. Results.
   res.rig = to_rig(p);
@@ -564,6 +357,18 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
   res.rig.date = date;
   res.coverage_direct = coverage(frames, 0, split.direct);
   res.coverage_mirror = coverage(frames, 1, split.mirror);
+  if (!fixed && (res.coverage_direct < kLowCoverage[0] || res.coverage_mirror < kLowCoverage[1])) {
+    res.warnings.push_back(
+        "the tags' corners cover only " + fmt(100 * res.coverage_direct, 0) +
+        " % of the direct "
+        "view and " +
+        fmt(100 * res.coverage_mirror, 0) +
+        " % of the mirror view: focal length, "
+        "principal point and distortion are poorly observed. Record again moving the target "
+        "across the whole view, near and far, turning and tilting it by 30-40 degrees, or pass "
+        "--intrinsics from a grid session (mother target --grid)");
+    say("warning: " + res.warnings.back());
+  }
   std::sort(res.rejected.begin(), res.rejected.end(),
             [](const Rejection& a, const Rejection& b) { return a.index < b.index; });
 

@@ -16,8 +16,13 @@
 // the reflected target (reflection = R_m S Rᵀ, d = n·(t + t_m)/2). Then one joint robust (Huber)
 // Ceres refinement over all corners of both views, frames with large residuals rejected, repeat.
 //
+// Tags clipped by a view's edge are ignored, and after each solve single outlier tags (grazing,
+// half hidden) are dropped before whole frames are judged; a narrow session (low coverage) is
+// warned about (result.warnings).
+//
 // Pitfalls: k3 is weakly observable over a small field and trades against k1/k2 (and focal): it
-// stays fixed at 0 unless estimate_k3. Frames at a single pose make intrinsics unobservable:
+// stays fixed at 0 unless estimate_k3; p1, p2 likewise trade against the principal point and stay
+// at 0 unless estimate_tangential. Frames at a single pose make intrinsics unobservable:
 // refused (kBadInput) unless intrinsics are fixed.
 #pragma once
 
@@ -49,8 +54,19 @@ struct CalibOptions {
   double huber_px = 1.0;          // robust loss scale, px: corners beyond it count linearly
   double max_frame_rms_px = 1.0;  // reject frames with RMS above max(this, outlier_factor×median)
   double outlier_factor = 4.0;    // ... relative to the median frame RMS
-  bool estimate_k3 = false;       // k3 free (wide lenses) or fixed at its start value (0)
-  bool estimate_tangential = true;   // p1, p2 free
+  double border_px = 3;           // drop tags with a corner closer than this to their view's
+                                  // edge: clipped tags are found with corners off by 0.5–2 px
+  double max_tag_rms_px = 0.25;   // after each solve, drop single tags whose corner RMS is
+                                  // above max(this, tag_outlier_factor × median tag RMS):
+                                  // grazing or partly hidden tags (1–2 px off, measured) bias
+                                  // the intrinsics (0.4 → 0.25: principal point 1.8 → 1.2 px)
+  double tag_outlier_factor = 3.0;   // ... relative to the median tag RMS (> 1)
+  bool estimate_k3 = false;          // k3 free (wide lenses) or fixed at its start value (0)
+  bool estimate_tangential = false;  // p1, p2 free. Off by default: over the target's small field
+                                     // they trade against the principal point (cx 4 px off with
+                                     // them free vs 0.8 px fixed at 0 on the rendered session,
+                                     // whose lens has p ≈ 1e-3), and the principal point moves
+                                     // every triangulated point
   bool square_pixels = false;        // fy = fx (one focal length): fewer unknowns for small targets
   bool fix_principal_point = false;  // (cx, cy) at the image centre: when the target covers a
                                      // small part of the frame, the principal point trades
@@ -108,7 +124,9 @@ struct CalibResult {
   double coverage_direct = 0, coverage_mirror = 0;  // fraction of a 10×10 grid per view
   int corners_direct = 0, corners_mirror = 0;       // corner observations used
   std::vector<cv::Point2d> corners_px[2];           // [direct, mirror] used corners, full frame
-  std::vector<std::string> warnings;                // unknown ids etc.
+  std::vector<std::string> warnings;                // unknown ids, low coverage etc.
+  int tags_at_border = 0;                           // tag sightings dropped near a view edge
+  int tags_rejected = 0;                            // tag sightings dropped as outliers
   BaselineResult baseline;
   Rig start;  // the closed-form start (before refinement)
 };

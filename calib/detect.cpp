@@ -37,6 +37,8 @@ bool DetectorOptions::check(std::string* why) const {
     return bad("linearize_gamma must be in 1..3");
   if (subpix_half_window < 0 || subpix_half_window > 10)
     return bad("subpix_half_window must be in 0..10");
+  if (!(refine_gamma >= 1 && refine_gamma <= 3)) return bad("refine_gamma must be in 1..3");
+  if (!refine.check(why)) return false;
   return true;
 }
 
@@ -101,6 +103,8 @@ double tag_sharpness(const cv::Mat& gray, const std::array<cv::Point2f, 4>& c) {
 std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagView view,
                                                     const capture::ViewMap& map) {
   cv::Mat gray = to_gray8(view_in);
+  const cv::Mat raw = gray;
+  cv::Mat linear;  // for the corner refinement, made on the first detection
   if (!impl_->lut.empty()) {
     cv::LUT(gray, impl_->lut, impl_->linear);
     gray = impl_->linear;
@@ -117,6 +121,11 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     // AprilTag 3.3 reports pixel-edge coordinates (the top-left pixel's centre is (0.5, 0.5));
     // ours put pixel centres at integers. Measured on area-sampled renders: exactly +½ px.
     for (int k = 0; k < 4; ++k) c[k] = {float(det->p[k][0] - 0.5), float(det->p[k][1] - 0.5)};
+    bool refined = false;
+    if (options_.refine_corners) {
+      if (linear.empty()) linear = linearize(raw, options_.refine_gamma);
+      refined = refine_tag_corners(linear, options_.refine, &c);
+    }
     if (options_.subpix_half_window > 0) {
       double side = 0;
       for (int k = 0; k < 4; ++k) side += cv::norm(c[k] - c[(k + 1) % 4]) / 4;
@@ -137,6 +146,7 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     t.hamming = det->hamming;
     t.decision_margin = det->decision_margin;
     t.sharpness = tag_sharpness(gray, c);
+    t.refined = refined;
     for (int k = 0; k < 4; ++k) t.corners[k] = map.to_full({c[k].x, c[k].y});
     t.center = map.to_full({det->c[0] - 0.5, det->c[1] - 0.5});
     out.push_back(t);

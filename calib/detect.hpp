@@ -18,7 +18,8 @@
 // list corners in this identity order.
 //
 // AprilTag reports pixel-edge coordinates; they are shifted by −½ px to OpenCV's pixel-centre
-// convention here.
+// convention here. Then (refine_corners) each corner is re-measured from the tag's outer edges on
+// the full-resolution view — the flipped mirror view too, before its corners are mapped back.
 //
 // Pitfalls: a detector is not thread-safe (one per thread; nthreads parallelises inside);
 // quad_decimate > 1 is faster but costs corner accuracy; tags need a white margin.
@@ -30,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "calib/corner_refine.hpp"
 #include "capture/split.hpp"
 
 namespace mother::calib {
@@ -51,8 +53,18 @@ struct DetectorOptions {
                                     // (measured). Tune per camera with a printed target
   int subpix_half_window = 0;       // 0 = off; else cornerSubPix half-window in px (capped to 1/10
                                     // of the tag side). Off: on L-shaped tag corners cornerSubPix
-                               // is biased ~0.2–0.4 px inward (measured), apriltag's edge fit
-                               // is not
+  // is biased ~0.2–0.4 px inward (measured), apriltag's edge fit
+  // is not
+  bool refine_corners = true;  // re-measure the four corners from the black border's edges on
+                               // the full-resolution, linearised view (corner_refine.hpp):
+                               // apriltag's own corners carry ~0.1 px pose-dependent errors.
+                               // Off (`--no-refine`) for comparison
+  double refine_gamma = 1.7;   // 1..3: grey-level gamma undone for that refinement (1: linear
+                               // images). On the simulator's renders (sRGB-encoded, but its lens
+                               // warp interpolates encoded values, and MJPEG) the corners' size
+                               // bias vs truth is ≈ 0 at 1.7 (measured: −0.14 px at 1, +0.11 at
+                               // 2.2); a real camera: check with a printed target
+  EdgeRefineOptions refine;    // the refinement's settings
 
   bool check(std::string* why) const;
 };
@@ -68,6 +80,7 @@ struct TagDetection {
   double decision_margin = 0;          // apriltag's decode confidence
   int hamming = 0;                     // corrected bit errors
   double sharpness = 0;                // mean |Laplacian|² inside the tag (blur indicator)
+  bool refined = false;                // corners re-measured from the edges (refine_corners)
 };
 
 class TagDetector {

@@ -12,7 +12,8 @@
 // distance_mm} (plane n·x = d, d > 0, camera frame — the simulator's convention), frames_used,
 // frames_rejected [{index, why}], frames [{index, rms_px, rms_direct_px, rms_mirror_px,
 // tags_direct, tags_mirror, camera_from_head, camera_from_target}], coverage {direct, mirror}
-// (fraction of a 10×10 grid of each view touched by corners), baseline {method, rms_px, K,
+// (fraction of a 10×10 grid of each view touched by corners), warnings, tags_dropped
+// {near_view_edge, outliers} (single tag sightings left out), baseline {method, rms_px, K,
 // K_mirror_view, dist, mirror {normal, distance_mm}, …}, start (closed-form start), and
 // vs_truth {ours, baseline} when a truth file was given.
 #pragma once

@@ -89,14 +89,15 @@ double leave_one_out(const std::vector<Posture>& ps, const GuidedPcaOptions& opt
   return n ? std::sqrt(sum / n) : -1;
 }
 
-bool build_model(const std::vector<Posture>& ps, const std::vector<bool>& rigid,
+bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& rigid,
                  const BuildOptions& options, FaceModel* model, BuildReport* report,
-                 std::string* why) {
+                 std::string* why, const PointSet* chart) {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
     return false;
   };
   if (!options.check(why)) return false;
+  std::vector<Posture> ps = measured;
   if (int(ps.size()) < kParams + 1)
     return fail(std::to_string(ps.size()) + " postures: the 6 components need at least " +
                 std::to_string(kParams + 1));
@@ -105,6 +106,14 @@ bool build_model(const std::vector<Posture>& ps, const std::vector<bool>& rigid,
     if (beads < options.min_bead_fraction * kBeads)
       return fail("posture '" + p.name + "' (frame " + std::to_string(p.frame) + "): only " +
                   std::to_string(beads) + " of 32 beads measured");
+  }
+  std::vector<std::string> from_chart;
+  for (int q = 0; q < kPoints && chart; ++q) {
+    bool seen = false;
+    for (const Posture& p : ps) seen = seen || p.points.valid[q];
+    if (seen || !chart->valid[q]) continue;
+    for (Posture& p : ps) p.points.set(q, chart->x[q]);
+    from_chart.push_back(point_names()[q]);
   }
   GuidedPca g;
   if (!guided_pca(stack(ps), options.pca, &g, why)) return false;
@@ -130,6 +139,7 @@ bool build_model(const std::vector<Posture>& ps, const std::vector<bool>& rigid,
   r.em_iterations = g.iterations;
   r.loadings = check_loadings(g.basis);
   r.lip_rank = g.lip_rank;
+  r.imputed_from_chart = from_chart;
   if (options.leave_one_out) r.loo_rmse_mm = leave_one_out(ps, options.pca, &r.loo_per_posture_mm);
   *model = std::move(m);
   if (report) *report = std::move(r);

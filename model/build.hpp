@@ -41,6 +41,7 @@ struct BuildReport {
   std::vector<double> loo_per_posture_mm;  // same order as the postures
   std::vector<LoadingCheck> loadings;
   std::array<int, 3> lip_rank{};
+  std::vector<std::string> imputed_from_chart;  // points never measured, set to the chart's
 };
 
 // The labelled central frame of each posture (labels given), or every frame with a label
@@ -48,9 +49,13 @@ struct BuildReport {
 bool select_postures(const PointsFile& pf, const Labels* labels, std::vector<Posture>* out,
                      std::string* why);
 
+// A point measured in no posture (e.g. a bead no view sees) cannot be imputed from the data: with
+// a chart (a posture of known points, e.g. the chart that named the beads) it is set to the
+// chart's position in every posture — a fixed point of the model, no variance, named in
+// report->imputed_from_chart; without one the guided PCA refuses it by name.
 bool build_model(const std::vector<Posture>& postures, const std::vector<bool>& rigid,
                  const BuildOptions& options, FaceModel* model, BuildReport* report,
-                 std::string* why);
+                 std::string* why, const PointSet* chart = nullptr);
 
 // Leave-one-out: for each posture, a guided PCA on the others, its parameters fitted to its own
 // points, the reconstruction's RMS 3D error over those points. Returns the overall RMS.

@@ -1,6 +1,7 @@
 #include "model/measure.hpp"
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -32,55 +33,83 @@ Eigen::Matrix4d inverse(const Eigen::Matrix4d& T) {
   return I;
 }
 
+// Refines camera_from_target on the tag corners of *both* views (the mirror view is a second,
+// reflected camera: a direct-view PnP alone leaves the depth ~1 mm uncertain at 0.5 m). Gauss–
+// Newton on the pixel residuals with a numeric Jacobian over a rotation vector and translation.
+Eigen::Matrix4d refine_target_pose(const calib::Rig& rig, const Eigen::Matrix4d& init,
+                                   const std::vector<Eigen::Vector3d>& obj,
+                                   const std::vector<cv::Point2d>& img,
+                                   const std::vector<bool>& mirror) {
+  auto pose = [&](const Eigen::Matrix<double, 6, 1>& p) {
+    Eigen::Matrix4d T = init;
+    const double a = p.head<3>().norm();
+    if (a > 0)
+      T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(a, p.head<3>() / a) * init.topLeftCorner<3, 3>();
+    T.topRightCorner<3, 1>() += p.tail<3>();
+    return T;
+  };
+  const int n = int(obj.size());
+  auto residuals = [&](const Eigen::Matrix4d& T, Eigen::VectorXd* r) {
+    r->resize(2 * n);
+    for (int i = 0; i < n; ++i) {
+      const calib::Rig::Projection pr = rig.project(apply(T, obj[i]));
+      const cv::Point2d q = mirror[i] ? pr.mirror : pr.direct;
+      (*r)(2 * i) = q.x - img[i].x, (*r)(2 * i + 1) = q.y - img[i].y;
+    }
+  };
+  Eigen::Matrix<double, 6, 1> p = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::VectorXd r0, r1;
+  for (int it = 0; it < 8; ++it) {
+    residuals(pose(p), &r0);
+    Eigen::MatrixXd J(2 * n, 6);
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Matrix<double, 6, 1> q = p;
+      q(k) += k < 3 ? 1e-6 : 1e-4;
+      residuals(pose(q), &r1);
+      J.col(k) = (r1 - r0) / (k < 3 ? 1e-6 : 1e-4);
+    }
+    const Eigen::Matrix<double, 6, 1> step = (J.transpose() * J).ldlt().solve(-J.transpose() * r0);
+    p += step;
+    if (step.tail<3>().norm() < 1e-5 && step.head<3>().norm() < 1e-8) break;
+  }
+  return pose(p);
+}
+
 std::vector<Bead3> frame_beads(const cv::Mat& bgr, const calib::Rig& rig, const MeasureOptions& o) {
   return match_beads(detect_beads(bgr, rig.split.direct, o), detect_beads(bgr, rig.split.mirror, o),
                      rig, o);
 }
 
-// Greedy one-to-one assignment of points q (head frame) to reference beads by distance to
-// pred[b], in rounds; returns label per point (-1 none).
-std::vector<int> label_points(const std::vector<Eigen::Vector3d>& q,
-                              const std::array<Eigen::Vector3d, kBeads>& last,
-                              const std::array<bool, kBeads>& valid, const std::vector<bool>& rigid,
-                              const MeasureOptions& o) {
-  std::vector<int> label(q.size(), -1);
-  std::array<int, kBeads> owner;
-  owner.fill(-1);
-  std::array<Eigen::Vector3d, kBeads> pred = last;
-  double gate = o.label_gate_mm;
-  for (int round = 0; round < o.label_rounds; ++round) {
-    struct Cand {
-      double d;
-      int j, b;
-    };
-    std::vector<Cand> c;
-    for (int j = 0; j < int(q.size()); ++j) {
-      if (label[j] >= 0) continue;
-      for (int b = 0; b < kBeads; ++b)
-        if (valid[b] && owner[b] < 0) {
-          const double d = (q[j] - pred[b]).norm();
-          if (d < gate) c.push_back({d, j, b});
-        }
-    }
-    std::sort(c.begin(), c.end(), [](const Cand& a, const Cand& b) { return a.d < b.d; });
-    for (const Cand& k : c)
-      if (label[k.j] < 0 && owner[k.b] < 0) label[k.j] = k.b, owner[k.b] = k.j;
-    // Predict the unassigned moving beads from their assigned moving neighbours.
-    for (int b = 0; b < kBeads; ++b) {
-      if (!valid[b] || owner[b] >= 0 || rigid[b]) continue;
-      Eigen::Vector3d s = Eigen::Vector3d::Zero();
-      double w = 0;
-      for (int a = 0; a < kBeads; ++a) {
-        if (owner[a] < 0 || rigid[a]) continue;
-        const double wa = std::exp(-(last[a] - last[b]).squaredNorm() / (2 * 15.0 * 15.0));
-        s += wa * (q[owner[a]] - last[a]);
-        w += wa;
+// A posture is held over its segment's frames: each point of the central frame becomes the
+// mean of its measurements over the segment (those within gate of their median: a mislabelled
+// or badly matched bead in one frame does not drag the mean), which divides the pixel noise.
+void average_segments(const Labels& labels, double gate, PointsFile* pf) {
+  std::map<int, MeasuredFrame*> by_index;
+  for (MeasuredFrame& f : pf->frames) by_index[f.index] = &f;
+  for (const Segment& g : labels.segments) {
+    auto c = by_index.find(g.central_frame());
+    if (c == by_index.end()) continue;
+    for (int p = 0; p < kPoints; ++p) {
+      std::vector<Eigen::Vector3d> v;
+      for (int i = g.first_frame; i <= g.last_frame; ++i) {
+        auto f = by_index.find(i);
+        if (f != by_index.end() && f->second->points.valid[p]) v.push_back(f->second->points.x[p]);
       }
-      if (w > 1e-6) pred[b] = last[b] + s / w;
+      if (v.size() < 2) continue;
+      Eigen::Vector3d med;
+      for (int k = 0; k < 3; ++k) {
+        std::vector<double> a;
+        for (const auto& x : v) a.push_back(x(k));
+        std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+        med(k) = a[a.size() / 2];
+      }
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int n = 0;
+      for (const auto& x : v)
+        if ((x - med).norm() < gate) sum += x, ++n;
+      if (n > 0) c->second->points.set(p, sum / n);
     }
-    gate *= 1.5;
   }
-  return label;
 }
 
 }  // namespace
@@ -91,109 +120,20 @@ bool MeasureOptions::check(std::string* why) const {
     return false;
   };
   if (!(min_excess > 0)) return fail("min_excess must be > 0");
-  if (sat_min < 0 || sat_min > 255) return fail("sat_min must be in 0..255");
-  if (!(min_area_px > 0 && max_area_px > min_area_px)) return fail("bad blob area range");
+  if (!(fine_sigma_px > 0 && broad_sigma_px > fine_sigma_px))
+    return fail("need 0 < fine_sigma_px < broad_sigma_px");
+  if (centroid_radius_px < 1 || centroid_radius_px > 4)
+    return fail("centroid_radius_px must be in 1..4");
+  if (!(centroid_floor >= 0 && centroid_floor < 1)) return fail("centroid_floor must be in [0, 1)");
+  if (!(min_area_px > 0 && max_area_px >= min_area_px)) return fail("bad blob area range");
   if (!(max_residual_px > 0)) return fail("max_residual_px must be > 0");
   if (min_rigid < 3) return fail("min_rigid must be ≥ 3");
-  if (label_rounds < 1 || label_rounds > 10) return fail("label_rounds must be in 1..10");
+  if (!(label_gate_mm > 0 && label_ratio >= 1))
+    return fail("need label_gate_mm > 0, label_ratio ≥ 1");
+  if (!(cpd_beta_mm > 0 && cpd_lambda > 0)) return fail("need cpd_beta_mm, cpd_lambda > 0");
+  if (!(cpd_outliers >= 0 && cpd_outliers <= 0.9)) return fail("cpd_outliers must be in 0..0.9");
+  if (!(average_gate_mm > 0)) return fail("average_gate_mm must be > 0");
   return true;
-}
-
-std::vector<Blob> detect_beads(const cv::Mat& bgr, const capture::PixelRect& roi,
-                               const MeasureOptions& o) {
-  const cv::Rect r = cv::Rect(roi.x, roi.y, roi.w, roi.h) & cv::Rect(0, 0, bgr.cols, bgr.rows);
-  // Greenness g − max(r, b): positive on the beads, negative on skin (red > green) and on the
-  // blue lips. The mirror's tint and MJPEG's halved chroma leave a bead only a few levels above
-  // its surroundings, so the test is local: greenness in excess of its 11×11 neighbourhood mean
-  // (which a 2–4 px bead barely raises), plus a loose absolute floor.
-  std::vector<cv::Mat> ch;
-  cv::split(bgr(r), ch);
-  cv::Mat g, rb, e, bg, w, mask;
-  ch[1].convertTo(g, CV_32F);
-  cv::max(ch[0], ch[2], rb);
-  rb.convertTo(rb, CV_32F);
-  e = g - rb;
-  cv::blur(e, bg, cv::Size(11, 11));
-  w = cv::max(e - bg, 0);
-  mask = (w > o.min_excess) & (e > o.min_greenness);
-  if (o.sat_min > 0) {  // optional saturation floor (0 = off): rejects grey noise in bright areas
-    cv::Mat hsv, sat;
-    cv::cvtColor(bgr(r), hsv, cv::COLOR_BGR2HSV);
-    cv::extractChannel(hsv, sat, 1);
-    mask &= sat >= o.sat_min;
-  }
-  cv::Mat labels, stats, cents;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
-  std::vector<Blob> out;
-  for (int k = 1; k < n; ++k) {
-    const double area = stats.at<int>(k, cv::CC_STAT_AREA);
-    if (area < o.min_area_px || area > o.max_area_px) continue;
-    const int x0 = stats.at<int>(k, cv::CC_STAT_LEFT), y0 = stats.at<int>(k, cv::CC_STAT_TOP);
-    const int bw = stats.at<int>(k, cv::CC_STAT_WIDTH), bh = stats.at<int>(k, cv::CC_STAT_HEIGHT);
-    // Centroid over the component grown by one pixel (the anti-aliased rim carries position).
-    double sw = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-    for (int y = std::max(0, y0 - 1); y < std::min(mask.rows, y0 + bh + 1); ++y)
-      for (int x = std::max(0, x0 - 1); x < std::min(mask.cols, x0 + bw + 1); ++x) {
-        bool near = false;
-        for (int dy = -1; dy <= 1 && !near; ++dy)
-          for (int dx = -1; dx <= 1 && !near; ++dx) {
-            const int yy = y + dy, xx = x + dx;
-            near = yy >= 0 && xx >= 0 && yy < mask.rows && xx < mask.cols &&
-                   labels.at<int>(yy, xx) == k;
-          }
-        if (!near) continue;
-        const double wt = w.at<float>(y, x);
-        sw += wt, sx += wt * x, sy += wt * y, sxx += wt * x * x, syy += wt * y * y,
-            sxy += wt * x * y;
-      }
-    if (sw <= 0) continue;
-    const double mx = sx / sw, my = sy / sw;
-    const double cxx = sxx / sw - mx * mx, cyy = syy / sw - my * my, cxy = sxy / sw - mx * my;
-    const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
-    const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
-    const double l1 = tr / 2 + disc, l2 = std::max(tr / 2 - disc, 1e-6);
-    if (std::sqrt(l1 / l2) > o.max_aspect) continue;
-    out.push_back({{r.x + mx, r.y + my}, area});
-  }
-  return out;
-}
-
-std::vector<Bead3> match_beads(const std::vector<Blob>& d, const std::vector<Blob>& m,
-                               const calib::Rig& rig, const MeasureOptions& o) {
-  struct Cand {
-    double res;
-    int i, j;
-    Eigen::Vector3d x;
-  };
-  std::vector<Cand> c;
-  for (int i = 0; i < int(d.size()); ++i)
-    for (int j = 0; j < int(m.size()); ++j) {
-      // Cheap gate first: the mirror pair lies roughly on the same image row band.
-      if (std::abs(d[i].px.y - m[j].px.y) > 0.5 * rig.image_size.height) continue;
-      const calib::Rig::Triangulation t = rig.triangulate(d[i].px, m[j].px);
-      if (t.ok && t.residual_px < o.max_residual_px)
-        c.push_back({t.residual_px, i, j, t.x_in_camera});
-    }
-  std::sort(c.begin(), c.end(), [](const Cand& a, const Cand& b) { return a.res < b.res; });
-  // Greedy by residual, refusing ambiguous pairs: when another still-free pair sharing a blob
-  // fits almost as well (beads at the same height lie on nearly the same epipolar curve), the
-  // bead is left missing rather than guessed.
-  std::vector<bool> ud(d.size()), um(m.size());
-  std::vector<Bead3> out;
-  for (size_t a = 0; a < c.size(); ++a) {
-    const Cand& k = c[a];
-    if (ud[k.i] || um[k.j]) continue;
-    bool ambiguous = false;
-    for (size_t b = 0; b < c.size() && !ambiguous; ++b) {
-      if (b == a || ud[c[b].i] || um[c[b].j]) continue;
-      if ((c[b].i == k.i || c[b].j == k.j) && c[b].res < o.ambiguity_ratio * k.res + 0.05)
-        ambiguous = true;
-    }
-    if (ambiguous) continue;
-    ud[k.i] = um[k.j] = true;
-    out.push_back({k.x, d[k.i].px, m[k.j].px, k.res});
-  }
-  return out;
 }
 
 Eigen::Matrix4d fit_rigid(const std::vector<Eigen::Vector3d>& a,
@@ -297,6 +237,14 @@ Status HeadBeads::save(const std::string& path) const {
     pts.push_back(valid[b] ? nlohmann::json::array({x[b].x(), x[b].y(), x[b].z()})
                            : nlohmann::json(nullptr));
   j["beads_in_head"] = pts;
+  if (has_chart) {
+    nlohmann::json c = nlohmann::json::array();
+    for (int p = 0; p < kPoints; ++p)
+      c.push_back(chart.valid[p]
+                      ? nlohmann::json::array({chart.x[p].x(), chart.x[p].y(), chart.x[p].z()})
+                      : nlohmann::json(nullptr));
+    j["chart_in_head"] = c;
+  }
   std::ofstream f(path);
   f << j.dump(1) << "\n";
   f.close();
@@ -319,6 +267,15 @@ Status HeadBeads::load(const std::string& path, HeadBeads* out) {
         h.x[b] =
             Eigen::Vector3d(p[b][0].get<double>(), p[b][1].get<double>(), p[b][2].get<double>()),
         h.valid[b] = true;
+    if (j.contains("chart_in_head")) {
+      const auto& c = j.at("chart_in_head");
+      if (c.size() != kPoints) return bad(path + ": chart_in_head needs 64 points");
+      for (int q = 0; q < kPoints; ++q)
+        if (c[q].is_array())
+          h.chart.set(q, Eigen::Vector3d(c[q][0].get<double>(), c[q][1].get<double>(),
+                                         c[q][2].get<double>()));
+      h.has_chart = true;
+    }
   } catch (const std::exception& e) {
     return bad(path + ": not a head-beads file: " + e.what());
   }
@@ -350,14 +307,18 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
     std::vector<cv::Point3d> obj;
     std::vector<cv::Point2d> img;
+    std::vector<Eigen::Vector3d> all_obj;
+    std::vector<cv::Point2d> all_img;
+    std::vector<bool> all_mirror;
     for (const calib::TagDetection& t : det.detect_views(gray, split)) {
-      if (t.view != calib::TagView::kDirect) continue;
       const calib::TagGeometry* g = layout.find(t.id);
-      if (!g) continue;
+      if (!g || (t.view != calib::TagView::kDirect && t.view != calib::TagView::kMirror)) continue;
       for (int k = 0; k < 4; ++k) {
         const Eigen::Vector3d& c = g->corners_in_target[k];
-        obj.push_back({c.x(), c.y(), c.z()});
-        img.push_back(t.corners[k]);
+        if (t.view == calib::TagView::kDirect)
+          obj.push_back({c.x(), c.y(), c.z()}), img.push_back(t.corners[k]);
+        all_obj.push_back(c), all_img.push_back(t.corners[k]);
+        all_mirror.push_back(t.view == calib::TagView::kMirror);
       }
     }
     if (obj.size() < 8) continue;
@@ -366,7 +327,8 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
                       cv::SOLVEPNP_SQPNP))
       continue;
     cv::solvePnPRefineLM(obj, img, cv::Mat(rig.K), cv::Mat(rig.dist), rv, tv);
-    const Eigen::Matrix4d cft = calib::pose_from_rvec_tvec(rv, tv);  // camera_from_target
+    const Eigen::Matrix4d cft =  // camera_from_target
+        refine_target_pose(rig, calib::pose_from_rvec_tvec(rv, tv), all_obj, all_img, all_mirror);
     const Eigen::Matrix4d head_from_camera = inverse(cft * layout.target_from_head);
     ++used;
     for (const Bead3& b : frame_beads(bgr, rig, o)) {
@@ -384,7 +346,7 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     return bad(path + ": target pose found in only " + std::to_string(used) + " frames");
   std::vector<Eigen::Vector3d> beads;
   for (const Cluster& c : cl)
-    if (c.n >= std::max(2, int(0.3 * used))) beads.push_back(c.mean());
+    if (c.n >= std::max(3, int(0.15 * used))) beads.push_back(c.mean());
   HeadBeads h;
   h.frames_used = used;
   if (names_from && !names_from->frames.empty()) {
@@ -402,6 +364,16 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
       if (!uj[k.j] && !h.valid[k.b] && k.d < 5)
         uj[k.j] = true, h.valid[k.b] = true, h.x[k.b] = beads[k.j];
     h.rigid = names_from->rigid;
+    h.chart = tp, h.has_chart = true;
+    // The moving beads' prior for labelling is the chart's posture, all of them (one posture:
+    // a smooth drift maps it onto any other). The calibration session bites the target, a
+    // posture of its own, and turns the head, so it sees some moving beads only: mixing its
+    // positions with the chart's would make an incoherent prior. Rigid beads come from the
+    // calibration (they give the head pose); the chart never stands in for a measurement.
+    int charted = 0;
+    for (int b = 0; b < kBeads; ++b)
+      if (!h.rigid[b]) h.x[b] = tp.x[b], h.valid[b] = true, ++charted;
+    if (log) *log += path + ": " + std::to_string(charted) + " moving beads named by the chart\n";
   } else {
     std::sort(beads.begin(), beads.end(),
               [](const auto& a, const auto& b) { return a.z() > b.z(); });
@@ -422,9 +394,22 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
 
 Status measure_recording(const std::string& path, const calib::Rig& rig, const HeadBeads& ref,
                          const Labels* labels, const MeasureOptions& o, const std::string& draw_dir,
-                         PointsFile* out, std::string* log) {
+                         PointsFile* out, std::string* log, const LipOptions& lo,
+                         const IncisorOptions& io) {
   std::string why;
   if (!o.check(&why)) return bad("measure options: " + why);
+  if (!lo.check(&why)) return bad("lip options: " + why);
+  if (!io.check(&why)) return bad("incisor options: " + why);
+  LipChart lip_chart;
+  JawChart jaw_chart;
+  const bool lips_on = ref.has_chart && lip_chart_from(ref.chart, &lip_chart);
+  const bool jaw_on = ref.has_chart && jaw_chart_from(ref.chart, ref.rigid, io, &jaw_chart);
+  if (log && !lips_on) *log += path + ": no lip chart in the bead reference: lips not measured\n";
+  if (log && !jaw_on) *log += path + ": no jaw chart in the bead reference: LT not measured\n";
+  // LT: per measured frame its chin prediction, and the teeth measurement where they show.
+  std::vector<std::optional<Eigen::Vector3d>> lt_pred;
+  std::vector<Eigen::Vector3d> pairs_pred, pairs_meas;
+  int lips_fitted = 0;
   capture::RecordingReader reader;
   Status s = reader.open(path);
   if (!s.ok()) return s;
@@ -436,7 +421,6 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   if (!draw_dir.empty()) std::filesystem::create_directories(draw_dir);
   PointsFile pf;
   pf.rigid = ref.rigid;
-  std::array<Eigen::Vector3d, kBeads> last = ref.x;
   std::optional<Eigen::Matrix4d> prev;
   capture::Decoder dec;
   capture::Frame f;
@@ -447,10 +431,15 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     if (labels && !wanted.count(index)) continue;
     s = dec.to_bgr(f, &bgr);
     if (!s.ok()) return bad(path + ": frame " + std::to_string(index) + ": " + s.message);
-    const std::vector<Bead3> beads = frame_beads(bgr, rig, o);
+    const std::vector<Blob> bd = detect_beads(bgr, rig.split.direct, o),
+                            bm = detect_beads(bgr, rig.split.mirror, o);
+    std::vector<Bead3> beads = match_beads(bd, bm, rig, o);
     std::vector<Eigen::Vector3d> P;
     for (const Bead3& b : beads) P.push_back(b.x_in_camera);
     MeasuredFrame mf;
+    std::optional<Eigen::Vector3d> lt_pred_here;
+    std::array<cv::Point2d, kLipPoints> lip_px;
+    bool have_lip_px = false;
     mf.index = index;
     if (labels) mf.label = wanted[index];
     Eigen::Matrix4d cfh;
@@ -462,16 +451,54 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       const Eigen::Matrix4d hfc = inverse(cfh);
       std::vector<Eigen::Vector3d> q;
       for (const auto& p : P) q.push_back(apply(hfc, p));
-      const std::vector<int> lab = label_points(q, last, ref.valid, ref.rigid, o);
-      for (int j = 0; j < int(q.size()); ++j)
-        if (lab[j] >= 0) {
-          mf.points.set(lab[j], q[j]);
-          if (!ref.rigid[lab[j]]) last[lab[j]] = q[j];
-        }
+      // The prior is always the reference posture, never the previous frame: a bead misnamed
+      // once would otherwise carry its wrong name on; the drift absorbs the posture change.
+      std::array<Eigen::Vector3d, kBeads> drifted;
+      label_beads(q, ref.x, ref.valid, o, &drifted);
+      for (int pass = 1; pass < o.label_passes; ++pass) {
+        // Again from the beads the predictions re-paired (no cross-paired epipolar strays).
+        std::vector<int> nm;
+        const std::vector<Bead3> again =
+            beads_at_predictions(bd, bm, rig, drifted, ref.valid, cfh, o, &nm);
+        q.clear();
+        for (const Bead3& b : again) q.push_back(apply(hfc, b.x_in_camera));
+        label_beads(q, ref.x, ref.valid, o, &drifted);
+      }
+      // Second pass at the drifted prior's positions (which also re-pairs the views), then the
+      // head pose again from the named rigid beads, a named least-squares fit.
+      std::vector<int> names;
+      beads = beads_at_predictions(bd, bm, rig, drifted, ref.valid, cfh, o, &names);
+      std::vector<Eigen::Vector3d> ra, pa;
+      for (size_t k = 0; k < names.size(); ++k)
+        if (ref.rigid[names[k]]) ra.push_back(ref.x[names[k]]), pa.push_back(beads[k].x_in_camera);
+      if (int(ra.size()) >= o.min_rigid) cfh = fit_rigid(ra, pa), mf.camera_from_head = cfh;
+      const Eigen::Matrix4d hfc2 = inverse(cfh);
+      for (size_t k = 0; k < names.size(); ++k) {
+        const Eigen::Vector3d x = apply(hfc2, beads[k].x_in_camera);
+        if ((x - drifted[names[k]]).norm() < o.predict_gate_mm) mf.points.set(names[k], x);
+      }
       // UT is rigid with the skull and the head frame's origin is defined at its edge by the
       // bite plate (target_from_head), so in the head frame it is known exactly.
       mf.points.set(kUT, Eigen::Vector3d::Zero());
+      LipMeasurement lm;
+      if (lips_on && fit_lips(bgr, rig, cfh, lip_chart, lo, &lm)) {
+        ++lips_fitted;
+        for (int i = 0; i < kLipPoints; ++i) mf.points.set(kFirstLip + i, lm.x[i]);
+        lip_px = lm.direct_px, have_lip_px = true;
+        Eigen::Vector3d pred, seen;
+        if (jaw_on && predict_lt_from_chin(jaw_chart, mf.points, &pred)) {
+          lt_pred_here = pred;
+          if (measure_lt(bgr, rig, cfh, lm, pred, io, &seen)) {
+            mf.points.set(kLT, seen);
+            pairs_pred.push_back(pred), pairs_meas.push_back(seen);
+          }
+        }
+      } else if (jaw_on) {
+        Eigen::Vector3d pred;
+        if (predict_lt_from_chin(jaw_chart, mf.points, &pred)) lt_pred_here = pred;
+      }
     }
+    lt_pred.push_back(mf.points.valid[kLT] ? std::nullopt : lt_pred_here);
     if (!draw_dir.empty()) {
       cv::Mat img = bgr.clone();
       for (const Bead3& b : beads) {
@@ -488,6 +515,9 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
           cv::putText(img, point_names()[k], pr.mirror + cv::Point2d(4, -4), cv::FONT_HERSHEY_PLAIN,
                       0.7, cv::Scalar(255, 255, 0));
       }
+      if (have_lip_px)
+        for (const cv::Point2d& p : lip_px)
+          cv::circle(img, p, 1, cv::Scalar(0, 255, 255), cv::FILLED, cv::LINE_AA);
       char name[64];
       std::snprintf(name, sizeof name, "/frame_%05d.png", index);
       cv::imwrite(draw_dir + name, img);
@@ -495,6 +525,17 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     pf.frames.push_back(std::move(mf));
   }
   if (!s.is_end()) return s;
+  // LT where the teeth did not show: the chin prediction through the predictor learned where
+  // they did (measured ≈ A·predicted + b).
+  const LtCorrection corr = fit_lt_correction(pairs_pred, pairs_meas);
+  int lt_predicted = 0;
+  for (size_t k = 0; k < pf.frames.size(); ++k)
+    if (lt_pred[k]) pf.frames[k].points.set(kLT, corr.apply(*lt_pred[k])), ++lt_predicted;
+  if (log && (lips_on || jaw_on))
+    *log += path + ": lips fitted in " + std::to_string(lips_fitted) + " frames; LT seen in " +
+            std::to_string(pairs_meas.size()) + ", predicted in " + std::to_string(lt_predicted) +
+            "\n";
+  if (labels && o.average_segment) average_segments(*labels, o.average_gate_mm, &pf);
   if (log)
     *log += path + ": " + std::to_string(pf.frames.size()) + " frames measured, head pose in " +
             std::to_string(posed) + "\n";

@@ -8,26 +8,33 @@
 //   model::PointsFile pf;
 //   model::measure_recording("fixtures/corpus.mkv", rig, ref, &labels, {}, "", &pf, &log);
 //
-// Beads: green blobs (greenness g − max(r, b) in excess of its neighbourhood, connected
-// components, size and shape filters, sub-pixel centroids weighted by the excess) in each view's
-// split rectangle, full-frame pixels. Matching: every direct/mirror pair is triangulated through
-// the mirror rig; pairs whose reprojection residual is below max_residual_px are accepted greedily
-// by increasing residual (one-to-one, ambiguous pairs refused): the residual *is* the distance to
-// the mirror's epipolar curve, measured in both views. Reference: in the calibration recording the
-// speaker bites the target, so camera_from_head = camera_from_target · target_from_head (target
-// pose by PnP on the direct view's tag corners); the beads triangulated there, in the head frame,
-// clustered over the frames, are the reference. Names: nearest bead of a template (`names_from`: a
-// posture of a truth file, used for the names and rigid flags only) or, without one, sorted from
-// the top of the head down. Rigid beads without a template: those above the upper-lip region (z >
-// rigid_above_z_mm), forehead, nose and upper cheek, which no articulator moves. Head pose per
-// frame: the rigid reference beads are matched to the frame's 3D beads by a distance-invariant
-// triplet search (then all inliers, least-squares Kabsch) or from the previous frame's pose; every
-// bead then goes to the head frame and is labelled by nearest neighbour to its last labelled
-// position, in rounds: confident matches first, then the others predicted from their labelled
-// neighbours' displacements. A bead seen in one view only is missing, never guessed. UT: the head
-// frame's origin is the upper incisors' edge (the bite plate defines it), so UT is set to the
-// origin in every posed frame. Pitfalls: lips and LT are not measured from images yet: those points
-// are missing in the PointsFile.
+// Beads: green blobs (peaks of a difference of Gaussians of the greenness g − max(r, b), above an
+// absolute greenness floor, sub-pixel centroids weighted by the response) in each view's split
+// rectangle, full-frame pixels. Matching: every direct/mirror pair is triangulated through the
+// mirror rig; pairs whose reprojection residual is below max_residual_px are accepted greedily by
+// increasing residual (one-to-one, ambiguous pairs refused): the residual *is* the distance to
+// the mirror's epipolar curve, measured in both views. Reference: in the calibration recording
+// the speaker bites the target, so camera_from_head = camera_from_target · target_from_head
+// (target pose by PnP on the direct view's tag corners, refined on the corners of both views);
+// the beads triangulated there, in the head frame, clustered over the frames, are the reference.
+// Names: a chart (`names_from`: a posture of a truth file — best the calibration session's own,
+// a near-rest posture) gives the names, the rigid flags and the moving beads' labelling prior;
+// rigid beads are always the calibration's measurements. Without a chart: sorted from the top of
+// the head down, rigid above rigid_above_z_mm. Per frame: head pose from the rigid beads
+// (distance-invariant triplet search, then all inliers, Kabsch; or from the previous frame's
+// pose); the reference drifted onto the frame's beads by coherent point drift (a smooth motion
+// field: the chin beads move together with the jaw and keep their order); then each bead is
+// looked up at its drifted position in both views (nearest blob, unambiguous, not claimed twice),
+// triangulated, and the head pose refitted on the named rigid beads. A bead seen in one view
+// only is missing, never guessed. Labelled segments: a held posture's frames are averaged into
+// its central frame. UT: the head frame's origin is the upper incisors' edge (the bite plate
+// defines it), so UT is the origin in every posed frame.
+// Lips (model/lips.hpp) and LT (model/incisors.hpp) are measured when the reference carries a
+// chart posture: the chart's lips are the generic lip model, its chin beads carry LT; LT where
+// the teeth do not show is the chin prediction corrected by the affine predictor learned on the
+// frames where they do. Pitfalls: the beads
+// must be the same in the calibration and corpus sessions (a bead's centre sits one radius off
+// the skin). The chart must be a single posture, not a mix: the drift assumes it.
 #pragma once
 
 #include <array>
@@ -37,23 +44,37 @@
 #include "calib/layout.hpp"
 #include "calib/rig.hpp"
 #include "capture/status.hpp"
+#include "model/incisors.hpp"
+#include "model/lips.hpp"
 #include "model/points.hpp"
 
 namespace mother::model {
 
 struct MeasureOptions {
-  double min_excess = 7;       // greenness g − max(r, b) above its 11×11 mean, grey levels
-  double min_greenness = -12;  // absolute greenness floor (skin is about −20 in the mirror)
-  int sat_min = 0;             // optional HSV saturation floor, 0..255 (0 = off)
-  double min_area_px = 1;      // blob area range, pixels: smaller = noise, larger = not a bead
-  double max_area_px = 200;
-  double max_aspect = 3.5;       // blob elongation limit (ellipse axes ratio)
+  // Bead detection (model/beads.cpp): difference of Gaussians of the greenness g − max(r, b).
+  double fine_sigma_px = 0.8;   // bead-scale smoothing, px (a mirror bead is 2–3 px wide)
+  double broad_sigma_px = 3.0;  // neighbourhood-scale smoothing, px (> fine_sigma_px)
+  double min_excess = 7;        // DoG response at a bead's peak, grey levels: lower = more noise
+  double min_greenness = -3;    // bead-scale greenness floor (skin is about −20 in the mirror)
+  int centroid_radius_px = 2;   // sub-pixel centroid window (2R+1)², 1..4
+  double centroid_floor = 0.3;  // centroid weights: response minus this share of the peak, 0..1
+  int min_area_px = 1;          // pixels above the floor in the window: a bead has 1..max_area
+  int max_area_px = 25;
   double max_residual_px = 1.0;  // direct/mirror pair accepted below this RMS reprojection error
   double ambiguity_ratio = 2.5;  // ... unless a rival pair sharing a blob fits within this factor
   double rigid_gate_mm = 2.5;    // head pose: a rigid bead matches within this distance
   int min_rigid = 4;             // rigid beads needed for a head pose (≥ 3)
-  double label_gate_mm = 3.0;    // labelling: first-round gate; later rounds grow by 50 %
-  int label_rounds = 4;          // 1..10
+  double label_gate_mm = 2.5;    // labelling: a bead within this of its drifted prior is named
+  double predict_gate_px = 3.0;  // second pass: blob within this of a bead's predicted image
+  int label_passes = 2;          // drift + re-pairing rounds, 1..5
+  double predict_gate_mm = 1.5;  // ... and its triangulation within this of the prediction
+  double label_ratio = 1.5;      // ... unless a rival prior bead is within this factor
+  double cpd_beta_mm = 40;       // coherent point drift: smoothness width of the bead motion, mm
+  double cpd_lambda = 20;        // ... regularisation (higher = stiffer motion field)
+  double cpd_outliers = 0.1;     // ... share of spurious or unmatched beads, 0..0.9
+  bool average_segment = true;   // labels given: a held posture's frames are averaged into its
+                                 // central frame (points within average_gate_mm of the median)
+  double average_gate_mm = 1.0;
   double rigid_above_z_mm = 26;  // rigid beads without a template: head-frame z above this
   double cluster_gate_mm = 2.0;  // calibration reference: same bead across frames within this
   bool check(std::string* why) const;
@@ -83,9 +104,32 @@ struct HeadBeads {
   std::array<bool, kBeads> valid{};
   std::vector<bool> rigid = std::vector<bool>(kPoints, false);
   int frames_used = 0;
+  // The chart posture (names_from): the generic lip shape and the jaw chart for LT. Without
+  // it lips and LT are not measured.
+  PointSet chart;
+  bool has_chart = false;
   capture::Status save(const std::string& path) const;  // JSON
   static capture::Status load(const std::string& path, HeadBeads* out);
 };
+
+// Names a frame's beads q (head frame) after prior positions (the last posture's): coherent
+// point drift of the prior toward q, then a gated one-to-one assignment. Returns per q the bead
+// index, or −1 (unnamed: no prior within the gate, or ambiguous).
+std::vector<int> label_beads(const std::vector<Eigen::Vector3d>& q,
+                             const std::array<Eigen::Vector3d, kBeads>& prior,
+                             const std::array<bool, kBeads>& valid, const MeasureOptions& options,
+                             std::array<Eigen::Vector3d, kBeads>* drifted = nullptr);
+
+// Second pass: each bead's predicted position (head frame, e.g. the drifted prior) projected in
+// both views picks the nearest blob in each (unambiguous, not claimed by another bead); the pair
+// is triangulated. No epipolar search, so beads at the same height cannot be cross-paired.
+// names receives the bead index of each returned Bead3.
+std::vector<Bead3> beads_at_predictions(const std::vector<Blob>& direct,
+                                        const std::vector<Blob>& mirror, const calib::Rig& rig,
+                                        const std::array<Eigen::Vector3d, kBeads>& predicted,
+                                        const std::array<bool, kBeads>& valid,
+                                        const Eigen::Matrix4d& camera_from_head,
+                                        const MeasureOptions& options, std::vector<int>* names);
 
 // Head pose from the rigid reference beads and a frame's 3D beads (camera frame). `guess`
 // (may be null) is tried first. Returns false when fewer than min_rigid beads agree.
@@ -103,6 +147,8 @@ capture::Status head_beads_from_calibration(const std::string& recording, const 
 capture::Status measure_recording(const std::string& recording, const calib::Rig& rig,
                                   const HeadBeads& ref, const Labels* labels,
                                   const MeasureOptions& options, const std::string& draw_dir,
-                                  PointsFile* out, std::string* log);
+                                  PointsFile* out, std::string* log,
+                                  const LipOptions& lip_options = {},
+                                  const IncisorOptions& incisor_options = {});
 
 }  // namespace mother::model

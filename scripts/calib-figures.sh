@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
-# Calibration figures (issue 4, "Done when"): renders the calibration scene and variants (other
-# seeds, mirror angles 40–50°, sensor noise σ 1–4), calibrates each with `mother calibrate
-# --truth`, and prints our errors beside the baseline's, then a one-line summary per variant.
-# Usage: scripts/calib-figures.sh [BUILD_DIR]   (default build-calib; needs `mother simulate`)
+# Calibration figures (issue 4, "Done when"): the committed calibration fixture and re-rendered
+# variants of fixtures/scenes/calib.yaml (other seeds; mirror angles 40, 45, 50°; sensor noise
+# σ 1, 2, 4), each calibrated with `mother calibrate --truth`; prints the figures of every
+# variant, then a table: each figure, ours / baseline, and whether ours meets the issue's
+# threshold ("ok"/"MISS") and is at least as good as the baseline ("<=b"/">b").
+# Usage: scripts/calib-figures.sh [BUILD_DIR]   (default build-calib; ~1 min per variant)
+#   OUT=DIR keeps the renders there (default $TMPDIR/calib-figures); REUSE=1 keeps renders
+#   already there; CALIB_ARGS="--no-refine" (etc.) is passed to every `mother calibrate`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN="${1:-build-calib}/bin/mother"
-OUT="${TMPDIR:-/tmp}/calib-figures"
+OUT="${OUT:-${TMPDIR:-/tmp}/calib-figures}"
 mkdir -p "$OUT"
 variants=(
   "fixture:"
@@ -17,35 +21,41 @@ variants=(
   "noise1:--noise 1"
   "noise4:--noise 4"
 )
-summary=()
+names=()
 for v in "${variants[@]}"; do
   name="${v%%:*}"; args="${v#*:}"
-  if [ "$name" = fixture ] && [ -f fixtures/calib.mkv ] && [ -f fixtures/calib.truth.json ]; then
+  if [ "$name" = fixture ]; then
     rec=fixtures/calib.mkv; truth=fixtures/calib.truth.json
   else
     rec="$OUT/$name.mkv"; truth="$OUT/$name.truth.json"
+    [ "${REUSE:-0}" = 1 ] && [ -s "$rec" ] && [ -s "$truth" ] ||
     # shellcheck disable=SC2086
-    "$BIN" simulate fixtures/scenes/calib.yaml $args --out "$rec" --truth "$truth" >/dev/null 2>&1
+    "$BIN" simulate fixtures/scenes/calib.yaml $args --out "$rec" --truth "$truth" --quiet
   fi
   echo "=== $name ($rec) ==="
   "$BIN" calibrate "$rec" --layout fixtures/target.yaml --out "$OUT/$name.rig.yaml" \
-    --report "$OUT/$name.json" --truth "$truth" -q | sed -n '/^vs truth/,$p'
-  summary+=("$(python3 - "$OUT/$name.json" "$name" <<'PY'
-import json, sys
-r = json.load(open(sys.argv[1])); o = r["vs_truth"]["ours"]; b = r["vs_truth"]["baseline"]
-ok = (o["rms_px"] <= 0.3 and o["mirror_normal_deg"] <= 0.1 and o["mirror_distance_mm"] <= 0.5
-      and o["focal_pct"] <= 0.3 and o["points_rms_mm"] <= 0.3
-      and o["camera_from_head_rot_rms_deg"] <= 0.2 and o["camera_from_head_t_rms_mm"] <= 0.5)
-keys = ["mirror_normal_deg", "mirror_distance_mm", "focal_pct", "points_rms_mm",
-        "camera_from_head_rot_rms_deg", "camera_from_head_t_rms_mm"]
-beats = all(o[k] <= b[k] for k in keys)
-print("%-8s rms %.3f px  n %.3f deg  d %.2f mm  f %.3f %%  pts %.3f mm  head %.3f deg %.2f mm"
-      "  | thresholds %s, beats baseline %s" % (sys.argv[2], o["rms_px"], o["mirror_normal_deg"],
-      o["mirror_distance_mm"], o["focal_pct"], o["points_rms_mm"],
-      o["camera_from_head_rot_rms_deg"], o["camera_from_head_t_rms_mm"],
-      "met" if ok else "MISSED", "yes" if beats else "NO"))
-PY
-)")
+    --report "$OUT/$name.json" --truth "$truth" -q ${CALIB_ARGS:-} |
+    sed -n '/coverage/p;/^vs truth/,$p'
+  names+=("$name")
 done
-echo "=== summary (ours; thresholds: rms 0.3 px, n 0.1 deg, d 0.5 mm, f 0.3 %, pts 0.3 mm, head 0.2 deg 0.5 mm) ==="
-printf '%s\n' "${summary[@]}"
+python3 - "$OUT" "${names[@]}" <<'PY'
+import json, sys
+out, names = sys.argv[1], sys.argv[2:]
+figs = [("rms_px", "RMS px", 0.3), ("mirror_normal_deg", "n deg", 0.1),
+        ("mirror_distance_mm", "d mm", 0.5), ("focal_pct", "f %", 0.3),
+        ("points_rms_mm", "pts mm", 0.3), ("camera_from_head_rot_rms_deg", "head deg", 0.2),
+        ("camera_from_head_t_rms_mm", "head mm", 0.5)]
+print("=== ours / baseline per variant (threshold: ok/MISS; vs baseline: <=b / >b) ===")
+print("%-8s" % "variant" + "".join("%24s" % ("%s <= %g" % (l, t)) for _, l, t in figs))
+for n in names:
+    r = json.load(open("%s/%s.json" % (out, n)))
+    o, b = r["vs_truth"]["ours"], r["vs_truth"].get("baseline", {})
+    row = "%-8s" % n
+    for k, _, t in figs:
+        bv = b.get(k)
+        cmp = "" if bv is None else ("<=b" if o[k] <= bv else ">b")
+        row += "%24s" % ("%.3f/%s %s %s" % (o[k], "-" if bv is None else "%.3f" % bv,
+                                             "ok" if o[k] <= t else "MISS", cmp))
+    print(row)
+print("(RMS is a fit residual: the baseline's two free cameras have more unknowns than ours)")
+PY

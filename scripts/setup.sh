@@ -13,7 +13,7 @@ PKGS=(
   libespeak-ng-dev espeak-ng liblo-dev liblo-tools
   libceres-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  xvfb xauth libgl1-mesa-dri mesa-utils
+  xvfb xauth libgl1-mesa-dri mesa-utils ccache
 )
 
 missing=()

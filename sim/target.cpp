@@ -73,6 +73,10 @@ std::array<Eigen::Vector3f, 4> quad(const Eigen::Vector3d& c, const Eigen::Vecto
 
 }  // namespace
 
+// Printed labels stand this far proud of their panel (paper + glue), so the tags' corners — what
+// a calibration measures — lie off the panel's face; the layout says where they really are.
+constexpr double kTagProudMm = 0.15;
+
 TargetLayout TargetLayout::standard() {
   TargetLayout L;
   L.target_from_head = Eigen::Matrix4d::Identity();
@@ -87,9 +91,9 @@ TargetLayout TargetLayout::standard() {
   const double zs[2] = {-68.5, -102.5};
   int id = 0;
   for (double z : zs)
-    for (double y : {-34.0, 0.0, 34.0}) add_tag(&L, id++, "front", {12, y, z}, Y, -Z);
+    for (double y : {-34.0, 0.0, 34.0}) add_tag(&L, id++, "front", {12 + kTagProudMm, y, z}, Y, -Z);
   for (double z : zs)
-    for (double x : {62.5, 28.5}) add_tag(&L, id++, "wing", {x, 58, z}, -X, -Z);
+    for (double x : {62.5, 28.5}) add_tag(&L, id++, "wing", {x, 58 + kTagProudMm, z}, -X, -Z);
   return L;
 }
 
@@ -271,15 +275,15 @@ Mesh build_target_mesh(const TargetLayout& L, int tpc) {
     // library allocates both with calloc).
     free(im->buf);
     free(im);
-    // Corners BL, BR, TR, TL → image axes; quad grows by one white cell on each side and sits
-    // 0.15 mm proud of the panel surface.
+    // Corners BL, BR, TR, TL → image axes; quad grows by one white cell on each side. The
+    // layout's corners are already on the printed label's surface (kTagProudMm above the panel).
     const Eigen::Vector3d c = (t.corners[0] + t.corners[2]) / 2;
     const Eigen::Vector3d r = (t.corners[1] - t.corners[0]).normalized();
     const Eigen::Vector3d d = (t.corners[0] - t.corners[3]).normalized();
     const Eigen::Vector3d out = d.cross(r);
     const double half = L.tag_size_mm / 2 * double(cells) / (cells - 2);
     m.textures.push_back(tex);
-    add_quad(&m, quad(c + 0.15 * out, r, d, half, half), Eigen::Vector3f::Ones(),
+    add_quad(&m, quad(c, r, d, half, half), Eigen::Vector3f::Ones(),
              int16_t(m.textures.size() - 1), 0.05f);
   }
   tag36h11_destroy(fam);

@@ -17,8 +17,17 @@ struct Outcome {
   CalibResult result;
 };
 
+// The synthetic rigs have tangential distortion: these tests estimate the full model (the
+// default keeps p1, p2 at 0, see CalibOptions::estimate_tangential).
+CalibOptions full_model() {
+  CalibOptions o;
+  o.estimate_tangential = true;
+  o.border_px = 0;  // synthetic corners are exact projections: a tag cut by the edge is fine
+  return o;
+}
+
 Outcome run(const std::vector<FrameTags>& frames, const TargetLayout& layout, const Rig& rig,
-            const CalibOptions& opt = {}, const Rig* intr = nullptr) {
+            const CalibOptions& opt = full_model(), const Rig* intr = nullptr) {
   Outcome r;
   r.status = calibrate(frames, layout, rig.image_size, rig.split, opt, &r.result, intr);
   return r;
@@ -81,7 +90,7 @@ TEST(Calibrate, ExactCornersGiveTheExactRig) {
   Rig truth = synth::make_rig(45);
   TargetLayout layout = synth::make_layout();
   synth::Scene scene = synth::make_scene(truth, layout, 12, 0.0, 21);
-  CalibOptions opt;
+  CalibOptions opt = full_model();
   opt.baseline = false;
   Outcome r = run(scene.frames, layout, truth, opt);
   ASSERT_TRUE(r.status.ok()) << r.status.message;

@@ -92,6 +92,7 @@ TEST(Detect, WholeImagePhotoWithPerspectiveBlurAndNoise) {
   f.convertTo(photo, CV_8U);
   DetectorOptions opt;
   opt.min_decision_margin = 20;
+  opt.refine_gamma = 1;  // this "photo" is linear
   TagDetector det(opt);
   std::vector<TagDetection> tags = det.detect_whole(photo);
   ASSERT_EQ(tags.size(), 1u);
@@ -136,6 +137,7 @@ TEST(Detect, CornersAreUnbiasedOnAnAntiAliasedTag) {
     DetectorOptions opt;
     opt.subpix_half_window = sub;
     opt.linearize_gamma = 1;  // this render is linear (area sampling, no camera gamma)
+    opt.refine_gamma = 1;
     TagDetector det(opt);
     auto tags =
         det.detect_views(frame, capture::MirrorSplit(capture::SplitGeometry::halves(640, 480)));

@@ -83,11 +83,10 @@ TEST(Measure, BeadsTriangulatedFromBothViewsWithinATenthOfAMillimetre) {
   EXPECT_LT(std::sqrt(s / beads.size()), 0.2);
 }
 
-// Disabled: labelling beads across large posture changes is not solved yet (labels swap at the
-// fourth posture, up to 10 mm error). Issue 5 stays open on it; enable when measure.cpp tracks
-// labels through the jaw/lip motion (e.g. predicted from the rigid-bead head pose + a posture
-// prior).
-TEST(Measure, DISABLED_HeadPoseAndLabelsAcrossPosturesFromARecording) {
+// Labels across postures: the jaw opens by up to 16° between frames (the chin beads move by
+// more than their spacing), the head moves a little; every named bead must be the right one
+// (no swap: beads are ≥ 5 mm apart, so a swapped name is off by far more than 1.5 mm).
+TEST(Measure, HeadPoseAndLabelsAcrossPosturesFromARecording) {
   const calib::Rig rig = make_rig();
   HeadBeads ref;
   const PointSet rest = synth::face({});
@@ -128,13 +127,16 @@ TEST(Measure, DISABLED_HeadPoseAndLabelsAcrossPosturesFromARecording) {
               0.5);
     const PointSet truth = synth::face(hs[i]);
     int labelled = 0;
+    double s2 = 0;
     for (int b = 0; b < kBeads; ++b) {
       if (!f.points.valid[b]) continue;
       ++labelled;
-      EXPECT_LT((f.points.x[b] - truth.x[b]).norm(), 0.6)
-          << "frame " << i << " " << point_names()[b];
+      const double d = (f.points.x[b] - truth.x[b]).norm();
+      s2 += d * d;
+      EXPECT_LT(d, 1.5) << "frame " << i << " " << point_names()[b];
     }
     EXPECT_GE(labelled, 20) << "frame " << i;
+    EXPECT_LT(std::sqrt(s2 / std::max(1, labelled)), 0.4) << "frame " << i;
     EXPECT_TRUE(f.points.valid[kUT]);
   }
   std::filesystem::remove(path);

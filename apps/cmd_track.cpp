@@ -1,0 +1,278 @@
+// `mother track --source SPEC --rig rig.yaml --model model.yaml [--method gn|seed] [--out
+// track.csv] [--jsonl FILE] [--plot track.png] [--osc [HOST:PORT]] [--mirror] [--truth FILE.json]
+// [--labels FILE.yaml] [--report FILE.json] [--realtime] [--smooth] [--max-frames N]`:
+// analysis-by-synthesis tracking (tracker/) of a live camera, a recording or the fake device.
+// Recordings are replayed as fast as the fit goes, every frame fitted; --realtime paces them like
+// a camera (capture thread + latest-wins slot: the tracker drops what it cannot keep up with).
+// With --truth (a simulator truth JSON), the report adds the errors against it and the
+// reference errors rms_oracle / rms_neutral (paper Fig. 7). Summary table to stdout.
+#include <time.h>
+
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "apps/command.hpp"
+
+#if defined(HAVE_MOTHER_TRACKER)
+#include "capture/capture_thread.hpp"
+#include "model/points.hpp"
+#include "render/face_mesh.hpp"
+#include "render/texture.hpp"
+#include "tracker/evaluation.hpp"
+#include "tracker/frame_tracker.hpp"
+#include "tracker/plot.hpp"
+#include "tracker/segments.hpp"
+#include "tracker/tracker_thread.hpp"
+#include "tracker/vmc.hpp"
+#include "tracker/writers.hpp"
+
+namespace mother::apps {
+namespace {
+
+using namespace mother::tracker;
+
+struct TrackCmd {
+  std::string source, rig, model, method = "gn", out, jsonl, plot, osc, truth, labels, report;
+  bool view = false, mirror = false, realtime = false, smooth = false, quiet = false;
+  int max_frames = 0;
+  TrackOptions opt;
+};
+
+struct Collected {
+  std::vector<double> t, rms, oracle, neutral, jaw, pro, clo, fit_us, decode_us, pts, rot, trans;
+  std::vector<bool> lost;
+};
+
+int run_track(TrackCmd o) {
+  const char* cmd = "track";
+  std::string why;
+  if (!parse_method(o.method, &o.opt.method)) return fail(2, cmd, "--method: gn or seed");
+  o.opt.smooth = o.smooth;
+  if (!o.opt.check(&why)) return fail(2, cmd, why);
+  calib::Rig rig;
+  capture::Status s;
+  if (o.rig.size() > 5 && o.rig.substr(o.rig.size() - 5) == ".json") {
+    // Development only: a simulator truth JSON's true rig stands in for a calibrated rig.yaml.
+    model::Truth rt;
+    if (!(s = model::load_truth(o.rig, &rt)).ok()) return fail(2, cmd, s.message);
+    rig = rt.rig;
+  } else if (!(s = calib::Rig::load(o.rig, &rig)).ok()) {
+    return fail(2, cmd, s.message);
+  }
+  model::FaceModel model;
+  if (s = model::FaceModel::load(o.model, &model); !s.ok()) return fail(2, cmd, s.message);
+  render::TextureSet textures;
+  if (s = render::TextureSet::load(o.model, &textures); !s.ok())
+    return fail(2, cmd, s.message + " (make them with `mother textures`)");
+  const render::FaceMesh mesh = render::FaceMesh::from_model(model);
+  model::Truth truth;
+  const bool have_truth = !o.truth.empty();
+  if (have_truth && !(s = model::load_truth(o.truth, &truth)).ok()) return fail(2, cmd, s.message);
+  std::vector<PhonemeSegment> segments;
+  double label_fps = 25;
+  if (!o.labels.empty() && !(s = load_segments(o.labels, &segments, &label_fps)).ok())
+    return fail(2, cmd, s.message);
+  if (o.view) std::cerr << "track: --view: the avatar window is not available in this build\n";
+
+  capture::SourceOptions so;
+  so.paced = o.realtime;
+  std::unique_ptr<capture::FrameSource> src;
+  if (s = capture::open_source(o.source, so, &src); !s.ok())
+    return fail(s.exit_code(), cmd, s.message);
+  const capture::SourceInfo info = src->info();
+  if (info.width != rig.image_size.width || info.height != rig.image_size.height)
+    return fail(2, cmd,
+                o.source + ": frames are " + std::to_string(info.width) + "x" +
+                    std::to_string(info.height) + ", the rig's " +
+                    std::to_string(rig.image_size.width) + "x" +
+                    std::to_string(rig.image_size.height));
+
+  FrameTracker ft(model, mesh, textures, rig, o.opt);
+  CsvWriter csv;
+  JsonlWriter jsonl;
+  VmcSender vmc;
+  if (!o.out.empty() && !(s = csv.open(o.out)).ok()) return fail(1, cmd, s.message);
+  if (!o.jsonl.empty() && !(s = jsonl.open(o.jsonl)).ok()) return fail(1, cmd, s.message);
+  if (!o.osc.empty() && !(s = vmc.open(o.osc, o.mirror)).ok()) return fail(2, cmd, s.message);
+  // Reference errors at the true pose, on a one-level fitter of its own (finest samples).
+  TrackOptions eo = o.opt;
+  eo.method = Method::kSeed;
+  std::unique_ptr<FrameFitter> eval;
+  if (have_truth) eval = std::make_unique<FrameFitter>(model, mesh, textures, rig, eo);
+
+  Collected c;
+  TrackerThread trk(&ft);
+  trk.set_consumer([&](const TrackResult& r, const cv::Mat& bgr) {
+    csv.write(r);
+    jsonl.write(r);
+    if (!o.osc.empty()) vmc.send(r);
+    c.t.push_back(double(r.timestamp_us) * 1e-6);
+    c.rms.push_back(r.rms);
+    c.jaw.push_back(r.params[model::kJawOpening]);
+    c.pro.push_back(r.params[model::kLipProtrusion]);
+    c.clo.push_back(r.params[model::kLipClosing]);
+    c.lost.push_back(r.status == TrackStatus::kLost);
+    c.fit_us.push_back(r.fit_us);
+    c.decode_us.push_back(r.decode_us);
+    const model::TruthFrame* tf = have_truth ? truth.frame(int(r.sequence)) : nullptr;
+    if (tf) {
+      const TruthErrors e = truth_errors(model, r.params, r.camera_from_head, *tf);
+      c.pts.push_back(e.points_rmse_mm);
+      c.rot.push_back(e.rot_err_deg);
+      c.trans.push_back(e.trans_err_mm);
+      eval->set_frame(bgr);
+      FitState os = oracle_state(model, *tf), ns = neutral_state(*tf);
+      c.oracle.push_back(eval->evaluate(&os, true).rms);
+      c.neutral.push_back(eval->evaluate(&ns, true).rms);
+    } else if (have_truth) {
+      for (auto* v : {&c.pts, &c.rot, &c.trans, &c.oracle, &c.neutral}) v->push_back(NAN);
+    }
+    if (!o.quiet && r.frame % 25 == 0)
+      std::cerr << "track: frame " << r.frame << " rms " << std::fixed << std::setprecision(2)
+                << r.rms << " " << status_name(r.status) << "\n";
+  });
+
+  const auto t0 = std::chrono::steady_clock::now();
+  capture::CaptureStats cap_stats;
+  const bool replay = !o.realtime && (info.kind == "file" || info.kind == "fake");
+  capture::Status end;
+  if (replay) {
+    if (s = src->start(); !s.ok()) return fail(s.exit_code(), cmd, s.message);
+    trk.start_replay(src.get(), uint64_t(o.max_frames));
+    trk.join();
+    src->stop();
+    end = trk.status();
+  } else {
+    const int clock = info.kind == "v4l2"        ? CLOCK_MONOTONIC
+                      : info.kind == "libcamera" ? CLOCK_BOOTTIME
+                                                 : -1;
+    capture::LatestSlot<capture::Frame> slot;
+    capture::CaptureThread cap(std::move(src), &slot);
+    if (s = cap.start(); !s.ok()) return fail(s.exit_code(), cmd, s.message);
+    trk.start_live(&slot, clock, uint64_t(o.max_frames));
+    trk.join();
+    cap.stop();
+    cap_stats = cap.stats();
+    end = cap.status();
+    if (end.ok()) end = trk.status();
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (s = csv.close(); !s.ok()) return fail(1, cmd, s.message);
+  if (s = jsonl.close(); !s.ok()) return fail(1, cmd, s.message);
+  const TrackerThreadStats st = trk.stats();
+  if (!end.ok() && !end.is_end()) std::cerr << "track: " << end.message << "\n";
+
+  const Summary rms = summarise(c.rms), fit = summarise(c.fit_us), dec = summarise(c.decode_us);
+  nlohmann::json rep;
+  rep["source"] = o.source;
+  rep["method"] = method_name(o.opt.method);
+  rep["frames"] = st.fitted;
+  rep["ms_per_frame"] = {{"median", fit.median / 1000}, {"p95", fit.p95 / 1000}};
+  rep["fps"] = wall_s > 0 ? double(st.fitted) / wall_s : 0;
+  rep["fit_fps"] = fit.mean > 0 ? 1e6 / fit.mean : 0;
+  rep["dropped"] = st.dropped;
+  rep["decode_failed"] = st.decode_failed;
+  rep["lost_frames"] = st.lost_frames;
+  rep["lost"] = st.lost_frames;
+  rep["rms"] = {{"mean", rms.mean}, {"std", rms.std}};
+  rep["timings_us"] = {{"fit_median", fit.median},
+                       {"fit_p95", fit.p95},
+                       {"fit_mean", fit.mean},
+                       {"decode_median", dec.median},
+                       {"decode_mean", dec.mean}};
+  if (have_truth) {
+    const Summary p = summarise(c.pts), r = summarise(c.rot), t = summarise(c.trans);
+    const Summary ora = summarise(c.oracle), neu = summarise(c.neutral);
+    rep["points_rmse_mm"] = p.mean;
+    rep["head_rot_err_deg"] = r.mean;
+    rep["head_trans_err_mm"] = t.mean;
+    rep["head_rot_err_deg_max"] = r.max;
+    rep["head_trans_err_mm_max"] = t.max;
+    rep["rms_oracle"] = ora.mean;  // means over the frames, like rms/mean
+    rep["rms_oracle_std"] = ora.std;
+    rep["rms_neutral"] = neu.mean;
+    rep["rms_neutral_std"] = neu.std;
+    rep["rms_over_oracle"] = ora.mean > 0 ? rms.mean / ora.mean : 0;
+  }
+  if (!o.report.empty()) {
+    std::ofstream f(o.report);
+    f << rep.dump(2) << "\n";
+    if (!f) return fail(1, cmd, o.report + ": cannot write");
+  }
+  if (!o.plot.empty()) {
+    PlotSeries ps;
+    ps.time_s = c.t;
+    if (!ps.time_s.empty()) {
+      const double t0s = ps.time_s.front();
+      for (double& v : ps.time_s) v -= t0s;
+    }
+    ps.rms = c.rms, ps.rms_oracle = c.oracle, ps.rms_neutral = c.neutral;
+    ps.jaw_opening = c.jaw, ps.lip_protrusion = c.pro, ps.lip_closing = c.clo, ps.lost = c.lost;
+    for (const PhonemeSegment& g : segments)
+      ps.segments.push_back({g.name, g.first_frame / label_fps, (g.last_frame + 1) / label_fps});
+    ps.title = o.source + " (" + method_name(o.opt.method) + ")";
+    if (!cv::imwrite(o.plot, draw_track_plot(ps))) return fail(1, cmd, o.plot + ": cannot write");
+  }
+  std::cout << std::fixed << std::setprecision(2) << "track " << method_name(o.opt.method) << ": "
+            << st.fitted << " frames, " << st.lost_frames << " lost, " << st.dropped
+            << " dropped\n  rms " << rms.mean << " ± " << rms.std;
+  if (have_truth)
+    std::cout << " (oracle " << rep["rms_oracle"].get<double>() << ", neutral "
+              << rep["rms_neutral"].get<double>() << ")\n  points "
+              << rep["points_rmse_mm"].get<double>() << " mm, head "
+              << rep["head_rot_err_deg"].get<double>() << " deg, "
+              << rep["head_trans_err_mm"].get<double>() << " mm";
+  std::cout << "\n  fit " << fit.median / 1000 << " ms median (" << std::setprecision(0)
+            << (fit.mean > 0 ? 1e6 / fit.mean : 0) << " fps), decode " << std::setprecision(2)
+            << dec.median / 1000 << " ms\n";
+  if (!end.ok() && !end.is_end()) return end.exit_code();
+  return 0;
+}
+
+void setup(CLI::App& root, Runner* run) {
+  auto* c = root.add_subcommand("track", "Track the six parameters and the head pose per frame");
+  auto o = std::make_shared<TrackCmd>();
+  c->add_option("--source", o->source, "SPEC: /dev/videoN, file:REC.mkv, fake:REC.mkv?faults=…")
+      ->required();
+  c->add_option("--rig", o->rig, "rig.yaml (mother calibrate), or a truth JSON (its true rig)")
+      ->required();
+  c->add_option("--model", o->model, "model.yaml (mother build-model) with its textures")
+      ->required();
+  c->add_option("--method", o->method, "gn (Gauss–Newton, default) or seed (the paper's)");
+  c->add_option("--out", o->out, "CSV of the per-frame results");
+  c->add_option("--jsonl", o->jsonl, "JSON lines of the per-frame results");
+  c->add_option("--plot", o->plot, "PNG like the paper's Figure 7");
+  c->add_flag("--view", o->view, "Show the avatar window live");
+  c->add_option("--osc", o->osc, "VMC over OSC to HOST:PORT")
+      ->expected(0, 1)
+      ->default_str("127.0.0.1:39539");
+  c->add_flag("--mirror", o->mirror, "VMC: the avatar mirrors the speaker");
+  c->add_option("--truth", o->truth, "Simulator truth JSON: errors and reference errors");
+  c->add_option("--labels", o->labels, "Labels YAML: phoneme segments on the plot");
+  c->add_option("--report", o->report, "Report JSON");
+  c->add_flag("--realtime", o->realtime, "Pace recordings like a camera (drops frames)");
+  c->add_flag("--smooth", o->smooth, "Smooth the published results (off: raw fit)");
+  c->add_option("--max-frames", o->max_frames, "Stop after N fitted frames (0: all)");
+  c->add_option("--levels", o->opt.levels, "Gauss–Newton pyramid levels (1..5)");
+  c->add_option("--textures", o->opt.textures, "Textures blended (1..5)");
+  c->add_option("--spacing", o->opt.sample_spacing_px, "Finest sample spacing, pixels");
+  c->add_option("--iterations", o->opt.max_iterations, "Gauss–Newton iterations per level");
+  c->add_flag("--quiet", o->quiet, "No progress on stderr");
+  *run = [o, c] {
+    TrackCmd a = *o;
+    if (c->count("--osc") && a.osc.empty()) a.osc = "127.0.0.1:39539";
+    return run_track(a);
+  };
+}
+
+MOTHER_COMMAND(60, setup);
+
+}  // namespace
+}  // namespace mother::apps
+#endif

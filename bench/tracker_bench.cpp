@@ -1,0 +1,150 @@
+// Speed of the tracker's fit per frame (Gauss–Newton and the paper's dichotomic descent) beside
+// the MJPEG decode of the same 640×480 frame, one thread. Inputs are made from the fixtures as
+// the tests make them (truth-derived model, true rig, textures at the true poses).
+//   build-X/bin/mother_bench_tracker --benchmark_filter=.
+#include <benchmark/benchmark.h>
+
+#include <iostream>
+#include <memory>
+
+#include "capture/decode.hpp"
+#include "capture/source.hpp"
+#include "model/build.hpp"
+#include "render/blend.hpp"
+#include "render/texture.hpp"
+#include "tracker/evaluation.hpp"
+#include "tracker/fitter.hpp"
+
+namespace {
+
+using namespace mother;
+
+std::string fx(const std::string& n) { return std::string(MOTHER_SOURCE_DIR) + "/fixtures/" + n; }
+
+struct Inputs {
+  model::FaceModel model;
+  render::FaceMesh mesh;
+  render::TextureSet textures;
+  calib::Rig rig;
+  model::Truth truth;
+  std::vector<capture::Frame> frames;  // apa-ipi-upu, MJPEG payloads
+  std::vector<cv::Mat> bgr;
+};
+
+const Inputs& inputs() {
+  static std::unique_ptr<Inputs> in = [] {
+    auto in = std::make_unique<Inputs>();
+    model::Truth corpus;
+    model::load_truth(fx("corpus.truth.json"), &corpus);
+    model::Labels labels;
+    model::load_labels(fx("corpus.labels.yaml"), &labels);
+    model::PointsFile pf;
+    pf.rigid = corpus.rigid;
+    for (const auto& f : corpus.frames)
+      pf.frames.push_back({f.index, "", f.points, f.camera_from_head});
+    std::vector<model::Posture> postures;
+    std::string why;
+    model::select_postures(pf, &labels, &postures, &why);
+    model::BuildOptions bo;
+    bo.leave_one_out = false;
+    model::BuildReport rep;
+    if (!model::build_model(postures, pf.rigid, bo, &in->model, &rep, &why)) std::abort();
+    in->rig = corpus.rig;
+    in->mesh = render::FaceMesh::from_model(in->model);
+    const std::vector<int> picks = render::pick_extremes(in->model, 5);
+    std::vector<int> idx;
+    for (int p : picks) idx.push_back(in->model.postures[size_t(p)].frame);
+    std::vector<cv::Mat> bgr;
+    render::read_frames(fx("corpus.mkv"), idx, &bgr);
+    std::vector<render::CaptureFrame> cf;
+    for (size_t i = 0; i < picks.size(); ++i) {
+      render::CaptureFrame c;
+      c.posture = picks[i];
+      c.bgr = bgr[i];
+      c.camera_from_head.matrix() = corpus.frame(idx[i])->camera_from_head;
+      c.points = corpus.frame(idx[i])->points;
+      cf.push_back(c);
+    }
+    render::capture_textures(in->model, in->mesh, in->rig, cf, &in->textures);
+    render::fit_blending(in->model, in->mesh, &in->textures);
+    model::load_truth(fx("apa-ipi-upu.truth.json"), &in->truth);
+    std::unique_ptr<capture::FrameSource> src;
+    capture::open_source("file:" + fx("apa-ipi-upu.mkv"), {}, &src);
+    src->start();
+    capture::Frame f;
+    capture::Decoder dec;
+    while (src->next(&f, 1000).ok() && in->frames.size() < 40) {
+      cv::Mat m;
+      dec.to_bgr(f, &m);
+      in->frames.push_back(f);
+      in->bgr.push_back(m.clone());
+    }
+    return in;
+  }();
+  return *in;
+}
+
+// One tracked frame: the fit from the previous frame's true state (as in tracking).
+// Arguments (gn): finest sample spacing in tenths of a pixel, LM iterations per level, factor on
+// the convergence thresholds (0: the defaults).
+void fit_bench(benchmark::State& state, tracker::Method method, bool args = false) {
+  const Inputs& in = inputs();
+  tracker::TrackOptions opt;
+  opt.method = method;
+  if (args && state.range(0) > 0) opt.sample_spacing_px = 0.1 * double(state.range(0));
+  if (args && state.range(1) > 0) opt.max_iterations = int(state.range(1));
+  if (args && state.range(2) > 0) {
+    opt.stop_param *= double(state.range(2));
+    opt.stop_rot_deg *= double(state.range(2));
+    opt.stop_trans_mm *= double(state.range(2));
+  }
+  tracker::FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
+  size_t i = 1;
+  double rms = 0, iters = 0, samples = 0;
+  for (auto _ : state) {
+    const size_t k = 1 + (i++ % (in.bgr.size() - 1));
+    tracker::FitState s = tracker::oracle_state(in.model, *in.truth.frame(int(k - 1)));
+    fit.set_frame(in.bgr[k]);
+    const tracker::FitStats st =
+        method == tracker::Method::kSeed ? fit.fit_seed(&s) : fit.fit_gn(&s);
+    rms += st.rms;
+    iters += st.iterations;
+    samples += st.samples[0] + st.samples[1];
+    benchmark::DoNotOptimize(s);
+  }
+  state.counters["rms"] = rms / double(state.iterations());
+  state.counters["iters"] = iters / double(state.iterations());
+  state.counters["samples"] = samples / double(state.iterations());
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_FitGaussNewton(benchmark::State& s) { fit_bench(s, tracker::Method::kGaussNewton); }
+void BM_FitGnOptions(benchmark::State& s) { fit_bench(s, tracker::Method::kGaussNewton, true); }
+void BM_FitSeed(benchmark::State& s) { fit_bench(s, tracker::Method::kSeed); }
+
+void BM_DecodeMjpeg(benchmark::State& state) {
+  const Inputs& in = inputs();
+  capture::Decoder dec;
+  cv::Mat bgr;
+  size_t i = 0;
+  for (auto _ : state) {
+    dec.to_bgr(in.frames[i++ % in.frames.size()], &bgr);
+    benchmark::DoNotOptimize(bgr.data);
+  }
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK(BM_DecodeMjpeg)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FitGaussNewton)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitGnOptions)
+    ->Unit(benchmark::kMillisecond)
+    ->ArgNames({"spacing10", "iters", "stopx"})
+    ->Args({20, 8, 1})
+    ->Args({30, 4, 1});
+BENCHMARK(BM_FitSeed)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+}  // namespace
+
+BENCHMARK_MAIN();

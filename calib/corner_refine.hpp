@@ -1,0 +1,67 @@
+// calib/corner_refine.hpp — sub-pixel refinement of an AprilTag's four outer corners on the
+// full-resolution view, from its four black-border edges.
+//
+//   cv::Mat linear = calib::linearize(gray_view, 1.7);   // CV_32F, light-linear grey levels
+//   std::array<cv::Point2f, 4> c = ...;                   // apriltag's corners, pixel centres
+//   calib::EdgeRefineStats st;
+//   if (calib::refine_tag_corners(linear, {}, &c, &st)) ...;  // c now on the edge lines
+//
+// Why: apriltag fits its quad's lines to gradient samples taken at integer (truncated) pixel
+// positions, weighted by squared grey-level differences of the gamma-encoded image; the result
+// is off by ~0.1 px in a way that depends on the edge's orientation and sub-pixel phase, i.e. on
+// the pose — a bias calibration cannot average away. Here every edge is measured along its
+// normal at many points with bilinear samples of the *linearised* image: the edge sits where
+// the area under the profile says the step is, x_e = w − ∫₋ᵥʷ (I − black)/(white − black) ds,
+// exact for any symmetric blur (box pixels, lens, the simulator's warp) once the window covers
+// the transition; black and white are the medians of the border cell's middle and of the white
+// ring's middle along that edge. A straight line is fitted to the edge points (total least
+// squares, outliers dropped) and adjacent lines intersect at the corners.
+//
+// Pitfalls: the tag needs its white ring (one cell) — it does anyway to be detected; the window
+// is half a cell, so tags under ~12 px across (cells < 1.5 px) are left as apriltag found them;
+// the lens's curvature of an edge is ignored (< 0.03 px over a tag); the gamma must be the
+// image's effective one (too low moves edges to the dark side, too high to the bright side:
+// ±0.1 px per ±0.5 of gamma on the fixtures).
+#pragma once
+
+#include <array>
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace mother::calib {
+
+struct EdgeRefineOptions {
+  double window_cells = 0.5;   // 0.2..0.9: half-width of the search window along the normal,
+                               // in cells (1/8 of the black square's side). Larger averages
+                               // more pixels, but must not reach the data bits beyond the
+                               // one-cell border
+  double max_window_px = 3;    // 1..6: cap on that half-width for big tags (blur ≪ 3 px)
+  double end_margin = 0.12;    // 0.05..0.3: edge fraction left out at each end (the corners'
+                               // blur mixes two edges there)
+  double max_shift_px = 1.5;   // 0.2..5: keep apriltag's corners if a refined one moves more
+  double min_contrast = 0.05;  // 0..1: white − black on the linear [0, 1] scale, per edge
+  double outlier_px = 0.35;    // 0.05..2: edge points farther than this from the first line
+                               // fit are dropped before the final fit
+  double min_cell_px = 1.5;    // 0.5..5: smaller tags are not refined
+
+  bool check(std::string* why) const;
+};
+
+struct EdgeRefineStats {
+  int points_used = 0;      // edge points in the four final fits
+  double line_rms_px = 0;   // RMS distance of those points to their lines
+  double max_shift_px = 0;  // largest corner move from the input
+  std::string why_not;      // when refine_tag_corners() returned false
+};
+
+// Light-linear float image: v ↦ (v/255)^gamma, gamma ≥ 1 (1: just scaled to [0, 1]).
+cv::Mat linearize(const cv::Mat& gray8, double gamma);
+
+// Refines `corners` (4 corners of one tag's black square, in order around it, pixel centres at
+// integers) on `linear` (CV_32F, from linearize). Returns false and leaves them unchanged when
+// the tag is too small, an edge is too weak or too short of points, or a corner would move
+// more than max_shift_px.
+bool refine_tag_corners(const cv::Mat& linear, const EdgeRefineOptions& options,
+                        std::array<cv::Point2f, 4>* corners, EdgeRefineStats* stats = nullptr);
+
+}  // namespace mother::calib

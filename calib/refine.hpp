@@ -1,0 +1,68 @@
+// calib/refine.hpp — internal pieces of calibrate() (calibrate.cpp): the per-frame working set,
+// the parameter block of the joint problem, the closed-form start and the Ceres refinement.
+// Not part of the calib/ API: include it only from calib/*.cpp and tests/calib.
+//
+//   detail::Params p{};                      // fx fy cx cy | k1 k2 p1 p2 k3 | n | d
+//   detail::init_intrinsics(frames, layout, size, &p, &note);
+//   detail::solve(options, false, &p, &frames, &summary);   // every frame's rms[] updated
+//   int dropped = detail::drop_outlier_tags(p, options, &frames);
+//
+// Pitfalls: WorkFrame keeps 4 corners per tag in obj/px, in the order of ids (tag t owns
+// entries 4t..4t+3): remove tags through drop_outlier_tags, which keeps the three in step.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "calib/calibrate.hpp"
+#include "calib/layout.hpp"
+
+namespace mother::calib::detail {
+
+struct WorkFrame {
+  int index = 0;
+  std::vector<cv::Point3d> obj[2];  // [direct, mirror] target corners
+  std::vector<cv::Point2d> px[2];   // full-frame pixels
+  std::vector<int> ids[2];          // tag id per tag (not per corner)
+  double sharpness = 0;
+  double pose[6] = {0, 0, 0, 0, 0, 0};  // angle-axis, t (camera_from_target)
+  double rms[2] = {0, 0}, rms_all = 0;
+};
+
+struct Params {
+  double intr[4];
+  double dist[5];
+  double n[3];
+  double d;
+};
+
+// Coverage below which the intrinsics are poorly observed (direct, mirror fraction of the 10×10
+// grid): the rendered session with 27 % / 14 % had 6.7 px principal point and 0.43 % focal errors.
+constexpr double kLowCoverage[2] = {0.4, 0.25};
+
+// Reprojection of one corner of the target (target frame) with the current parameters.
+cv::Point2d reproject(const Params& p, const double* pose, const cv::Point3d& X, bool mirror);
+// Per-view and overall RMS of one frame into f->rms, f->rms_all.
+void frame_rms(const Params& p, WorkFrame* f);
+// One robust joint solve over all frames (intrinsics constant when fix_intrinsics).
+void solve(const CalibOptions& opt, bool fix_intrinsics, Params* p, std::vector<WorkFrame>* frames,
+           std::string* summary);
+// Drops single tags (4 corners) whose reprojection RMS is far above the typical tag's. Returns
+// how many.
+int drop_outlier_tags(const Params& p, const CalibOptions& opt, std::vector<WorkFrame>* frames);
+double median(std::vector<double> v);
+std::string fmt(double x, int prec = 3);
+// Intrinsics start: cv::calibrateCamera on the largest coplanar tag group seen directly per frame.
+bool init_intrinsics(const std::vector<WorkFrame>& frames, const TargetLayout& layout,
+                     cv::Size size, Params* p, std::string* note);
+// PnP (SQPnP + LM refinement) with the current intrinsics; false unless in front of the camera.
+bool pnp(const std::vector<cv::Point3d>& obj, const std::vector<cv::Point2d>& px, const Params& p,
+         Eigen::Matrix4d* pose);
+void pose_to_params(const Eigen::Matrix4d& T, double* pose);
+Eigen::Matrix4d params_to_pose(const double* pose);
+// Fraction of the 10×10 grid of view rectangle `r` touched by the frames' corners of `view`.
+double coverage(const std::vector<WorkFrame>& frames, int view, const capture::PixelRect& r);
+
+}  // namespace mother::calib::detail

@@ -1,0 +1,50 @@
+// calib/truth_corners.hpp — how far the detected tag corners are from where the simulator's
+// truth puts them (rendered recordings only): the detector's share of the calibration error.
+//
+//   calib::CornerErrors e;
+//   capture::Status s = calib::corner_errors_vs_truth("calib.truth.json", frames, layout, &e);
+//   std::cout << calib::corner_errors_table(e);   // per view: RMS, median, p95, size bias
+//
+// Each detection of a known tag is compared with the truth's projection of the layout's corners
+// (truth rig: K, distortion, mirror; the frame's camera_from_target), corner by corner.
+//
+// Pitfalls: the truth does not model occlusion, so a half-hidden or view-clipped tag looks like
+// a huge error: tags with a corner off by more than `outlier_px` are counted apart (`outliers`),
+// not averaged in. The bias figures (mean error vector, outward) show what calibration cannot
+// average away; the RMS includes sensor noise.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "calib/calibrate.hpp"
+#include "calib/layout.hpp"
+#include "capture/status.hpp"
+
+namespace mother::calib {
+
+struct CornerErrorStats {
+  int corners = 0;    // corners compared (outlier tags excluded)
+  int outliers = 0;   // tag sightings left out (a corner > outlier_px off)
+  double rms_px = 0;  // RMS of |detected − true|
+  double median_px = 0, p95_px = 0;
+  double outward_px = 0;       // mean error along the tag centre → corner direction
+                               // (> 0: detected squares too big)
+  cv::Point2d mean_px{0, 0};   // mean error vector (a shift of every corner)
+  double tag_bias_rms_px = 0;  // RMS over tags of each tag's mean corner error: the part
+                               // of the error that moves a whole tag (pose-dependent)
+};
+
+struct CornerErrors {
+  CornerErrorStats view[2];  // [direct, mirror]
+  int frames = 0;            // frames matched with the truth
+};
+
+capture::Status corner_errors_vs_truth(const std::string& truth_path,
+                                       const std::vector<FrameTags>& frames,
+                                       const TargetLayout& layout, CornerErrors* out,
+                                       double outlier_px = 1.0);
+std::string corner_errors_table(const CornerErrors& e);
+
+}  // namespace mother::calib

@@ -1,0 +1,161 @@
+// render/avatar_overlay.cpp — overlay primitives and the 5×7 bitmap font.
+#include "render/avatar_overlay.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+namespace mother::render {
+
+namespace {
+
+// 5×7 glyphs, one byte per row, bit 4 = leftmost column (classic HD44780-style shapes).
+struct Glyph {
+  char c;
+  uint8_t rows[7];
+};
+constexpr Glyph kFont[] = {
+    {'A', {0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}},
+    {'B', {0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E}},
+    {'C', {0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E}},
+    {'D', {0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C}},
+    {'E', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F}},
+    {'F', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x10}},
+    {'G', {0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F}},
+    {'H', {0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}},
+    {'I', {0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E}},
+    {'J', {0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0C}},
+    {'K', {0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11}},
+    {'L', {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F}},
+    {'M', {0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11}},
+    {'N', {0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11}},
+    {'O', {0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}},
+    {'P', {0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10}},
+    {'Q', {0x0E, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0D}},
+    {'R', {0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11}},
+    {'S', {0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E}},
+    {'T', {0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04}},
+    {'U', {0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}},
+    {'V', {0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04}},
+    {'W', {0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A}},
+    {'X', {0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11}},
+    {'Y', {0x11, 0x11, 0x11, 0x0A, 0x04, 0x04, 0x04}},
+    {'Z', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F}},
+    {'0', {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}},
+    {'1', {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E}},
+    {'2', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}},
+    {'3', {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E}},
+    {'4', {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}},
+    {'5', {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E}},
+    {'6', {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}},
+    {'7', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08}},
+    {'8', {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}},
+    {'9', {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}},
+    {' ', {0, 0, 0, 0, 0, 0, 0}},
+    {'+', {0x00, 0x04, 0x04, 0x1F, 0x04, 0x04, 0x00}},
+    {'-', {0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00}},
+    {'.', {0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C}},
+    {':', {0x00, 0x0C, 0x0C, 0x00, 0x0C, 0x0C, 0x00}},
+    {'/', {0x00, 0x01, 0x02, 0x04, 0x08, 0x10, 0x00}},
+    {'%', {0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03}},
+    {'_', {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x1F}},
+    {'(', {0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02}},
+    {')', {0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08}},
+    {'=', {0x00, 0x00, 0x1F, 0x00, 0x1F, 0x00, 0x00}},
+    {'#', {0x0A, 0x0A, 0x1F, 0x0A, 0x1F, 0x0A, 0x0A}},
+    {'<', {0x02, 0x04, 0x08, 0x10, 0x08, 0x04, 0x02}},
+    {'>', {0x08, 0x04, 0x02, 0x01, 0x02, 0x04, 0x08}},
+    {'|', {0x04, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04}},
+};
+constexpr uint8_t kUnknown[7] = {0x1F, 0x11, 0x11, 0x11, 0x11, 0x11, 0x1F};
+
+const uint8_t* glyph(char c) {
+  c = char(std::toupper(static_cast<unsigned char>(c)));
+  for (const Glyph& g : kFont)
+    if (g.c == c) return g.rows;
+  return kUnknown;
+}
+
+}  // namespace
+
+int text_width(const std::string& text, int scale) {
+  return text.empty() ? 0 : int(text.size()) * 6 * scale - scale;
+}
+
+void add_text(const std::string& text, float x, float y, int scale, const Eigen::Vector4f& rgba,
+              Overlay* ov) {
+  const float s = float(scale);
+  for (size_t i = 0; i < text.size(); ++i) {
+    const uint8_t* rows = glyph(text[i]);
+    const float gx = x + float(i) * 6 * s;
+    for (int r = 0; r < 7; ++r) {
+      // Merge runs of lit cells into one rectangle: fewer primitives.
+      int c = 0;
+      while (c < 5) {
+        if (!(rows[r] & (0x10 >> c))) {
+          ++c;
+          continue;
+        }
+        int e = c;
+        while (e < 5 && (rows[r] & (0x10 >> e))) ++e;
+        ov->rects.push_back({gx + float(c) * s, y + float(r) * s, float(e - c) * s, s, rgba});
+        c = e;
+      }
+    }
+  }
+}
+
+float add_parameter_bars(const model::Params& params, float x, float y, int scale, Overlay* ov,
+                         double range) {
+  const auto& names = model::parameter_names();
+  const float s = float(scale), line = 10 * s, bar_w = 50 * s;
+  int label_w = 0;
+  for (const auto& n : names) label_w = std::max(label_w, text_width(n, scale));
+  const float value_w = float(text_width("+0.00", scale));
+  const float pad = 3 * s;
+  const float panel_w = pad + float(label_w) + pad + bar_w + pad + value_w + pad;
+  const float panel_h = pad + line * float(names.size()) - 3 * s + pad;
+  ov->rects.push_back({x, y, panel_w, panel_h, {0, 0, 0, 0.55f}});
+  const Eigen::Vector4f white(1, 1, 1, 1), pos(0.35f, 0.85f, 0.35f, 1), neg(0.95f, 0.45f, 0.3f, 1);
+  for (size_t k = 0; k < names.size(); ++k) {
+    const float ly = y + pad + line * float(k);
+    add_text(names[k], x + pad, ly, scale, white, ov);
+    const float bx = x + pad + float(label_w) + pad, mid = bx + 0.5f * bar_w;
+    ov->rects.push_back({bx, ly, bar_w, 7 * s, {1, 1, 1, 0.18f}});
+    const double v = std::clamp(params[int(k)] / range, -1.0, 1.0);
+    const float len = float(std::abs(v)) * 0.5f * bar_w;
+    ov->rects.push_back({v >= 0 ? mid : mid - len, ly + s, len, 5 * s, v >= 0 ? pos : neg});
+    ov->rects.push_back({mid - 0.5f * s, ly, s, 7 * s, white});  // zero mark
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%+.2f", params[int(k)]);
+    add_text(buf, bx + bar_w + pad, ly, scale, white, ov);
+  }
+  return panel_h;
+}
+
+void draw_overlay(const Overlay& ov, cv::Mat* bgr) {
+  if (bgr->empty()) return;
+  const cv::Rect whole(0, 0, bgr->cols, bgr->rows);
+  for (const OverlayRect& r : ov.rects) {
+    const int x0 = int(std::lround(r.x)), y0 = int(std::lround(r.y));
+    const int x1 = int(std::lround(r.x + r.w)), y1 = int(std::lround(r.y + r.h));
+    const cv::Rect box = cv::Rect(x0, y0, x1 - x0, y1 - y0) & whole;
+    if (box.empty()) continue;
+    const float a = std::clamp(r.rgba[3], 0.f, 1.f);
+    const float c[3] = {255 * r.rgba[2], 255 * r.rgba[1], 255 * r.rgba[0]};  // BGR
+    for (int yy = box.y; yy < box.y + box.height; ++yy) {
+      uint8_t* p = bgr->ptr<uint8_t>(yy) + 3 * box.x;
+      for (int xx = 0; xx < box.width; ++xx, p += 3)
+        for (int ch = 0; ch < 3; ++ch) p[ch] = uint8_t(std::lround(p[ch] + a * (c[ch] - p[ch])));
+    }
+  }
+  for (const OverlayLine& l : ov.lines) {
+    const cv::Scalar c(255 * l.rgba[2], 255 * l.rgba[1], 255 * l.rgba[0]);
+    cv::line(*bgr, cv::Point(int(std::lround(l.a.x())), int(std::lround(l.a.y()))),
+             cv::Point(int(std::lround(l.b.x())), int(std::lround(l.b.y()))), c, 1, cv::LINE_8);
+  }
+}
+
+}  // namespace mother::render

@@ -1,0 +1,217 @@
+// render/avatar_window.cpp — the interactive avatar window (GLFW event loop around GlAvatar).
+#include "render/avatar_window.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "render/face_mesh.hpp"
+#include "render/gl_avatar.hpp"
+#include "render/gl_context.hpp"
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+namespace mother::render {
+
+using capture::Status;
+
+bool AvatarWindowOptions::check(std::string* why) const {
+  if (!camera.check(why)) return false;
+  auto bad = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (textures != 1 && textures != 5) return bad("textures must be 1 or 5");
+  if (frames < 0) return bad("frames must be >= 0");
+  if (panel_width < 0 || panel_width > 4096) return bad("panel_width must be in 0..4096");
+  return true;
+}
+
+namespace {
+
+struct Keys {
+  bool pause = false, mirror_toggle = false, shot = false, quit = false;
+};
+
+void on_key(GLFWwindow* w, int key, int, int action, int) {
+  if (action != GLFW_PRESS) return;
+  Keys* k = static_cast<Keys*>(glfwGetWindowUserPointer(w));
+  switch (key) {
+    case GLFW_KEY_SPACE:
+      k->pause = !k->pause;
+      break;
+    case GLFW_KEY_M:
+      k->mirror_toggle = true;
+      break;
+    case GLFW_KEY_S:
+      k->shot = true;
+      break;
+    case GLFW_KEY_Q:
+    case GLFW_KEY_ESCAPE:
+      k->quit = true;
+      break;
+    default:
+      break;
+  }
+}
+
+std::string next_screenshot_name(const std::string& base, int n) {
+  if (!base.empty()) {
+    if (n == 0) return base;
+    const std::filesystem::path p(base);
+    char suffix[16];
+    std::snprintf(suffix, sizeof suffix, "-%03d", n);
+    return (p.parent_path() / (p.stem().string() + suffix + p.extension().string())).string();
+  }
+  char name[32];
+  std::snprintf(name, sizeof name, "mother-view-%03d.png", n);
+  return name;
+}
+
+}  // namespace
+
+Status run_avatar_window(const model::FaceModel& model, const TextureSet& textures,
+                         const AvatarWindowOptions& o, const std::vector<ParamSample>* seq,
+                         AvatarFeed* feed, AvatarWindowStats* stats) {
+  std::string why;
+  if (!o.check(&why)) return Status::Error(EINVAL, "view: " + why);
+  if (textures.textures.empty())
+    return Status::Error(Status::kBadInput, "view: the model has no textures");
+  if (seq && seq->empty()) return Status::Error(EINVAL, "view: the parameter sequence is empty");
+  AvatarWindowStats st;
+  const FaceMesh mesh = FaceMesh::from_model(model);
+  const AvatarCamera camera = AvatarCamera::frontal(model, o.camera);
+  GlAvatarOptions go;
+  go.textures = o.textures;
+  go.background_bgr = o.background_bgr;
+  if (feed) go.panel_width = o.panel_width > 0 ? o.panel_width : (o.camera.height * 4 / 3) & ~1;
+  GlContextOptions co;
+  co.visible = o.visible;
+  co.width = o.camera.width + go.panel_width;
+  co.height = o.camera.height;
+  co.title = o.title;
+  co.vsync = o.frames == 0;  // a counted run measures the renderer, not the display
+  std::unique_ptr<GlContext> gl;
+  Status s = GlContext::create(co, &gl);
+  if (!s.ok()) return s;
+  std::unique_ptr<GlAvatarRenderer> r;
+  s = GlAvatarRenderer::create(model, mesh, textures, camera, go, &r);
+  if (!s.ok()) return s;
+  st.backend = gl->renderer() + ", " + gl->version();
+  Keys keys;
+  glfwSetWindowUserPointer(gl->window(), &keys);
+  glfwSetKeyCallback(gl->window(), on_key);
+
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto last = start, first_done = start;
+  double play_s = 0;  // playback position, seconds (frozen while paused)
+  double fps = 0;     // exponential average of the display rate
+  int shots = 0;
+  AvatarUpdate live;
+  bool have_live = false;
+  model::Params params = model::Params::Zero();
+  Overlay ov;
+  cv::Mat shot_img;
+  const int scale = o.camera.width >= 480 ? 2 : 1;
+  for (;;) {
+    glfwPollEvents();
+    if (keys.quit || glfwWindowShouldClose(gl->window())) break;
+    const auto now = Clock::now();
+    const double dt = std::chrono::duration<double>(now - last).count();
+    last = now;
+    if (st.frames > 0 && dt > 0) fps = fps == 0 ? 1 / dt : 0.9 * fps + 0.1 / dt;
+    if (keys.mirror_toggle) {
+      r->set_mirror(!r->mirror());
+      keys.mirror_toggle = false;
+    }
+    if (!keys.pause) play_s += dt;
+
+    if (feed) {
+      if (!keys.pause && feed->take(&live)) {
+        have_live = true;
+        ++st.updates;
+        r->set_panel_image(live.camera_bgr);
+      }
+      if (have_live) params = live.params;
+      if (o.quit_when_feed_closes && feed->closed() && !feed->pending()) break;
+    } else if (seq) {
+      const double dur = double(sequence_duration_us(*seq)) * 1e-6;
+      double t = play_s;
+      if (o.loop && dur > 0 && t > dur) t = std::fmod(t, dur);
+      params = (*seq)[sample_index(*seq, int64_t(std::llround(t * 1e6)))].params;
+    }
+
+    ov.clear();
+    if (o.overlay) {
+      add_parameter_bars(params, 8, 8, scale, &ov);
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.1f FPS%s", fps, keys.pause ? " PAUSED" : "");
+      const float x = float(o.camera.width - 8 - text_width(buf, scale));
+      ov.rects.push_back({x - 3.f * scale,
+                          5.f * scale,
+                          float(text_width(buf, scale) + 6 * scale),
+                          float(text_height(scale) + 6 * scale),
+                          {0, 0, 0, 0.55f}});
+      add_text(buf, x, 8.f * scale, scale, {1, 1, 0.4f, 1}, &ov);
+      if (!r->mirror())
+        add_text("NOT MIRRORED", 8, float(o.camera.height - 8 - text_height(scale)), scale,
+                 {1, 0.6f, 0.3f, 1}, &ov);
+      if (feed && have_live) {
+        std::snprintf(buf, sizeof buf, "TRACKER %.1f FPS  #%llu", live.fps,
+                      static_cast<unsigned long long>(live.sequence));
+        add_text(buf, float(o.camera.width + 8), 8, scale, {0.4f, 1, 0.4f, 1}, &ov);
+      } else if (feed) {
+        add_text("WAITING FOR THE TRACKER", float(o.camera.width + 8), 8, scale, {1, 1, 1, 1}, &ov);
+      }
+    }
+    if (feed && have_live && !live.camera_bgr.empty()) {
+      const Eigen::Vector4f pt(0.2f, 1, 0.3f, 1), edge(0.2f, 0.9f, 1, 0.8f);
+      for (const auto& e : live.overlay_edges) {
+        if (e[0] < 0 || e[1] < 0 || size_t(e[0]) >= live.overlay_px.size() ||
+            size_t(e[1]) >= live.overlay_px.size())
+          continue;
+        ov.lines.push_back({r->panel_pixel(live.overlay_px[size_t(e[0])]),
+                            r->panel_pixel(live.overlay_px[size_t(e[1])]), edge});
+      }
+      for (const Eigen::Vector2f& p : live.overlay_px) {
+        const Eigen::Vector2f q = r->panel_pixel(p);
+        ov.rects.push_back({q.x() - 1, q.y() - 1, 3, 3, pt});
+      }
+    }
+    r->draw(params, &ov);
+    ++st.frames;
+    if (st.frames == 1) {
+      glFinish();
+      first_done = Clock::now();
+    }
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(gl->window(), &fw, &fh);
+    if (fw > 0 && fh > 0) r->present(fw, fh);
+    glfwSwapBuffers(gl->window());
+
+    const bool final_frame = o.frames > 0 && st.frames >= o.frames;
+    if (keys.shot || (final_frame && !o.screenshot.empty())) {
+      keys.shot = false;
+      r->read(&shot_img);
+      const std::string name = next_screenshot_name(o.screenshot, shots++);
+      if (!cv::imwrite(name, shot_img))
+        return Status::Error(EIO, name + ": cannot write the screenshot");
+      st.screenshots.push_back(name);
+    }
+    if (final_frame) break;
+  }
+  const auto end = Clock::now();
+  st.seconds = std::chrono::duration<double>(end - start).count();
+  // The rate excludes the first frame: shader compilation and first uploads happen there.
+  const double steady = std::chrono::duration<double>(end - first_done).count();
+  st.fps = st.frames > 1 && steady > 0 ? (st.frames - 1) / steady : 0;
+  r.reset();  // GL objects go while the context is current
+  if (stats) *stats = st;
+  return Status::Ok();
+}
+
+}  // namespace mother::render

@@ -1,0 +1,221 @@
+#include "speech/track.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace mother::speech {
+
+const TrackRow* Track::at_sequence(int64_t seq) const {
+  // Rows are nearly always sorted by sequence: try the direct position first.
+  if (seq >= 0 && seq < int64_t(rows.size()) && rows[seq].sequence == seq)
+    return rows[seq].lost() ? nullptr : &rows[seq];
+  auto it = std::lower_bound(rows.begin(), rows.end(), seq,
+                             [](const TrackRow& r, int64_t s) { return r.sequence < s; });
+  if (it == rows.end() || it->sequence != seq || it->lost()) return nullptr;
+  return &*it;
+}
+
+void euler_xyz_deg(const Eigen::Matrix3d& R, double out[3]) {
+  const double b = std::asin(std::clamp(R(0, 2), -1.0, 1.0));
+  const double a = std::atan2(-R(1, 2), R(2, 2));
+  const double c = std::atan2(-R(0, 1), R(0, 0));
+  out[0] = a * 180 / M_PI, out[1] = b * 180 / M_PI, out[2] = c * 180 / M_PI;
+}
+
+namespace {
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char ch : line) {
+    if (ch == ',') {
+      out.push_back(cur), cur.clear();
+    } else if (ch != '\r') {
+      cur += ch;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+bool to_double(const std::string& s, double* v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  *v = std::strtod(s.c_str(), &end);
+  return end && *end == 0;
+}
+
+}  // namespace
+
+capture::Status load_track_csv(const std::string& path, Track* track) {
+  std::ifstream f(path);
+  if (!f) return capture::Status::Errno(errno ? errno : ENOENT, path);
+  std::string line;
+  if (!std::getline(f, line))
+    return capture::Status::Error(capture::Status::kBadInput, path + ": empty track CSV");
+  const std::vector<std::string> head = split_csv(line);
+  std::map<std::string, int> col;
+  for (size_t i = 0; i < head.size(); ++i) col[head[i]] = int(i);
+  auto need = [&](const std::string& name) { return col.count(name) ? col[name] : -1; };
+  int pcol[model::kParams];
+  for (int k = 0; k < model::kParams; ++k) {
+    pcol[k] = need(model::parameter_names()[k]);
+    if (pcol[k] < 0)
+      return capture::Status::Error(
+          capture::Status::kBadInput,
+          path + ": no column '" + model::parameter_names()[k] + "' (not a `mother track` CSV?)");
+  }
+  const int cframe = need("frame"), cseq = need("sequence"), cts = need("timestamp_us");
+  if (cframe < 0 && cseq < 0)
+    return capture::Status::Error(capture::Status::kBadInput,
+                                  path + ": needs a 'frame' or 'sequence' column");
+  const char* rot[3] = {"rx", "ry", "rz"};
+  const char* tr[3] = {"tx", "ty", "tz"};
+  Track t;
+  int lineno = 1;
+  while (std::getline(f, line)) {
+    ++lineno;
+    if (line.empty() || line == "\r") continue;
+    const std::vector<std::string> v = split_csv(line);
+    if (v.size() != head.size())
+      return capture::Status::Error(capture::Status::kBadInput,
+                                    path + ":" + std::to_string(lineno) + ": " +
+                                        std::to_string(v.size()) + " fields, header has " +
+                                        std::to_string(head.size()));
+    TrackRow r;
+    double x;
+    for (int k = 0; k < model::kParams; ++k) {
+      if (!to_double(v[pcol[k]], &x))
+        return capture::Status::Error(
+            capture::Status::kBadInput,
+            path + ":" + std::to_string(lineno) + ": bad number '" + v[pcol[k]] + "'");
+      r.params[k] = x;
+    }
+    if (cframe >= 0 && to_double(v[cframe], &x)) r.frame = int64_t(x);
+    r.sequence = r.frame;
+    if (cseq >= 0 && to_double(v[cseq], &x)) r.sequence = int64_t(x);
+    if (cframe < 0) r.frame = r.sequence;
+    if (cts >= 0 && to_double(v[cts], &x)) r.timestamp_us = int64_t(x);
+    for (int i = 0; i < 3; ++i) {
+      if (need(rot[i]) >= 0 && to_double(v[need(rot[i])], &x)) r.rot_deg[i] = x;
+      if (need(tr[i]) >= 0 && to_double(v[need(tr[i])], &x)) r.t_mm[i] = x;
+    }
+    if (need("rms") >= 0 && to_double(v[need("rms")], &x)) r.rms = x;
+    if (need("status") >= 0) r.status = v[need("status")];
+    t.rows.push_back(r);
+  }
+  std::stable_sort(t.rows.begin(), t.rows.end(),
+                   [](const TrackRow& a, const TrackRow& b) { return a.sequence < b.sequence; });
+  // Nominal rate from the timestamps when present (median step), else 25 fps.
+  std::vector<double> dt;
+  for (size_t i = 1; i < t.rows.size(); ++i) {
+    const int64_t ds = t.rows[i].sequence - t.rows[i - 1].sequence;
+    const int64_t du = t.rows[i].timestamp_us - t.rows[i - 1].timestamp_us;
+    if (ds > 0 && du > 0) dt.push_back(double(du) / double(ds));
+  }
+  if (!dt.empty()) {
+    std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
+    t.fps = 1e6 / dt[dt.size() / 2];
+  }
+  *track = std::move(t);
+  return capture::Status::Ok();
+}
+
+capture::Status save_track_csv(const std::string& path, const Track& track) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return capture::Status::Errno(errno, path);
+  bool bad = std::fprintf(f, "frame,sequence,timestamp_us") < 0;
+  for (const std::string& n : model::parameter_names())
+    bad |= std::fprintf(f, ",%s", n.c_str()) < 0;
+  bad |= std::fprintf(f,
+                      ",rx,ry,rz,tx,ty,tz,rms_direct,rms_mirror,rms,iterations,status,"
+                      "latency_us\n") < 0;
+  for (const TrackRow& r : track.rows) {
+    bad |= std::fprintf(f, "%lld,%lld,%lld", (long long)r.frame, (long long)r.sequence,
+                        (long long)r.timestamp_us) < 0;
+    for (int k = 0; k < model::kParams; ++k) bad |= std::fprintf(f, ",%.4f", r.params[k]) < 0;
+    bad |= std::fprintf(f, ",%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,0,0,%.4f,0,%s,0\n", r.rot_deg[0],
+                        r.rot_deg[1], r.rot_deg[2], r.t_mm[0], r.t_mm[1], r.t_mm[2], r.rms,
+                        r.status.c_str()) < 0;
+  }
+  bad |= std::fclose(f) != 0;
+  if (bad) return capture::Status::Errno(errno ? errno : EIO, path + ": writing the track CSV");
+  return capture::Status::Ok();
+}
+
+Track oracle_track(const model::FaceModel& model, const model::Truth& truth, double fps) {
+  Track t;
+  t.fps = fps;
+  t.rows.reserve(truth.frames.size());
+  for (const model::TruthFrame& tf : truth.frames) {
+    TrackRow r;
+    r.frame = r.sequence = tf.index;
+    r.timestamp_us = int64_t(std::llround(tf.index * 1e6 / fps));
+    r.params = model.fit(tf.points);
+    euler_xyz_deg(tf.camera_from_head.topLeftCorner<3, 3>(), r.rot_deg);
+    for (int i = 0; i < 3; ++i) r.t_mm[i] = tf.camera_from_head(i, 3);
+    t.rows.push_back(r);
+  }
+  return t;
+}
+
+capture::Status load_track_or_truth(const std::string& path, const model::FaceModel* model,
+                                    double fps, Track* track) {
+  const bool json = path.size() > 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  if (!json) return load_track_csv(path, track);
+  if (!model)
+    return capture::Status::Error(capture::Status::kBadInput,
+                                  path +
+                                      ": a truth JSON needs --model (oracle track = fit of its "
+                                      "points)");
+  model::Truth truth;
+  capture::Status s = model::load_truth(path, &truth);
+  if (!s.ok()) return s;
+  *track = oracle_track(*model, truth, fps);
+  return capture::Status::Ok();
+}
+
+capture::Status load_speech_labels(const std::string& path, model::Labels* out) {
+  auto bad = [&](const std::string& m) {
+    return capture::Status::Error(capture::Status::kBadInput, path + ": " + m);
+  };
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    return capture::Status::Errno(ENOENT, path);
+  } catch (const YAML::Exception& e) {
+    return bad(e.what());
+  }
+  model::Labels l;
+  try {
+    l.scene = root["scene"].as<std::string>("");
+    l.fps = root["fps"].as<double>(25);
+    l.frames = root["frames"].as<int>(0);
+    if (!(l.fps > 0)) return bad("fps must be > 0");
+    if (!root["segments"] || !root["segments"].IsSequence()) return bad("no segments list");
+    for (const auto& n : root["segments"]) {
+      model::Segment g;
+      g.name = n["name"].as<std::string>();
+      g.first_frame = n["first_frame"].as<int>();
+      g.last_frame = n["last_frame"].as<int>();
+      g.center = n["center"].as<int>(-1);
+      if (g.name.empty() || g.first_frame < 0 || g.last_frame < g.first_frame)
+        return bad("segment '" + g.name + "' at frame " + std::to_string(g.first_frame) +
+                   ": empty name or bad frame range");
+      l.segments.push_back(g);
+    }
+  } catch (const YAML::Exception& e) {
+    return bad(e.what());
+  }
+  *out = std::move(l);
+  return capture::Status::Ok();
+}
+
+}  // namespace mother::speech

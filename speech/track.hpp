@@ -1,0 +1,70 @@
+// speech/track.hpp — articulatory trajectories as the tracker writes them (its CSV), read back
+// for learning, and "oracle" tracks made from the simulator's truth for development and tests.
+//
+//   speech::Track t;
+//   capture::Status s = speech::load_track_csv("vcv.track.csv", &t);   // `mother track` output
+//   model::Truth truth;  model::load_truth("vcv.truth.json", &truth);
+//   speech::Track oracle = speech::oracle_track(model, truth, 25);     // fit() of truth points
+//   s = speech::save_track_csv("vcv.oracle.csv", oracle);              // same CSV as the tracker
+//
+// CSV (tracker/writers.hpp): frame, sequence, timestamp_us, the six parameters by name
+// (model::parameter_names()), rx, ry, rz (deg, XYZ Euler of camera_from_head), tx, ty, tz (mm),
+// rms_direct, rms_mirror, rms, iterations, status, latency_us. The reader finds columns by name
+// (order free; only frame or sequence and the six parameters are required).
+// Oracle tracks: params = model.fit(truth points_in_head) per truth frame, the pose from the
+// truth's camera_from_head, rms_* = 0, iterations = 0, status "tracking", latency_us = 0 —
+// what a perfect tracker would write; `mother learn-coartic` makes them when given truth JSONs.
+//
+// Pitfalls: a track row's label frame (the index into the labels YAML) is its `sequence`
+// (the simulator's recordings number frames from 0, sequence = index), not `frame`, which
+// counts fitted frames only. Rows whose status is "lost" are kept but flagged.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "capture/status.hpp"
+#include "model/face_model.hpp"
+
+namespace mother::speech {
+
+struct TrackRow {
+  int64_t frame = 0;         // index among the fitted frames
+  int64_t sequence = 0;      // recording frame index (= labels' frame index)
+  int64_t timestamp_us = 0;  // µs
+  model::Params params = model::Params::Zero();
+  double rot_deg[3] = {0, 0, 0};  // XYZ Euler of camera_from_head, degrees
+  double t_mm[3] = {0, 0, 0};     // camera_from_head translation, mm
+  double rms = 0;                 // tracker's grey-level RMS (0 for oracle/synthetic rows)
+  std::string status = "tracking";
+  bool lost() const { return status == "lost"; }
+};
+
+struct Track {
+  double fps = 25;  // nominal frame rate (labels' fps), for frame ↔ seconds
+  std::vector<TrackRow> rows;
+  // The row whose sequence is `seq`, nullptr when absent (lost rows count as absent).
+  const TrackRow* at_sequence(int64_t seq) const;
+};
+
+capture::Status load_track_csv(const std::string& path, Track* track);
+capture::Status save_track_csv(const std::string& path, const Track& track);
+
+// Perfect-tracker trajectories: model.fit() of every truth frame's points_in_head.
+Track oracle_track(const model::FaceModel& model, const model::Truth& truth, double fps);
+
+// A track from a tracker CSV, or — for a path ending in ".json" — the oracle track of a
+// simulator truth (needs the model; fps from the caller, the labels' rate).
+capture::Status load_track_or_truth(const std::string& path, const model::FaceModel* model,
+                                    double fps, Track* track);
+
+// The labels YAML of a speech recording (sim/truth.hpp's layout: {scene, fps, frames,
+// segments: [{name, first_frame, last_frame, center?}]}). Unlike model::load_labels() it
+// accepts repeated names (phonemes recur); it refuses negative or inverted ranges.
+capture::Status load_speech_labels(const std::string& path, model::Labels* labels);
+
+// XYZ Euler angles (deg) of a rotation, R = Rx·Ry·Rz (the tracker's convention).
+void euler_xyz_deg(const Eigen::Matrix3d& R, double out[3]);
+
+}  // namespace mother::speech

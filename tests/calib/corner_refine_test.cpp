@@ -1,0 +1,201 @@
+// Corner refinement (calib/corner_refine.hpp): on tags rendered with exact area sampling under
+// perspective, the refined corners are within a few hundredths of a pixel, in the direct and in
+// the (flipped) mirror view, and better than apriltag's own; the gamma matters; bad starts are
+// refused without touching the corners.
+#include "calib/corner_refine.hpp"
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <opencv2/imgproc.hpp>
+
+#include "calib/detect.hpp"
+
+namespace mother::calib {
+namespace {
+
+// tag36h11 `id`, 10×10 cells (white ring included), 0 = black, 255 = white.
+cv::Mat tag_cells(int id) {
+  apriltag_family_t* fam = tag36h11_create();
+  image_u8_t* im = apriltag_to_image(fam, id);
+  cv::Mat m = cv::Mat(im->height, im->width, CV_8U, im->buf, im->stride).clone();
+  free(im->buf);  // image_u8_destroy is not exported by Debian's libapriltag 3.3
+  free(im);
+  tag36h11_destroy(fam);
+  return m;
+}
+
+// A w×h view showing tag `id` whose black square's corners p[0..3] (bottom-left, bottom-right,
+// top-right, top-left; pixel centres at integers) are `c`, area-sampled (32× supersampling of
+// the tag's neighbourhood: nearest-neighbour edges are exact to ±1/64 px even axis-aligned),
+// light-linear levels dark..light, then encoded with `gamma` (1 = linear).
+cv::Mat render_tag(int id, const std::array<cv::Point2d, 4>& c, int w, int h, double gamma,
+                   double dark = 25, double light = 225) {
+  const int ss = 32;
+  const cv::Mat cells = tag_cells(id);
+  // The tag's neighbourhood (the white ring is 1/8 of the side beyond the black square).
+  const cv::Rect box = cv::Rect(cv::boundingRect(std::vector<cv::Point2f>(c.begin(), c.end())) +
+                                cv::Size(24, 24) - cv::Point(12, 12)) &
+                       cv::Rect(0, 0, w, h);
+  // Cell coordinates (pixel edges, 0..10) of the black square's corners p[0..3].
+  std::vector<cv::Point2f> src{{1, 9}, {9, 9}, {9, 1}, {1, 1}}, dst;
+  for (const cv::Point2d& p : c) dst.emplace_back(float(p.x - box.x), float(p.y - box.y));
+  const cv::Matx33d H(cv::getPerspectiveTransform(src, dst));
+  // Patch pixel centre s ↔ cell s + ½; output p ↔ big pixel centre ss(p + ½) − ½.
+  const cv::Matx33d C(1, 0, 0.5, 0, 1, 0.5, 0, 0, 1);
+  const cv::Matx33d B(ss, 0, ss * 0.5 - 0.5, 0, ss, ss * 0.5 - 0.5, 0, 0, 1);
+  cv::Mat big(box.height * ss, box.width * ss, CV_8U, cv::Scalar(255)), lin;
+  cv::warpPerspective(cells, big, cv::Mat(B * H * C), big.size(), cv::INTER_NEAREST,
+                      cv::BORDER_TRANSPARENT);
+  cv::resize(big, lin, {}, 1.0 / ss, 1.0 / ss, cv::INTER_AREA);
+  cv::Mat full(h, w, CV_32F, cv::Scalar(255));
+  lin.convertTo(full(box), CV_32F);
+  cv::Mat out(h, w, CV_8U);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double l = (dark + (light - dark) * full.at<float>(y, x) / 255.0) / 255.0;
+      out.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(255 * std::pow(l, 1 / gamma));
+    }
+  return out;
+}
+
+// A tag under perspective: centre, side (px), roll (rad), keystone (fraction), sub-pixel phase.
+std::array<cv::Point2d, 4> quad(cv::Point2d ctr, double side, double roll, double keystone) {
+  const double hs = side / 2;
+  // p[0..3] = bottom-left, bottom-right, top-right, top-left; the top edge shortened.
+  const cv::Point2d q[4] = {
+      {-hs, hs}, {hs, hs}, {hs * (1 - keystone), -hs}, {-hs * (1 - keystone), -hs}};
+  std::array<cv::Point2d, 4> out;
+  for (int k = 0; k < 4; ++k)
+    out[k] = ctr + cv::Point2d(q[k].x * std::cos(roll) - q[k].y * std::sin(roll),
+                               q[k].x * std::sin(roll) + q[k].y * std::cos(roll));
+  return out;
+}
+
+struct Err {
+  double rms = 0, worst = 0;
+};
+Err corner_error(const std::array<cv::Point2d, 4>& got, const std::array<cv::Point2d, 4>& want) {
+  Err e;
+  for (int k = 0; k < 4; ++k) {
+    const double d = cv::norm(got[k] - want[k]);
+    e.rms += d * d / 4;
+    e.worst = std::max(e.worst, d);
+  }
+  e.rms = std::sqrt(e.rms);
+  return e;
+}
+
+TEST(CornerRefine, AccurateUnderPerspectiveInBothViewsAndBetterThanApriltag) {
+  DetectorOptions on, off;
+  on.linearize_gamma = off.linearize_gamma = 1;  // linear renders
+  on.refine_gamma = 1;
+  off.refine_corners = false;
+  TagDetector det_on(on), det_off(off);
+  const capture::MirrorSplit split(capture::SplitGeometry::halves(640, 480));
+  double ss_on = 0, ss_off = 0, worst_on = 0;
+  int n = 0;
+  // Near axis-aligned and rolled, big and mirror-small, keystoned, at odd sub-pixel phases.
+  const double rolls[] = {0.003, 0.21, -0.6}, sides[] = {38.3, 21.7}, keys[] = {0, 0.12};
+  for (double roll : rolls)
+    for (double side : sides)
+      for (double key : keys)
+        for (int mirror = 0; mirror < 2; ++mirror) {
+          const cv::Point2d ctr(150.37 + 13.1 * roll, 230.81 - 7 * key);
+          const std::array<cv::Point2d, 4> c = quad(ctr, side, roll, key);
+          cv::Mat view = render_tag(5, c, 320, 480, 1), frame(480, 640, CV_8U, cv::Scalar(225));
+          std::array<cv::Point2d, 4> want = c;
+          if (mirror) {
+            cv::flip(view, view, 1);  // what the mirror shows
+            for (cv::Point2d& p : want) p.x = 320 + 319 - p.x;
+          }
+          view.copyTo(frame(cv::Rect(mirror ? 320 : 0, 0, 320, 480)));
+          const auto a = det_on.detect_views(frame, split), b = det_off.detect_views(frame, split);
+          ASSERT_EQ(a.size(), 1u) << roll << " " << side;
+          ASSERT_EQ(b.size(), 1u);
+          EXPECT_EQ(a[0].view, mirror ? TagView::kMirror : TagView::kDirect);
+          EXPECT_TRUE(a[0].refined);
+          EXPECT_FALSE(b[0].refined);
+          const Err e_on = corner_error(a[0].corners, want),
+                    e_off = corner_error(b[0].corners, want);
+          if (std::getenv("CORNER_DEBUG"))
+            std::printf(
+                "roll %.3f side %.1f key %.2f mirror %d: refined %.4f (worst %.4f), "
+                "apriltag %.4f\n",
+                roll, side, key, mirror, e_on.rms, e_on.worst, e_off.rms);
+          ss_on += e_on.rms * e_on.rms, ss_off += e_off.rms * e_off.rms, ++n;
+          worst_on = std::max(worst_on, e_on.worst);
+        }
+  const double rms_on = std::sqrt(ss_on / n), rms_off = std::sqrt(ss_off / n);
+  std::printf("corner RMS over %d tags: refined %.4f px (worst %.4f), apriltag %.4f px\n", n,
+              rms_on, worst_on, rms_off);
+  EXPECT_LT(rms_on, 0.02);  // measured 0.010 (apriltag 0.114)
+  EXPECT_LT(worst_on, 0.07);
+  EXPECT_LT(rms_on, 0.3 * rms_off);
+}
+
+// The encoding gamma must be undone: an sRGB-like image measured as if linear shows its blurred
+// edge pixels too bright, so the edges move to the dark side (black squares look smaller);
+// measured with its gamma it does not.
+TEST(CornerRefine, GammaOfTheImageIsUndone) {
+  const std::array<cv::Point2d, 4> c = quad({160.3, 240.6}, 36, 0.25, 0.05);
+  const cv::Mat img = render_tag(9, c, 320, 480, 2.2);
+  auto outward = [&](double gamma) {
+    std::array<cv::Point2f, 4> q;
+    for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(c[k]) + cv::Point2f(0.3f, -0.2f);  // a start
+    EXPECT_TRUE(refine_tag_corners(linearize(img, gamma), {}, &q));
+    const cv::Point2d ctr = (c[0] + c[1] + c[2] + c[3]) / 4;
+    double o = 0;
+    for (int k = 0; k < 4; ++k)
+      o += (cv::Point2d(q[k]) - c[k]).dot((c[k] - ctr) / cv::norm(c[k] - ctr)) / 4;
+    return o;
+  };
+  const double right = outward(2.2), wrong = outward(1.0);
+  std::printf("outward bias: gamma 2.2 %.4f px, gamma 1 (wrong) %.4f px\n", right, wrong);
+  EXPECT_LT(std::abs(right), 0.03);
+  EXPECT_LT(wrong, -0.1);
+}
+
+TEST(CornerRefine, RefusesBadStartsAndTinyTagsLeavingCornersAlone) {
+  const std::array<cv::Point2d, 4> c = quad({160.3, 240.6}, 36, 0.25, 0);
+  const cv::Mat lin = linearize(render_tag(9, c, 320, 480, 1), 1);
+  std::array<cv::Point2f, 4> q;
+  for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(c[k]) + cv::Point2f(4, 4);  // off by 5.7 px
+  const std::array<cv::Point2f, 4> before = q;
+  EdgeRefineStats st;
+  EXPECT_FALSE(refine_tag_corners(lin, {}, &q, &st));
+  EXPECT_FALSE(st.why_not.empty());
+  EXPECT_EQ(q, before);
+  // Cells under min_cell_px: left alone.
+  const std::array<cv::Point2d, 4> t = quad({100.2, 100.7}, 9, 0.1, 0);
+  for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(t[k]);
+  EXPECT_FALSE(refine_tag_corners(linearize(render_tag(9, t, 320, 480, 1), 1), {}, &q, &st));
+  EXPECT_NE(st.why_not.find("small"), std::string::npos);
+  // A good start converges, with line residuals at the noise-free level.
+  for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(c[k]) + cv::Point2f(0.4f, -0.3f);
+  ASSERT_TRUE(refine_tag_corners(lin, {}, &q, &st)) << st.why_not;
+  EXPECT_GT(st.points_used, 80);
+  EXPECT_LT(st.line_rms_px, 0.03);
+  for (int k = 0; k < 4; ++k) EXPECT_LT(cv::norm(cv::Point2d(q[k]) - c[k]), 0.05) << k;
+}
+
+TEST(CornerRefine, OptionsCheck) {
+  EdgeRefineOptions o;
+  std::string why;
+  EXPECT_TRUE(o.check(&why));
+  o.window_cells = 1.5;
+  EXPECT_FALSE(o.check(&why));
+  EXPECT_NE(why.find("window_cells"), std::string::npos);
+  DetectorOptions d;
+  d.refine_gamma = 0.5;
+  EXPECT_FALSE(d.check(&why));
+  d = {};
+  d.refine.outlier_px = 0;
+  EXPECT_FALSE(d.check(&why));
+}
+
+}  // namespace
+}  // namespace mother::calib

@@ -1,0 +1,84 @@
+// `mother tags` on rendered frames of the calibration fixture: every tag the truth puts fully
+// inside a view (3 px margin), facing its camera (cos ≥ 0.35), is reported in that view with
+// the right id and corners within 1 px of the truth — through the command's --json output, as a
+// user would call it. Skipped (with a message) while the fixture is not rendered.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/calib/fixture_util.hpp"
+
+namespace mother::calib {
+namespace {
+
+const std::string kFix = std::string(MOTHER_SOURCE_DIR) + "/fixtures/";
+// Frames spread over the session (near, far, turned, tilted) where the wing hides no tag.
+// (The truth does not model occlusion: as the head turns, the wing hides the front panel's
+// right column from the camera, or the head hides the wing from the mirror, in ~80 % of the
+// frames; these are the ones where nothing is hidden.)
+const int kFrames[] = {4, 22, 38, 54, 68};
+
+std::string run(const std::string& cmd, int* status) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  *status = pclose(p);
+  return out;
+}
+
+TEST(TagsCommand, FindsEveryVisibleTagOfRenderedFramesInBothViews) {
+  if (!std::filesystem::exists(kFix + "calib.mkv") ||
+      !std::filesystem::exists(kFix + "calib.truth.json"))
+    GTEST_SKIP() << "fixtures/calib.mkv or calib.truth.json not rendered yet";
+  TargetLayout layout;
+  ASSERT_TRUE(TargetLayout::load(kFix + "target.yaml", &layout).ok());
+  std::ifstream f(kFix + "calib.truth.json");
+  const nlohmann::json t = nlohmann::json::parse(f);
+  const Rig rig = testing_util::truth_rig(t);
+  int expected = 0, found = 0, views_seen[2] = {0, 0};
+  double worst = 0;
+  for (int fi : kFrames) {
+    int status = -1;
+    const std::string out = run(std::string(MOTHER_BIN) + " tags " + kFix + "calib.mkv --frame " +
+                                    std::to_string(fi) + " --json",
+                                &status);
+    ASSERT_EQ(status, 0) << out;
+    const nlohmann::json j = nlohmann::json::parse(out);
+    EXPECT_EQ(j["frame"].get<int>(), fi);
+    const auto want = testing_util::visible_tags(t, t["frames"][fi], rig, layout, 3, 0.35);
+    for (const testing_util::VisibleTag& v : want) {
+      // The tags each view is meant to read: the front panel directly, the wing in the mirror
+      // (a front tag seen in the mirror at a slant is often behind the wing).
+      if ((v.view == TagView::kDirect) != (layout.find(v.id)->normal().x() > 0.5)) continue;
+      ++expected;
+      const std::string view = tag_view_name(v.view);
+      bool hit = false;
+      for (const auto& d : j["tags"]) {
+        if (d["view"] != view || d["id"].get<int>() != v.id) continue;
+        hit = true;
+        for (int k = 0; k < 4; ++k)
+          worst = std::max(worst, cv::norm(cv::Point2d(d["corners"][k][0].get<double>(),
+                                                       d["corners"][k][1].get<double>()) -
+                                           v.corners[k]));
+      }
+      found += hit;
+      views_seen[int(v.view)] += hit;
+      EXPECT_TRUE(hit) << "frame " << fi << ": " << view << " tag " << v.id << " (facing "
+                       << v.facing << ") not reported";
+    }
+  }
+  std::printf("tags: %d of %d visible tags reported (direct %d, mirror %d); worst corner %.2f px\n",
+              found, expected, views_seen[0], views_seen[1], worst);
+  EXPECT_GE(views_seen[0], 12);  // the frames really show tags in both views
+  EXPECT_GE(views_seen[1], 8);
+  EXPECT_LT(worst, 1.0);
+}
+
+}  // namespace
+}  // namespace mother::calib

@@ -1,0 +1,33 @@
+// tests/render/render_util.hpp — the corpus fixture for render tests, loaded once per process:
+// the truth-derived model (as `mother build-model fixtures/corpus.truth.json` makes it), its
+// mesh, the truth rig, the truth frames and the decoded frames of the 34 labelled postures.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "model/face_model.hpp"
+#include "model/points.hpp"
+#include "render/face_mesh.hpp"
+#include "render/synth.hpp"
+#include "render/texture.hpp"
+
+namespace mother::render::testing {
+
+struct Corpus {
+  model::FaceModel model;
+  FaceMesh mesh;
+  model::Truth truth;           // rig + frames
+  std::vector<cv::Mat> frames;  // decoded, one per model posture (same order)
+  const model::TruthFrame& truth_of(int posture) const;
+  Eigen::Isometry3d pose_of(int posture) const;
+  CaptureFrame capture_frame(int posture) const;
+};
+
+const Corpus& corpus();  // aborts the test binary when the fixture is missing
+
+// Grey RMS (0–255) between the frame (bilinear at each sample's pixel) and the samples of
+// both views of a synthesis; *count receives the number of samples.
+double sample_rms(const cv::Mat& frame_bgr, const Synthesis& s, int* count = nullptr);
+
+}  // namespace mother::render::testing

@@ -1,0 +1,44 @@
+// tracker/evaluation.hpp — how good a track is: against the simulator's truth, against the
+// best the synthesis can do (oracle) and against doing nothing (neutral), and timing summaries.
+//
+//   tracker::TruthErrors e = tracker::truth_errors(model, result, truth_frame);
+//   // e.points_rmse_mm: the model's 64 points from the fitted parameters and pose vs the truth's
+//   //   camera_from_head · points_in_head, in camera coordinates
+//   tracker::FitState oracle = tracker::oracle_state(model, truth_frame);  // model.fit(truth)
+//   FitStats st = fitter.evaluate(&oracle, /*solve_gain=*/true);           // rms_oracle
+//   tracker::Summary s = tracker::summarise(values);                       // mean, std, p50, p95
+//
+// Pitfalls: the oracle is the best *posture* in 3D (least-squares parameters of the true points
+// at the true pose), not the minimum of the image cost: a fit can land slightly below it.
+#pragma once
+
+#include <vector>
+
+#include "model/face_model.hpp"
+#include "model/points.hpp"
+#include "tracker/fitter.hpp"
+#include "tracker/result.hpp"
+
+namespace mother::tracker {
+
+struct TruthErrors {
+  double points_rmse_mm = 0;  // RMS 3D distance over the 64 points, camera frame
+  double rot_err_deg = 0;     // angle of R_fitᵀ R_true
+  double trans_err_mm = 0;    // |t_fit − t_true| (the head origin: the upper incisors' edge)
+};
+
+TruthErrors truth_errors(const model::FaceModel& model, const model::Params& params,
+                         const Eigen::Isometry3d& camera_from_head, const model::TruthFrame& t);
+
+// The parameters that best fit the frame's true 64 points, at the true pose.
+FitState oracle_state(const model::FaceModel& model, const model::TruthFrame& t);
+// The neutral posture at the true pose.
+FitState neutral_state(const model::TruthFrame& t);
+
+struct Summary {
+  int count = 0;
+  double mean = 0, std = 0, median = 0, p95 = 0, max = 0;
+};
+Summary summarise(std::vector<double> values);  // NaNs ignored
+
+}  // namespace mother::tracker

@@ -1,0 +1,124 @@
+// tracker/fitter.hpp — analysis-by-synthesis of one frame: the unknowns that make the CPU
+// synthesis match the frame in both views (paper §4.1).
+//
+//   tracker::FrameFitter fit(model, mesh, textures, rig, options);   // once (allocates)
+//   tracker::FitState s;                      // params 0 (neutral), pose from the last frame
+//   s.camera_from_head = initial_pose;
+//   for (each frame) {
+//     fit.set_frame(bgr);                     // grey pyramid + gradients, buffers reused
+//     tracker::FitStats st = fit.fit_gn(&s);  // or fit_seed(&s); s is updated in place
+//   }
+//
+// Unknowns θ: the six parameters p, the pose (a rotation ω, radians about camera axes through
+// the face's centre c = T·(mean vertex), then a translation v, mm, applied on the left of
+// camera_from_head — pivoting at the face keeps ω and v nearly independent), and a gain g and
+// offset o per view. Residual of a visible surface sample seen at pixel u in view v:
+//   r = I(u) − (g_v · s + o_v),   s = the synthetic grey level of the sample.
+// Gauss–Newton (fit_gn): ∂r/∂u = ∇I at u; ∂u/∂x_head = Sample::d_px_d_x (through the mirror
+// reflection in the mirror view); x_head = Σ bary_j (mean_j + B_j p) gives ∂/∂p; the pose
+// derivative at x_cam = T x_head, with a = R·(∂r/∂x_head)ᵀ: ∂r/∂v = a, ∂r/∂ω = (x_cam − c) × a.
+// The synthesis (visibility with its z-buffer, blended colours) runs once per pyramid level, at
+// the level's starting state; the LM iterations of the level hold that set of visible samples
+// and their colours and only re-project them (x_head = x0 + B p per sample, the rig's
+// projection): occlusion and blending weights change little within a frame's few steps, and
+// this makes an iteration several times cheaper. The reported RMS comes from a fresh synthesis
+// at the final state. Normal equations: sqrt-Huber-weighted Jacobian rows in float, H = JᵀJ by
+// one matrix product per view. Levenberg–Marquardt
+// with Marquardt's diagonal damping, Huber weights, coarse-to-fine over `levels` (level L:
+// image pyrDown'ed L times, samples 2^L times sparser), early stop on small steps.
+// Dichotomic descent (fit_seed, the paper's baseline): finite-difference gradient of the RMS
+// (with the optimal gain/offset per view in closed form) over the 12 geometric unknowns, a step
+// along it halved until the cost decreases, on the finest level only.
+//
+// Pitfalls: the pose derivative assumes d_px_d_x is w.r.t. the head-frame position, as
+// render/synth.hpp documents. Costs of different levels are not comparable (different samples).
+// Not thread-safe: one fitter per thread.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "calib/rig.hpp"
+#include "model/face_model.hpp"
+#include "render/face_mesh.hpp"
+#include "render/synth.hpp"
+#include "render/texture.hpp"
+#include "tracker/options.hpp"
+
+namespace mother::tracker {
+
+struct FitState {
+  model::Params params = model::Params::Zero();
+  Eigen::Isometry3d camera_from_head = Eigen::Isometry3d::Identity();
+  std::array<double, 2> gain{1, 1}, offset{0, 0};
+};
+
+struct FitStats {
+  std::array<double, 2> rms_view{0, 0};  // plain RMS per view at the final state, grey levels
+  double rms = 0;                        // both views jointly
+  std::array<int, 2> samples{0, 0};      // visible samples per view at the final state
+  int iterations = 0;                    // synthesis runs (gn) or cost evaluations (seed)
+  bool converged = false;
+};
+
+class FrameFitter {
+ public:
+  // All references must outlive the fitter. Options are checked by the caller.
+  FrameFitter(const model::FaceModel& model, const render::FaceMesh& mesh,
+              const render::TextureSet& textures, const calib::Rig& rig,
+              const TrackOptions& options);
+  ~FrameFitter();
+  FrameFitter(const FrameFitter&) = delete;
+  FrameFitter& operator=(const FrameFitter&) = delete;
+
+  // The frame to fit (CV_8UC3 BGR, rig-sized): builds the grey pyramid and its gradients.
+  void set_frame(const cv::Mat& bgr);
+  FitStats fit_gn(FitState* s);
+  FitStats fit_seed(FitState* s);
+  // The error of a given geometry on the finest level; solve_gain: gain/offset per view by
+  // least squares first (written into *s), else *s's own.
+  FitStats evaluate(FitState* s, bool solve_gain);
+  // As fit_gn but only the coarsest `level` (0 = finest) and without changing levels: used by
+  // the recovery's pose search to score candidates cheaply. Returns the robust mean cost.
+  double coarse_cost(const FitState& s, int level);
+  int levels() const { return int(levels_.size()); }
+  // For tests: the robust mean cost (with s's gain/offset) and its analytic gradient over the
+  // 16 unknowns (p, ω, v, g_d, o_d, g_m, o_m) at one level.
+  double robust_cost(const FitState& s, int level, Eigen::Matrix<double, 16, 1>* gradient);
+
+ private:
+  struct Level;
+  struct Normal;
+  struct Rows;
+  // Accumulates cost and normal equations at s over the level's samples: resynthesise runs the
+  // synthesis at s first (visibility, colours); otherwise the last synthesis' samples are
+  // re-projected at s with their colours held (cheap: no z-buffer, no blending).
+  void accumulate(int level, const FitState& s, Normal* n, bool need_jacobian,
+                  bool resynthesise = true);
+  void solve_gain_offset(int level, FitState* s);
+  double seed_cost(FitState* s, int* evals);
+
+  const model::FaceModel& model_;
+  const render::FaceMesh& mesh_;
+  const calib::Rig& rig_;
+  TrackOptions options_;
+  std::vector<float> basis_;  // vertex_basis as float, row-major 3V × 6
+  std::vector<float> mean_;   // vertex_mean as float, 3V
+  std::vector<std::unique_ptr<Level>> levels_;
+  std::unique_ptr<Normal> cur_, cand_;
+  std::unique_ptr<Rows> rows_;
+  cv::Mat grey8_;
+  Eigen::Vector3d pivot_in_head_ = Eigen::Vector3d::Zero();  // mean mesh vertex
+};
+
+// A rotation ω (radians, camera axes) about `pivot` (camera frame, mm) then a translation v,
+// applied on the left: x ↦ pivot + R(ω)(T x − pivot) + v.
+Eigen::Isometry3d apply_twist(const Eigen::Vector3d& omega, const Eigen::Vector3d& v,
+                              const Eigen::Isometry3d& T,
+                              const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero());
+
+}  // namespace mother::tracker

@@ -1,0 +1,178 @@
+#include "tracker/frame_tracker.hpp"
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+
+namespace mother::tracker {
+
+bool texture_pose(const render::Texture& t, const calib::Rig& rig, Eigen::Isometry3d* pose) {
+  const auto& d = t.views[0];
+  const auto& m = t.views[1];
+  std::vector<Eigen::Vector3d> head, cam;
+  for (size_t i = 0; i < t.vertices.size() && i < d.uv.size() && i < m.uv.size(); ++i) {
+    if (!d.uv[i].allFinite() || !m.uv[i].allFinite()) continue;
+    const cv::Point2d pd(d.uv[i].x() + d.origin.x, d.uv[i].y() + d.origin.y);
+    const cv::Point2d pm(m.uv[i].x() + m.origin.x, m.uv[i].y() + m.origin.y);
+    const calib::Rig::Triangulation tr = rig.triangulate(pd, pm);
+    if (!tr.ok || tr.residual_px > 3) continue;
+    head.push_back(t.vertices[i].cast<double>());
+    cam.push_back(tr.x_in_camera);
+  }
+  if (head.size() < 6) return false;
+  Eigen::Matrix3Xd A(3, head.size()), B(3, head.size());
+  for (size_t i = 0; i < head.size(); ++i)
+    A.col(Eigen::Index(i)) = head[i], B.col(Eigen::Index(i)) = cam[i];
+  const Eigen::Matrix4d T = Eigen::umeyama(A, B, false);
+  pose->matrix() = T;
+  return true;
+}
+
+FrameTracker::FrameTracker(const model::FaceModel& model, const render::FaceMesh& mesh,
+                           const render::TextureSet& textures, const calib::Rig& rig,
+                           const TrackOptions& options)
+    : model_(model), rig_(rig), options_(options), fitter_(model, mesh, textures, rig, options) {
+  if (options.use_face_detector) locator_.load();  // without cascades: last good pose only
+  // Default start: the neutral texture's training pose (the speaker sits in the same rig).
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(0, 0, 500);
+  if (!textures.textures.empty()) texture_pose(textures.textures[0], rig, &pose);
+  last_good_.camera_from_head = pose;
+  state_ = last_good_;
+  // Until learned, the anchor is the centroid of the mean beads.
+  const model::PointSet mean = model.points(model::Params::Zero());
+  int n = 0;
+  for (int i = 0; i < model::kBeads; ++i)
+    if (mean.valid[i]) anchor_in_head_ += mean.x[i], ++n;
+  if (n) anchor_in_head_ /= n;
+}
+
+void FrameTracker::set_initial_pose(const Eigen::Isometry3d& camera_from_head) {
+  last_good_ = FitState();
+  last_good_.camera_from_head = camera_from_head;
+  state_ = last_good_;
+  lost_ = false;
+  first_ = false;
+  bad_run_ = 0;
+}
+
+void FrameTracker::reset() {
+  lost_ = true;
+  bad_run_ = 0;
+}
+
+bool FrameTracker::is_bad(const FitStats& st) const {
+  if (!std::isfinite(st.rms) || st.rms > options_.lost_rms) return true;
+  if (st.samples[0] + st.samples[1] < options_.min_samples) return true;
+  if (state_.params.cwiseAbs().maxCoeff() > options_.max_abs_param) return true;
+  for (int v = 0; v < 2; ++v)
+    if (st.samples[v] > 0 && !(state_.gain[v] > 0.5 && state_.gain[v] < 2.0)) return true;
+  return false;
+}
+
+void FrameTracker::reinitialise(const cv::Mat& bgr) {
+  std::vector<Eigen::Isometry3d> bases = {last_good_.camera_from_head};
+  if (locator_.loaded()) {
+    const FaceLocator::Detection d = locator_.detect(bgr, rig_, width_times_depth_);
+    if (d.has_point) {
+      Eigen::Isometry3d p = last_good_.camera_from_head;
+      p.translation() = d.point_in_camera - p.linear() * anchor_in_head_;
+      bases.push_back(p);
+    }
+  }
+  // Candidates: each base, turned a little about the head's vertical axis and nodded.
+  const int level = fitter_.levels() - 1;
+  FitState best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (const Eigen::Isometry3d& base : bases) {
+    const Eigen::Vector3d up = base.linear().col(2), side = base.linear().col(1);
+    for (double yaw : {0.0, -12.0, 12.0})
+      for (double pitch : {0.0, -8.0, 8.0}) {
+        FitState c;
+        const Eigen::Matrix3d turn =
+            (Eigen::AngleAxisd(yaw * M_PI / 180, up) * Eigen::AngleAxisd(pitch * M_PI / 180, side))
+                .toRotationMatrix();
+        // Turn about the anchor (the face's centre) so it stays where it was found.
+        const Eigen::Vector3d a = base * anchor_in_head_;
+        c.camera_from_head.linear() = turn * base.linear();
+        c.camera_from_head.translation() = a - c.camera_from_head.linear() * anchor_in_head_;
+        const double cost = fitter_.coarse_cost(c, level);
+        if (cost < best_cost) best_cost = cost, best = c;
+      }
+  }
+  if (!std::isfinite(best_cost)) best.camera_from_head = last_good_.camera_from_head;
+  state_ = best;  // params neutral, gain 1, offset 0
+}
+
+void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  fitter_.set_frame(bgr);
+  const bool was_lost = lost_;
+  if (lost_) reinitialise(bgr);
+  FitStats st =
+      options_.method == Method::kSeed ? fitter_.fit_seed(&state_) : fitter_.fit_gn(&state_);
+  const bool bad = is_bad(st);
+  bad_run_ = bad ? bad_run_ + 1 : 0;
+  TrackStatus status = TrackStatus::kTracking;
+  if (was_lost) {
+    if (!bad) {
+      lost_ = false;
+      status = first_ ? TrackStatus::kTracking : TrackStatus::kRecovered;
+    } else {
+      status = TrackStatus::kLost;
+    }
+  } else if (bad_run_ >= options_.lost_after) {
+    lost_ = true;
+    status = TrackStatus::kLost;
+  }
+  first_ = false;
+  if (!bad) {
+    last_good_ = state_;
+    // Learn the detector's anchor once in a while on good frames (costs a detection).
+    if (locator_.loaded() && (!anchor_known_ || ++frames_since_anchor_ > 250)) {
+      frames_since_anchor_ = 0;
+      const FaceLocator::Detection d = locator_.detect(bgr, rig_, width_times_depth_);
+      if (d.has_point && d.direct) {
+        const Eigen::Vector3d c = state_.camera_from_head * anchor_in_head_;
+        // Depth of the face centre times the box width: depth from a box alone next time.
+        width_times_depth_ = d.direct_box.width * c.z();
+        if (d.mirror) anchor_in_head_ = state_.camera_from_head.inverse() * d.point_in_camera;
+        anchor_known_ = true;
+      }
+    }
+  } else if (state_.params.cwiseAbs().maxCoeff() > options_.max_abs_param ||
+             !state_.camera_from_head.matrix().allFinite()) {
+    state_ = last_good_;  // never carry an implausible posture into the next frame
+    state_.params.setZero();
+  }
+  for (int v = 0; v < 2; ++v) state_.gain[v] = std::clamp(state_.gain[v], 0.2, 5.0);
+
+  r->params = state_.params;
+  r->camera_from_head = state_.camera_from_head;
+  if (options_.smooth) {
+    const double a = options_.smooth_alpha;
+    if (!have_smooth_ || status != TrackStatus::kTracking) {
+      smooth_params_ = state_.params, smooth_pose_ = state_.camera_from_head;
+      have_smooth_ = true;
+    } else {
+      smooth_params_ = a * state_.params + (1 - a) * smooth_params_;
+      const Eigen::Quaterniond q0(smooth_pose_.linear()), q1(state_.camera_from_head.linear());
+      smooth_pose_.linear() = q0.slerp(a, q1).toRotationMatrix();
+      smooth_pose_.translation() =
+          a * state_.camera_from_head.translation() + (1 - a) * smooth_pose_.translation();
+    }
+    r->params = smooth_params_;
+    r->camera_from_head = smooth_pose_;
+  }
+  r->rms_view = st.rms_view;
+  r->rms = st.rms;
+  r->samples = st.samples;
+  r->gain = state_.gain;
+  r->offset = state_.offset;
+  r->iterations = st.iterations;
+  r->status = status;
+  r->fit_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace mother::tracker

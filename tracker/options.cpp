@@ -1,0 +1,39 @@
+#include "tracker/options.hpp"
+
+namespace mother::tracker {
+
+const char* method_name(Method m) { return m == Method::kSeed ? "seed" : "gn"; }
+
+bool parse_method(const std::string& s, Method* m) {
+  if (s == "gn") return *m = Method::kGaussNewton, true;
+  if (s == "seed") return *m = Method::kSeed, true;
+  return false;
+}
+
+bool TrackOptions::check(std::string* why) const {
+  auto bad = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (textures < 1 || textures > 5) return bad("textures must be 1..5");
+  if (levels < 1 || levels > 5) return bad("levels must be 1..5");
+  if (!(sample_spacing_px >= 0.5 && sample_spacing_px <= 8))
+    return bad("sample_spacing_px must be in [0.5, 8]");
+  if (max_iterations < 1 || max_iterations > 100) return bad("max_iterations must be 1..100");
+  if (!(huber_delta > 0)) return bad("huber_delta must be > 0");
+  if (!(param_prior >= 0)) return bad("param_prior must be >= 0");
+  if (!(stop_param > 0 && stop_rot_deg > 0 && stop_trans_mm > 0))
+    return bad("stop thresholds must be > 0");
+  if (!(seed_step_param > 0 && seed_step_rot_deg > 0 && seed_step_trans_mm > 0))
+    return bad("seed steps must be > 0");
+  if (seed_halvings < 1 || seed_halvings > 20) return bad("seed_halvings must be 1..20");
+  if (seed_max_evaluations < 10) return bad("seed_max_evaluations must be >= 10");
+  if (!(lost_rms > 0)) return bad("lost_rms must be > 0");
+  if (lost_after < 1) return bad("lost_after must be >= 1");
+  if (!(max_abs_param > 0)) return bad("max_abs_param must be > 0");
+  if (min_samples < 1) return bad("min_samples must be >= 1");
+  if (!(smooth_alpha > 0 && smooth_alpha <= 1)) return bad("smooth_alpha must be in (0, 1]");
+  return true;
+}
+
+}  // namespace mother::tracker

@@ -1,0 +1,67 @@
+// tracker/options.hpp — how the tracker fits each frame (method, pyramid, robustness, loss).
+//
+//   tracker::TrackOptions opt;               // defaults: Gauss–Newton, 3 levels, Huber
+//   opt.method = tracker::Method::kSeed;     // the paper's dichotomic descent (baseline)
+//   std::string why;
+//   if (!opt.check(&why)) die(why);
+//
+// Unknowns per frame: the six articulatory parameters, the head pose (3 rotations, 3
+// translations) and a gain + offset per view. The cost is the RMS grey difference between the
+// synthesis (render::Synthesizer) and the frame over the samples of the projected face in both
+// views jointly.
+//
+// Pitfalls: thresholds are in grey levels (0–255) and parameters in corpus standard deviations;
+// `lost_rms` must sit well above the tracking error of a good fit (≈ 10–15) and below the error
+// of a face that is not there (≈ 40+), or loss detection will fire on good frames or never.
+#pragma once
+
+#include <string>
+
+namespace mother::tracker {
+
+enum class Method { kGaussNewton, kSeed };
+const char* method_name(Method m);                   // "gn", "seed"
+bool parse_method(const std::string& s, Method* m);  // "gn" | "seed"
+
+struct TrackOptions {
+  Method method = Method::kGaussNewton;  // gn: the fast second-order fit; seed: the paper's
+  int textures = 5;                      // textures blended by the synthesis, 1..5 (1 = faster)
+
+  // --- Gauss–Newton / Levenberg–Marquardt (method gn)
+  int levels = 3;                // pyramid levels, 1..5; level L halves the image L times
+  double sample_spacing_px = 3;  // finest level's surface sample spacing, pixels (0.5–8);
+                                 // level L uses spacing · 2^L (fewer samples, coarse first);
+                                 // 2: 2.2× the samples, ~2.5× slower, no more accurate; 4 loses
+                                 // track on the fixture (too few samples at the coarsest level)
+  int max_iterations = 8;        // LM iterations per level, 1..100 (4: 1.3× faster but the
+                                 // lip closure of [p] is under-fitted)
+  double huber_delta = 10;       // Huber threshold on a residual, grey levels (> 0): larger
+                                 // residuals (specular spots, occlusions) count linearly
+  double param_prior = 0.5;      // weight of a zero-mean prior on the six parameters, per
+                                 // sample, ≥ 0 (keeps unobservable directions at neutral)
+  double stop_param = 0.005;     // convergence: largest parameter step below this (SDs) ...
+  double stop_rot_deg = 0.005;   // ... and rotation step below this (degrees) ...
+  double stop_trans_mm = 0.01;   // ... and translation step below this (mm)
+
+  // --- dichotomic descent (method seed)
+  double seed_step_param = 0.5;    // initial step per parameter, SDs (> 0)
+  double seed_step_rot_deg = 1.0;  // initial rotation step, degrees (> 0)
+  double seed_step_trans_mm = 2;   // initial translation step, mm (> 0)
+  int seed_halvings = 6;           // how many times the steps halve before stopping, 1..20
+  int seed_max_evaluations = 400;  // cost evaluations per frame at most, ≥ 10
+
+  // --- loss of track and recovery
+  double lost_rms = 35;           // a frame is bad when its RMS is above this (grey levels)
+  int lost_after = 3;             // consecutive bad frames before the track is declared lost, ≥ 1
+  double max_abs_param = 5;       // a parameter beyond ±this SDs is implausible (bad at once)
+  int min_samples = 200;          // fewer visible samples than this: the face is not there
+  bool use_face_detector = true;  // Haar cascades re-initialise the head position on loss
+
+  // --- output
+  bool smooth = false;        // exponential smoothing of the published values (off: raw fit)
+  double smooth_alpha = 0.5;  // weight of the new value, (0, 1]
+
+  bool check(std::string* why) const;
+};
+
+}  // namespace mother::tracker

@@ -1,0 +1,54 @@
+// tracker/writers.hpp — the tracker's file outputs: CSV and JSON lines, one row per frame.
+//
+//   tracker::CsvWriter csv;
+//   capture::Status s = csv.open("track.csv");   // writes the header
+//   csv.write(result);                           // one row
+//   s = csv.close();                             // flushes; reports write errors
+//
+// CSV columns (exactly): frame, sequence, timestamp_us, the six parameters by name
+// (model::parameter_names()), rx, ry, rz (deg, XYZ Euler of camera_from_head), tx, ty, tz (mm),
+// rms_direct, rms_mirror, rms, iterations, status, latency_us.
+// JSON lines: one object per frame with the same keys plus "params" as a name → value object.
+// Pitfalls: write errors are sticky and reported by close(); numbers are printed with enough
+// digits to round-trip a fit (6 significant digits for grey levels, 0.0001 for parameters).
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "capture/status.hpp"
+#include "tracker/result.hpp"
+
+namespace mother::tracker {
+
+// The CSV header's column names, in order.
+const std::vector<std::string>& csv_columns();
+
+class CsvWriter {
+ public:
+  ~CsvWriter();
+  capture::Status open(const std::string& path);
+  void write(const TrackResult& r);
+  capture::Status close();
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::string path_;
+  bool failed_ = false;
+};
+
+class JsonlWriter {
+ public:
+  ~JsonlWriter();
+  capture::Status open(const std::string& path);
+  void write(const TrackResult& r);
+  capture::Status close();
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::string path_;
+  bool failed_ = false;
+};
+
+}  // namespace mother::tracker
