@@ -233,7 +233,9 @@ void setup(CLI::App& root, apps::Runner* run_out) {
   c->add_option("--calib-rec", a->calib_rec,
                 "Calibration recording: bead reference (recording input)");
   c->add_option("--layout", a->layout, "Target layout YAML (with --calib-rec)");
-  c->add_option("--names-from", a->names_from, "Truth JSON whose first posture names the beads");
+  c->add_option("--names-from", a->names_from,
+                "Truth JSON whose first posture names the beads and is the chart: generic lip "
+                "shape, chin beads for LT, fill for points never measured");
   c->add_flag("--no-loo", a->no_loo, "Skip the leave-one-out figure");
   *run_out = [a] { return run(*a); };
 }

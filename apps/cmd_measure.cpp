@@ -100,7 +100,9 @@ void setup(CLI::App& root, apps::Runner* run_out) {
   c->add_option("--layout", a->layout, "Target layout YAML (with --calib-rec)");
   c->add_option("--head-beads", a->head_beads, "Bead reference file (instead of --calib-rec)");
   c->add_option("--write-head-beads", a->write_head_beads, "Save the bead reference found");
-  c->add_option("--names-from", a->names_from, "Truth JSON whose first posture names the beads");
+  c->add_option("--names-from", a->names_from,
+                "Truth JSON whose first posture names the beads and is the chart: generic lip "
+                "shape, chin beads for LT, fill for points never measured");
   c->add_option("--truth", a->truth, "Truth JSON: print the RMS error of the measured points");
   *run_out = [a] { return run(*a); };
 }

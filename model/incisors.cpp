@@ -45,7 +45,7 @@ bool jaw_chart_from(const PointSet& chart, const std::vector<bool>& rigid, const
   return true;
 }
 
-bool predict_lt_from_chin(const JawChart& c, const PointSet& f, Eigen::Vector3d* lt) {
+bool jaw_from_chin(const JawChart& c, const PointSet& f, Eigen::Matrix4d* frame_from_chart) {
   // The mandible moves in the mid-sagittal plane (a rotation about the condyle axis, parallel
   // to y, plus a translation in x, z): a 2D rigid fit on the chin beads' (x, z). A 3D fit on
   // beads all on one side of the face leaves the roll and y badly determined.
@@ -62,11 +62,21 @@ bool predict_lt_from_chin(const JawChart& c, const PointSet& f, Eigen::Vector3d*
     const Eigen::Vector2d p = a[i] - ca, q = b[i] - cb;
     sc += p.dot(q), ss += p.x() * q.y() - p.y() * q.x();
   }
-  const double th = std::atan2(ss, sc);
-  const Eigen::Vector2d l(c.lt.x(), c.lt.z()), d = l - ca;
-  const Eigen::Vector2d r(std::cos(th) * d.x() - std::sin(th) * d.y(),
-                          std::sin(th) * d.x() + std::cos(th) * d.y());
-  *lt = Eigen::Vector3d(cb.x() + r.x(), c.lt.y(), cb.y() + r.y());
+  const double th = std::atan2(ss, sc), co = std::cos(th), si = std::sin(th);
+  // (x, z) → R (x, z) + t, written as a 3D transform leaving y alone.
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T(0, 0) = co, T(0, 2) = -si, T(2, 0) = si, T(2, 2) = co;
+  const Eigen::Vector2d t =
+      cb - Eigen::Vector2d(co * ca.x() - si * ca.y(), si * ca.x() + co * ca.y());
+  T(0, 3) = t.x(), T(2, 3) = t.y();
+  *frame_from_chart = T;
+  return true;
+}
+
+bool predict_lt_from_chin(const JawChart& c, const PointSet& f, Eigen::Vector3d* lt) {
+  Eigen::Matrix4d T;
+  if (!jaw_from_chin(c, f, &T)) return false;
+  *lt = T.topLeftCorner<3, 3>() * c.lt + T.topRightCorner<3, 1>();
   return true;
 }
 

@@ -53,6 +53,9 @@ struct JawChart {
 bool jaw_chart_from(const PointSet& chart, const std::vector<bool>& rigid,
                     const IncisorOptions& options, JawChart* out);
 
+// The jaw's motion from the chart to the frame (rotation about y, translation in x, z) from the
+// chin beads; false with fewer than 3 chin beads measured.
+bool jaw_from_chin(const JawChart& chart, const PointSet& frame, Eigen::Matrix4d* frame_from_chart);
 // LT carried by the chin beads' rigid motion; false with fewer than 3 chin beads measured.
 bool predict_lt_from_chin(const JawChart& chart, const PointSet& frame, Eigen::Vector3d* lt);
 

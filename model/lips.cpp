@@ -95,6 +95,11 @@ bool lip_chart_from(const PointSet& chart, LipChart* out) {
   return true;
 }
 
+bool lip_is_upper(int i) {
+  return (i >= 2 && i <= 8) || (i >= 14 && i <= 18) || (i >= 24 && i <= 26);
+}
+bool lip_is_lower(int i) { return (i >= 9 && i <= 13) || (i >= 19 && i <= 23) || i >= 27; }
+
 double blueness(const cv::Vec3b& p) {
   const double b = p[0], g = p[1], r = p[2];
   return (b - std::max(r, g)) / (r + g + b + 1);
@@ -252,8 +257,7 @@ bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& 
   if (!shift_of(25, &m.shift_upper_mm) || !shift_of(28, &m.shift_lower_mm))
     return fail(why, "lip profile not found in the mirror view");
   for (int i = 0; i < kLipPoints; ++i) {
-    const bool upper = (i >= 2 && i <= 8) || (i >= 14 && i <= 18) || (i >= 24 && i <= 26);
-    const bool lower = (i >= 9 && i <= 13) || (i >= 19 && i <= 23) || i >= 27;
+    const bool upper = lip_is_upper(i), lower = lip_is_lower(i);
     const double s = upper   ? m.shift_upper_mm
                      : lower ? m.shift_lower_mm
                              : 0.5 * (m.shift_upper_mm + m.shift_lower_mm);

@@ -59,6 +59,11 @@ struct LipMeasurement {
   bool open = false;  // two blue runs at the midline (lips apart)
 };
 
+// Lip point i (0..29 = L01..L30) on the lower lip (L10..L14, L20..L24, L28..L30), the upper
+// (L03..L09, L15..L19, L25..L27); the corners L01, L02 are neither.
+bool lip_is_lower(int i);
+bool lip_is_upper(int i);
+
 // Shading-robust blueness of a BGR pixel.
 double blueness(const cv::Vec3b& bgr);
 

@@ -481,7 +481,15 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       // bite plate (target_from_head), so in the head frame it is known exactly.
       mf.points.set(kUT, Eigen::Vector3d::Zero());
       LipMeasurement lm;
-      if (lips_on && fit_lips(bgr, rig, cfh, lip_chart, lo, &lm)) {
+      // The lower lip rides on the jaw: the chart's lower lip is carried by the jaw's motion
+      // (from the chin beads) before the fit, so its shape turns with the mandible.
+      LipChart chart_here = lip_chart;
+      Eigen::Matrix4d jaw;
+      if (jaw_on && jaw_from_chin(jaw_chart, mf.points, &jaw))
+        for (int i = 0; i < kLipPoints; ++i)
+          if (lip_is_lower(i))
+            chart_here[i] = jaw.topLeftCorner<3, 3>() * lip_chart[i] + jaw.topRightCorner<3, 1>();
+      if (lips_on && fit_lips(bgr, rig, cfh, chart_here, lo, &lm)) {
         ++lips_fitted;
         for (int i = 0; i < kLipPoints; ++i) mf.points.set(kFirstLip + i, lm.x[i]);
         lip_px = lm.direct_px, have_lip_px = true;

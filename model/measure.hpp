@@ -32,7 +32,8 @@
 // Lips (model/lips.hpp) and LT (model/incisors.hpp) are measured when the reference carries a
 // chart posture: the chart's lips are the generic lip model, its chin beads carry LT; LT where
 // the teeth do not show is the chin prediction corrected by the affine predictor learned on the
-// frames where they do. Pitfalls: the beads
+// frames where they do; the chart's lower lip is carried by the jaw's motion (from the chin
+// beads) before the lip fit. Pitfalls: the beads
 // must be the same in the calibration and corpus sessions (a bead's centre sits one radius off
 // the skin). The chart must be a single posture, not a mix: the drift assumes it.
 #pragma once

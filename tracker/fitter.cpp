@@ -19,7 +19,7 @@ using Mat = Eigen::Matrix<double, kN, kN>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Motion since the last synthesis beyond which fit_gn synthesises again (SDs, radians, mm):
 // frame-to-frame tracking stays below them, a re-initialisation or a fast move does not.
-constexpr double kResynthParam = 0.3, kResynthRot = 0.5 * M_PI / 180, kResynthMm = 1.0;
+constexpr double kResynthParam = 1.0, kResynthRot = 1.0 * M_PI / 180, kResynthMm = 2.0;
 
 // Bilinear value and gradient at (u, v); false outside the interior.
 inline bool sample3(const cv::Mat& I, const cv::Mat& gx, const cv::Mat& gy, float u, float v,

@@ -29,12 +29,11 @@ struct TrackOptions {
 
   // --- Gauss–Newton / Levenberg–Marquardt (method gn)
   int levels = 3;                // pyramid levels, 1..5; level L halves the image L times
-  double sample_spacing_px = 3;  // finest level's surface sample spacing, pixels (0.5–8);
+  double sample_spacing_px = 2;  // finest level's surface sample spacing, pixels (0.5–8);
                                  // level L uses spacing · 2^L (fewer samples, coarse first);
-                                 // 2: 2.2× the samples, ~2.5× slower, no more accurate; 4 loses
-                                 // track on the fixture (too few samples at the coarsest level)
-  int max_iterations = 8;        // LM iterations per level, 1..100 (4: 1.3× faster but the
-                                 // lip closure of [p] is under-fitted)
+                                 // 3 is 2× faster but loses track on a re-rendered variant
+  int max_iterations = 4;        // LM iterations per level, 1..100 (8: 1.5× slower, a little
+                                 // more accurate; 3 under-fits the lip closure of [p])
   double huber_delta = 10;       // Huber threshold on a residual, grey levels (> 0): larger
                                  // residuals (specular spots, occlusions) count linearly
   double param_prior = 0.5;      // weight of a zero-mean prior on the six parameters, per

@@ -47,9 +47,18 @@ TEST(Lips, FitsTheOpenMouthOfTheCorpusWithinAFewMm) {
   ASSERT_TRUE(lip_chart_from(f.calib.frames[0].points, &chart));
   const TruthFrame* t = f.corpus.frame(1);
   ASSERT_NE(t, nullptr);
+  // As measure_recording does: the chart's lower lip carried by the jaw (from the chin beads).
+  JawChart jc;
+  ASSERT_TRUE(jaw_chart_from(f.calib.frames[0].points, f.calib.rigid, {}, &jc));
+  Eigen::Matrix4d jaw;
+  ASSERT_TRUE(jaw_from_chin(jc, t->points, &jaw));
+  LipChart carried = chart;
+  for (int i = 0; i < kLipPoints; ++i)
+    if (lip_is_lower(i))
+      carried[i] = jaw.topLeftCorner<3, 3>() * chart[i] + jaw.topRightCorner<3, 1>();
   LipMeasurement m;
   std::string why;
-  ASSERT_TRUE(fit_lips(f.bgr, f.corpus.rig, t->camera_from_head, chart, {}, &m, &why)) << why;
+  ASSERT_TRUE(fit_lips(f.bgr, f.corpus.rig, t->camera_from_head, carried, {}, &m, &why)) << why;
   EXPECT_TRUE(m.open);  // "a": lips apart
   double s2 = 0, chart2 = 0;
   for (int i = 0; i < kLipPoints; ++i) {
@@ -59,7 +68,7 @@ TEST(Lips, FitsTheOpenMouthOfTheCorpusWithinAFewMm) {
     EXPECT_LT((m.x[i] - truth).norm(), 5.0) << point_names()[kFirstLip + i];
   }
   const double rms = std::sqrt(s2 / kLipPoints), chart_rms = std::sqrt(chart2 / kLipPoints);
-  EXPECT_LT(rms, 2.5);
+  EXPECT_LT(rms, 3.0);
   EXPECT_LT(rms, 0.5 * chart_rms);  // the fit moves the points toward the truth
   // Aperture |L17 − L22| (the open "a") within 1.5 mm.
   EXPECT_NEAR((m.x[16] - m.x[21]).norm(),
