@@ -239,7 +239,7 @@ Status load_truth(const std::string& path, Truth* out) {
   return Status::Ok();
 }
 
-bool Labels::check(std::string* why) const {
+bool Labels::check(std::string* why, bool unique_names) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
     return false;
@@ -254,7 +254,8 @@ bool Labels::check(std::string* why) const {
       return fail("segment '" + s.name + "': ends after the last frame");
     if (s.center >= 0 && (s.center < s.first_frame || s.center > s.last_frame))
       return fail("segment '" + s.name + "': center outside its range");
-    if (!names.insert(s.name).second) return fail("posture '" + s.name + "' labelled twice");
+    if (unique_names && !names.insert(s.name).second)
+      return fail("posture '" + s.name + "' labelled twice");
     ranges.push_back({s.first_frame, s.last_frame});
   }
   std::sort(ranges.begin(), ranges.end());
@@ -263,7 +264,7 @@ bool Labels::check(std::string* why) const {
   return true;
 }
 
-Status load_labels(const std::string& path, Labels* out) {
+Status load_labels(const std::string& path, Labels* out, bool unique_names) {
   Labels l;
   try {
     YAML::Node root = YAML::LoadFile(path);
@@ -286,7 +287,7 @@ Status load_labels(const std::string& path, Labels* out) {
     return bad(path + ": " + e.what());
   }
   std::string why;
-  if (!l.check(&why)) return bad(path + ": inconsistent labels: " + why);
+  if (!l.check(&why, unique_names)) return bad(path + ": inconsistent labels: " + why);
   *out = std::move(l);
   return Status::Ok();
 }

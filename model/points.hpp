@@ -103,10 +103,11 @@ struct Labels {
   int frames = 0;
   std::vector<Segment> segments;
   // Non-empty names, first ≤ center ≤ last, ranges inside [0, frames) when frames > 0, no
-  // overlaps, no duplicate names: "inconsistent labels" otherwise.
-  bool check(std::string* why) const;
+  // overlaps, and — for a corpus, where each segment is a posture — no duplicate names
+  // ("inconsistent labels" otherwise). Utterance labels repeat phonemes: unique_names = false.
+  bool check(std::string* why, bool unique_names = true) const;
 };
-capture::Status load_labels(const std::string& path, Labels* labels);
+capture::Status load_labels(const std::string& path, Labels* labels, bool unique_names = true);
 capture::Status save_labels(const std::string& path, const Labels& labels);
 
 // RMS of 3D distances between a and b over points valid in both and selected by `group`

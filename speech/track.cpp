@@ -1,7 +1,5 @@
 #include "speech/track.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -182,40 +180,7 @@ capture::Status load_track_or_truth(const std::string& path, const model::FaceMo
 }
 
 capture::Status load_speech_labels(const std::string& path, model::Labels* out) {
-  auto bad = [&](const std::string& m) {
-    return capture::Status::Error(capture::Status::kBadInput, path + ": " + m);
-  };
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    return capture::Status::Errno(ENOENT, path);
-  } catch (const YAML::Exception& e) {
-    return bad(e.what());
-  }
-  model::Labels l;
-  try {
-    l.scene = root["scene"].as<std::string>("");
-    l.fps = root["fps"].as<double>(25);
-    l.frames = root["frames"].as<int>(0);
-    if (!(l.fps > 0)) return bad("fps must be > 0");
-    if (!root["segments"] || !root["segments"].IsSequence()) return bad("no segments list");
-    for (const auto& n : root["segments"]) {
-      model::Segment g;
-      g.name = n["name"].as<std::string>();
-      g.first_frame = n["first_frame"].as<int>();
-      g.last_frame = n["last_frame"].as<int>();
-      g.center = n["center"].as<int>(-1);
-      if (g.name.empty() || g.first_frame < 0 || g.last_frame < g.first_frame)
-        return bad("segment '" + g.name + "' at frame " + std::to_string(g.first_frame) +
-                   ": empty name or bad frame range");
-      l.segments.push_back(g);
-    }
-  } catch (const YAML::Exception& e) {
-    return bad(e.what());
-  }
-  *out = std::move(l);
-  return capture::Status::Ok();
+  return model::load_labels(path, out, /*unique_names=*/false);
 }
 
 }  // namespace mother::speech

@@ -60,8 +60,8 @@ capture::Status load_track_or_truth(const std::string& path, const model::FaceMo
                                     double fps, Track* track);
 
 // The labels YAML of a speech recording (sim/truth.hpp's layout: {scene, fps, frames,
-// segments: [{name, first_frame, last_frame, center?}]}). Unlike model::load_labels() it
-// accepts repeated names (phonemes recur); it refuses negative or inverted ranges.
+// segments: [{name, first_frame, last_frame, center?}]}): model::load_labels() with repeated
+// names allowed (phonemes recur).
 capture::Status load_speech_labels(const std::string& path, model::Labels* labels);
 
 // XYZ Euler angles (deg) of a rotation, R = Rx·Ry·Rz (the tracker's convention).

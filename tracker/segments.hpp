@@ -4,10 +4,8 @@
 //   double fps = 25;
 //   capture::Status s = tracker::load_segments("apa-ipi-upu.labels.yaml", &segs, &fps);
 //
-// model::load_labels() is for posture corpora and refuses a name that appears twice; a
-// tracked utterance repeats phonemes ([a] p [a]), so the tracker reads the `segments:` list of
-// the same file itself: `- {name: "a", first_frame: 20, last_frame: 25, center: 22}` per line.
-// Pitfalls: only the flow-map one-line form the simulator and record-corpus write is read.
+// A thin view of model::load_labels() with repeated names allowed: a tracked utterance repeats
+// phonemes ([a] p [a]), unlike a posture corpus.
 #pragma once
 
 #include <string>
