@@ -136,6 +136,17 @@ int run(const Args& a) {
                                      {"bias", {bias.x(), bias.y(), bias.z()}}};
     }
     j["errors_per_point_mm"] = pp;
+    // Misnamed beads (farther than 2.5 mm from their truth) per posture and in all.
+    nlohmann::json mis = nlohmann::json::object();
+    int misnamed = 0;
+    for (size_t k = 0; k < meas.size(); ++k) {
+      const int n = model::count_misnamed(meas[k], tru[k]);
+      misnamed += n;
+      if (n) mis[postures[k].name] = n;
+    }
+    j["misnamed_beads"] = {{"total", misnamed}, {"per_posture", mis}};
+    std::printf("misnamed beads (> 2.5 mm from truth): %d in %zu postures\n", misnamed,
+                meas.size());
     // The bead RMS is dominated by a few misnamed beads: also the median and the RMS of the
     // others, with the number of misnamed (> 2 mm), to tell the error sources apart.
     std::vector<double> d;

@@ -3,6 +3,7 @@
 // AprilTags of the bite-plane target (calib/calibrate.hpp). Progress goes to stderr; the summary
 // (and, with --truth, the figures against a simulator truth, ours beside the baseline) to stdout.
 // Bad input (no tags, one view empty, one pose only, unknown ids, unreadable files): exit 2.
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
@@ -24,6 +25,10 @@ struct CalibrateCmd {
   bool quiet = false;
   bool no_baseline = false;
   bool no_refine = false;
+  bool fix_tangential = false;
+  double truth_corners_sigma = -1;  // ≥ 0: calibrate on the truth's corners plus this noise
+  int truth_corners_seed = 1;       // ... drawn from this seed
+  std::string truth_corners_views = "both";  // ... in these views: direct, mirror, both
   DetectorOptions detector;
   CalibOptions calib;
 };
@@ -52,6 +57,7 @@ int run_calibrate(const CalibrateCmd& o) {
   if (!dopt.check(&why)) return fail(2, cmd, "detector options: " + why);
   CalibOptions copt = o.calib;
   copt.baseline = !o.no_baseline;
+  if (o.fix_tangential) copt.estimate_tangential = false;
   if (!copt.check(&why)) return fail(2, cmd, why);
   TargetLayout layout;
   capture::Status s = TargetLayout::load(o.layout, &layout);
@@ -81,6 +87,17 @@ int run_calibrate(const CalibrateCmd& o) {
     for (const FrameTags& f : frames) tags += f.source == rec ? f.tags.size() : 0;
     say(rec + ": " + std::to_string(tags) + " tag detections" +
         (skipped ? ", " + std::to_string(skipped) + " undecodable frames skipped" : ""));
+  }
+  if (o.truth_corners_sigma >= 0) {
+    if (o.truth.empty()) return fail(2, cmd, "--truth-corners needs --truth");
+    const int views = o.truth_corners_views == "direct"   ? 1
+                      : o.truth_corners_views == "mirror" ? 2
+                                                          : 3;
+    s = replace_corners_with_truth(o.truth, layout, o.truth_corners_sigma, o.truth_corners_seed,
+                                   &frames, views);
+    if (!s.ok()) return fail(2, cmd, s.message);
+    say("corners replaced by the truth's, noise sigma " + std::to_string(o.truth_corners_sigma) +
+        " px");
   }
   const capture::SplitGeometry split =
       o.split.empty() ? capture::SplitGeometry::halves(size.width, size.height) : split_arg;
@@ -128,8 +145,8 @@ int run_calibrate(const CalibrateCmd& o) {
       << "  RMS px: direct " << g.rms_direct_px << ", mirror " << g.rms_mirror_px << ", all "
       << g.rms_all_px << "\n"
       << "  fx " << g.K(0, 0) << " fy " << g.K(1, 1) << " cx " << g.K(0, 2) << " cy " << g.K(1, 2)
-      << "\n  dist " << g.dist[0] << " " << g.dist[1] << " " << g.dist[2] << " " << g.dist[3] << " "
-      << g.dist[4] << "\n";
+      << "\n  dist " << std::setprecision(6) << g.dist[0] << " " << g.dist[1] << " " << g.dist[2]
+      << " " << g.dist[3] << " " << g.dist[4] << "\n";
   out.precision(5);
   out << "  mirror n (" << g.mirror_normal.x() << ", " << g.mirror_normal.y() << ", "
       << g.mirror_normal.z() << "), d " << g.mirror_distance_mm << " mm\n";
@@ -177,9 +194,20 @@ void setup(CLI::App& root, Runner* run) {
                   "Grey-level gamma undone by the corner refinement (1 = linear images)");
   cmd->add_option("--min-tags", o->calib.min_tags_direct, "Minimum tags in the direct view");
   cmd->add_flag("--estimate-k3", o->calib.estimate_k3, "Estimate k3 too (wide lenses)");
+  cmd->add_flag("--fix-tangential", o->fix_tangential,
+                "Keep the tangential terms p1, p2 at 0 (narrow sessions)");
   cmd->add_flag("--square-pixels", o->calib.square_pixels, "Estimate one focal length (fy = fx)");
   cmd->add_flag("--fix-principal-point", o->calib.fix_principal_point,
                 "Keep the principal point at the image centre");
+  cmd->add_option("--truth-corners", o->truth_corners_sigma,
+                  "Diagnosis: calibrate on the --truth corners plus Gaussian noise of this sigma "
+                  "(px), same sightings as detected")
+      ->check(CLI::Range(0.0, 5.0));
+  cmd->add_option("--truth-corners-views", o->truth_corners_views,
+                  "Views whose corners --truth-corners replaces")
+      ->check(CLI::IsMember({"direct", "mirror", "both"}));
+  cmd->add_option("--truth-corners-seed", o->truth_corners_seed,
+                  "Seed of the --truth-corners noise");
   cmd->add_flag("--no-baseline", o->no_baseline, "Skip the two-free-cameras baseline");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   *run = [o] { return run_calibrate(*o); };

@@ -83,7 +83,9 @@ int run(const Args& a) {
       else
         std::printf("  %s none measured", names[g]);
     }
-    std::printf("\n");
+    int misnamed = 0;
+    for (size_t k = 0; k < meas.size(); ++k) misnamed += model::count_misnamed(meas[k], tru[k]);
+    std::printf("\nmisnamed beads (> 2.5 mm from truth): %d\n", misnamed);
   }
   return 0;
 }

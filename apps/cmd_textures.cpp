@@ -1,9 +1,11 @@
 // `mother textures CORPUS.mkv --model model.yaml --rig rig.yaml --labels LABELS
-//  (--points points.json | --truth corpus.truth.json) [--count 1|5]`: captures the textures the
-// synthesis morphs and blends (paper §3): picks `count` extreme training postures by
-// farthest-point selection (starting from the one nearest the mean), captures each one's
-// frame in both views keyed to the mesh, fits the blending sharpness kᵢ by the paper's
-// criterion and writes <model>.textures/ next to the model. Prints the picks and the kᵢ.
+//  (--points points.json | --truth corpus.truth.json) [--count 1|5] [--uv-from measured|model]`:
+// captures the textures the synthesis morphs and blends (paper §3): picks `count` extreme
+// training postures by farthest-point selection (starting from the one nearest the mean),
+// captures each one's frame in both views keyed to the mesh, fits the blending sharpness kᵢ by
+// the paper's criterion and writes <model>.textures/ next to the model. Prints the picks and
+// the kᵢ. (On the corpus fixture, uv from the model or the measured points give the same
+// resynthesis error within 0.02 grey levels: the model's residual is well under a pixel.)
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -22,6 +24,7 @@ using namespace mother;
 struct Args {
   std::string corpus, model, rig, labels, points, truth;
   int count = 5;
+  std::string uv_from = "measured";
 };
 
 int run(const Args& a) {
@@ -68,7 +71,12 @@ int run(const Args& a) {
     f.posture = picks[i];
     f.bgr = bgr[i];
     f.camera_from_head = *it->second.camera_from_head;
-    f.points = it->second.points;
+    // Texture coordinates from the measured points, or from the model's mesh at the
+    // posture's parameters (then a texture reproduces its own frame exactly where the
+    // synthesis draws the model, silhouettes included; the model's residual moves the texture
+    // on the surface instead of moving the drawn surface off the image).
+    f.points =
+        a.uv_from == "model" ? m.points(m.postures[size_t(picks[i])].params) : it->second.points;
     cf.push_back(std::move(f));
   }
   const render::FaceMesh mesh = render::FaceMesh::from_model(m);
@@ -109,6 +117,10 @@ void setup(CLI::App& root, apps::Runner* run_out) {
   auto* t = c->add_option("--truth", a->truth, "Simulator truth JSON (points and poses)");
   p->excludes(t);
   c->add_option("--count", a->count, "Textures: 1 (neutral) or 5 (blended, default)");
+  c->add_option("--uv-from", a->uv_from,
+                "Texture coordinates from the 'measured' points (default) or the 'model' mesh "
+                "of each posture")
+      ->check(CLI::IsMember({"model", "measured"}));
   *run_out = [a] {
     if (a->points.empty() && a->truth.empty())
       return apps::fail(2, "textures", "give --points or --truth");

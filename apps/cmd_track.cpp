@@ -1,11 +1,21 @@
 // `mother track --source SPEC --rig rig.yaml --model model.yaml [--method gn|seed] [--out
 // track.csv] [--jsonl FILE] [--plot track.png] [--osc [HOST:PORT]] [--mirror] [--truth FILE.json]
-// [--labels FILE.yaml] [--report FILE.json] [--realtime] [--smooth] [--max-frames N]`:
+// [--labels FILE.yaml] [--report FILE.json] [--realtime] [--smooth] [--max-frames N]
+// [--view [--screenshot PNG] [--close-at-end]] [--training REC --training-truth T|--training-points
+// P [--training-labels L]]`:
 // analysis-by-synthesis tracking (tracker/) of a live camera, a recording or the fake device.
 // Recordings are replayed as fast as the fit goes, every frame fitted; --realtime paces them like
 // a camera (capture thread + latest-wins slot: the tracker drops what it cannot keep up with).
 // With --truth (a simulator truth JSON), the report adds the errors against it and the
-// reference errors rms_oracle / rms_neutral (paper Fig. 7). Summary table to stdout.
+// reference errors rms_oracle / rms_neutral (paper Fig. 7); with --training (the model's
+// training recording and its points), rms_training, the paper's "optimal results on training
+// data". Summary table to stdout.
+// --view: the avatar window (render/avatar_window.hpp) on the main thread (GLFW needs it), the
+// tracker (and, live, the capture) in worker threads feeding it through a render::AvatarFeed:
+// the mirrored avatar at the fitted parameters, the camera frame beside it with the fitted mesh
+// projected into both views, the six parameter bars, the tracker's fps, RMS and status. q / Esc
+// or closing the window stops the tracking cleanly; every output is still written. Without a
+// display --view fails at once (exit 2) before any work.
 #include <time.h>
 
 #include <chrono>
@@ -21,7 +31,12 @@
 #if defined(HAVE_MOTHER_TRACKER)
 #include "capture/capture_thread.hpp"
 #include "model/points.hpp"
+#include "render/avatar_feed.hpp"
+#include "render/avatar_mesh_overlay.hpp"
+#include "render/avatar_window.hpp"
 #include "render/face_mesh.hpp"
+#include "render/gl_context.hpp"
+#include "render/inputs.hpp"
 #include "render/texture.hpp"
 #include "tracker/evaluation.hpp"
 #include "tracker/frame_tracker.hpp"
@@ -38,8 +53,11 @@ using namespace mother::tracker;
 
 struct TrackCmd {
   std::string source, rig, model, method = "gn", out, jsonl, plot, osc, truth, labels, report;
+  std::string screenshot, training, training_truth, training_points, training_labels;
   bool view = false, mirror = false, realtime = false, smooth = false, quiet = false;
+  bool close_at_end = false;
   int max_frames = 0;
+  int view_frames = 0;  // --view: the window closes after this many frames (0: at q)
   TrackOptions opt;
 };
 
@@ -54,6 +72,17 @@ int run_track(TrackCmd o) {
   if (!parse_method(o.method, &o.opt.method)) return fail(2, cmd, "--method: gn or seed");
   o.opt.smooth = o.smooth;
   if (!o.opt.check(&why)) return fail(2, cmd, why);
+  if (!o.view && (!o.screenshot.empty() || o.close_at_end || o.view_frames))
+    return fail(2, cmd, "--screenshot, --close-at-end and --view-frames need --view");
+  if (o.view_frames < 0) return fail(2, cmd, "--view-frames must be >= 0");
+  if (o.view && !render::display_available(&why))
+    return fail(2, cmd, "--view: " + why + " (or track without --view)");
+  if (o.training.empty() != (o.training_truth.empty() && o.training_points.empty()) ||
+      (!o.training_truth.empty() && !o.training_points.empty()) ||
+      (o.training.empty() && !o.training_labels.empty()))
+    return fail(2, cmd,
+                "--training REC needs exactly one of --training-truth and --training-points "
+                "(and they need --training)");
   calib::Rig rig;
   capture::Status s;
   if (o.rig.size() > 5 && o.rig.substr(o.rig.size() - 5) == ".json") {
@@ -77,7 +106,37 @@ int run_track(TrackCmd o) {
   double label_fps = 25;
   if (!o.labels.empty() && !(s = load_segments(o.labels, &segments, &label_fps)).ok())
     return fail(2, cmd, s.message);
-  if (o.view) std::cerr << "track: --view: the avatar window is not available in this build\n";
+  // The model's training frames (rms_training): the labels' central frames, or the frames the
+  // model's postures came from; decoded now so that a bad input fails before any tracking.
+  std::vector<render::FramePoints> train_pts;
+  std::vector<cv::Mat> train_bgr;
+  if (!o.training.empty()) {
+    std::map<int, render::FramePoints> all;
+    if (!(s = render::load_frame_points(o.training_points, o.training_truth, &all)).ok())
+      return fail(2, cmd, s.message);
+    std::vector<int> frames;
+    if (!o.training_labels.empty()) {
+      model::Labels tl;
+      if (!(s = model::load_labels(o.training_labels, &tl, false)).ok())
+        return fail(s.exit_code(), cmd, s.message);
+      for (const model::Segment& g : tl.segments) frames.push_back(g.central_frame());
+    } else {
+      for (const model::PostureRecord& p : model.postures) frames.push_back(p.frame);
+    }
+    std::vector<int> used;
+    for (int f : frames) {
+      auto it = all.find(f);
+      if (it == all.end() || !it->second.camera_from_head) continue;  // no points or no pose
+      used.push_back(f);
+      train_pts.push_back(it->second);
+    }
+    if (used.empty()) return fail(2, cmd, o.training + ": no training frame with points and pose");
+    if (!(s = render::read_frames(o.training, used, &train_bgr)).ok())
+      return fail(s.exit_code(), cmd, s.message);
+    for (const cv::Mat& m : train_bgr)
+      if (m.size() != rig.image_size)
+        return fail(2, cmd, o.training + ": frames are not the rig's size");
+  }
 
   capture::SourceOptions so;
   so.paced = o.realtime;
@@ -103,14 +162,44 @@ int run_track(TrackCmd o) {
   TrackOptions eo = o.opt;
   eo.method = Method::kSeed;
   std::unique_ptr<FrameFitter> eval;
-  if (have_truth) eval = std::make_unique<FrameFitter>(model, mesh, textures, rig, eo);
+  if (have_truth || !train_pts.empty())
+    eval = std::make_unique<FrameFitter>(model, mesh, textures, rig, eo);
+
+  // The live view: the tracker thread publishes into the feed, the window (main thread) draws.
+  render::AvatarFeed feed;
+  std::unique_ptr<render::MeshOverlay> mesh_overlay;
+  if (o.view) mesh_overlay = std::make_unique<render::MeshOverlay>(mesh, rig);
+  render::AvatarUpdate upd;
+  double view_fps = 0;
+  std::chrono::steady_clock::time_point last_pub;
 
   Collected c;
   TrackerThread trk(&ft);
+  trk.set_on_exit([&] { feed.close(); });
   trk.set_consumer([&](const TrackResult& r, const cv::Mat& bgr) {
     csv.write(r);
     jsonl.write(r);
     if (!o.osc.empty()) vmc.send(r);
+    if (o.view) {
+      const auto now = std::chrono::steady_clock::now();
+      const double dt = std::chrono::duration<double>(now - last_pub).count();
+      if (!c.t.empty() && dt > 0) view_fps = view_fps == 0 ? 1 / dt : 0.9 * view_fps + 0.1 / dt;
+      last_pub = now;
+      upd.sequence = r.sequence;
+      upd.timestamp_us = r.timestamp_us;
+      upd.params = r.params;
+      upd.camera_from_head = r.camera_from_head;
+      upd.pose_valid = r.status != TrackStatus::kLost;
+      // The recycled update's frame is ours alone (the window uploaded it before handing it
+      // back); a Mat shared with anyone else is dropped rather than overwritten.
+      if (upd.camera_bgr.u && upd.camera_bgr.u->refcount > 1) upd.camera_bgr.release();
+      bgr.copyTo(upd.camera_bgr);
+      mesh_overlay->fill(r.params, r.camera_from_head, &upd);
+      upd.fps = view_fps;
+      upd.rms = r.rms;
+      upd.status = status_name(r.status);
+      feed.push(&upd);
+    }
     c.t.push_back(double(r.timestamp_us) * 1e-6);
     c.rms.push_back(r.rms);
     c.jaw.push_back(r.params[model::kJawOpening]);
@@ -137,6 +226,22 @@ int run_track(TrackCmd o) {
                 << r.rms << " " << status_name(r.status) << "\n";
   });
 
+  std::string view_error;
+  auto run_window = [&] {  // main thread; returns when the user quits (or the feed ends)
+    render::AvatarWindowOptions wo;
+    wo.textures = textures.textures.size() >= 5 && o.opt.textures > 1 ? 5 : 1;
+    wo.screenshot = o.screenshot;
+    wo.screenshot_on_exit = !o.screenshot.empty();
+    wo.quit_when_feed_closes = o.close_at_end;
+    wo.frames = o.view_frames;
+    wo.title = "mother track: " + o.source;
+    render::AvatarWindowStats ws;
+    const capture::Status w = render::run_avatar_window(model, textures, wo, nullptr, &feed, &ws);
+    if (!w.ok()) view_error = w.message;
+    for (const std::string& f : ws.screenshots) std::cerr << "track: wrote " << f << "\n";
+    trk.stop();  // the window is gone: end the tracking after the current frame
+  };
+
   const auto t0 = std::chrono::steady_clock::now();
   capture::CaptureStats cap_stats;
   const bool replay = !o.realtime && (info.kind == "file" || info.kind == "fake");
@@ -144,6 +249,7 @@ int run_track(TrackCmd o) {
   if (replay) {
     if (s = src->start(); !s.ok()) return fail(s.exit_code(), cmd, s.message);
     trk.start_replay(src.get(), uint64_t(o.max_frames));
+    if (o.view) run_window();
     trk.join();
     src->stop();
     end = trk.status();
@@ -155,6 +261,7 @@ int run_track(TrackCmd o) {
     capture::CaptureThread cap(std::move(src), &slot);
     if (s = cap.start(); !s.ok()) return fail(s.exit_code(), cmd, s.message);
     trk.start_live(&slot, clock, uint64_t(o.max_frames));
+    if (o.view) run_window();
     trk.join();
     cap.stop();
     cap_stats = cap.stats();
@@ -168,6 +275,9 @@ int run_track(TrackCmd o) {
   const TrackerThreadStats st = trk.stats();
   if (!end.ok() && !end.is_end()) std::cerr << "track: " << end.message << "\n";
 
+  if (!view_error.empty()) std::cerr << "track: --view: " << view_error << "\n";
+  std::vector<double> train_rms;
+  if (!train_pts.empty()) train_rms = training_rms(eval.get(), model, train_bgr, train_pts);
   const Summary rms = summarise(c.rms), fit = summarise(c.fit_us), dec = summarise(c.decode_us);
   nlohmann::json rep;
   rep["source"] = o.source;
@@ -200,6 +310,12 @@ int run_track(TrackCmd o) {
     rep["rms_neutral_std"] = neu.std;
     rep["rms_over_oracle"] = ora.mean > 0 ? rms.mean / ora.mean : 0;
   }
+  if (!train_rms.empty()) {
+    const Summary tr = summarise(train_rms);
+    rep["rms_training"] = tr.mean;  // the paper's 10: resynthesis of the training frames
+    rep["rms_training_std"] = tr.std;
+    rep["training_frames"] = tr.count;
+  }
   if (!o.report.empty()) {
     std::ofstream f(o.report);
     f << rep.dump(2) << "\n";
@@ -228,10 +344,14 @@ int run_track(TrackCmd o) {
               << rep["points_rmse_mm"].get<double>() << " mm, head "
               << rep["head_rot_err_deg"].get<double>() << " deg, "
               << rep["head_trans_err_mm"].get<double>() << " mm";
+  if (rep.contains("rms_training"))
+    std::cout << "\n  training resynthesis rms " << rep["rms_training"].get<double>() << " over "
+              << rep["training_frames"].get<int>() << " frames";
   std::cout << "\n  fit " << fit.median / 1000 << " ms median (" << std::setprecision(0)
             << (fit.mean > 0 ? 1e6 / fit.mean : 0) << " fps), decode " << std::setprecision(2)
             << dec.median / 1000 << " ms\n";
   if (!end.ok() && !end.is_end()) return end.exit_code();
+  if (!view_error.empty()) return 2;  // the window could not open (no usable GL display)
   return 0;
 }
 
@@ -248,7 +368,21 @@ void setup(CLI::App& root, Runner* run) {
   c->add_option("--out", o->out, "CSV of the per-frame results");
   c->add_option("--jsonl", o->jsonl, "JSON lines of the per-frame results");
   c->add_option("--plot", o->plot, "PNG like the paper's Figure 7");
-  c->add_flag("--view", o->view, "Show the avatar window live");
+  c->add_flag("--view", o->view,
+              "Show the avatar window live: the mirrored avatar beside the camera view with the "
+              "fitted mesh (q quits and still writes the outputs)");
+  c->add_option("--screenshot", o->screenshot, "--view: PNG of the window's last frame on exit");
+  c->add_flag("--close-at-end", o->close_at_end,
+              "--view: close the window when the tracking ends (default: keep the last frame)");
+  c->add_option("--view-frames", o->view_frames,
+                "--view: close the window after N frames, as if q were pressed (tests)");
+  c->add_option("--training", o->training,
+                "The model's training recording (.mkv): rms_training in the report");
+  c->add_option("--training-truth", o->training_truth,
+                "Its simulator truth JSON (points and poses of the training frames)");
+  c->add_option("--training-points", o->training_points, "Or its points.json (mother measure)");
+  c->add_option("--training-labels", o->training_labels,
+                "Its labels YAML: the segments' central frames (default: the model's postures)");
   c->add_option("--osc", o->osc, "VMC over OSC to HOST:PORT")
       ->expected(0, 1)
       ->default_str("127.0.0.1:39539");

@@ -84,7 +84,8 @@ const Inputs& inputs() {
   return *in;
 }
 
-// One tracked frame: the fit from the previous frame's true state (as in tracking).
+// One tracked frame: the fit from the previous frame's fit (as in tracking), over the first 40
+// frames of the fixture again and again (restarting from frame 0's oracle state).
 // Arguments (gn): finest sample spacing in tenths of a pixel, LM iterations per level, factor on
 // the convergence thresholds (0: the defaults).
 void fit_bench(benchmark::State& state, tracker::Method method, bool args = false) {
@@ -99,22 +100,33 @@ void fit_bench(benchmark::State& state, tracker::Method method, bool args = fals
     opt.stop_trans_mm *= double(state.range(2));
   }
   tracker::FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
-  size_t i = 1;
-  double rms = 0, iters = 0, samples = 0;
+  size_t i = 0;
+  double rms = 0, iters = 0, samples = 0, syntheses = 0;
+  tracker::FitState s;
   for (auto _ : state) {
     const size_t k = 1 + (i++ % (in.bgr.size() - 1));
-    tracker::FitState s = tracker::oracle_state(in.model, *in.truth.frame(int(k - 1)));
+    if (k == 1) {
+      // (Re)start the sequence as tracking does it: from frame 0's state (the oracle, with its
+      // gain and offset), then each frame from the previous frame's fit.
+      state.PauseTiming();
+      s = tracker::oracle_state(in.model, *in.truth.frame(0));
+      fit.set_frame(in.bgr[0]);
+      fit.evaluate(&s, true);
+      state.ResumeTiming();
+    }
     fit.set_frame(in.bgr[k]);
     const tracker::FitStats st =
         method == tracker::Method::kSeed ? fit.fit_seed(&s) : fit.fit_gn(&s);
     rms += st.rms;
     iters += st.iterations;
+    syntheses += st.syntheses;
     samples += st.samples[0] + st.samples[1];
     benchmark::DoNotOptimize(s);
   }
   state.counters["rms"] = rms / double(state.iterations());
   state.counters["iters"] = iters / double(state.iterations());
   state.counters["samples"] = samples / double(state.iterations());
+  state.counters["synth"] = syntheses / double(state.iterations());
   state.counters["fps"] =
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -135,6 +147,38 @@ void BM_DecodeMjpeg(benchmark::State& state) {
   state.counters["fps"] =
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
+
+// Parts of one gn frame: 0 set_frame (grey pyramid, gradients), 1 the finest level's synthesis
+// alone, 2 a finest-level cost (synthesis + samples), 3 the same with its normal equations.
+void BM_FitParts(benchmark::State& state) {
+  const Inputs& in = inputs();
+  tracker::TrackOptions opt;
+  tracker::FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
+  render::SynthOptions so;
+  so.images = false;
+  render::Synthesizer syn(in.model, in.mesh, in.textures, in.rig, so);
+  render::Synthesis out;
+  tracker::FitState s = tracker::oracle_state(in.model, *in.truth.frame(5));
+  fit.set_frame(in.bgr[5]);
+  Eigen::Matrix<double, 16, 1> g;
+  for (auto _ : state) {
+    switch (state.range(0)) {
+      case 0:
+        fit.set_frame(in.bgr[5]);
+        break;
+      case 1:
+        syn.run(s.params, s.camera_from_head, &out);
+        break;
+      case 2:
+        benchmark::DoNotOptimize(fit.robust_cost(s, 0, nullptr));
+        break;
+      default:
+        benchmark::DoNotOptimize(fit.robust_cost(s, 0, &g));
+        break;
+    }
+  }
+}
+BENCHMARK(BM_FitParts)->Unit(benchmark::kMicrosecond)->DenseRange(0, 3);
 
 BENCHMARK(BM_DecodeMjpeg)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FitGaussNewton)->Unit(benchmark::kMillisecond);

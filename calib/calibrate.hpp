@@ -21,9 +21,10 @@
 // warned about (result.warnings).
 //
 // Pitfalls: k3 is weakly observable over a small field and trades against k1/k2 (and focal): it
-// stays fixed at 0 unless estimate_k3; p1, p2 likewise trade against the principal point and stay
-// at 0 unless estimate_tangential. Frames at a single pose make intrinsics unobservable:
-// refused (kBadInput) unless intrinsics are fixed.
+// stays fixed at 0 unless estimate_k3; p1, p2 are estimated (estimate_tangential) since fixing
+// them at 0 moves the principal point instead, but over a narrow session they trade against it.
+// Frames at a single pose make intrinsics unobservable: refused (kBadInput) unless intrinsics are
+// fixed.
 #pragma once
 
 #include <Eigen/Core>
@@ -62,11 +63,12 @@ struct CalibOptions {
                                   // the intrinsics (0.4 → 0.25: principal point 1.8 → 1.2 px)
   double tag_outlier_factor = 3.0;   // ... relative to the median tag RMS (> 1)
   bool estimate_k3 = false;          // k3 free (wide lenses) or fixed at its start value (0)
-  bool estimate_tangential = false;  // p1, p2 free. Off by default: over the target's small field
-                                     // they trade against the principal point (cx 4 px off with
-                                     // them free vs 0.8 px fixed at 0 on the rendered session,
-                                     // whose lens has p ≈ 1e-3), and the principal point moves
-                                     // every triangulated point
+  bool estimate_tangential = true;   // p1, p2 free (decentering). A real lens (and the
+                                     // simulator's) has p ≈ 1e-3; fixed at 0 they are absorbed by
+                                     // the principal point (2.3 px off with exact corners, 1.7 px
+                                     // vs 1.1 free on the 120-frame session, measured). Over a
+                                     // narrow session they trade against it instead: fix them
+                                     // (false) there
   bool square_pixels = false;        // fy = fx (one focal length): fewer unknowns for small targets
   bool fix_principal_point = false;  // (cx, cy) at the image centre: when the target covers a
                                      // small part of the frame, the principal point trades

@@ -181,6 +181,7 @@ std::string fmt(double x, int prec) {
 }
 
 // Intrinsics start: homographies of the largest coplanar tag group seen directly per frame.
+constexpr int kMaxStartGroups = 40;  // frames given to cv::calibrateCamera for the start
 bool init_intrinsics(const std::vector<WorkFrame>& frames, const TargetLayout& layout,
                      cv::Size size, Params* p, std::string* note) {
   std::vector<TagPlane> planes = layout.planes();
@@ -213,6 +214,19 @@ bool init_intrinsics(const std::vector<WorkFrame>& frames, const TargetLayout& l
       img.push_back(q);
     }
     if (obj.size() < 3) continue;
+    // cv::calibrateCamera's dense Levenberg–Marquardt costs ~(6 × groups)³ per iteration (185
+    // groups: 100 s, measured); a start needs only a spread of poses: keep evenly spaced ones.
+    if (obj.size() > size_t(kMaxStartGroups)) {
+      std::vector<std::vector<cv::Point3f>> o2;
+      std::vector<std::vector<cv::Point2f>> i2;
+      for (int k = 0; k < kMaxStartGroups; ++k) {
+        const size_t j = size_t(k) * obj.size() / kMaxStartGroups;
+        o2.push_back(std::move(obj[j]));
+        i2.push_back(std::move(img[j]));
+      }
+      obj = std::move(o2);
+      img = std::move(i2);
+    }
     try {
       cv::Mat K, dist;
       std::vector<cv::Mat> rv, tv;

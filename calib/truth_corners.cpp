@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 
 namespace mother::calib {
 
@@ -40,20 +41,60 @@ Eigen::Matrix4d mat4(const json& a) {
   return m;
 }
 
-}  // namespace
-
-Status corner_errors_vs_truth(const std::string& truth_path, const std::vector<FrameTags>& frames,
-                              const TargetLayout& layout, CornerErrors* out, double outlier_px) {
-  *out = {};
+// The truth file's rig and each frame's camera_from_target.
+Status load_truth(const std::string& truth_path, Rig* rig, std::map<int, Eigen::Matrix4d>* cft) {
   json t;
   try {
     std::ifstream f(truth_path);
     if (!f) return Status::Error(Status::kBadInput, truth_path + ": cannot read");
     t = json::parse(f);
-    const Rig rig = rig_from_truth(t.at("rig"));
-    std::map<int, Eigen::Matrix4d> cft;
+    *rig = rig_from_truth(t.at("rig"));
     for (const json& fr : t.at("frames"))
-      cft[fr.at("index").get<int>()] = mat4(fr.at("camera_from_target"));
+      (*cft)[fr.at("index").get<int>()] = mat4(fr.at("camera_from_target"));
+  } catch (const std::exception& e) {
+    return Status::Error(Status::kBadInput,
+                         truth_path + ": not a simulator truth file (" + e.what() + ")");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status replace_corners_with_truth(const std::string& truth_path, const TargetLayout& layout,
+                                  double sigma_px, uint64_t seed, std::vector<FrameTags>* frames,
+                                  int views) {
+  Rig rig;
+  std::map<int, Eigen::Matrix4d> cft;
+  Status s = load_truth(truth_path, &rig, &cft);
+  if (!s.ok()) return s;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma_px);
+  for (FrameTags& ft : *frames) {
+    auto it = cft.find(ft.frame_in_source);
+    if (it == cft.end()) continue;
+    for (TagDetection& d : ft.tags) {
+      const TagGeometry* g = layout.find(d.id);
+      if (!g || d.view == TagView::kWhole) continue;
+      if (!(views & (d.view == TagView::kMirror ? 2 : 1))) continue;
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d x = (it->second * g->corners_in_target[k].homogeneous()).head<3>();
+        const Rig::Projection p = rig.project(x);
+        const cv::Point2d c = d.view == TagView::kMirror ? p.mirror : p.direct;
+        d.corners[k] = cv::Point2d(c.x + noise(rng), c.y + noise(rng));
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+Status corner_errors_vs_truth(const std::string& truth_path, const std::vector<FrameTags>& frames,
+                              const TargetLayout& layout, CornerErrors* out, double outlier_px) {
+  *out = {};
+  Rig rig;
+  std::map<int, Eigen::Matrix4d> cft;
+  Status st = load_truth(truth_path, &rig, &cft);
+  if (!st.ok()) return st;
+  {
     std::vector<double> err[2], tag_bias[2];
     double outward[2] = {0, 0};
     cv::Point2d mean[2];
@@ -106,9 +147,6 @@ Status corner_errors_vs_truth(const std::string& truth_path, const std::vector<F
       s.median_px = err[v][err[v].size() / 2];
       s.p95_px = err[v][std::min(err[v].size() - 1, err[v].size() * 95 / 100)];
     }
-  } catch (const std::exception& e) {
-    return Status::Error(Status::kBadInput,
-                         truth_path + ": not a simulator truth file (" + e.what() + ")");
   }
   return Status::Ok();
 }

@@ -14,6 +14,7 @@
 // average away; the RMS includes sensor noise.
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -46,5 +47,15 @@ capture::Status corner_errors_vs_truth(const std::string& truth_path,
                                        const TargetLayout& layout, CornerErrors* out,
                                        double outlier_px = 1.0);
 std::string corner_errors_table(const CornerErrors& e);
+
+// Diagnosis of observability: replaces every known tag's corners by the truth's projection plus
+// Gaussian noise (σ = sigma_px per coordinate, deterministic for `seed`), keeping the same
+// sightings. Calibrating these shows what the poses alone allow (no detector bias); the gap to
+// the real detections is the detector's share. `views`: 1 direct only, 2 mirror only, 3 both
+// (which view's detector bias matters).
+capture::Status replace_corners_with_truth(const std::string& truth_path,
+                                           const TargetLayout& layout, double sigma_px,
+                                           uint64_t seed, std::vector<FrameTags>* frames,
+                                           int views = 3);
 
 }  // namespace mother::calib

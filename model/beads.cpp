@@ -1,12 +1,26 @@
 // model/beads.cpp — bead blobs in one view (greenness difference of Gaussians, sub-pixel
-// centroids) and their direct/mirror matching through the rig (declared in model/measure.hpp).
+// centroids), their direct/mirror matching through the rig, the head pose from the rigid beads
+// and the bead reference file (declared in model/measure.hpp).
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "model/measure.hpp"
 
 namespace mother::model {
+namespace {
+
+using capture::Status;
+Status bad(const std::string& m) { return Status::Error(Status::kBadInput, m); }
+
+Eigen::Vector3d apply(const Eigen::Matrix4d& T, const Eigen::Vector3d& x) {
+  return T.topLeftCorner<3, 3>() * x + T.topRightCorner<3, 1>();
+}
+
+}  // namespace
 
 std::vector<Blob> detect_beads(const cv::Mat& bgr, const capture::PixelRect& roi,
                                const MeasureOptions& o) {
@@ -99,6 +113,153 @@ std::vector<Bead3> match_beads(const std::vector<Blob>& d, const std::vector<Blo
     out.push_back({k.x, d[k.i].px, m[k.j].px, k.res});
   }
   return out;
+}
+
+Eigen::Matrix4d fit_rigid(const std::vector<Eigen::Vector3d>& a,
+                          const std::vector<Eigen::Vector3d>& b) {
+  const int n = int(a.size());
+  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) ca += a[i], cb += b[i];
+  ca /= n, cb /= n;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < n; ++i) H += (a[i] - ca) * (b[i] - cb).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;
+  const Eigen::Matrix3d R = svd.matrixV() * D * svd.matrixU().transpose();
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = R;
+  T.topRightCorner<3, 1>() = cb - R * ca;
+  return T;
+}
+
+bool find_head_pose(const HeadBeads& ref, const std::vector<Eigen::Vector3d>& P,
+                    const Eigen::Matrix4d* guess, const MeasureOptions& o, Eigen::Matrix4d* out,
+                    int* inliers_out) {
+  std::vector<int> rig;
+  for (int b = 0; b < kBeads; ++b)
+    if (ref.valid[b] && ref.rigid[b]) rig.push_back(b);
+  // Inliers of a pose, refined to convergence.
+  auto refine = [&](Eigen::Matrix4d T, int* count) {
+    for (int it = 0; it < 4; ++it) {
+      std::vector<Eigen::Vector3d> a, b;
+      std::vector<bool> used(P.size());
+      for (int r : rig) {
+        const Eigen::Vector3d x = apply(T, ref.x[r]);
+        int best = -1;
+        double bd = o.rigid_gate_mm;
+        for (int j = 0; j < int(P.size()); ++j)
+          if (!used[j] && (P[j] - x).norm() < bd) bd = (P[j] - x).norm(), best = j;
+        if (best >= 0) used[best] = true, a.push_back(ref.x[r]), b.push_back(P[best]);
+      }
+      *count = int(a.size());
+      if (*count < 3) return T;
+      T = fit_rigid(a, b);
+    }
+    return T;
+  };
+  int best_n = 0;
+  Eigen::Matrix4d best = Eigen::Matrix4d::Identity();
+  if (guess) {
+    int n = 0;
+    Eigen::Matrix4d T = refine(*guess, &n);
+    if (n >= std::max(o.min_rigid, int(rig.size()) - 2)) {
+      *out = T;
+      if (inliers_out) *inliers_out = n;
+      return true;
+    }
+    if (n > best_n) best_n = n, best = T;
+  }
+  // Triplet search on distance invariants.
+  const double tol = 1.5;
+  const int np = int(P.size());
+  std::vector<double> dist(np * np);
+  for (int i = 0; i < np; ++i)
+    for (int j = 0; j < np; ++j) dist[i * np + j] = (P[i] - P[j]).norm();
+  const int nr = int(rig.size());
+  for (int a = 0; a < nr; ++a)
+    for (int b = a + 1; b < nr; ++b)
+      for (int c = b + 1; c < nr; ++c) {
+        const double dab = (ref.x[rig[a]] - ref.x[rig[b]]).norm(),
+                     dac = (ref.x[rig[a]] - ref.x[rig[c]]).norm(),
+                     dbc = (ref.x[rig[b]] - ref.x[rig[c]]).norm();
+        for (int i = 0; i < np; ++i)
+          for (int j = 0; j < np; ++j) {
+            if (j == i || std::abs(dist[i * np + j] - dab) > tol) continue;
+            for (int k = 0; k < np; ++k) {
+              if (k == i || k == j || std::abs(dist[i * np + k] - dac) > tol ||
+                  std::abs(dist[j * np + k] - dbc) > tol)
+                continue;
+              int n = 0;
+              const std::vector<Eigen::Vector3d> ra = {ref.x[rig[a]], ref.x[rig[b]], ref.x[rig[c]]},
+                                                 pa = {P[i], P[j], P[k]};
+              const Eigen::Matrix4d T = refine(fit_rigid(ra, pa), &n);
+              if (n > best_n) best_n = n, best = T;
+              if (best_n == nr) goto done;
+            }
+          }
+      }
+done:
+  if (inliers_out) *inliers_out = best_n;
+  if (best_n < o.min_rigid) return false;
+  *out = best;
+  return true;
+}
+
+Status HeadBeads::save(const std::string& path) const {
+  nlohmann::json j;
+  j["format"] = "mother-head-beads-1";
+  j["frames_used"] = frames_used;
+  j["rigid"] = rigid;
+  nlohmann::json pts = nlohmann::json::array();
+  for (int b = 0; b < kBeads; ++b)
+    pts.push_back(valid[b] ? nlohmann::json::array({x[b].x(), x[b].y(), x[b].z()})
+                           : nlohmann::json(nullptr));
+  j["beads_in_head"] = pts;
+  if (has_chart) {
+    nlohmann::json c = nlohmann::json::array();
+    for (int p = 0; p < kPoints; ++p)
+      c.push_back(chart.valid[p]
+                      ? nlohmann::json::array({chart.x[p].x(), chart.x[p].y(), chart.x[p].z()})
+                      : nlohmann::json(nullptr));
+    j["chart_in_head"] = c;
+  }
+  std::ofstream f(path);
+  f << j.dump(1) << "\n";
+  f.close();
+  return f ? Status::Ok() : Status::Errno(EIO, path + ": cannot write");
+}
+
+Status HeadBeads::load(const std::string& path, HeadBeads* out) {
+  std::ifstream f(path);
+  if (!f) return Status::Errno(ENOENT, path + ": cannot open");
+  HeadBeads h;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(f);
+    h.frames_used = j.value("frames_used", 0);
+    h.rigid = j.at("rigid").get<std::vector<bool>>();
+    const auto& p = j.at("beads_in_head");
+    if (h.rigid.size() != kPoints || p.size() != kBeads)
+      return bad(path + ": need 64 rigid flags, 32 beads");
+    for (int b = 0; b < kBeads; ++b)
+      if (p[b].is_array())
+        h.x[b] =
+            Eigen::Vector3d(p[b][0].get<double>(), p[b][1].get<double>(), p[b][2].get<double>()),
+        h.valid[b] = true;
+    if (j.contains("chart_in_head")) {
+      const auto& c = j.at("chart_in_head");
+      if (c.size() != kPoints) return bad(path + ": chart_in_head needs 64 points");
+      for (int q = 0; q < kPoints; ++q)
+        if (c[q].is_array())
+          h.chart.set(q, Eigen::Vector3d(c[q][0].get<double>(), c[q][1].get<double>(),
+                                         c[q][2].get<double>()));
+      h.has_chart = true;
+    }
+  } catch (const std::exception& e) {
+    return bad(path + ": not a head-beads file: " + e.what());
+  }
+  *out = h;
+  return Status::Ok();
 }
 
 }  // namespace mother::model

@@ -27,6 +27,7 @@ bool IncisorOptions::check(std::string* why) const {
   if (!(min_brightness > 0 && min_brightness < 255)) return fail(why, "min_brightness: 1..254");
   if (!(max_chroma > 0)) return fail(why, "max_chroma must be > 0");
   if (!(max_jump_mm > 0)) return fail(why, "max_jump_mm must be > 0");
+  if (!(chin_gate_mm > 0)) return fail(why, "chin_gate_mm must be > 0");
   if (min_run_px < 1 || max_gap_px < 0) return fail(why, "min_run_px ≥ 1, max_gap_px ≥ 0");
   return true;
 }
@@ -41,35 +42,70 @@ bool jaw_chart_from(const PointSet& chart, const std::vector<bool>& rigid, const
         chart.x[b].z() < j.lt.z() - o.chin_below_mm)
       j.chin.push_back(b), j.x.push_back(chart.x[b]);
   if (j.chin.size() < 3) return false;
+  j.gate_mm = o.chin_gate_mm;
   *out = std::move(j);
   return true;
 }
 
-bool jaw_from_chin(const JawChart& c, const PointSet& f, Eigen::Matrix4d* frame_from_chart) {
-  // The mandible moves in the mid-sagittal plane (a rotation about the condyle axis, parallel
-  // to y, plus a translation in x, z): a 2D rigid fit on the chin beads' (x, z). A 3D fit on
-  // beads all on one side of the face leaves the roll and y badly determined.
-  std::vector<Eigen::Vector2d> a, b;
-  for (size_t k = 0; k < c.chin.size(); ++k)
-    if (f.valid[c.chin[k]])
-      a.push_back({c.x[k].x(), c.x[k].z()}), b.push_back({f.x[c.chin[k]].x(), f.x[c.chin[k]].z()});
-  if (a.size() < 3) return false;
+namespace {
+
+// Least-squares 2D rigid motion (x, z) → R (x, z) + t as a 3D transform leaving y alone.
+Eigen::Matrix4d rigid_xz(const std::vector<Eigen::Vector2d>& a,
+                         const std::vector<Eigen::Vector2d>& b, const std::vector<int>& use) {
   Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
-  for (size_t i = 0; i < a.size(); ++i) ca += a[i], cb += b[i];
-  ca /= double(a.size()), cb /= double(b.size());
+  for (int i : use) ca += a[i], cb += b[i];
+  ca /= double(use.size()), cb /= double(use.size());
   double sc = 0, ss = 0;  // angle from the cross-covariance
-  for (size_t i = 0; i < a.size(); ++i) {
+  for (int i : use) {
     const Eigen::Vector2d p = a[i] - ca, q = b[i] - cb;
     sc += p.dot(q), ss += p.x() * q.y() - p.y() * q.x();
   }
   const double th = std::atan2(ss, sc), co = std::cos(th), si = std::sin(th);
-  // (x, z) → R (x, z) + t, written as a 3D transform leaving y alone.
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
   T(0, 0) = co, T(0, 2) = -si, T(2, 0) = si, T(2, 2) = co;
   const Eigen::Vector2d t =
       cb - Eigen::Vector2d(co * ca.x() - si * ca.y(), si * ca.x() + co * ca.y());
   T(0, 3) = t.x(), T(2, 3) = t.y();
-  *frame_from_chart = T;
+  return T;
+}
+
+double err_xz(const Eigen::Matrix4d& T, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return std::hypot(T(0, 0) * a.x() + T(0, 2) * a.y() + T(0, 3) - b.x(),
+                    T(2, 0) * a.x() + T(2, 2) * a.y() + T(2, 3) - b.y());
+}
+
+}  // namespace
+
+bool jaw_from_chin(const JawChart& c, const PointSet& f, Eigen::Matrix4d* frame_from_chart) {
+  // The mandible moves in the mid-sagittal plane (a rotation about the condyle axis, parallel
+  // to y, plus a translation in x, z): a 2D rigid fit on the chin beads' (x, z). A 3D fit on
+  // beads all on one side of the face leaves the roll and y badly determined. A misnamed bead
+  // (several mm off) would tilt the fit: every pair of beads proposes a motion, the one most
+  // beads agree with (within gate_mm) wins, and the fit is redone on its inliers.
+  std::vector<Eigen::Vector2d> a, b;
+  for (size_t k = 0; k < c.chin.size(); ++k)
+    if (f.valid[c.chin[k]])
+      a.push_back({c.x[k].x(), c.x[k].z()}), b.push_back({f.x[c.chin[k]].x(), f.x[c.chin[k]].z()});
+  const int n = int(a.size());
+  if (n < 3) return false;
+  std::vector<int> all(n), best;
+  for (int i = 0; i < n; ++i) all[i] = i;
+  double best_cost = 1e18;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      if ((a[i] - a[j]).norm() < 5) continue;  // too close to fix the rotation
+      const Eigen::Matrix4d T = rigid_xz(a, b, {i, j});
+      std::vector<int> in;
+      double cost = 0;
+      for (int k = 0; k < n; ++k) {
+        const double e = err_xz(T, a[k], b[k]);
+        if (e < c.gate_mm) in.push_back(k);
+        cost += std::min(e, c.gate_mm);  // MSAC: inliers by residual, outliers by the gate
+      }
+      if (int(in.size()) > int(best.size()) || (in.size() == best.size() && cost < best_cost))
+        best = in, best_cost = cost;
+    }
+  *frame_from_chart = rigid_xz(a, b, best.size() >= 3 ? best : all);
   return true;
 }
 

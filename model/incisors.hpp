@@ -8,16 +8,18 @@
 //   bool seen = model::measure_lt(bgr, rig, camera_from_head, lips, lt_pred, {}, &lt);
 //
 // Prediction: the chart's chin beads (moving beads below the lower lip, in front of the
-// condyles) follow the mandible; their least-squares rigid motion in the mid-sagittal plane
-// (rotation about y, translation in x, z) from the chart to the frame
-// carries the chart's LT. Measurement: where the lower teeth show — a bright, grey run above the
-// lower lip's inner contour at the midline of the direct view — LT's image is the top of that
-// run (sub-pixel crossing of the brightness), and LT is that pixel's ray cut by the plane x =
-// predicted x (the frontal view gives y, z; depth is the prediction's). Frames where the teeth
-// do not show keep the prediction, corrected by an affine predictor learned over the frames
-// where they do (fit_lt_correction / apply), so the two kinds of frames agree on average.
-// Pitfalls: the chin skin slides over the bone (the rigid motion is an approximation: the
-// learned correction absorbs its mean error); lips closed or touching the teeth hide them.
+// condyles) follow the mandible; their rigid motion in the mid-sagittal plane (rotation about
+// y, translation in x, z) from the chart to the frame carries the chart's LT. The skin near
+// the lips slides with them, so the motion is the consensus of the beads that agree within
+// chin_gate_mm (those that follow the bone), refitted by least squares. Measurement: where the
+// lower teeth show — a bright, grey run above the lower lip's inner contour at the midline of the
+// direct view — LT's image is the top of that run (sub-pixel crossing of the brightness), and LT is
+// that pixel's ray cut by the plane x = predicted x (the frontal view gives y, z; depth is the
+// prediction's). Frames where the teeth do not show keep the prediction, corrected by an affine
+// predictor learned over the frames where they do (fit_lt_correction / apply), so the two kinds of
+// frames agree on average. Pitfalls: the chin skin slides over the bone: with fewer than 3 beads in
+// the consensus the fit falls back to all beads (lip rounding then drags LT forward ~1.5 mm); lips
+// closed or touching the teeth hide the teeth.
 #pragma once
 
 #include <Eigen/Core>
@@ -33,6 +35,11 @@ namespace mother::model {
 
 struct IncisorOptions {
   double chin_below_mm = 8;     // chin beads: chart z below LT's z minus this, mm
+  double chin_gate_mm = 1.0;    // jaw fit: a chin bead within this of the motion is an inlier.
+                                // The skin near the lips slides with them (rounding drags it
+                                // 1–2 mm): a tight gate keeps the beads that follow the bone
+                                // (corpus fixture, true beads: LT 0.19 mm RMS at 1.0, 0.49 at
+                                // 1.2, 0.97 with all beads); a misnamed bead is several mm off.
   double min_brightness = 150;  // teeth pixels: min(b, g, r) at least this, 0..255
   double max_chroma = 60;       // ... and max − min at most this (white, not skin or lips)
   int min_run_px = 2;           // visible teeth: a bright run of at least this many rows
@@ -48,13 +55,15 @@ struct JawChart {
   std::vector<int> chin;           // bead indices
   std::vector<Eigen::Vector3d> x;  // their chart positions, head frame
   Eigen::Vector3d lt = Eigen::Vector3d::Zero();
+  double gate_mm = 1.0;  // jaw_from_chin's inlier gate (IncisorOptions::chin_gate_mm)
 };
 // Fails (false) when the chart has no LT or fewer than 3 chin beads.
 bool jaw_chart_from(const PointSet& chart, const std::vector<bool>& rigid,
                     const IncisorOptions& options, JawChart* out);
 
 // The jaw's motion from the chart to the frame (rotation about y, translation in x, z) from the
-// chin beads; false with fewer than 3 chin beads measured.
+// chin beads, robust to misnamed beads (pairs propose, the largest consensus within gate_mm is
+// refitted); false with fewer than 3 chin beads measured.
 bool jaw_from_chin(const JawChart& chart, const PointSet& frame, Eigen::Matrix4d* frame_from_chart);
 // LT carried by the chin beads' rigid motion; false with fewer than 3 chin beads measured.
 bool predict_lt_from_chin(const JawChart& chart, const PointSet& frame, Eigen::Vector3d* lt);

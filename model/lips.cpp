@@ -17,50 +17,6 @@ bool fail(std::string* why, const std::string& m) {
   return false;
 }
 
-// Least-squares polynomial v(u) with one outlier-rejection round; evaluated by eval().
-struct Poly {
-  Eigen::VectorXd c;
-  double u0 = 0, hw = 1;
-  double eval(double u) const {
-    const double t = (u - u0) / hw;
-    double v = 0, p = 1;
-    for (int k = 0; k < c.size(); ++k) v += c[k] * p, p *= t;
-    return v;
-  }
-};
-
-bool fit_poly(const std::vector<cv::Point2d>& pts, int degree, Poly* out) {
-  if (pts.size() < 3) return false;
-  double lo = pts.front().x, hi = pts.front().x;
-  for (const auto& p : pts) lo = std::min(lo, p.x), hi = std::max(hi, p.x);
-  out->u0 = 0.5 * (lo + hi), out->hw = std::max(1.0, 0.5 * (hi - lo));
-  const int deg = std::min<int>(degree, int(pts.size()) / 3);
-  std::vector<bool> use(pts.size(), true);
-  for (int round = 0; round < 2; ++round) {
-    int n = 0;
-    for (bool u : use) n += u;
-    if (n < deg + 1) return false;
-    Eigen::MatrixXd A(n, deg + 1);
-    Eigen::VectorXd b(n);
-    int r = 0;
-    for (size_t i = 0; i < pts.size(); ++i) {
-      if (!use[i]) continue;
-      const double t = (pts[i].x - out->u0) / out->hw;
-      double p = 1;
-      for (int k = 0; k <= deg; ++k) A(r, k) = p, p *= t;
-      b[r++] = pts[i].y;
-    }
-    out->c = A.colPivHouseholderQr().solve(b);
-    std::vector<double> res;
-    for (size_t i = 0; i < pts.size(); ++i) res.push_back(std::abs(out->eval(pts[i].x) - pts[i].y));
-    std::vector<double> sorted = res;
-    std::sort(sorted.begin(), sorted.end());
-    const double gate = std::max(1.0, 3 * sorted[sorted.size() / 2]);
-    for (size_t i = 0; i < pts.size(); ++i) use[i] = res[i] <= gate;
-  }
-  return true;
-}
-
 // Bilinear blueness at a sub-pixel position (−1 outside the image).
 double blueness_at(const cv::Mat& bgr, cv::Point2d p) {
   const int x0 = int(std::floor(p.x)), y0 = int(std::floor(p.y));
@@ -71,8 +27,196 @@ double blueness_at(const cv::Mat& bgr, cv::Point2d p) {
          fy * ((1 - fx) * b(x0, y0 + 1) + fx * b(x0 + 1, y0 + 1));
 }
 
+// Bilinear brightness r + g + b (for the dark contact line of closed lips).
+double brightness_at(const cv::Mat& bgr, cv::Point2d p) {
+  const int x0 = int(std::floor(p.x)), y0 = int(std::floor(p.y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= bgr.cols || y0 + 1 >= bgr.rows) return 0;
+  const double fx = p.x - x0, fy = p.y - y0;
+  auto b = [&](int x, int y) {
+    const cv::Vec3b& v = bgr.at<cv::Vec3b>(y, x);
+    return double(v[0]) + v[1] + v[2];
+  };
+  return (1 - fy) * ((1 - fx) * b(x0, y0) + fx * b(x0 + 1, y0)) +
+         fy * ((1 - fx) * b(x0, y0 + 1) + fx * b(x0 + 1, y0 + 1));
+}
+
 Eigen::Vector3d on_plane_x(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double x) {
   return o + d * ((x - o.x()) / d.x());
+}
+
+// Sub-sample position where a profile crosses the 50 % level between the lip and its outside,
+// near a run edge at sample k (rising: the run starts at k; else it ends at k). Profiles run
+// from sample 0 outward-in; the result is a fractional sample index.
+double crossing(const std::vector<double>& b, int k, bool rising, int window) {
+  const int n = int(b.size());
+  const int in0 = rising ? k : std::max(0, k - window),
+            in1 = rising ? std::min(n - 1, k + window) : k;
+  const int out0 = rising ? std::max(0, k - window) : k,
+            out1 = rising ? k : std::min(n - 1, k + window);
+  double lip = -1e9, out = 1e9;
+  for (int i = in0; i <= in1; ++i) lip = std::max(lip, b[i]);
+  for (int i = out0; i <= out1; ++i) out = std::min(out, b[i]);
+  const double level = 0.5 * (lip + out);
+  if (rising) {
+    for (int i = std::max(1, out0); i <= in1; ++i)
+      if (b[i] >= level)
+        return i - 1 + std::clamp((level - b[i - 1]) / (b[i] - b[i - 1]), 0.0, 1.0);
+    return k;
+  }
+  for (int i = std::min(n - 2, out1); i >= in0; --i)
+    if (b[i] >= level) return i + std::clamp((b[i] - level) / (b[i] - b[i + 1]), 0.0, 1.0);
+  return k;
+}
+
+// The front of the blue profile in the mirror view over [z0, z1] in the mid-sagittal plane:
+// the most anterior x where the lip begins, scanning from x_front backward.
+bool mirror_front(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh, double z0,
+                  double z1, double x_front, double x_back, const LipOptions& o, double* out) {
+  const int nx = int((x_front - x_back) / o.step_mm) + 1;
+  const int win = std::max(2, int(std::lround(o.edge_window_mm / o.step_mm)));
+  std::vector<double> fronts;
+  std::vector<double> b(nx);
+  for (double z = z0; z <= z1; z += 0.25) {
+    int first = -1;
+    for (int k = 0; k < nx; ++k) {
+      const calib::Rig::Projection pr =
+          rig.project(apply(cfh, Eigen::Vector3d(x_front - k * o.step_mm, 0, z)));
+      b[k] = pr.mirror_valid ? blueness_at(bgr, pr.mirror) : -1;
+      if (first < 0 && b[k] > o.min_blueness) first = k;
+      if (first >= 0 && k > first + win) {
+        for (int r = k + 1; r < nx; ++r) b[r] = b[k];
+        break;
+      }
+    }
+    if (first <= 0) {
+      fronts.push_back(-1e9);
+      continue;
+    }
+    fronts.push_back(x_front - crossing(b, first, true, win) * o.step_mm);
+  }
+  // Smoothed over three rows (noise), then the most anterior.
+  double best = -1e9;
+  for (size_t i = 1; i + 1 < fronts.size(); ++i)
+    if (fronts[i - 1] > -1e8 && fronts[i] > -1e8 && fronts[i + 1] > -1e8)
+      best = std::max(best, (fronts[i - 1] + fronts[i] + fronts[i + 1]) / 3);
+  if (best < -1e8) return false;
+  *out = best;
+  return true;
+}
+
+// The extreme blue columns of the direct view round the chart's projected lips.
+bool find_corners(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
+                  const LipChart& chart, const LipOptions& o, std::array<cv::Point2d, 2>* out,
+                  std::string* why) {
+  std::array<cv::Point2d, kLipPoints> prior;
+  for (int i = 0; i < kLipPoints; ++i) {
+    const calib::Rig::Projection pr = rig.project(apply(cfh, chart[i]));
+    if (!pr.direct_valid) return fail(why, "chart lips outside the direct view");
+    prior[i] = pr.direct;
+  }
+  const capture::PixelRect& dv = rig.split.direct;
+  double u_lo = 1e9, u_hi = -1e9, v_lo = 1e9, v_hi = -1e9;
+  for (const auto& p : prior)
+    u_lo = std::min(u_lo, p.x), u_hi = std::max(u_hi, p.x), v_lo = std::min(v_lo, p.y),
+    v_hi = std::max(v_hi, p.y);
+  const int c0 = std::max(dv.x + 1, int(u_lo) - o.margin_px),
+            c1 = std::min(dv.x + dv.w - 2, int(u_hi) + o.margin_px),
+            r0 = std::max(dv.y + 1, int(v_lo) - o.margin_px),
+            r1 = std::min(dv.y + dv.h - 2, int(v_hi) + o.margin_px);
+  if (c1 - c0 < 8 || r1 - r0 < 8) return fail(why, "lip window too small");
+  cv::Mat B(r1 - r0 + 1, c1 - c0 + 1, CV_64F);
+  for (int r = r0; r <= r1; ++r)
+    for (int c = c0; c <= c1; ++c) B.at<double>(r - r0, c - c0) = blueness(bgr.at<cv::Vec3b>(r, c));
+  const double thr = o.min_blueness;
+  // A column counts when it holds a lip run of at least two rows (isolated noisy pixels do not).
+  auto lip_column = [&](int c) {
+    for (int r = 0; r + 1 < B.rows; ++r)
+      if (B.at<double>(r, c) > thr && B.at<double>(r + 1, c) > thr) return true;
+    return false;
+  };
+  int cmin = -1, cmax = -1;
+  for (int c = 0; c < B.cols; ++c)
+    if (lip_column(c)) {
+      if (cmin < 0) cmin = c;
+      cmax = c;
+    }
+  if (cmin < 0 || cmax - cmin < 6) return fail(why, "no blue lips in the direct view");
+  auto corner = [&](int c, int outward) {
+    double sr = 0, n = 0;
+    for (int r = 0; r < B.rows; ++r)
+      if (B.at<double>(r, c) > thr) sr += r, n += 1;
+    const int r = int(std::lround(sr / n));
+    const double bi = B.at<double>(r, c), bo = B.at<double>(r, c + outward);
+    const double f = bo < thr && bi > bo ? (bi - thr) / (bi - bo) : 0;
+    return cv::Point2d(c0 + c + outward * f, r0 + sr / n);
+  };
+  const cv::Point2d lo = corner(cmin, -1), hi = corner(cmax, +1);
+  const bool l01_low = prior[0].x < prior[1].x;
+  (*out)[0] = l01_low ? lo : hi, (*out)[1] = l01_low ? hi : lo;
+  return true;
+}
+
+// The contours of the two lips in one frame, given the current depths and lateral positions.
+struct Frame {
+  const cv::Mat& bgr;
+  const calib::Rig& rig;
+  const Eigen::Matrix4d& cfh;
+  const LipChart& chart;
+  const LipOptions& o;
+  double z_top = 0, z_bottom = 0;
+};
+
+// Corners at the given depths → y_seen, z_seen, width; the midline slit and the protrusions at
+// the given L17 position.
+bool measure_features(const Frame& f, const std::array<double, 2>& corner_x,
+                      const Eigen::Vector2d& l17_xy, LipFeatures* ft, std::string* why) {
+  for (int c = 0; c < 2; ++c) {
+    Eigen::Vector3d org, dir;
+    ray_in_head(f.rig, f.cfh, ft->corner_px[c], &org, &dir);
+    if (std::abs(dir.x()) < 1e-6) return fail(why, "corner ray parallel to the face");
+    const Eigen::Vector3d p = on_plane_x(org, dir, corner_x[c]);
+    ft->y_seen[c] = p.y(), ft->z_seen[c] = p.z();
+  }
+  ft->width = ft->y_seen[1] - ft->y_seen[0];
+  LipContours mid;
+  if (!contours_at(f.bgr, f.rig, f.cfh, l17_xy.x(), l17_xy.y(), f.z_top, f.z_bottom, f.o, &mid))
+    return fail(why, "no lips at the midline of the direct view");
+  ft->z_slit = 0.5 * (mid.upper_inner + mid.lower_inner);
+  const double s = f.o.max_shift_mm;
+  if (!mirror_front(f.bgr, f.rig, f.cfh, ft->z_slit, ft->z_slit + 14, f.chart[25].x() + s,
+                    f.chart[25].x() - s, f.o, &ft->p_up) ||
+      !mirror_front(f.bgr, f.rig, f.cfh, ft->z_slit - 16, ft->z_slit, f.chart[28].x() + s,
+                    f.chart[28].x() - s, f.o, &ft->p_lo))
+    return fail(why, "lip profile not found in the mirror view");
+  return true;
+}
+
+// The frame's parameters against the chart: ΔP_up, ΔP_lo, ΔW.
+Eigen::Vector4d deltas(const LipFeatures& ft, const LipChart& chart) {
+  return {ft.p_up - chart[25].x(), ft.p_lo - chart[28].x(),
+          ft.width - (chart[1].y() - chart[0].y()), 1.0};
+}
+
+double depth_of(const LipModel& m, const LipChart& chart, int i, const Eigen::Vector4d& d) {
+  const auto& c = m.depth[i];
+  return chart[i].x() + c[0] * d[0] + c[1] * d[1] + c[2] * d[2] + c[3];
+}
+
+// Which contours a point reads: 0 outer, 1 inner, 2 between (anterior), 3 corner.
+int kind(int i) { return i < 2 ? 3 : i < 14 ? 0 : i < 24 ? 1 : 2; }
+
+void pick(const LipContours& c, bool lower, double* outer, double* inner) {
+  *outer = lower ? c.lower_outer : c.upper_outer;
+  *inner = lower ? c.lower_inner : c.upper_inner;
+}
+
+Frame make_frame(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
+                 const LipChart& chart, const LipOptions& o) {
+  Frame f{bgr, rig, cfh, chart, o};
+  double hi = -1e9, lo = 1e9;
+  for (const auto& p : chart) hi = std::max(hi, p.z()), lo = std::min(lo, p.z());
+  f.z_top = hi + o.search_mm, f.z_bottom = lo - o.search_mm;
+  return f;
 }
 
 }  // namespace
@@ -80,10 +224,12 @@ Eigen::Vector3d on_plane_x(const Eigen::Vector3d& o, const Eigen::Vector3d& d, d
 bool LipOptions::check(std::string* why) const {
   if (!(min_blueness > 0 && min_blueness < 1)) return fail(why, "min_blueness must be in (0, 1)");
   if (margin_px < 2 || margin_px > 100) return fail(why, "margin_px must be in 2..100");
-  if (min_run_px < 1) return fail(why, "min_run_px must be ≥ 1");
-  if (poly_degree < 1 || poly_degree > 6) return fail(why, "poly_degree must be in 1..6");
-  if (!(max_shift_mm > 0) || !(shift_step_mm > 0) || shift_step_mm > max_shift_mm)
-    return fail(why, "need 0 < shift_step_mm ≤ max_shift_mm");
+  if (!(step_mm > 0.01 && step_mm <= 1)) return fail(why, "step_mm must be in (0.01, 1]");
+  if (!(search_mm > 0) || !(min_run_mm > 0) || !(edge_window_mm > 0))
+    return fail(why, "search_mm, min_run_mm and edge_window_mm must be > 0");
+  if (!(max_shift_mm > 0)) return fail(why, "max_shift_mm must be > 0");
+  if (iterations < 1 || iterations > 10) return fail(why, "iterations must be in 1..10");
+  if (!(band_mm >= 0 && band_mm <= 3)) return fail(why, "band_mm must be in [0, 3]");
   return true;
 }
 
@@ -113,161 +259,206 @@ void ray_in_head(const calib::Rig& rig, const Eigen::Matrix4d& cfh, cv::Point2d 
   *direction = (R * Eigen::Vector3d(n.x, n.y, 1)).normalized();
 }
 
+bool contours_at(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh, double x,
+                 double y, double z_top, double z_bottom, const LipOptions& o, LipContours* out) {
+  const int n = int((z_top - z_bottom) / o.step_mm) + 1;
+  if (n < 8) return false;
+  std::vector<double> b(n), lum(n);
+  std::vector<cv::Point2d> px(n);
+  for (int k = 0; k < n; ++k) {
+    const calib::Rig::Projection pr =
+        rig.project(apply(cfh, Eigen::Vector3d(x, y, z_top - k * o.step_mm)));
+    if (!pr.direct_valid) return false;
+    px[k] = pr.direct, b[k] = blueness_at(bgr, pr.direct);
+    if (o.band_mm > 0) {  // the band's mean: MJPEG noise averaged along the contour
+      const double z = z_top - k * o.step_mm;
+      for (double dy : {-o.band_mm, o.band_mm}) {
+        const calib::Rig::Projection q = rig.project(apply(cfh, Eigen::Vector3d(x, y + dy, z)));
+        b[k] += q.direct_valid ? blueness_at(bgr, q.direct) : b[k] / 3;
+      }
+      b[k] /= 3;
+    }
+  }
+  // Lip runs (above the threshold, at least min_run_mm long).
+  const int min_run = std::max(2, int(std::lround(o.min_run_mm / o.step_mm)));
+  std::vector<std::pair<int, int>> runs;
+  for (int k = 0; k < n; ++k) {
+    if (b[k] <= o.min_blueness) continue;
+    int e = k;
+    while (e + 1 < n && b[e + 1] > o.min_blueness) ++e;
+    if (e - k + 1 >= min_run) runs.push_back({k, e});
+    k = e;
+  }
+  if (runs.empty() || runs.front().first == 0 || runs.back().second == n - 1) return false;
+  const int win = std::max(2, int(std::lround(o.edge_window_mm / o.step_mm)));
+  auto z_of = [&](double k) { return z_top - k * o.step_mm; };
+  out->upper_outer = z_of(crossing(b, runs.front().first, true, win));
+  out->lower_outer = z_of(crossing(b, runs.back().second, false, win));
+  // The mouth: the widest gap between runs (a highlight splits a lip by a narrower one).
+  int gap = -1, best = 0;
+  for (size_t r = 1; r < runs.size(); ++r)
+    if (runs[r].first - runs[r - 1].second > best)
+      best = runs[r].first - runs[r - 1].second, gap = int(r);
+  if (gap > 0 && best * o.step_mm >= 0.3) {
+    out->open = true;
+    out->upper_inner = z_of(crossing(b, runs[gap - 1].second, false, win));
+    out->lower_inner = z_of(crossing(b, runs[gap].first, true, win));
+    return true;
+  }
+  // Closed lips: the contact line is the darkest row of the middle of the run.
+  out->open = false;
+  const int a = runs.front().first, e = runs.back().second, len = e - a;
+  const int s0 = a + int(0.2 * len), s1 = a + int(0.8 * len);
+  int kmin = -1;
+  double vmin = 1e18;
+  for (int k = s0; k <= s1; ++k) {
+    const double v = brightness_at(bgr, px[k]);
+    lum[k] = v;
+    if (v < vmin) vmin = v, kmin = k;
+  }
+  if (kmin < 0) return false;
+  double sub = kmin;
+  if (kmin > s0 && kmin < s1) {
+    const double ym = lum[kmin - 1], y0 = lum[kmin], yp = lum[kmin + 1], den = ym - 2 * y0 + yp;
+    if (den > 1e-9) sub += std::clamp(0.5 * (ym - yp) / den, -0.5, 0.5);
+  }
+  out->upper_inner = out->lower_inner = z_of(sub);
+  return true;
+}
+
 bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
               const LipChart& chart, const LipOptions& o, LipMeasurement* out, std::string* why) {
+  return fit_lips(bgr, rig, cfh, chart, LipModel::generic(), o, out, why);
+}
+
+bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
+              const LipChart& chart, const LipModel& model, const LipOptions& o,
+              LipMeasurement* out, std::string* why) {
   if (!o.check(why)) return false;
-  std::array<cv::Point2d, kLipPoints> prior;
-  for (int i = 0; i < kLipPoints; ++i) {
-    const calib::Rig::Projection pr = rig.project(apply(cfh, chart[i]));
-    if (!pr.direct_valid) return fail(why, "chart lips outside the direct view");
-    prior[i] = pr.direct;
-  }
-  // Search window: the chart's lips plus a margin, inside the direct view.
-  const capture::PixelRect& dv = rig.split.direct;
-  double u_lo = 1e9, u_hi = -1e9, v_lo = 1e9, v_hi = -1e9;
-  for (const auto& p : prior)
-    u_lo = std::min(u_lo, p.x), u_hi = std::max(u_hi, p.x), v_lo = std::min(v_lo, p.y),
-    v_hi = std::max(v_hi, p.y);
-  const int c0 = std::max(dv.x + 1, int(u_lo) - o.margin_px),
-            c1 = std::min(dv.x + dv.w - 2, int(u_hi) + o.margin_px),
-            r0 = std::max(dv.y + 1, int(v_lo) - o.margin_px),
-            r1 = std::min(dv.y + dv.h - 2, int(v_hi) + o.margin_px);
-  if (c1 - c0 < 8 || r1 - r0 < 8) return fail(why, "lip window too small");
-  cv::Mat B(r1 - r0 + 1, c1 - c0 + 1, CV_64F);
-  for (int r = r0; r <= r1; ++r)
-    for (int c = c0; c <= c1; ++c) B.at<double>(r - r0, c - c0) = blueness(bgr.at<cv::Vec3b>(r, c));
-  const double thr = o.min_blueness;
-  // Corners: the extreme blue columns (sub-pixel along the corner's row).
-  int cmin = -1, cmax = -1;
-  for (int c = 0; c < B.cols; ++c)
-    for (int r = 0; r < B.rows; ++r)
-      if (B.at<double>(r, c) > thr) {
-        if (cmin < 0) cmin = c;
-        cmax = c;
-        break;
-      }
-  if (cmin < 0 || cmax - cmin < 6) return fail(why, "no blue lips in the direct view");
-  auto corner = [&](int c, int outward) {
-    double sr = 0, n = 0;
-    for (int r = 0; r < B.rows; ++r)
-      if (B.at<double>(r, c) > thr) sr += r, n += 1;
-    const int r = int(std::lround(sr / n));
-    const double bi = B.at<double>(r, c), bo = B.at<double>(r, c + outward);
-    const double f = bo < thr && bi > bo ? (bi - thr) / (bi - bo) : 0;
-    return cv::Point2d(c0 + c + outward * f, r0 + sr / n);
-  };
-  const cv::Point2d lo_corner = corner(cmin, -1), hi_corner = corner(cmax, +1);
-  const bool l01_low = prior[0].x < prior[1].x;
-  const cv::Point2d cR = l01_low ? lo_corner : hi_corner, cL = l01_low ? hi_corner : lo_corner;
-  // Column scans: the four contours.
-  std::vector<cv::Point2d> up_out, up_in, lo_in, lo_out;
-  auto edge_top = [&](int c, int r) {  // crossing between rows r−1 (below thr) and r
-    const double a = B.at<double>(r - 1, c), b = B.at<double>(r, c);
-    return r - 1 + (b > a ? std::clamp((thr - a) / (b - a), 0.0, 1.0) : 1.0);
-  };
-  auto edge_bottom = [&](int c, int r) {  // crossing between rows r and r+1 (below thr)
-    const double a = B.at<double>(r, c), b = B.at<double>(r + 1, c);
-    return r + (a > b ? std::clamp((a - thr) / (a - b), 0.0, 1.0) : 0.0);
-  };
-  const int mid_col = int(std::lround(0.5 * (cmin + cmax)));
-  bool open_mid = false;
-  for (int c = cmin + 1; c < cmax; ++c) {
-    std::vector<std::pair<int, int>> runs;
-    for (int r = 1; r + 1 < B.rows; ++r) {
-      if (B.at<double>(r, c) <= thr) continue;
-      int e = r;
-      while (e + 2 < B.rows && B.at<double>(e + 1, c) > thr) ++e;
-      if (e - r + 1 >= o.min_run_px) runs.push_back({r, e});
-      r = e;
-    }
-    if (runs.empty()) continue;
-    const double u = c0 + c;
-    const auto& top = runs.front();
-    const auto& bot = runs.back();
-    up_out.push_back({u, r0 + edge_top(c, top.first)});
-    lo_out.push_back({u, r0 + edge_bottom(c, bot.second)});
-    double ui, li;
-    if (runs.size() >= 2) {
-      ui = edge_bottom(c, top.second), li = edge_top(c, bot.first);
-    } else {
-      // Closed lips: the contact line is the least blue row inside the run (the slit's shade).
-      int best = -1;
-      double bv = 1e9;
-      const int a = top.first + 1, e = top.second - 1;
-      for (int r = a; r <= e; ++r)
-        if (B.at<double>(r, c) < bv) bv = B.at<double>(r, c), best = r;
-      if (best < 0) continue;
-      double sub = best;
-      if (best > a && best < e) {
-        const double ym = B.at<double>(best - 1, c), y0 = B.at<double>(best, c),
-                     yp = B.at<double>(best + 1, c), den = ym - 2 * y0 + yp;
-        if (den > 1e-9) sub += std::clamp(0.5 * (ym - yp) / den, -0.5, 0.5);
-      }
-      ui = li = sub;
-    }
-    up_in.push_back({u, r0 + ui});
-    lo_in.push_back({u, r0 + li});
-    if (c == mid_col) open_mid = runs.size() >= 2;
-  }
-  Poly p_uo, p_ui, p_li, p_lo;
-  if (!fit_poly(up_out, o.poly_degree, &p_uo) || !fit_poly(up_in, o.poly_degree, &p_ui) ||
-      !fit_poly(lo_in, o.poly_degree, &p_li) || !fit_poly(lo_out, o.poly_degree, &p_lo))
-    return fail(why, "lip contours not found");
-  // Each point's column, placed between the corners as the chart places it.
-  const double span = prior[1].x - prior[0].x;
-  if (std::abs(span) < 4) return fail(why, "chart lips degenerate in the direct view");
-  auto col = [&](int i) { return cR.x + (cL.x - cR.x) * (prior[i].x - prior[0].x) / span; };
+  const Frame f = make_frame(bgr, rig, cfh, chart, o);
   LipMeasurement m;
-  m.direct_px[0] = cR, m.direct_px[1] = cL;
-  for (int i = 2; i <= 8; ++i) m.direct_px[i] = {col(i), p_uo.eval(col(i))};
-  for (int i = 9; i <= 13; ++i) m.direct_px[i] = {col(i), p_lo.eval(col(i))};
-  for (int i = 14; i <= 18; ++i) m.direct_px[i] = {col(i), p_ui.eval(col(i))};
-  for (int i = 19; i <= 23; ++i) m.direct_px[i] = {col(i), p_li.eval(col(i))};
-  // Anterior lines: at the chart's share of the lip height (midline points L06/L17/L26 and
-  // L12/L22/L29 of the chart's projection).
-  const double fu = std::clamp((prior[25].y - prior[5].y) / (prior[16].y - prior[5].y), 0.0, 1.0),
-               fl = std::clamp((prior[28].y - prior[11].y) / (prior[21].y - prior[11].y), 0.0, 1.0);
-  for (int i = 24; i <= 26; ++i) {
-    const double u = col(i), a = p_uo.eval(u);
-    m.direct_px[i] = {u, a + fu * (p_ui.eval(u) - a)};
-  }
-  for (int i = 27; i <= 29; ++i) {
-    const double u = col(i), a = p_lo.eval(u);
-    m.direct_px[i] = {u, a + fl * (p_li.eval(u) - a)};
-  }
-  // Protrusion: the midline anterior point's ray against the mirror view's front silhouette.
-  auto shift_of = [&](int i, double* shift) {
-    Eigen::Vector3d org, dir;
-    ray_in_head(rig, cfh, m.direct_px[i], &org, &dir);
-    double prev_b = -1, prev_s = 0;
-    for (double s = o.max_shift_mm; s >= -o.max_shift_mm; s -= o.shift_step_mm) {
-      const calib::Rig::Projection pr =
-          rig.project(apply(cfh, on_plane_x(org, dir, chart[i].x() + s)));
-      if (!pr.mirror_valid) continue;
-      const double b = blueness_at(bgr, pr.mirror);
-      if (b > thr) {
-        *shift = prev_b < 0 ? s : s + o.shift_step_mm * (b - thr) / (b - prev_b);
-        return prev_b >= 0 || s < o.max_shift_mm;
-      }
-      prev_b = b, prev_s = s;
-    }
-    (void)prev_s;
-    return false;
+  LipFeatures& ft = m.features;
+  if (!find_corners(bgr, rig, cfh, chart, o, &ft.corner_px, why)) return false;
+  Eigen::Vector4d d(0, 0, 0, 1);
+  std::array<double, kLipPoints> xs{}, ys{};
+  auto place = [&]() {
+    for (int i = 0; i < kLipPoints; ++i) xs[i] = depth_of(model, chart, i, d);
+    for (int c = 0; c < 2; ++c)
+      ys[c] = ft.y_seen[c] + model.lateral[c][0] + model.lateral[c][1] * d[2];
+    for (int i = 2; i < kLipPoints; ++i)
+      ys[i] = ys[0] + (model.lateral[i][0] + model.lateral[i][1] * d[2]) * (ys[1] - ys[0]);
   };
-  if (!shift_of(25, &m.shift_upper_mm) || !shift_of(28, &m.shift_lower_mm))
-    return fail(why, "lip profile not found in the mirror view");
-  for (int i = 0; i < kLipPoints; ++i) {
-    const bool upper = lip_is_upper(i), lower = lip_is_lower(i);
-    const double s = upper   ? m.shift_upper_mm
-                     : lower ? m.shift_lower_mm
-                             : 0.5 * (m.shift_upper_mm + m.shift_lower_mm);
-    Eigen::Vector3d org, dir;
-    ray_in_head(rig, cfh, m.direct_px[i], &org, &dir);
-    m.x[i] = on_plane_x(org, dir, chart[i].x() + s);
+  for (int c = 0; c < 2; ++c) ft.y_seen[c] = chart[c].y();
+  place();
+  for (int it = 0; it < o.iterations; ++it) {
+    if (!measure_features(f, {xs[0], xs[1]}, {xs[16], ys[16]}, &ft, why)) return false;
+    d = deltas(ft, chart);
+    place();
   }
+  for (int i = 0; i < kLipPoints; ++i) {
+    double z;
+    const auto& h = model.height[i];
+    const double dp = lip_is_lower(i) ? d[1] : lip_is_upper(i) ? d[0] : 0.5 * (d[0] + d[1]);
+    const double offset = h[1] + h[2] * dp + h[3] * d[2];
+    if (kind(i) == 3) {
+      z = ft.z_seen[i] + offset;
+    } else {
+      LipContours c;
+      if (!contours_at(bgr, rig, cfh, xs[i], ys[i], f.z_top, f.z_bottom, o, &c))
+        return fail(why, "lip contour not found at " + point_names()[kFirstLip + i]);
+      double zo, zi;
+      pick(c, lip_is_lower(i), &zo, &zi);
+      z = zo + h[0] * (zi - zo) + offset;
+    }
+    m.x[i] = {xs[i], ys[i], z};
+    const calib::Rig::Projection pr = rig.project(apply(cfh, m.x[i]));
+    m.direct_px[i] = pr.direct;
+  }
+  m.shift_upper_mm = d[0], m.shift_lower_mm = d[1];
   m.upper_inner_mid_px = m.direct_px[16];  // L17
   m.lower_inner_mid_px = m.direct_px[21];  // L22
-  m.open = open_mid && m.direct_px[21].y - m.direct_px[16].y > 1.5;
+  LipContours mid;
+  m.open = contours_at(bgr, rig, cfh, xs[16], ys[16], f.z_top, f.z_bottom, o, &mid) && mid.open &&
+           m.direct_px[21].y - m.direct_px[16].y > 1.5;
+  *out = m;
+  return true;
+}
+
+bool observe_lip_training(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
+                          const LipChart& chart, const LipChart& truth, const LipOptions& o,
+                          LipTrainingFrame* out, std::string* why) {
+  if (!o.check(why)) return false;
+  const Frame f = make_frame(bgr, rig, cfh, chart, o);
+  LipTrainingFrame t;
+  t.chart = chart, t.truth = truth;
+  if (!find_corners(bgr, rig, cfh, chart, o, &t.features.corner_px, why)) return false;
+  if (!measure_features(f, {truth[0].x(), truth[1].x()}, {truth[16].x(), truth[16].y()},
+                        &t.features, why))
+    return false;
+  for (int i = 2; i < kLipPoints; ++i)
+    t.seen[i] =
+        contours_at(bgr, rig, cfh, truth[i].x(), truth[i].y(), f.z_top, f.z_bottom, o, &t.at[i]);
+  t.seen[0] = t.seen[1] = true;
+  *out = t;
+  return true;
+}
+
+bool learn_lip_model(const std::vector<LipTrainingFrame>& frames, LipModel* out, std::string* why) {
+  if (frames.size() < 8) return fail(why, "a lip model needs at least 8 training frames");
+  LipModel m;
+  m.frames = int(frames.size());
+  auto solve = [](const Eigen::MatrixXd& A, const Eigen::VectorXd& y) {
+    // Light ridge: a parameter that does not vary in the reference stays at 0.
+    Eigen::MatrixXd N = A.transpose() * A;
+    for (int k = 0; k + 1 < N.cols(); ++k) N(k, k) += 1e-3 * A.rows();
+    return Eigen::VectorXd(N.ldlt().solve(A.transpose() * y));
+  };
+  for (int i = 0; i < kLipPoints; ++i) {
+    const bool up = lip_is_upper(i), lo = lip_is_lower(i);
+    std::vector<int> cols = up   ? std::vector<int>{0, 2, 3}
+                            : lo ? std::vector<int>{1, 2, 3}
+                                 : std::vector<int>{0, 1, 2, 3};
+    std::vector<const LipTrainingFrame*> use;
+    for (const auto& t : frames)
+      if (t.seen[i]) use.push_back(&t);
+    if (use.size() < 8) return fail(why, "too few frames see " + point_names()[kFirstLip + i]);
+    const int n = int(use.size());
+    Eigen::MatrixXd A(n, cols.size()), L(n, 2);
+    Eigen::VectorXd yx(n), yy(n), zo(n), zi(n), zt(n);
+    for (int r = 0; r < n; ++r) {
+      const LipTrainingFrame& t = *use[r];
+      const Eigen::Vector4d d = deltas(t.features, t.chart);
+      for (size_t k = 0; k < cols.size(); ++k) A(r, k) = d[cols[k]];
+      yx[r] = t.truth[i].x() - t.chart[i].x();
+      L(r, 0) = 1, L(r, 1) = d[2];
+      if (i < 2) {
+        yy[r] = t.truth[i].y() - t.features.y_seen[i];
+        zo[r] = zi[r] = t.features.z_seen[i];
+      } else {
+        yy[r] = (t.truth[i].y() - t.truth[0].y()) / (t.truth[1].y() - t.truth[0].y());
+        pick(t.at[i], lo, &zo[r], &zi[r]);
+      }
+      zt[r] = t.truth[i].z();
+    }
+    const Eigen::VectorXd cx = solve(A, yx), cl = L.colPivHouseholderQr().solve(yy);
+    for (size_t k = 0; k < cols.size(); ++k) m.depth[i][cols[k]] = cx[k];
+    m.lateral[i] = {cl[0], cl[1]};
+    // Height: [share (anterior lines only), 1, ΔP of the point's lip, ΔW].
+    const bool free_share = kind(i) == 2;
+    const double share = kind(i) == 1 ? 1.0 : 0.0;
+    Eigen::MatrixXd H(n, free_share ? 4 : 3);
+    for (int r = 0; r < n; ++r) {
+      const Eigen::Vector4d d = deltas(use[r]->features, use[r]->chart);
+      const double dp = lo ? d[1] : up ? d[0] : 0.5 * (d[0] + d[1]);
+      int k = 0;
+      if (free_share) H(r, k++) = zi[r] - zo[r];
+      H(r, k++) = 1, H(r, k++) = dp, H(r, k++) = d[2];
+    }
+    const Eigen::VectorXd target = zt - zo - share * (zi - zo);
+    const Eigen::VectorXd ch = H.colPivHouseholderQr().solve(target);
+    m.height[i] = free_share ? std::array<double, 4>{ch[0], ch[1], ch[2], ch[3]}
+                             : std::array<double, 4>{share, ch[0], ch[1], ch[2]};
+  }
   *out = m;
   return true;
 }

@@ -1,35 +1,42 @@
 // model/lips.hpp — the 30 lip points L01..L30 of a frame, from the blue lip contours in both
-// views (after Revéret & Benoit 1998: outer and inner contours, polynomial shape).
+// views: a generic 3D lip model (after Revéret & Benoit 1998) driven by anatomy-like parameters
+// measured in the images.
 //
-//   model::LipChart chart = model::lip_chart_from(chart_points);   // a near-rest posture
+//   model::LipChart chart;  model::lip_chart_from(chart_points, &chart);  // a near-rest posture
 //   model::LipMeasurement m;
 //   if (model::fit_lips(bgr, rig, camera_from_head, chart, {}, &m)) use(m.x);  // head frame, mm
 //
-// The generic 3D lip model is the chart's lip shape (30 points, head frame) with its layout:
-// L01/L02 corners, L03..L09 upper outer contour, L10..L14 lower outer, L15..L19 upper inner,
-// L20..L24 lower inner, L25..L30 the two most anterior lines (sim/speaker.hpp documents it).
-// Fit, per frame:
-//  1. Blue mask: chroma (b − max(r, g)) / (r + g + b), a ratio, so shading scales it out; in a
-//     window round the chart's lips projected with the frame's head pose.
-//  2. Direct view: the corners are the extreme blue columns; every column between them is
-//     scanned for its blue runs (top run = upper lip, bottom run = lower lip; one run = closed
-//     lips, split at its least blue row); run edges are sub-pixel threshold crossings. Each
-//     contour is a least-squares polynomial (degree ≤ 4) of the column, and each point is read
-//     at the column the chart places it at, relative to the corners. Anterior points lie
-//     between the outer and inner contour at the chart's share of the lip height.
-//  3. Depth: each lip (upper, lower) is the chart's 3D shape moved along x (protrusion): the
-//     shift is where the midline anterior point's direct-view ray meets the front silhouette of
-//     the blue region in the mirror (profile) view; every point is then its direct-view ray cut
-//     by the plane x = chart x + shift. Corners take the mean of both lips' shifts.
-// Pitfalls: the chart's lip shape sets the arch depth (x of a point relative to the midline) and
-// where points sit along the contours; a chart far from the speaker's lips biases them. The
-// mirror silhouette is the most anterior point only when the mirror view is close to a profile.
+// Layout (sim/speaker.hpp documents it): L01/L02 corners, L03..L09 upper outer contour,
+// L10..L14 lower outer, L15..L19 upper inner (contact edge), L20..L24 lower inner, L25..L30 the
+// two most anterior lines. The chart (the speaker's own lips in one posture, lower lip carried
+// by the jaw) gives the speaker's shape; the generic model (LipModel) says how each point moves
+// with three parameters measured per frame:
+//  - P_up, P_lo: protrusion of the upper / lower lip — the front of the blue profile in the
+//    mirror (profile) view, read in the mid-sagittal plane (most anterior x over the lip's z
+//    range, a 50 % crossing between background and lip levels);
+//  - W: the mouth width — the extreme blue columns of the direct view (the commissures), their
+//    rays cut at the corners' depth.
+// Per point: depth x = chart x + a·ΔP + b·ΔW + c; lateral y = a fixed (width-dependent) share
+// of the corner-to-corner span; height z from the direct view: on the vertical line (x, y) of
+// the head frame, projected into the image, the contour's 50 % blueness crossing (outer and
+// inner edges; closed lips: the darkest row of the single run), plus a learned offset; the
+// anterior lines at a learned share between the outer and the inner contour. So every point
+// sits along its contour where the model puts it (not where a polynomial's column lands) and
+// in depth where the lip's measured protrusion and width put it.
+// The generic coefficients (LipModel::generic(), model/lips_generic.cpp) were learned by
+// learn_lip_model on a reference session with known 3D lips (fixtures/apa-ipi-upu: another
+// recording than the corpus, as Revéret & Benoit's model came from a reference speaker); a
+// real speaker's model would come from such a session too (observe_lip_training).
+// Pitfalls: the learned constants absorb the measurement's systematic offsets for this rig's
+// geometry (mirror angle, resolution): another rig wants a re-learned model. Corners are hidden
+// in the cheeks: they are extrapolated from the extreme blue columns.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "calib/rig.hpp"
 #include "model/points.hpp"
@@ -37,12 +44,16 @@
 namespace mother::model {
 
 struct LipOptions {
-  double min_blueness = 0.12;   // chroma (b − max(r,g))/(r+g+b) of lip pixels, 0..1 (skin < 0)
-  int margin_px = 14;           // search window round the chart's projected lips, px
-  int min_run_px = 2;           // a lip run is at least this many rows, px
-  int poly_degree = 4;          // contour polynomial degree, 1..6
-  double max_shift_mm = 14;     // protrusion search range round the chart, ± mm
-  double shift_step_mm = 0.05;  // protrusion search step along the ray, mm
+  double min_blueness = 0.12;  // chroma (b − max(r,g))/(r+g+b) of lip pixels, 0..1 (skin < 0)
+  int margin_px = 14;          // corner search window round the chart's projected lips, px
+  double step_mm = 0.1;        // sampling step along the vertical lines and profiles, mm
+  double search_mm = 10;       // vertical search beyond the chart's lips, mm
+  double min_run_mm = 0.8;     // a lip run is at least this tall, mm (shorter: noise)
+  double edge_window_mm = 2;   // levels for the 50 % crossing: within this of the edge, mm
+  double max_shift_mm = 16;    // protrusion search range round the chart, ± mm
+  int iterations = 3;          // depth ↔ width ↔ slit refinement rounds, 1..10
+  double band_mm = 0.6;        // contours: mean of the lines at y ± this and y, mm (0: one line;
+                               // wider averages more noise but rounds the Cupid's bow)
   bool check(std::string* why) const;
 };
 
@@ -50,11 +61,36 @@ using LipChart = std::array<Eigen::Vector3d, kLipPoints>;  // head frame, mm
 // The chart's lip points (all 30 must be valid; false otherwise).
 bool lip_chart_from(const PointSet& chart, LipChart* out);
 
+// The generic lip model: per point i, how it moves with the frame's parameters.
+struct LipModel {
+  // x − chart x = d[0]·ΔP_up + d[1]·ΔP_lo + d[2]·ΔW + d[3]  (mm; ΔP, ΔW against the chart).
+  std::array<std::array<double, 4>, kLipPoints> depth{};
+  // Corners: y = y_seen + l[0] + l[1]·ΔW; others: y = y_L01 + (l[0] + l[1]·ΔW)(y_L02 − y_L01).
+  std::array<std::array<double, 2>, kLipPoints> lateral{};
+  // z = z_outer + h[0]·(z_inner − z_outer) + h[1] + h[2]·ΔP_own + h[3]·ΔW (contour points:
+  // h[0] = 0 for outer, 1 for inner; the offsets: where the landmark sits against the image
+  // edge, which turns with the lip); corners: z seen at the extreme column + the offsets.
+  std::array<std::array<double, 4>, kLipPoints> height{};
+  int frames = 0;  // training frames
+  static const LipModel& generic();
+};
+
+// The parameters measured in a frame.
+struct LipFeatures {
+  double p_up = 0, p_lo = 0;             // protrusion: front of the mirror profile, head x, mm
+  double width = 0;                      // y_seen(L02) − y_seen(L01), mm
+  std::array<double, 2> y_seen{};        // corners: extreme blue column's ray at the corner depth
+  std::array<double, 2> z_seen{};        // ... and its height there
+  std::array<cv::Point2d, 2> corner_px;  // the extreme blue columns (L01, L02), px
+  double z_slit = 0;                     // midline contact height used to split the profile, mm
+};
+
 struct LipMeasurement {
   std::array<Eigen::Vector3d, kLipPoints> x;  // head frame, mm
   std::array<cv::Point2d, kLipPoints> direct_px;
   double shift_upper_mm = 0, shift_lower_mm = 0;  // protrusion relative to the chart
-  // Lower inner contour at the midline in the direct view (for the incisors), px.
+  LipFeatures features;
+  // Inner contours at the midline in the direct view (for the incisors), px.
   cv::Point2d lower_inner_mid_px, upper_inner_mid_px;
   bool open = false;  // two blue runs at the midline (lips apart)
 };
@@ -71,8 +107,35 @@ double blueness(const cv::Vec3b& bgr);
 void ray_in_head(const calib::Rig& rig, const Eigen::Matrix4d& camera_from_head, cv::Point2d px,
                  Eigen::Vector3d* origin, Eigen::Vector3d* direction);
 
+// The four contour heights on the head frame's vertical line (x, y), seen in the direct view.
+struct LipContours {
+  double upper_outer = 0, upper_inner = 0, lower_inner = 0, lower_outer = 0;  // z, mm
+  bool open = false;  // two runs (lips apart); closed: both inner = the contact line
+};
+bool contours_at(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& camera_from_head,
+                 double x, double y, double z_top, double z_bottom, const LipOptions& options,
+                 LipContours* out);
+
 bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& camera_from_head,
               const LipChart& chart, const LipOptions& options, LipMeasurement* out,
               std::string* why = nullptr);
+bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& camera_from_head,
+              const LipChart& chart, const LipModel& model, const LipOptions& options,
+              LipMeasurement* out, std::string* why = nullptr);
+
+// Learning the generic model from a reference session with known lips (truth, head frame).
+struct LipTrainingFrame {
+  LipChart chart, truth;
+  LipFeatures features;                    // measured at the true depths
+  std::array<LipContours, kLipPoints> at;  // contours on each point's true (x, y)
+  std::array<bool, kLipPoints> seen{};
+};
+bool observe_lip_training(const cv::Mat& bgr, const calib::Rig& rig,
+                          const Eigen::Matrix4d& camera_from_head, const LipChart& chart,
+                          const LipChart& truth, const LipOptions& options, LipTrainingFrame* out,
+                          std::string* why = nullptr);
+// Least squares per point and coordinate (needs ≥ 8 frames).
+bool learn_lip_model(const std::vector<LipTrainingFrame>& frames, LipModel* out,
+                     std::string* why = nullptr);
 
 }  // namespace mother::model

@@ -16,6 +16,7 @@
 #include "calib/detect.hpp"
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
+#include "model/label.hpp"
 
 namespace mother::model {
 namespace {
@@ -81,8 +82,9 @@ std::vector<Bead3> frame_beads(const cv::Mat& bgr, const calib::Rig& rig, const 
 }
 
 // A posture is held over its segment's frames: each point of the central frame becomes the
-// mean of its measurements over the segment (those within gate of their median: a mislabelled
-// or badly matched bead in one frame does not drag the mean), which divides the pixel noise.
+// mean of its measurements over the segment that agree (within gate) with the central frame's
+// own — or, where the central frame lacks the point, with the measurement most others agree
+// with — which divides the pixel noise; a stray measurement in one frame does not drag it.
 void average_segments(const Labels& labels, double gate, PointsFile* pf) {
   std::map<int, MeasuredFrame*> by_index;
   for (MeasuredFrame& f : pf->frames) by_index[f.index] = &f;
@@ -95,18 +97,25 @@ void average_segments(const Labels& labels, double gate, PointsFile* pf) {
         auto f = by_index.find(i);
         if (f != by_index.end() && f->second->points.valid[p]) v.push_back(f->second->points.x[p]);
       }
-      if (v.size() < 2) continue;
-      Eigen::Vector3d med;
-      for (int k = 0; k < 3; ++k) {
-        std::vector<double> a;
-        for (const auto& x : v) a.push_back(x(k));
-        std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
-        med(k) = a[a.size() / 2];
+      if (v.empty()) continue;
+      auto agree = [&](const Eigen::Vector3d& r) {
+        int n = 0;
+        for (const auto& x : v) n += (x - r).norm() < gate;
+        return n;
+      };
+      Eigen::Vector3d r = v[0];
+      if (c->second->points.valid[p]) {
+        r = c->second->points.x[p];
+      } else {
+        for (const auto& x : v)
+          if (agree(x) > agree(r)) r = x;
+        // A point the central frame lacks needs two agreeing frames (one could be a stray).
+        if (v.size() > 1 && agree(r) < 2) continue;
       }
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       int n = 0;
       for (const auto& x : v)
-        if ((x - med).norm() < gate) sum += x, ++n;
+        if ((x - r).norm() < gate) sum += x, ++n;
       if (n > 0) c->second->points.set(p, sum / n);
     }
   }
@@ -128,159 +137,12 @@ bool MeasureOptions::check(std::string* why) const {
   if (!(min_area_px > 0 && max_area_px >= min_area_px)) return fail("bad blob area range");
   if (!(max_residual_px > 0)) return fail("max_residual_px must be > 0");
   if (min_rigid < 3) return fail("min_rigid must be ≥ 3");
+  if (!(label_sigma_mm > 0 && bead_diameter_mm > 0 && merge_share >= 0))
+    return fail("need label_sigma_mm, bead_diameter_mm > 0, merge_share ≥ 0");
   if (!(label_gate_mm > 0 && label_ratio >= 1))
     return fail("need label_gate_mm > 0, label_ratio ≥ 1");
-  if (!(cpd_beta_mm > 0 && cpd_lambda > 0)) return fail("need cpd_beta_mm, cpd_lambda > 0");
-  if (!(cpd_outliers >= 0 && cpd_outliers <= 0.9)) return fail("cpd_outliers must be in 0..0.9");
   if (!(average_gate_mm > 0)) return fail("average_gate_mm must be > 0");
   return true;
-}
-
-Eigen::Matrix4d fit_rigid(const std::vector<Eigen::Vector3d>& a,
-                          const std::vector<Eigen::Vector3d>& b) {
-  const int n = int(a.size());
-  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n; ++i) ca += a[i], cb += b[i];
-  ca /= n, cb /= n;
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  for (int i = 0; i < n; ++i) H += (a[i] - ca) * (b[i] - cb).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;
-  const Eigen::Matrix3d R = svd.matrixV() * D * svd.matrixU().transpose();
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.topLeftCorner<3, 3>() = R;
-  T.topRightCorner<3, 1>() = cb - R * ca;
-  return T;
-}
-
-bool find_head_pose(const HeadBeads& ref, const std::vector<Eigen::Vector3d>& P,
-                    const Eigen::Matrix4d* guess, const MeasureOptions& o, Eigen::Matrix4d* out,
-                    int* inliers_out) {
-  std::vector<int> rig;
-  for (int b = 0; b < kBeads; ++b)
-    if (ref.valid[b] && ref.rigid[b]) rig.push_back(b);
-  // Inliers of a pose, refined to convergence.
-  auto refine = [&](Eigen::Matrix4d T, int* count) {
-    for (int it = 0; it < 4; ++it) {
-      std::vector<Eigen::Vector3d> a, b;
-      std::vector<bool> used(P.size());
-      for (int r : rig) {
-        const Eigen::Vector3d x = apply(T, ref.x[r]);
-        int best = -1;
-        double bd = o.rigid_gate_mm;
-        for (int j = 0; j < int(P.size()); ++j)
-          if (!used[j] && (P[j] - x).norm() < bd) bd = (P[j] - x).norm(), best = j;
-        if (best >= 0) used[best] = true, a.push_back(ref.x[r]), b.push_back(P[best]);
-      }
-      *count = int(a.size());
-      if (*count < 3) return T;
-      T = fit_rigid(a, b);
-    }
-    return T;
-  };
-  int best_n = 0;
-  Eigen::Matrix4d best = Eigen::Matrix4d::Identity();
-  if (guess) {
-    int n = 0;
-    Eigen::Matrix4d T = refine(*guess, &n);
-    if (n >= std::max(o.min_rigid, int(rig.size()) - 2)) {
-      *out = T;
-      if (inliers_out) *inliers_out = n;
-      return true;
-    }
-    if (n > best_n) best_n = n, best = T;
-  }
-  // Triplet search on distance invariants.
-  const double tol = 1.5;
-  const int np = int(P.size());
-  std::vector<double> dist(np * np);
-  for (int i = 0; i < np; ++i)
-    for (int j = 0; j < np; ++j) dist[i * np + j] = (P[i] - P[j]).norm();
-  const int nr = int(rig.size());
-  for (int a = 0; a < nr; ++a)
-    for (int b = a + 1; b < nr; ++b)
-      for (int c = b + 1; c < nr; ++c) {
-        const double dab = (ref.x[rig[a]] - ref.x[rig[b]]).norm(),
-                     dac = (ref.x[rig[a]] - ref.x[rig[c]]).norm(),
-                     dbc = (ref.x[rig[b]] - ref.x[rig[c]]).norm();
-        for (int i = 0; i < np; ++i)
-          for (int j = 0; j < np; ++j) {
-            if (j == i || std::abs(dist[i * np + j] - dab) > tol) continue;
-            for (int k = 0; k < np; ++k) {
-              if (k == i || k == j || std::abs(dist[i * np + k] - dac) > tol ||
-                  std::abs(dist[j * np + k] - dbc) > tol)
-                continue;
-              int n = 0;
-              const std::vector<Eigen::Vector3d> ra = {ref.x[rig[a]], ref.x[rig[b]], ref.x[rig[c]]},
-                                                 pa = {P[i], P[j], P[k]};
-              const Eigen::Matrix4d T = refine(fit_rigid(ra, pa), &n);
-              if (n > best_n) best_n = n, best = T;
-              if (best_n == nr) goto done;
-            }
-          }
-      }
-done:
-  if (inliers_out) *inliers_out = best_n;
-  if (best_n < o.min_rigid) return false;
-  *out = best;
-  return true;
-}
-
-Status HeadBeads::save(const std::string& path) const {
-  nlohmann::json j;
-  j["format"] = "mother-head-beads-1";
-  j["frames_used"] = frames_used;
-  j["rigid"] = rigid;
-  nlohmann::json pts = nlohmann::json::array();
-  for (int b = 0; b < kBeads; ++b)
-    pts.push_back(valid[b] ? nlohmann::json::array({x[b].x(), x[b].y(), x[b].z()})
-                           : nlohmann::json(nullptr));
-  j["beads_in_head"] = pts;
-  if (has_chart) {
-    nlohmann::json c = nlohmann::json::array();
-    for (int p = 0; p < kPoints; ++p)
-      c.push_back(chart.valid[p]
-                      ? nlohmann::json::array({chart.x[p].x(), chart.x[p].y(), chart.x[p].z()})
-                      : nlohmann::json(nullptr));
-    j["chart_in_head"] = c;
-  }
-  std::ofstream f(path);
-  f << j.dump(1) << "\n";
-  f.close();
-  return f ? Status::Ok() : Status::Errno(EIO, path + ": cannot write");
-}
-
-Status HeadBeads::load(const std::string& path, HeadBeads* out) {
-  std::ifstream f(path);
-  if (!f) return Status::Errno(ENOENT, path + ": cannot open");
-  HeadBeads h;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(f);
-    h.frames_used = j.value("frames_used", 0);
-    h.rigid = j.at("rigid").get<std::vector<bool>>();
-    const auto& p = j.at("beads_in_head");
-    if (h.rigid.size() != kPoints || p.size() != kBeads)
-      return bad(path + ": need 64 rigid flags, 32 beads");
-    for (int b = 0; b < kBeads; ++b)
-      if (p[b].is_array())
-        h.x[b] =
-            Eigen::Vector3d(p[b][0].get<double>(), p[b][1].get<double>(), p[b][2].get<double>()),
-        h.valid[b] = true;
-    if (j.contains("chart_in_head")) {
-      const auto& c = j.at("chart_in_head");
-      if (c.size() != kPoints) return bad(path + ": chart_in_head needs 64 points");
-      for (int q = 0; q < kPoints; ++q)
-        if (c[q].is_array())
-          h.chart.set(q, Eigen::Vector3d(c[q][0].get<double>(), c[q][1].get<double>(),
-                                         c[q][2].get<double>()));
-      h.has_chart = true;
-    }
-  } catch (const std::exception& e) {
-    return bad(path + ": not a head-beads file: " + e.what());
-  }
-  *out = h;
-  return Status::Ok();
 }
 
 Status head_beads_from_calibration(const std::string& path, const calib::Rig& rig,
@@ -400,6 +262,52 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   if (!o.check(&why)) return bad("measure options: " + why);
   if (!lo.check(&why)) return bad("lip options: " + why);
   if (!io.check(&why)) return bad("incisor options: " + why);
+  std::map<int, std::string> wanted;
+  if (labels)
+    for (const Segment& g : labels->segments)
+      for (int i = g.first_frame; i <= g.last_frame; ++i)
+        wanted[i] = i == g.central_frame() ? g.name : "";
+  // Pass 1: blobs, head pose and candidate pairs of every wanted frame.
+  struct Obs {
+    int index;
+    std::vector<Blob> bd, bm;
+    std::optional<Eigen::Matrix4d> cfh;  // first estimate (greedy pairs)
+  };
+  std::vector<Obs> obs;
+  std::vector<BeadFrame> bf;
+  {
+    capture::RecordingReader reader;
+    Status s = reader.open(path);
+    if (!s.ok()) return s;
+    std::optional<Eigen::Matrix4d> prev;
+    capture::Decoder dec;
+    capture::Frame f;
+    cv::Mat bgr;
+    int index = -1;
+    while ((s = reader.read(&f)).ok()) {
+      ++index;
+      if (labels && !wanted.count(index)) continue;
+      s = dec.to_bgr(f, &bgr);
+      if (!s.ok()) return bad(path + ": frame " + std::to_string(index) + ": " + s.message);
+      Obs ob{index, detect_beads(bgr, rig.split.direct, o), detect_beads(bgr, rig.split.mirror, o),
+             std::nullopt};
+      std::vector<Eigen::Vector3d> P;
+      for (const Bead3& b : match_beads(ob.bd, ob.bm, rig, o)) P.push_back(b.x_in_camera);
+      Eigen::Matrix4d cfh;
+      BeadFrame fr;
+      if (find_head_pose(ref, P, prev ? &*prev : nullptr, o, &cfh, nullptr)) {
+        ob.cfh = prev = cfh;
+        fr.candidates = bead_candidates(ob.bd, ob.bm, rig, inverse(cfh), o);
+        fr.camera_from_head = cfh;
+      }
+      obs.push_back(std::move(ob));
+      bf.push_back(std::move(fr));
+    }
+    if (!s.is_end()) return s;
+  }
+  // The names, over the whole corpus at once.
+  const CorpusLabels cl = label_corpus(bf, ref, o, &rig);
+  // Pass 2: points (head pose refitted on the named rigid beads), lips, LT, overlays.
   LipChart lip_chart;
   JawChart jaw_chart;
   const bool lips_on = ref.has_chart && lip_chart_from(ref.chart, &lip_chart);
@@ -409,74 +317,48 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   // LT: per measured frame its chin prediction, and the teeth measurement where they show.
   std::vector<std::optional<Eigen::Vector3d>> lt_pred;
   std::vector<Eigen::Vector3d> pairs_pred, pairs_meas;
-  int lips_fitted = 0;
-  capture::RecordingReader reader;
-  Status s = reader.open(path);
-  if (!s.ok()) return s;
-  std::map<int, std::string> wanted;
-  if (labels)
-    for (const Segment& g : labels->segments)
-      for (int i = g.first_frame; i <= g.last_frame; ++i)
-        wanted[i] = i == g.central_frame() ? g.name : "";
+  int lips_fitted = 0, posed = 0, named = 0;
   if (!draw_dir.empty()) std::filesystem::create_directories(draw_dir);
   PointsFile pf;
   pf.rigid = ref.rigid;
-  std::optional<Eigen::Matrix4d> prev;
+  capture::RecordingReader reader;
+  Status s = reader.open(path);
+  if (!s.ok()) return s;
   capture::Decoder dec;
   capture::Frame f;
   cv::Mat bgr;
-  int index = -1, posed = 0;
-  while ((s = reader.read(&f)).ok()) {
-    ++index;
-    if (labels && !wanted.count(index)) continue;
-    s = dec.to_bgr(f, &bgr);
-    if (!s.ok()) return bad(path + ": frame " + std::to_string(index) + ": " + s.message);
-    const std::vector<Blob> bd = detect_beads(bgr, rig.split.direct, o),
-                            bm = detect_beads(bgr, rig.split.mirror, o);
-    std::vector<Bead3> beads = match_beads(bd, bm, rig, o);
-    std::vector<Eigen::Vector3d> P;
-    for (const Bead3& b : beads) P.push_back(b.x_in_camera);
+  int index = -1;
+  size_t k = 0;
+  while (k < obs.size() && (s = reader.read(&f)).ok()) {
+    if (++index != obs[k].index) continue;
+    const Obs& ob = obs[k];
+    const std::array<int, kBeads>& nm = cl.names[k];
+    const std::vector<BeadCandidate>& cand = bf[k].candidates;
+    ++k;
     MeasuredFrame mf;
+    mf.index = index;
+    if (labels) mf.label = wanted[index];
     std::optional<Eigen::Vector3d> lt_pred_here;
     std::array<cv::Point2d, kLipPoints> lip_px;
     bool have_lip_px = false;
-    mf.index = index;
-    if (labels) mf.label = wanted[index];
-    Eigen::Matrix4d cfh;
-    int inl = 0;
-    if (find_head_pose(ref, P, prev ? &*prev : nullptr, o, &cfh, &inl)) {
-      mf.camera_from_head = cfh;
-      prev = cfh;
+    Eigen::Matrix4d cfh = Eigen::Matrix4d::Identity();
+    if (ob.cfh) {
       ++posed;
-      const Eigen::Matrix4d hfc = inverse(cfh);
-      std::vector<Eigen::Vector3d> q;
-      for (const auto& p : P) q.push_back(apply(hfc, p));
-      // The prior is always the reference posture, never the previous frame: a bead misnamed
-      // once would otherwise carry its wrong name on; the drift absorbs the posture change.
-      std::array<Eigen::Vector3d, kBeads> drifted;
-      label_beads(q, ref.x, ref.valid, o, &drifted);
-      for (int pass = 1; pass < o.label_passes; ++pass) {
-        // Again from the beads the predictions re-paired (no cross-paired epipolar strays).
-        std::vector<int> nm;
-        const std::vector<Bead3> again =
-            beads_at_predictions(bd, bm, rig, drifted, ref.valid, cfh, o, &nm);
-        q.clear();
-        for (const Bead3& b : again) q.push_back(apply(hfc, b.x_in_camera));
-        label_beads(q, ref.x, ref.valid, o, &drifted);
-      }
-      // Second pass at the drifted prior's positions (which also re-pairs the views), then the
-      // head pose again from the named rigid beads, a named least-squares fit.
-      std::vector<int> names;
-      beads = beads_at_predictions(bd, bm, rig, drifted, ref.valid, cfh, o, &names);
+      s = dec.to_bgr(f, &bgr);
+      if (!s.ok()) return bad(path + ": frame " + std::to_string(index) + ": " + s.message);
+      // Candidates back in the camera frame, the head pose refitted on the named rigid beads.
+      std::array<Eigen::Vector3d, kBeads> xc;
       std::vector<Eigen::Vector3d> ra, pa;
-      for (size_t k = 0; k < names.size(); ++k)
-        if (ref.rigid[names[k]]) ra.push_back(ref.x[names[k]]), pa.push_back(beads[k].x_in_camera);
-      if (int(ra.size()) >= o.min_rigid) cfh = fit_rigid(ra, pa), mf.camera_from_head = cfh;
-      const Eigen::Matrix4d hfc2 = inverse(cfh);
-      for (size_t k = 0; k < names.size(); ++k) {
-        const Eigen::Vector3d x = apply(hfc2, beads[k].x_in_camera);
-        if ((x - drifted[names[k]]).norm() < o.predict_gate_mm) mf.points.set(names[k], x);
+      for (int b = 0; b < kBeads; ++b) {
+        if (nm[b] < 0) continue;
+        xc[b] = apply(*ob.cfh, cand[nm[b]].x_in_head);
+        if (ref.rigid[b] && ref.valid[b]) ra.push_back(ref.x[b]), pa.push_back(xc[b]);
       }
+      cfh = int(ra.size()) >= o.min_rigid ? fit_rigid(ra, pa) : *ob.cfh;
+      mf.camera_from_head = cfh;
+      const Eigen::Matrix4d hfc = inverse(cfh);
+      for (int b = 0; b < kBeads; ++b)
+        if (nm[b] >= 0) mf.points.set(b, apply(hfc, xc[b])), ++named;
       // UT is rigid with the skull and the head frame's origin is defined at its edge by the
       // bite plate (target_from_head), so in the head frame it is known exactly.
       mf.points.set(kUT, Eigen::Vector3d::Zero());
@@ -507,21 +389,17 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       }
     }
     lt_pred.push_back(mf.points.valid[kLT] ? std::nullopt : lt_pred_here);
-    if (!draw_dir.empty()) {
+    if (!draw_dir.empty() && ob.cfh) {
       cv::Mat img = bgr.clone();
-      for (const Bead3& b : beads) {
-        cv::circle(img, b.direct, 4, cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
-        cv::circle(img, b.mirror, 4, cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
-      }
-      for (int k = 0; k < kBeads; ++k) {
-        if (!mf.points.valid[k] || !mf.camera_from_head) continue;
-        const auto pr = rig.project(apply(cfh, mf.points.x[k]));
-        if (pr.direct_valid)
-          cv::putText(img, point_names()[k], pr.direct + cv::Point2d(4, -4), cv::FONT_HERSHEY_PLAIN,
-                      0.7, cv::Scalar(255, 255, 0));
-        if (pr.mirror_valid)
-          cv::putText(img, point_names()[k], pr.mirror + cv::Point2d(4, -4), cv::FONT_HERSHEY_PLAIN,
-                      0.7, cv::Scalar(255, 255, 0));
+      for (const Blob& b : ob.bd) cv::circle(img, b.px, 4, cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
+      for (const Blob& b : ob.bm) cv::circle(img, b.px, 4, cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
+      for (int b = 0; b < kBeads; ++b) {
+        if (!mf.points.valid[b]) continue;
+        const auto pr = rig.project(apply(cfh, mf.points.x[b]));
+        for (int v = 0; v < 2; ++v)
+          if (v ? pr.mirror_valid : pr.direct_valid)
+            cv::putText(img, point_names()[b], (v ? pr.mirror : pr.direct) + cv::Point2d(4, -4),
+                        cv::FONT_HERSHEY_PLAIN, 0.7, cv::Scalar(255, 255, 0));
       }
       if (have_lip_px)
         for (const cv::Point2d& p : lip_px)
@@ -532,13 +410,14 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     }
     pf.frames.push_back(std::move(mf));
   }
-  if (!s.is_end()) return s;
+  if (!s.ok() && !s.is_end()) return s;
+  if (k != obs.size()) return bad(path + ": recording changed between the two passes");
   // LT where the teeth did not show: the chin prediction through the predictor learned where
   // they did (measured ≈ A·predicted + b).
   const LtCorrection corr = fit_lt_correction(pairs_pred, pairs_meas);
   int lt_predicted = 0;
-  for (size_t k = 0; k < pf.frames.size(); ++k)
-    if (lt_pred[k]) pf.frames[k].points.set(kLT, corr.apply(*lt_pred[k])), ++lt_predicted;
+  for (size_t i = 0; i < pf.frames.size(); ++i)
+    if (lt_pred[i]) pf.frames[i].points.set(kLT, corr.apply(*lt_pred[i])), ++lt_predicted;
   if (log && (lips_on || jaw_on))
     *log += path + ": lips fitted in " + std::to_string(lips_fitted) + " frames; LT seen in " +
             std::to_string(pairs_meas.size()) + ", predicted in " + std::to_string(lt_predicted) +
@@ -546,7 +425,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   if (labels && o.average_segment) average_segments(*labels, o.average_gate_mm, &pf);
   if (log)
     *log += path + ": " + std::to_string(pf.frames.size()) + " frames measured, head pose in " +
-            std::to_string(posed) + "\n";
+            std::to_string(posed) + ", " + std::to_string(named) + " beads named\n";
   *out = std::move(pf);
   return Status::Ok();
 }

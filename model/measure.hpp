@@ -20,22 +20,22 @@
 // Names: a chart (`names_from`: a posture of a truth file — best the calibration session's own,
 // a near-rest posture) gives the names, the rigid flags and the moving beads' labelling prior;
 // rigid beads are always the calibration's measurements. Without a chart: sorted from the top of
-// the head down, rigid above rigid_above_z_mm. Per frame: head pose from the rigid beads
-// (distance-invariant triplet search, then all inliers, Kabsch; or from the previous frame's
-// pose); the reference drifted onto the frame's beads by coherent point drift (a smooth motion
-// field: the chin beads move together with the jaw and keep their order); then each bead is
-// looked up at its drifted position in both views (nearest blob, unambiguous, not claimed twice),
-// triangulated, and the head pose refitted on the named rigid beads. A bead seen in one view
-// only is missing, never guessed. Labelled segments: a held posture's frames are averaged into
-// its central frame. UT: the head frame's origin is the upper incisors' edge (the bite plate
-// defines it), so UT is the origin in every posed frame.
+// the head down, rigid above rigid_above_z_mm. Two passes over the recording. First, per frame:
+// the head pose from the rigid beads (distance-invariant triplet search, then all inliers,
+// Kabsch; or from the previous frame's pose) and every candidate direct/mirror pair in the head
+// frame. Then the names over the whole corpus (model/label.hpp: propagation from the chart
+// through the most similar postures, growing-gate naming per frame). Second pass: the
+// head pose refitted on the named rigid beads, the points, lips and LT. A bead seen in one view
+// only, or not confidently named, is missing, never guessed. Labelled segments: a held
+// posture's frames are averaged into its central frame. UT: the head frame's origin is the
+// upper incisors' edge (the bite plate defines it), so UT is the origin in every posed frame.
 // Lips (model/lips.hpp) and LT (model/incisors.hpp) are measured when the reference carries a
 // chart posture: the chart's lips are the generic lip model, its chin beads carry LT; LT where
 // the teeth do not show is the chin prediction corrected by the affine predictor learned on the
 // frames where they do; the chart's lower lip is carried by the jaw's motion (from the chin
 // beads) before the lip fit. Pitfalls: the beads
 // must be the same in the calibration and corpus sessions (a bead's centre sits one radius off
-// the skin). The chart must be a single posture, not a mix: the drift assumes it.
+// the skin). The chart must be a single posture, not a mix: the propagation starts from it.
 #pragma once
 
 #include <array>
@@ -65,14 +65,14 @@ struct MeasureOptions {
   double ambiguity_ratio = 2.5;  // ... unless a rival pair sharing a blob fits within this factor
   double rigid_gate_mm = 2.5;    // head pose: a rigid bead matches within this distance
   int min_rigid = 4;             // rigid beads needed for a head pose (≥ 3)
-  double label_gate_mm = 2.5;    // labelling: a bead within this of its drifted prior is named
-  double predict_gate_px = 3.0;  // second pass: blob within this of a bead's predicted image
-  int label_passes = 2;          // drift + re-pairing rounds, 1..5
-  double predict_gate_mm = 1.5;  // ... and its triangulation within this of the prediction
-  double label_ratio = 1.5;      // ... unless a rival prior bead is within this factor
-  double cpd_beta_mm = 40;       // coherent point drift: smoothness width of the bead motion, mm
-  double cpd_lambda = 20;        // ... regularisation (higher = stiffer motion field)
-  double cpd_outliers = 0.1;     // ... share of spurious or unmatched beads, 0..0.9
+  double label_gate_mm = 2.5;    // labelling: a candidate within this of a bead's prediction
+                                 // is named (< half the closest bead spacing, 5.6 mm)
+  double label_ratio = 1.5;      // ... unless a rival (candidate or bead) is within this factor
+  double label_sigma_mm = 12;    // labelling: a named bead's motion carries its neighbours' within
+                                 // about this distance (smaller = more local deformation)
+  double bead_diameter_mm = 5;   // the beads' diameter (the user knows it), mm
+  double merge_share = 0.8;      // a named bead's blob closer than this share of a bead's image
+                                 // diameter to an unnamed bead's prediction is refused (merged)
   bool average_segment = true;   // labels given: a held posture's frames are averaged into its
                                  // central frame (points within average_gate_mm of the median)
   double average_gate_mm = 1.0;
@@ -112,25 +112,6 @@ struct HeadBeads {
   capture::Status save(const std::string& path) const;  // JSON
   static capture::Status load(const std::string& path, HeadBeads* out);
 };
-
-// Names a frame's beads q (head frame) after prior positions (the last posture's): coherent
-// point drift of the prior toward q, then a gated one-to-one assignment. Returns per q the bead
-// index, or −1 (unnamed: no prior within the gate, or ambiguous).
-std::vector<int> label_beads(const std::vector<Eigen::Vector3d>& q,
-                             const std::array<Eigen::Vector3d, kBeads>& prior,
-                             const std::array<bool, kBeads>& valid, const MeasureOptions& options,
-                             std::array<Eigen::Vector3d, kBeads>* drifted = nullptr);
-
-// Second pass: each bead's predicted position (head frame, e.g. the drifted prior) projected in
-// both views picks the nearest blob in each (unambiguous, not claimed by another bead); the pair
-// is triangulated. No epipolar search, so beads at the same height cannot be cross-paired.
-// names receives the bead index of each returned Bead3.
-std::vector<Bead3> beads_at_predictions(const std::vector<Blob>& direct,
-                                        const std::vector<Blob>& mirror, const calib::Rig& rig,
-                                        const std::array<Eigen::Vector3d, kBeads>& predicted,
-                                        const std::array<bool, kBeads>& valid,
-                                        const Eigen::Matrix4d& camera_from_head,
-                                        const MeasureOptions& options, std::vector<int>* names);
 
 // Head pose from the rigid reference beads and a frame's 3D beads (camera frame). `guess`
 // (may be null) is tried first. Returns false when fewer than min_rigid beads agree.

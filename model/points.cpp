@@ -327,4 +327,11 @@ double rms_distance(const std::vector<PointSet>& a, const std::vector<PointSet>&
   return n ? std::sqrt(sum / n) : 0;
 }
 
+int count_misnamed(const PointSet& m, const PointSet& t, double gate_mm) {
+  int n = 0;
+  for (int b = 0; b < kBeads; ++b)
+    n += m.valid[b] && t.valid[b] && (m.x[b] - t.x[b]).norm() > gate_mm;
+  return n;
+}
+
 }  // namespace mother::model

@@ -115,4 +115,9 @@ capture::Status save_labels(const std::string& path, const Labels& labels);
 double rms_distance(const std::vector<PointSet>& a, const std::vector<PointSet>& b,
                     std::optional<PointGroup> group, int* count = nullptr);
 
+// Beads of `measured` farther than gate_mm from the same bead of `truth`: a misnamed bead (or a
+// ghost pair). A correctly named bead is within ~1 mm and its neighbours are ≥ 5.6 mm away on
+// the simulator's face, so half that spacing separates the two cases.
+int count_misnamed(const PointSet& measured, const PointSet& truth, double gate_mm = 2.5);
+
 }  // namespace mother::model

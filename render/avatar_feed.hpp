@@ -13,7 +13,7 @@
 //   u.params = fit.params;                          draw(cur);
 //   u.camera_from_head = fit.camera_from_head;      if (feed.closed() && !feed.pending()) ...
 //   u.camera_bgr = frame_bgr;  // optional        }
-//   u.overlay_px = fitted_points_px;  // optional
+//   u.overlay_px = fitted_points_px;  // optional (render::MeshOverlay fills the fitted mesh)
 //   u.fps = tracker_fps;
 //   feed.push(&u);    // u now holds a recycled update: refill every field you use
 //   ...
@@ -31,6 +31,7 @@
 #include <cstdint>
 #include <mutex>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "model/face_model.hpp"
@@ -46,7 +47,11 @@ struct AvatarUpdate {
   cv::Mat camera_bgr;       // optional CV_8UC3 camera frame (full mirror-split frame)
   std::vector<Eigen::Vector2f> overlay_px;        // optional fitted points, pixels of camera_bgr
   std::vector<std::array<int, 2>> overlay_edges;  // optional segments between overlay_px indices
-  double fps = 0;                                 // producer's rate (tracker fps), 0 = unknown
+  int overlay_dots = -1;  // a dot on the first N overlay_px only (-1: on all); NaN points and
+                          // edges touching them are not drawn (a vertex not seen in a view)
+  double fps = 0;         // producer's rate (tracker fps), 0 = unknown
+  double rms = -1;        // the fit's RMS error, grey levels (-1: not shown)
+  std::string status;     // short producer state shown on the panel ("tracking", "lost"), or ""
 };
 
 class AvatarFeed {

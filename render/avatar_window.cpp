@@ -1,6 +1,7 @@
 // render/avatar_window.cpp — the interactive avatar window (GLFW event loop around GlAvatar).
 #include "render/avatar_window.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -71,6 +72,14 @@ std::string next_screenshot_name(const std::string& base, int n) {
   return name;
 }
 
+Status write_shot(const GlAvatarRenderer& r, const std::string& name, cv::Mat* img,
+                  AvatarWindowStats* st) {
+  r.read(img);
+  if (!cv::imwrite(name, *img)) return Status::Error(EIO, name + ": cannot write the screenshot");
+  st->screenshots.push_back(name);
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status run_avatar_window(const model::FaceModel& model, const TextureSet& textures,
@@ -116,6 +125,7 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
   model::Params params = model::Params::Zero();
   Overlay ov;
   cv::Mat shot_img;
+  bool shot_pending = false;  // screenshot_on_exit and the last frame drawn is not saved yet
   const int scale = o.camera.width >= 480 ? 2 : 1;
   for (;;) {
     glfwPollEvents();
@@ -130,14 +140,16 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
     }
     if (!keys.pause) play_s += dt;
 
+    bool feed_ended = false;  // the producer closed the feed and its last update is drawn now
     if (feed) {
+      const bool closed = feed->closed();  // before take: an update pushed before close is taken
       if (!keys.pause && feed->take(&live)) {
         have_live = true;
         ++st.updates;
         r->set_panel_image(live.camera_bgr);
       }
       if (have_live) params = live.params;
-      if (o.quit_when_feed_closes && feed->closed() && !feed->pending()) break;
+      feed_ended = o.quit_when_feed_closes && closed && !feed->pending();
     } else if (seq) {
       const double dur = double(sequence_duration_us(*seq)) * 1e-6;
       double t = play_s;
@@ -161,24 +173,34 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
         add_text("NOT MIRRORED", 8, float(o.camera.height - 8 - text_height(scale)), scale,
                  {1, 0.6f, 0.3f, 1}, &ov);
       if (feed && have_live) {
-        std::snprintf(buf, sizeof buf, "TRACKER %.1f FPS  #%llu", live.fps,
-                      static_cast<unsigned long long>(live.sequence));
-        add_text(buf, float(o.camera.width + 8), 8, scale, {0.4f, 1, 0.4f, 1}, &ov);
+        int n = std::snprintf(buf, sizeof buf, "TRACKER %.1f FPS  #%llu", live.fps,
+                              static_cast<unsigned long long>(live.sequence));
+        if (live.rms >= 0 && n > 0 && n < int(sizeof buf))
+          n += std::snprintf(buf + n, sizeof buf - size_t(n), "  RMS %.1f", live.rms);
+        if (!live.status.empty() && n > 0 && n < int(sizeof buf))
+          std::snprintf(buf + n, sizeof buf - size_t(n), "  %s", live.status.c_str());
+        const bool lost = live.status == "lost";
+        add_text(buf, float(o.camera.width + 8), 8, scale,
+                 lost ? Eigen::Vector4f(1, 0.35f, 0.3f, 1) : Eigen::Vector4f(0.4f, 1, 0.4f, 1),
+                 &ov);
       } else if (feed) {
         add_text("WAITING FOR THE TRACKER", float(o.camera.width + 8), 8, scale, {1, 1, 1, 1}, &ov);
       }
     }
     if (feed && have_live && !live.camera_bgr.empty()) {
       const Eigen::Vector4f pt(0.2f, 1, 0.3f, 1), edge(0.2f, 0.9f, 1, 0.8f);
+      const size_t npx = live.overlay_px.size();
       for (const auto& e : live.overlay_edges) {
-        if (e[0] < 0 || e[1] < 0 || size_t(e[0]) >= live.overlay_px.size() ||
-            size_t(e[1]) >= live.overlay_px.size())
-          continue;
-        ov.lines.push_back({r->panel_pixel(live.overlay_px[size_t(e[0])]),
-                            r->panel_pixel(live.overlay_px[size_t(e[1])]), edge});
+        if (e[0] < 0 || e[1] < 0 || size_t(e[0]) >= npx || size_t(e[1]) >= npx) continue;
+        const Eigen::Vector2f& a = live.overlay_px[size_t(e[0])];
+        const Eigen::Vector2f& b = live.overlay_px[size_t(e[1])];
+        if (!a.allFinite() || !b.allFinite()) continue;
+        ov.lines.push_back({r->panel_pixel(a), r->panel_pixel(b), edge});
       }
-      for (const Eigen::Vector2f& p : live.overlay_px) {
-        const Eigen::Vector2f q = r->panel_pixel(p);
+      const size_t dots = live.overlay_dots < 0 ? npx : std::min(npx, size_t(live.overlay_dots));
+      for (size_t i = 0; i < dots; ++i) {
+        if (!live.overlay_px[i].allFinite()) continue;
+        const Eigen::Vector2f q = r->panel_pixel(live.overlay_px[i]);
         ov.rects.push_back({q.x() - 1, q.y() - 1, 3, 3, pt});
       }
     }
@@ -193,16 +215,20 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
     if (fw > 0 && fh > 0) r->present(fw, fh);
     glfwSwapBuffers(gl->window());
 
-    const bool final_frame = o.frames > 0 && st.frames >= o.frames;
+    const bool final_frame = (o.frames > 0 && st.frames >= o.frames) || feed_ended;
+    shot_pending = o.screenshot_on_exit && !o.screenshot.empty();
     if (keys.shot || (final_frame && !o.screenshot.empty())) {
       keys.shot = false;
-      r->read(&shot_img);
-      const std::string name = next_screenshot_name(o.screenshot, shots++);
-      if (!cv::imwrite(name, shot_img))
-        return Status::Error(EIO, name + ": cannot write the screenshot");
-      st.screenshots.push_back(name);
+      s = write_shot(*r, next_screenshot_name(o.screenshot, shots++), &shot_img, &st);
+      if (!s.ok()) return s;
+      shot_pending = false;
     }
     if (final_frame) break;
+  }
+  // Quit by key or by closing the window: the framebuffer still holds the last frame drawn.
+  if (shot_pending && st.frames > 0) {
+    s = write_shot(*r, next_screenshot_name(o.screenshot, shots++), &shot_img, &st);
+    if (!s.ok()) return s;
   }
   const auto end = Clock::now();
   st.seconds = std::chrono::duration<double>(end - start).count();

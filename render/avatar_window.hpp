@@ -15,6 +15,9 @@
 // mother-view-NNN.png in the working directory), q or Esc quit. Closing the window quits.
 // With frames > 0 the window renders that many frames as fast as it can (no vsync), writes
 // options.screenshot of the last one and returns: st.fps is then the renderer's throughput.
+// Live, the camera panel shows the update's frame letterboxed at the right, its overlay_px /
+// overlay_edges drawn over it (render/avatar_mesh_overlay.hpp makes the fitted mesh's) and a
+// status line (tracker fps, sequence, RMS, status).
 //
 // Pitfalls: call from the main thread (GLFW). A live feed that is closed keeps the window on the
 // last state until the user quits (or `quit_when_feed_closes`). Exit codes: the Status says
@@ -44,6 +47,10 @@ struct AvatarWindowOptions {
   std::string screenshot;                      // PNG written on exit when frames > 0, and by 's'
   bool visible = true;                         // false: an invisible window (tests)
   bool quit_when_feed_closes = false;          // live: quit when the producer closes the feed
+                                               // (after drawing its last update)
+  bool screenshot_on_exit = false;             // write options.screenshot of the last frame
+                                               // however the loop ends (q, window closed, feed
+                                               // closed), not only after `frames`
   int panel_width = 0;                         // live camera panel, pixels; 0: 4/3 of the height
   Eigen::Vector3f background_bgr{48, 40, 36};  // BGR 0–255
   std::string title = "mother view";

@@ -22,6 +22,18 @@ Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& v, const std::array
 
 void flip(std::array<int, 3>* t) { std::swap((*t)[1], (*t)[2]); }
 
+// Inside test of the point (y, z) against a polygon in the frontal (y, z) plane.
+bool inside_yz(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& q) {
+  bool in = false;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Eigen::Vector2d &a = poly[i], &b = poly[j];
+    if ((a.y() > q.y()) != (b.y() > q.y()) &&
+        q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
+  }
+  return in;
+}
+
 }  // namespace
 
 FaceMesh FaceMesh::from_model(const model::FaceModel& m) {
@@ -86,7 +98,30 @@ FaceMesh FaceMesh::from_model(const model::FaceModel& m) {
       mesh.triangle_group.push_back(group);
     }
   };
-  add(m.topology.sewing, 1);
+  // The sewing band zips the lips' outer contour to the beads nearest the mouth; where there
+  // are no beads (the speaker's right side) its triangles reach across the mouth to a midline
+  // bead and would cover the lips and the opening (textured with whatever was behind them, and
+  // hiding the lips and the mouth parts). Those are left out: seen from the front, their
+  // centroid or an edge's midpoint falls inside the lips' outer contour.
+  std::vector<Eigen::Vector2d> outer;
+  {
+    const int C = m.topology.lip_cols, R = m.topology.lip_rows;
+    auto quad = [&](int l, int c) { return m.topology.quads[size_t((l * C + c) * R)]; };
+    for (int c = 0; c < C; ++c) outer.push_back(at(v0, quad(0, c)[0]).tail<2>());
+    outer.push_back(at(v0, quad(0, C - 1)[1]).tail<2>());
+    for (int c = C - 1; c >= 1; --c) outer.push_back(at(v0, quad(1, c)[0]).tail<2>());
+  }
+  std::vector<std::array<int, 3>> sewing;
+  for (const std::array<int, 3>& t : m.topology.sewing) {
+    bool across = inside_yz(outer, centroid(v0, t).tail<2>());
+    for (int k = 0; k < 3 && !across; ++k) {
+      const int a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      if (a >= model::kBeads && b >= model::kBeads) continue;  // a lip contour edge: on the loop
+      across = inside_yz(outer, (0.5 * (at(v0, a) + at(v0, b))).tail<2>());
+    }
+    if (!across) sewing.push_back(t);
+  }
+  add(sewing, 1);
   add(m.topology.skin, 2);
   return mesh;
 }

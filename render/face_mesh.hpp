@@ -6,7 +6,11 @@
 //   // v[mesh.triangles[t][0..2]] are triangle t's corners
 //
 // Triangles: every lip quad split in two along its shorter diagonal on the mean posture (the
-// degenerate corner quads give one triangle), then the 39 sewing triangles, then the skin.
+// degenerate corner quads give one triangle), then the sewing triangles, then the skin. Sewing
+// triangles that reach across the mouth (where the speaker's right side has no beads, the
+// band joins the lip contour to a midline bead over the lips and the opening; seen from the
+// front their centroid or a bead edge's midpoint lies inside the lips' outer contour) are
+// left out: they would cover the lips and hide the mouth parts.
 // Vertices are model::mesh_vertices' (64 points, then the interpolated lip vertices); since
 // they are a fixed linear map of the 64 points, which are linear in the parameters,
 // vertices(p) = vertex_mean + vertex_basis · p exactly.

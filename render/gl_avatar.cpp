@@ -281,11 +281,12 @@ struct GlAvatarRenderer::Impl {
     glBindRenderbuffer(GL_RENDERBUFFER, colour_rb.get());
     glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, W, H);
     glBindRenderbuffer(GL_RENDERBUFFER, depth_rb.get());
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, W, H);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, W, H);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
                               colour_rb.get());
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb.get());
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
+                              depth_rb.get());
     const GLenum fs = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     if (fs != GL_FRAMEBUFFER_COMPLETE) {
@@ -430,7 +431,8 @@ void GlAvatarRenderer::draw(const model::Params& params, const Overlay* overlay)
   const Eigen::Vector3f bg = m.opt.background_bgr / 255.f;
   glClearColor(bg[2], bg[1], bg[0], 1);
   glClearDepth(1);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glClearStencil(0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
   // The avatar occupies the left camera.width × camera.height pixels.
   glViewport(0, 0, m.camera.width, m.camera.height);
   glEnable(GL_DEPTH_TEST);
@@ -463,7 +465,26 @@ void GlAvatarRenderer::draw(const model::Params& params, const Overlay* overlay)
   glBindVertexArray(m.part_vao.get());
   glBindBuffer(GL_ARRAY_BUFFER, m.part_pos_buf.get());
   glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(m.part_pos.size() * 4), m.part_pos.data());
+  // As in the CPU synthesis, the parts show only through the mouth opening: the inner-mouth
+  // cup's coverage (whatever its depth) is the stencil. Without it the teeth and the tongue
+  // would show where the bead mesh has no skin (the speaker's right cheek).
+  const int cup_first =
+      int(m.parts.upper_teeth.triangles.size() + m.parts.lower_teeth.triangles.size());
+  glEnable(GL_STENCIL_TEST);
+  glStencilFunc(GL_ALWAYS, 1, 0xff);
+  glStencilOp(GL_REPLACE, GL_REPLACE, GL_REPLACE);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  glDepthMask(GL_FALSE);
+  glDisable(GL_DEPTH_TEST);
+  glDrawArrays(GL_TRIANGLES, GLint(cup_first * 3),
+               GLsizei(int(m.parts.inner_mouth.triangles.size()) * 3));
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_TRUE);
+  glEnable(GL_DEPTH_TEST);
+  glStencilFunc(GL_EQUAL, 1, 0xff);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
   glDrawArrays(GL_TRIANGLES, 0, GLsizei(m.part_triangles * 3));
+  glDisable(GL_STENCIL_TEST);
   m.draw_2d(overlay);
   glBindVertexArray(0);
   glActiveTexture(GL_TEXTURE0);

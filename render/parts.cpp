@@ -7,9 +7,38 @@
 namespace mother::render {
 namespace {
 
-constexpr float kMaxHalfWidth = 26, kCurv = 0.03f, kToothMm = 9, kGumMm = 4;
-constexpr float kRimBack = 1.5f, kRingBack = 12, kRingShrink = 0.55f, kApexBack = 28;
+constexpr float kMaxHalfWidth = 26, kCurv = 0.03f, kToothMm = 10, kGumMm = 3;
+// The cup: its walls run nearly straight back from the lips (shrinking only to kRingShrink over
+// kRingBack) so that, seen through the opening, they never hide the teeth or the tongue, which
+// lie 5–35 mm behind the lips.
+constexpr float kRimBack = 1.5f, kRingBack = 24, kRingShrink = 0.9f, kApexBack = 45;
 constexpr int kToothRows = 2;  // rows of quads: tooth, gum
+// Tongue: a low dome on the jaw's floor behind the lower incisors (rigid with the jaw), from
+// kTongueFront to kTongueBack mm behind LT, its top kTongueDrop mm below LT's edge at the tip,
+// rising by kTongueRise toward the back; kTongueU × kTongueV quads.
+constexpr float kTongueFront = 2.5f, kTongueBack = 34, kTongueDrop = 1.5f, kTongueRise = 5;
+constexpr int kTongueU = 6, kTongueV = 8;
+
+// The tongue's surface (triangles appended to `part`, soft-tissue coloured).
+void make_tongue(const Eigen::Vector3f& lt, float half, Part* part) {
+  const int first = int(part->vertices.size());
+  for (int i = 0; i <= kTongueU; ++i)
+    for (int j = 0; j <= kTongueV; ++j) {
+      const float u = float(i) / kTongueU, v = -1 + 2 * float(j) / kTongueV;
+      const float w = half * (0.55f + 0.3f * std::sqrt(u));  // wider toward the back
+      part->vertices.emplace_back(
+          lt.x() - kTongueFront - (kTongueBack - kTongueFront) * u, lt.y() + v * w,
+          lt.z() - kTongueDrop + kTongueRise * std::sqrt(u) * (1 - v * v) - 2.5f * v * v);
+    }
+  for (int i = 0; i < kTongueU; ++i)
+    for (int j = 0; j < kTongueV; ++j) {
+      const int a = first + i * (kTongueV + 1) + j, b = a + 1, c = a + kTongueV + 1, d = c + 1;
+      part->triangles.push_back({a, b, d});
+      part->triangles.push_back({a, d, c});
+      part->triangle_bgr.push_back(default_gums_bgr());
+      part->triangle_bgr.push_back(default_gums_bgr());
+    }
+}
 
 // A band along the arch parabola; `dir` = +1 grows up (upper arch), −1 down (lower arch).
 void make_arch(const Eigen::Vector3f& edge, float dir, float kHalfWidth, Part* part) {
@@ -56,6 +85,7 @@ MouthParts MouthParts::build(const model::FaceModel& model, const FaceMesh& mesh
   const float half = std::clamp(0.4f * corners, 8.f, kMaxHalfWidth);
   make_arch(ut + Eigen::Vector3f(1.0f, 0, 0), +1, half, &parts.upper_teeth);
   make_arch(lt + Eigen::Vector3f(0.7f, 0, 0), -1, half, &parts.lower_teeth);
+  make_tongue(lt, half, &parts.lower_teeth);
   parts.lower_rest = parts.lower_teeth.vertices;
 
   // Inner contour: last row of each lip's quads (see model/mesh.cpp: quads are lip-major,

@@ -13,12 +13,15 @@
 //
 // Geometry (head frame, mm): each arch is a band of `kArchSegments` quads along the parabola
 // x = x_edge − 0.03 y² (|y| ≤ 0.4 × the mean mouth width, at most 26 mm), tooth-coloured from the
-// cutting edge over 9 mm, then gum-coloured over 4 mm more (up for the upper arch, down for the
+// cutting edge over 10 mm, then gum-coloured over 3 mm more (up for the upper arch, down for the
 // lower one). The upper arch's edge is the model's mean UT; the lower one's is the jaw's rest LT,
-// moved by JawKinematics::head_from_rest(p). The inner mouth is a cup: the inner lip contour (both
-// lips' contact edges, a closed loop) pushed 1.5 mm back, a ring 12 mm further back shrunk toward
-// the opening's centre, and an apex 28 mm behind the centre — so it follows the lips exactly and is
-// hidden by them when the mouth is closed.
+// moved by JawKinematics::head_from_rest(p) together with the tongue, a low dome on the jaw's
+// floor from 2.5 to 34 mm behind LT (triangles after the lower arch's, soft-tissue = gum
+// coloured). The inner mouth is a cup: the inner lip contour (both lips' contact edges, a
+// closed loop) pushed 1.5 mm back, a ring 24 mm further back shrunk only to 0.9 toward the
+// opening's centre (so that, seen through the opening, its walls never hide the teeth or the
+// tongue), and an apex 45 mm behind the centre — it follows the lips exactly and is hidden by
+// them when the mouth is closed.
 //
 // Pitfalls: parts are double-sided (do not cull their back faces). Draw them with the face mesh
 // in one depth-tested pass: the lips hide the cup's rim and the teeth's sides. Colours are BGR

@@ -4,7 +4,9 @@
 # σ 1, 2, 4), each calibrated with `mother calibrate --truth`; prints the figures of every
 # variant, then a table: each figure, ours / baseline, and whether ours meets the issue's
 # threshold ("ok"/"MISS") and is at least as good as the baseline ("<=b"/">b").
-# Usage: scripts/calib-figures.sh [BUILD_DIR]   (default build-calib; ~1 min per variant)
+# The variants inherit the scene's 120 frames and 4×4 sensor supersampling.
+# Usage: scripts/calib-figures.sh [BUILD_DIR]   (default build-calib; ~1–3 min per variant on a
+#   busy 2-core machine)
 #   OUT=DIR keeps the renders there (default $TMPDIR/calib-figures); REUSE=1 keeps renders
 #   already there; CALIB_ARGS="--no-refine" (etc.) is passed to every `mother calibrate`.
 set -euo pipefail

@@ -38,6 +38,21 @@ FitState neutral_state(const model::TruthFrame& t) {
   return s;
 }
 
+std::vector<double> training_rms(FrameFitter* fitter, const model::FaceModel& model,
+                                 const std::vector<cv::Mat>& bgr,
+                                 const std::vector<render::FramePoints>& points) {
+  std::vector<double> out(points.size(), NAN);
+  for (size_t i = 0; i < points.size() && i < bgr.size(); ++i) {
+    if (!points[i].camera_from_head || bgr[i].empty()) continue;
+    FitState s;
+    s.params = model.fit(points[i].points);
+    s.camera_from_head = *points[i].camera_from_head;
+    fitter->set_frame(bgr[i]);
+    out[i] = fitter->evaluate(&s, true).rms;
+  }
+  return out;
+}
+
 Summary summarise(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
   Summary s;

@@ -7,15 +7,19 @@
 //   tracker::FitState oracle = tracker::oracle_state(model, truth_frame);  // model.fit(truth)
 //   FitStats st = fitter.evaluate(&oracle, /*solve_gain=*/true);           // rms_oracle
 //   tracker::Summary s = tracker::summarise(values);                       // mean, std, p50, p95
+//   std::vector<double> t = tracker::training_rms(&fitter, model, frames, points); // rms_training
 //
 // Pitfalls: the oracle is the best *posture* in 3D (least-squares parameters of the true points
 // at the true pose), not the minimum of the image cost: a fit can land slightly below it.
+// training_rms needs the training recording's frames and their measured points and poses (a
+// points.json or the corpus truth: render::load_frame_points), not the tracked recording's.
 #pragma once
 
 #include <vector>
 
 #include "model/face_model.hpp"
 #include "model/points.hpp"
+#include "render/inputs.hpp"
 #include "tracker/fitter.hpp"
 #include "tracker/result.hpp"
 
@@ -34,6 +38,15 @@ TruthErrors truth_errors(const model::FaceModel& model, const model::Params& par
 FitState oracle_state(const model::FaceModel& model, const model::TruthFrame& t);
 // The neutral posture at the true pose.
 FitState neutral_state(const model::TruthFrame& t);
+
+// The paper's "optimal results on training data" (Fig. 7's limit of 10): each training frame
+// synthesised at its measured posture (the model's fit of the frame's points) and head pose and
+// compared with the frame exactly like a tracked frame (finest level, gain/offset per view
+// solved). One RMS per frame, grey levels 0–255; `bgr[i]` is the frame of `points[i]`, whose
+// camera_from_head must be set (frames without a pose are NaN).
+std::vector<double> training_rms(FrameFitter* fitter, const model::FaceModel& model,
+                                 const std::vector<cv::Mat>& bgr,
+                                 const std::vector<render::FramePoints>& points);
 
 struct Summary {
   int count = 0;

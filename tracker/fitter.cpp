@@ -3,10 +3,13 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "render/raster.hpp"
+#include "tracker/fitter_batch.hpp"
 
 namespace mother::tracker {
 
@@ -21,24 +24,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // frame-to-frame tracking stays below them, a re-initialisation or a fast move does not.
 constexpr double kResynthParam = 1.0, kResynthRot = 1.0 * M_PI / 180, kResynthMm = 2.0;
 
-// Bilinear value and gradient at (u, v); false outside the interior.
-inline bool sample3(const cv::Mat& I, const cv::Mat& gx, const cv::Mat& gy, float u, float v,
-                    float* i, float* ix, float* iy) {
-  if (!(u >= 0 && v >= 0 && u < float(I.cols - 1) && v < float(I.rows - 1))) return false;
-  const int x0 = int(u), y0 = int(v);
-  const float a = u - float(x0), b = v - float(y0);
-  const float w00 = (1 - a) * (1 - b), w01 = a * (1 - b), w10 = (1 - a) * b, w11 = a * b;
-  auto bil = [&](const cv::Mat& m) {
-    const float* r0 = m.ptr<float>(y0) + x0;
-    const float* r1 = m.ptr<float>(y0 + 1) + x0;
-    return w00 * r0[0] + w01 * r0[1] + w10 * r1[0] + w11 * r1[1];
-  };
-  *i = bil(I);
-  *ix = bil(gx);
-  *iy = bil(gy);
-  return true;
-}
-
 }  // namespace
 
 Eigen::Isometry3d apply_twist(const Eigen::Vector3d& omega, const Eigen::Vector3d& v,
@@ -52,27 +37,13 @@ Eigen::Isometry3d apply_twist(const Eigen::Vector3d& omega, const Eigen::Vector3
   return out;
 }
 
-// A visible sample of the last synthesis with its geometry as a linear function of the
-// parameters: x_head = x0 + B p (the bary-weighted mesh basis), and its synthetic grey level.
-struct HeldSample {
-  Eigen::Matrix<float, 3, 6> B;
-  Eigen::Vector3f x0;
-  float grey;
-};
+using namespace detail;  // the sample batches and kernels (tracker/fitter_batch.hpp)
 
 struct FrameFitter::Level {
-  std::unique_ptr<render::Synthesizer> synth;
-  render::Synthesis out;                        // the last synthesis
-  std::array<std::vector<HeldSample>, 2> held;  // its visible samples, per view
-  cv::Mat grey, gx, gy;                         // CV_32F
-  float scale = 1;                              // level pixels per full-frame pixel
-};
-
-// Per-sample Jacobian rows (sqrt-weighted) and weighted residuals of one view: H = JᵀJ by one
-// matrix product (blocked, vectorised) instead of a rank update per sample.
-struct FrameFitter::Rows {
-  Eigen::Matrix<float, Eigen::Dynamic, 14> J;
-  Eigen::VectorXf r;
+  cv::Mat grey, gx, gy;        // CV_32F
+  float scale = 1;             // level pixels per full-frame pixel
+  int stride = 1;              // every stride-th held sample (4^level: spacing · 2^level)
+  std::array<Batch, 2> batch;  // the held samples of this level, per view
 };
 
 struct FrameFitter::Normal {
@@ -82,6 +53,14 @@ struct FrameFitter::Normal {
   std::array<int, 2> n{0, 0};
   // Per view: Σs, Σs², ΣI, ΣsI, ΣI², Σr² (for closed-form gain/offset and plain RMS).
   std::array<std::array<double, 6>, 2> sums{};
+};
+
+struct FrameFitter::Held {
+  std::unique_ptr<render::Synthesizer> synth;
+  render::Synthesis out;                 // the last synthesis
+  bool valid = false;                    // out and the batches hold a synthesis ...
+  FitState at;                           // ... made at this state
+  std::vector<SampleGeometry> geometry;  // per surface sample (index), filled lazily
 };
 
 FrameFitter::FrameFitter(const model::FaceModel& model, const render::FaceMesh& mesh,
@@ -97,21 +76,23 @@ FrameFitter::FrameFitter(const model::FaceModel& model, const render::FaceMesh& 
   const int nlev = options.method == Method::kSeed ? 1 : options.levels;
   for (int l = 0; l < nlev; ++l) {
     auto L = std::make_unique<Level>();
-    render::SynthOptions so;
-    so.textures = options.textures;
-    so.images = false;
-    so.sample_spacing_px = options.sample_spacing_px * double(1 << l);
-    so.zbuffer_scale = std::max(0.125, 0.5 / double(1 << l));
-    L->synth = std::make_unique<render::Synthesizer>(model, mesh, textures, rig, so);
     L->scale = 1.0f / float(1 << l);
+    L->stride = 1 << (2 * l);
     levels_.push_back(std::move(L));
   }
+  held_ = std::make_unique<Held>();
+  render::SynthOptions so;
+  so.textures = options.textures;
+  so.images = false;
+  so.sample_spacing_px = options.sample_spacing_px;
+  so.zbuffer_scale = 0.5;
+  held_->synth = std::make_unique<render::Synthesizer>(model, mesh, textures, rig, so);
+  held_->geometry.resize(size_t(held_->synth->sample_count()));
   const int nv = mesh.vertex_count();
   for (int i = 0; i < nv; ++i) pivot_in_head_ += mesh.vertex_mean.segment<3>(3 * i);
   if (nv) pivot_in_head_ /= nv;
   cur_ = std::make_unique<Normal>();
   cand_ = std::make_unique<Normal>();
-  rows_ = std::make_unique<Rows>();
 }
 
 FrameFitter::~FrameFitter() = default;
@@ -132,100 +113,153 @@ void FrameFitter::set_frame(const cv::Mat& bgr) {
   }
 }
 
-void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_jacobian,
-                             bool resynthesise) {
-  Level& L = *levels_[level];
-  if (resynthesise) {
-    L.synth->run(s.params, s.camera_from_head, &L.out);
-    for (int v = 0; v < 2; ++v) {
-      const auto& samples = L.out.view[v].samples;
-      auto& held = L.held[v];
-      held.resize(samples.size());  // capacity kept: allocation-free once warm
-      for (size_t i = 0; i < samples.size(); ++i) {
-        const render::Sample& sm = samples[i];
+void FrameFitter::synthesise(const FitState& s) {
+  Held& h = *held_;
+  h.synth->run(s.params, s.camera_from_head, &h.out);
+  h.valid = true;
+  h.at = s;
+  for (int v = 0; v < 2; ++v) {
+    const auto& samples = h.out.view[v].samples;
+    for (auto& L : levels_) {
+      Batch& bt = L->batch[size_t(v)];
+      bt.reserve(int(samples.size() / size_t(L->stride)) + 1);  // allocation-free once warm
+      bt.n = 0;
+    }
+    for (size_t i = 0; i < samples.size(); ++i) {
+      const render::Sample& sm = samples[i];
+      SampleGeometry& g = h.geometry[size_t(sm.index)];
+      if (!g.ready) {
         const auto& tri = mesh_.triangles[size_t(sm.triangle)];
-        HeldSample& h = held[i];
-        h.B.setZero();
-        h.x0.setZero();
+        std::fill(std::begin(g.x0), std::end(g.x0), 0.f);
+        std::fill(std::begin(g.B), std::end(g.B), 0.f);
         for (int j = 0; j < 3; ++j) {
           const size_t k = size_t(tri[j]);
-          h.B += sm.bary[j] *
-                 Eigen::Map<const Eigen::Matrix<float, 3, 6, Eigen::RowMajor>>(&basis_[k * 18]);
-          h.x0 += sm.bary[j] * Eigen::Map<const Eigen::Vector3f>(&mean_[k * 3]);
+          for (int e = 0; e < 18; ++e) g.B[e] += sm.bary[j] * basis_[k * 18 + size_t(e)];
+          for (int e = 0; e < 3; ++e) g.x0[e] += sm.bary[j] * mean_[k * 3 + size_t(e)];
         }
-        h.grey = sm.grey;
+        g.ready = true;
+      }
+      Batch& bt = levels_[0]->batch[size_t(v)];
+      const size_t at = size_t(bt.n++), cap = size_t(bt.cap);
+      for (int e = 0; e < 3; ++e) bt.f[size_t(kX0 + e) * cap + at] = g.x0[e];
+      for (int e = 0; e < 18; ++e) bt.f[size_t(kB + e) * cap + at] = g.B[e];
+      bt.f[size_t(kGrey) * cap + at] = sm.grey;
+    }
+    // Coarser levels: every stride-th sample of the finest, field by field.
+    const Batch& fine = levels_[0]->batch[size_t(v)];
+    for (size_t l = 1; l < levels_.size(); ++l) {
+      Batch& bt = levels_[l]->batch[size_t(v)];
+      const size_t stride = size_t(levels_[l]->stride);
+      bt.n = int((size_t(fine.n) + stride - 1) / stride);
+      for (int e = 0; e <= kGrey; ++e) {
+        const float* src = fine.f.data() + size_t(e) * size_t(fine.cap);
+        float* dst = bt.at(e);
+        for (int j = 0; j < bt.n; ++j) dst[j] = src[size_t(j) * stride];
       }
     }
   }
+}
+
+void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_jacobian) {
+  Level& L = *levels_[level];
   n->H.setZero();
   n->b.setZero();
   n->n = {0, 0};
   for (auto& v : n->sums) v.fill(0);
-  Rows& rows = *rows_;
-  const Eigen::Matrix<float, 6, 1> p = s.params.cast<float>();
   const Eigen::Matrix3f R = s.camera_from_head.linear().cast<float>();
   const Eigen::Vector3f t = s.camera_from_head.translation().cast<float>();
   // Rotations turn about the face's centre (well conditioned against translations).
   const Eigen::Vector3f pivot = (s.camera_from_head * pivot_in_head_).cast<float>();
   const float sc = L.scale;
   const float c = float(options_.huber_delta);
+  const int W = L.grey.cols, H = L.grey.rows;
   double rho_sum = 0;
   for (int v = 0; v < 2; ++v) {
-    const auto& held = L.held[v];
-    if (need_jacobian && rows.J.rows() < Eigen::Index(held.size())) {
-      rows.J.resize(Eigen::Index(held.size()), 14);
-      rows.r.resize(Eigen::Index(held.size()));
-    }
+    Batch& bt = L.batch[size_t(v)];
     // Between syntheses the visible samples and their colours are held; only their geometry
     // follows the state (x_head is linear in p, the projection is re-evaluated).
     const render::ViewCamera cam = render::ViewCamera::of(rig_, v, s.camera_from_head);
+    ProjectArgs pa;
+    for (int k = 0; k < 6; ++k) pa.p[k] = float(s.params[k]);
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) pa.Rv[3 * r + k] = cam.R(r, k);
+      pa.tv[r] = cam.t[r];
+    }
+    pa.fx = cam.fx, pa.fy = cam.fy, pa.cx = cam.cx, pa.cy = cam.cy;
+    pa.k1 = cam.dist[0], pa.k2 = cam.dist[1], pa.p1 = cam.dist[2], pa.p2 = cam.dist[3];
+    pa.k3 = cam.dist[4];
+    pa.scale = sc;
+    project_batch(&bt, pa, need_jacobian);
+    // The view's rectangle (pixel centres), in level pixels, and the image interior.
+    const float cx0 = std::max((float(cam.clip.x0) - 0.5f) * sc, 0.f);
+    const float cx1 = std::min((float(cam.clip.x1) - 0.5f) * sc, float(W - 1));
+    const float cy0 = std::max((float(cam.clip.y0) - 0.5f) * sc, 0.f);
+    const float cy1 = std::min((float(cam.clip.y1) - 0.5f) * sc, float(H - 1));
     const float g = float(s.gain[v]), o = float(s.offset[v]);
-    const float cx0 = float(cam.clip.x0) - 0.5f, cx1 = float(cam.clip.x1) - 0.5f;
-    const float cy0 = float(cam.clip.y0) - 0.5f, cy1 = float(cam.clip.y1) - 0.5f;
-    auto& sum = n->sums[v];
-    int m = 0;
-    for (const HeldSample& hs : held) {
-      const Eigen::Vector3f x_head = hs.x0 + hs.B * p;
-      const Eigen::Vector3f xv = cam.to_view(x_head);
-      if (!(xv.z() > 1e-3f)) continue;
-      Eigen::Vector2f px;
-      Eigen::Matrix<float, 2, 3> Jp;
-      cam.project(xv, &px, &Jp);
-      if (!(px.x() >= cx0 && px.x() < cx1 && px.y() >= cy0 && px.y() < cy1)) continue;
-      float I, Ix, Iy;
-      if (!sample3(L.grey, L.gx, L.gy, px.x() * sc, px.y() * sc, &I, &Ix, &Iy)) continue;
-      const float sg = hs.grey;
+    const float* __restrict pu = bt.at(kPx);
+    const float* __restrict pv = bt.at(kPx + 1);
+    const float* __restrict ok = bt.at(kOk);
+    const float* __restrict grey = bt.at(kGrey);
+    float* __restrict gxs = bt.at(kGx);
+    float* __restrict gys = bt.at(kGx + 1);
+    float* __restrict sws = bt.at(kSw);
+    float* __restrict res = bt.res();
+    const size_t gstep = L.grey.step1(), xstep = L.gx.step1(), ystep = L.gy.step1();
+    const float* I0 = L.grey.ptr<float>();
+    const float* X0 = L.gx.ptr<float>();
+    const float* Y0 = L.gy.ptr<float>();
+    // Sums in double: the closed-form gain and the SSE difference nearly equal sums.
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0, rho = 0;
+    int count = 0;
+    for (int i = 0; i < bt.n; ++i) {
+      const float u = pu[i], w = pv[i];
+      if (!(ok[i] > 1e-3f && u >= cx0 && u < cx1 && w >= cy0 && w < cy1)) {
+        gxs[i] = gys[i] = sws[i] = res[i] = 0;
+        continue;
+      }
+      const int x0 = int(u), y0 = int(w);
+      const float fa = u - float(x0), fb = w - float(y0);
+      const float w00 = (1 - fa) * (1 - fb), w01 = fa * (1 - fb), w10 = (1 - fa) * fb,
+                  w11 = fa * fb;
+      auto bil = [&](const float* m, size_t step) {
+        const float* r0 = m + size_t(y0) * step + size_t(x0);
+        const float* r1 = r0 + step;
+        return w00 * r0[0] + w01 * r0[1] + w10 * r1[0] + w11 * r1[1];
+      };
+      const float I = bil(I0, gstep);
+      const float sg = grey[i];
       const float r = I - (g * sg + o);
-      ++n->n[v];
-      sum[0] += sg, sum[1] += double(sg) * sg, sum[2] += I, sum[3] += double(sg) * I;
-      sum[4] += double(I) * I, sum[5] += double(r) * r;
+      ++count;
+      s0 += sg, s1 += double(sg) * sg, s2 += I, s3 += double(sg) * I, s4 += double(I) * I;
+      s5 += double(r) * r;
       const float ar = std::abs(r);
-      rho_sum += ar <= c ? 0.5f * r * r : c * (ar - 0.5f * c);
+      rho += ar <= c ? 0.5f * r * r : c * (ar - 0.5f * c);
       if (!need_jacobian) continue;
       const float sw = ar <= c ? 1.f : std::sqrt(c / ar);  // sqrt of the Huber weight
-      // d r / d x_head (row), through the projection (and the mirror's reflection).
-      const Eigen::RowVector2f gpx(Ix * sc, Iy * sc);
-      const Eigen::RowVector3f gh = (gpx * Jp) * cam.R;
-      auto J = rows.J.row(m);
-      // Parameters: x_head = x0 + B p.
-      const Eigen::Matrix<float, 1, 6> jp = gh * hs.B;
-      // Pose: gradient w.r.t. the camera-frame position, then the twist.
-      const Eigen::Vector3f a = R * gh.transpose();
-      const Eigen::Vector3f xc = R * x_head + t - pivot;
-      const Eigen::Vector3f jw = xc.cross(a);
-      for (int k = 0; k < 6; ++k) J[k] = sw * jp[k];
-      for (int k = 0; k < 3; ++k) J[6 + k] = sw * jw[k], J[9 + k] = sw * a[k];
-      J[12] = -sw * sg;
-      J[13] = -sw;
-      rows.r[m] = sw * r;
-      ++m;
+      gxs[i] = sw * sc * bil(X0, xstep);
+      gys[i] = sw * sc * bil(Y0, ystep);
+      sws[i] = sw;
+      res[i] = sw * r;
     }
-    if (!need_jacobian || m == 0) continue;
-    const auto Jm = rows.J.topRows(m);
-    const Eigen::Matrix<float, 14, 14> H14f = Jm.transpose() * Jm;
-    const Eigen::Matrix<float, 14, 1> b14f = Jm.transpose() * rows.r.head(m);
-    const Eigen::Matrix<double, 14, 14> H14 = H14f.cast<double>();
-    const Eigen::Matrix<double, 14, 1> b14 = b14f.cast<double>();
+    n->n[v] = count;
+    n->sums[v] = {s0, s1, s2, s3, s4, s5};
+    rho_sum += rho;
+    if (!need_jacobian || count == 0) continue;
+    JacobianArgs ja;
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) ja.Rv[3 * r + k] = cam.R(r, k), ja.R[3 * r + k] = R(r, k);
+      ja.tp[r] = t[r] - pivot[r];
+    }
+    jacobian_batch(&bt, ja);
+    const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, kCols>, 0, Eigen::OuterStride<>> Jm(
+        bt.col(0), bt.n, kCols, Eigen::OuterStride<>(bt.cap));
+    const Eigen::Map<const Eigen::VectorXf> rm(bt.res(), bt.n);
+    Eigen::Matrix<float, kCols, kCols> H14f = Eigen::Matrix<float, kCols, kCols>::Zero();
+    H14f.selfadjointView<Eigen::Lower>().rankUpdate(Jm.transpose());
+    const Eigen::Matrix<float, kCols, 1> b14f = Jm.transpose() * rm;
+    Eigen::Matrix<double, kCols, kCols> H14 = H14f.cast<double>();
+    H14.triangularView<Eigen::StrictlyUpper>() = H14.transpose();
+    const Eigen::Matrix<double, kCols, 1> b14 = b14f.cast<double>();
     // Scatter: geometric block shared, gain/offset block per view.
     const int gi = kGain + 2 * v;
     n->H.topLeftCorner<12, 12>() += H14.topLeftCorner<12, 12>();
@@ -280,6 +314,7 @@ void fill_stats(const std::array<int, 2>& n, const std::array<double, 2>& sse, F
 }  // namespace
 
 FitStats FrameFitter::evaluate(FitState* s, bool solve_gain) {
+  synthesise(*s);
   accumulate(0, *s, cur_.get(), false);
   FitStats st;
   std::array<double, 2> sse{};
@@ -292,11 +327,13 @@ FitStats FrameFitter::evaluate(FitState* s, bool solve_gain) {
   }
   fill_stats(cur_->n, sse, &st);
   st.iterations = 1;
+  st.syntheses = 1;
   return st;
 }
 
 double FrameFitter::coarse_cost(const FitState& s, int level) {
   level = std::clamp(level, 0, levels() - 1);
+  synthesise(s);
   accumulate(level, s, cand_.get(), false);
   const int total = cand_->n[0] + cand_->n[1];
   if (total < std::max(20, options_.min_samples >> (2 * level))) return kInf;
@@ -311,6 +348,7 @@ double FrameFitter::coarse_cost(const FitState& s, int level) {
 
 double FrameFitter::robust_cost(const FitState& s, int level,
                                 Eigen::Matrix<double, 16, 1>* gradient) {
+  synthesise(s);
   accumulate(std::clamp(level, 0, levels() - 1), s, cand_.get(), gradient != nullptr);
   if (gradient) *gradient = cand_->b;
   return cand_->cost;
@@ -319,13 +357,43 @@ double FrameFitter::robust_cost(const FitState& s, int level,
 FitStats FrameFitter::fit_gn(FitState* s) {
   FitStats st;
   const double stop_rot = options_.stop_rot_deg * M_PI / 180.0;
+  // One synthesis serves every level (coarse levels take every 4^L-th of its samples), and the
+  // next frames too while their starting state stays near it (what is visible and its colours
+  // depend on the geometry only, not on the image); another once the state has moved far.
+  const Held& h = *held_;
+  double moved_p = kInf, moved_rot = kInf, moved_mm = kInf;  // since the last synthesis
+  if (h.valid) {
+    moved_p = (s->params - h.at.params).cwiseAbs().maxCoeff();
+    moved_rot =
+        Eigen::AngleAxisd(s->camera_from_head.linear() * h.at.camera_from_head.linear().transpose())
+            .angle();
+    moved_mm = (s->camera_from_head.translation() - h.at.camera_from_head.translation()).norm();
+  }
+  if (!(moved_p <= options_.reuse_param && moved_rot <= options_.reuse_rot_deg * M_PI / 180 &&
+        moved_mm <= options_.reuse_trans_mm)) {
+    synthesise(*s);
+    ++st.syntheses;
+    moved_p = moved_rot = moved_mm = 0;
+  }
+  // Net distance from the synthesis' state (steps that come back do not count).
+  auto far_from_synthesis = [&](const FitState& x) {
+    const double dp = (x.params - h.at.params).cwiseAbs().maxCoeff();
+    const double dr =
+        Eigen::AngleAxisd(x.camera_from_head.linear() * h.at.camera_from_head.linear().transpose())
+            .angle();
+    const double dt =
+        (x.camera_from_head.translation() - h.at.camera_from_head.translation()).norm();
+    return dp > kResynthParam || dr > kResynthRot || dt > kResynthMm;
+  };
+  bool have_finest = false;
   for (int level = levels() - 1; level >= 0; --level) {
     accumulate(level, *s, cur_.get(), true);
     ++st.iterations;
+    have_finest = level == 0;
     if (!std::isfinite(cur_->cost)) continue;
     double lambda = 1e-3;
-    double moved_p = 0, moved_rot = 0, moved_mm = 0;  // since the level's last synthesis
-    for (int it = 0; it < options_.max_iterations; ++it) {
+    const int max_it = level == 0 ? options_.finest_iterations : options_.max_iterations;
+    for (int it = 0; it < max_it; ++it) {
       Mat A = cur_->H;
       A.diagonal() += lambda * cur_->H.diagonal() + Vec::Constant(1e-9);
       const Vec delta = -A.ldlt().solve(cur_->b);
@@ -338,26 +406,25 @@ FitStats FrameFitter::fit_gn(FitState* s) {
         c.gain[v] += delta[kGain + 2 * v];
         c.offset[v] += delta[kGain + 2 * v + 1];
       }
-      accumulate(level, c, cand_.get(), true, false);
+      accumulate(level, c, cand_.get(), true);
       ++st.iterations;
       if (cand_->cost < cur_->cost) {
+        const double decrease = (cur_->cost - cand_->cost) / std::max(cur_->cost, 1e-12);
         *s = c;
         std::swap(cur_, cand_);
         lambda = std::max(lambda * 0.3, 1e-7);
         // Far from the last synthesis (a large step, or several), the held visibility and
         // colours go stale (the mouth opens, blending weights move): synthesise again here.
-        moved_p += delta.head<6>().cwiseAbs().maxCoeff();
-        moved_rot += delta.segment<3>(kOmega).norm();
-        moved_mm += delta.segment<3>(kV).norm();
-        if (moved_p > kResynthParam || moved_rot > kResynthRot || moved_mm > kResynthMm) {
-          accumulate(level, *s, cur_.get(), true, true);
+        if (far_from_synthesis(*s)) {
+          synthesise(*s);
+          ++st.syntheses;
+          accumulate(level, *s, cur_.get(), true);
           ++st.iterations;
-          moved_p = moved_rot = moved_mm = 0;
         }
         const bool small = delta.head<6>().cwiseAbs().maxCoeff() < options_.stop_param &&
                            delta.segment<3>(kOmega).norm() < stop_rot &&
                            delta.segment<3>(kV).norm() < options_.stop_trans_mm;
-        if (small) {
+        if (small || decrease < options_.stop_cost_rel) {
           st.converged = level == 0;
           break;
         }
@@ -370,9 +437,10 @@ FitStats FrameFitter::fit_gn(FitState* s) {
       }
     }
   }
-  // The reported error from a fresh synthesis at the final state (visibility and colours of
-  // the state itself), as evaluate() computes the reference errors.
-  accumulate(0, *s, cur_.get(), false, true);
+  // The reported error: the finest level's last accumulation, at the final state with the
+  // held visibility and colours (no extra synthesis; within a frame's small final steps they
+  // differ from a fresh synthesis' by a few hundredths of a grey level).
+  if (!have_finest) accumulate(0, *s, cur_.get(), false);
   std::array<double, 2> sse{cur_->sums[0][5], cur_->sums[1][5]};
   fill_stats(cur_->n, sse, &st);
   return st;
@@ -380,6 +448,7 @@ FitStats FrameFitter::fit_gn(FitState* s) {
 
 double FrameFitter::seed_cost(FitState* s, int* evals) {
   ++*evals;
+  synthesise(*s);
   accumulate(0, *s, cand_.get(), false);
   const int total = cand_->n[0] + cand_->n[1];
   if (total < options_.min_samples) return kInf;

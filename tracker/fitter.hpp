@@ -17,18 +17,20 @@
 // Gauss–Newton (fit_gn): ∂r/∂u = ∇I at u; ∂u/∂x_head = Sample::d_px_d_x (through the mirror
 // reflection in the mirror view); x_head = Σ bary_j (mean_j + B_j p) gives ∂/∂p; the pose
 // derivative at x_cam = T x_head, with a = R·(∂r/∂x_head)ᵀ: ∂r/∂v = a, ∂r/∂ω = (x_cam − c) × a.
-// The synthesis (visibility with its z-buffer, blended colours) runs once per pyramid level, at
-// the level's starting state; the LM iterations of the level hold that set of visible samples
-// and their colours and only re-project them (x_head = x0 + B p per sample, the rig's
-// projection): occlusion and blending weights change little within a frame's few steps, and
-// this makes an iteration several times cheaper. The reported RMS comes from a fresh synthesis
-// at the final state. Normal equations: sqrt-Huber-weighted Jacobian rows in float, H = JᵀJ by
-// one matrix product per view. Levenberg–Marquardt
-// with Marquardt's diagonal damping, Huber weights, coarse-to-fine over `levels` (level L:
-// image pyrDown'ed L times, samples 2^L times sparser), early stop on small steps.
-// Dichotomic descent (fit_seed, the paper's baseline): finite-difference gradient of the RMS
-// (with the optimal gain/offset per view in closed form) over the 12 geometric unknowns, a step
-// along it halved until the cost decreases, on the finest level only.
+// The synthesis (visibility with its z-buffer, blended colours) runs once per frame at the finest
+// spacing — and not at all while a frame starts within reuse_* of the last synthesis' state —
+// and coarse level L takes every 4^L-th of its samples. The LM iterations hold that set of
+// visible samples and their colours and only re-project them (x_head = x0 + B p per sample, the
+// rig's projection), in structure-of-arrays batches (vectorised, AVX2 where the CPU has it);
+// once the state is farther than 1 SD / 1° / 2 mm from the synthesis' state it synthesises
+// again. The reported RMS is the finest level's last accumulation (the final state, held
+// colours: no extra synthesis). Normal equations: sqrt-Huber-weighted Jacobian rows in float, H =
+// JᵀJ by one matrix product per view. Levenberg–Marquardt with Marquardt's diagonal damping, Huber
+// weights, coarse-to-fine over `levels` (level L: image pyrDown'ed L times, samples 2^L times
+// sparser), early stop on small steps. Dichotomic descent (fit_seed, the paper's baseline):
+// finite-difference gradient of the RMS (with the optimal gain/offset per view in closed form) over
+// the 12 geometric unknowns, a step along it halved until the cost decreases, on the finest level
+// only.
 //
 // Pitfalls: the pose derivative assumes d_px_d_x is w.r.t. the head-frame position, as
 // render/synth.hpp documents. Costs of different levels are not comparable (different samples).
@@ -61,7 +63,8 @@ struct FitStats {
   std::array<double, 2> rms_view{0, 0};  // plain RMS per view at the final state, grey levels
   double rms = 0;                        // both views jointly
   std::array<int, 2> samples{0, 0};      // visible samples per view at the final state
-  int iterations = 0;                    // synthesis runs (gn) or cost evaluations (seed)
+  int iterations = 0;                    // cost evaluations (gn: accumulations; seed: syntheses)
+  int syntheses = 0;                     // synthesis runs
   bool converged = false;
 };
 
@@ -93,12 +96,12 @@ class FrameFitter {
  private:
   struct Level;
   struct Normal;
-  struct Rows;
-  // Accumulates cost and normal equations at s over the level's samples: resynthesise runs the
-  // synthesis at s first (visibility, colours); otherwise the last synthesis' samples are
+  struct Held;
+  // Runs the synthesis at s and holds its visible samples (with their colours) for accumulate.
+  void synthesise(const FitState& s);
+  // Accumulates cost and normal equations at s over the level's share of the held samples,
   // re-projected at s with their colours held (cheap: no z-buffer, no blending).
-  void accumulate(int level, const FitState& s, Normal* n, bool need_jacobian,
-                  bool resynthesise = true);
+  void accumulate(int level, const FitState& s, Normal* n, bool need_jacobian);
   void solve_gain_offset(int level, FitState* s);
   double seed_cost(FitState* s, int* evals);
 
@@ -109,8 +112,8 @@ class FrameFitter {
   std::vector<float> basis_;  // vertex_basis as float, row-major 3V × 6
   std::vector<float> mean_;   // vertex_mean as float, 3V
   std::vector<std::unique_ptr<Level>> levels_;
+  std::unique_ptr<Held> held_;  // the one synthesis (finest spacing) and its held samples
   std::unique_ptr<Normal> cur_, cand_;
-  std::unique_ptr<Rows> rows_;
   cv::Mat grey8_;
   Eigen::Vector3d pivot_in_head_ = Eigen::Vector3d::Zero();  // mean mesh vertex
 };

@@ -20,6 +20,11 @@ bool TrackOptions::check(std::string* why) const {
   if (!(sample_spacing_px >= 0.5 && sample_spacing_px <= 8))
     return bad("sample_spacing_px must be in [0.5, 8]");
   if (max_iterations < 1 || max_iterations > 100) return bad("max_iterations must be 1..100");
+  if (finest_iterations < 1 || finest_iterations > 100)
+    return bad("finest_iterations must be 1..100");
+  if (!(stop_cost_rel >= 0 && stop_cost_rel < 1)) return bad("stop_cost_rel must be in [0, 1)");
+  if (!(reuse_param >= 0 && reuse_rot_deg >= 0 && reuse_trans_mm >= 0))
+    return bad("reuse thresholds must be >= 0");
   if (!(huber_delta > 0)) return bad("huber_delta must be > 0");
   if (!(param_prior >= 0)) return bad("param_prior must be >= 0");
   if (!(stop_param > 0 && stop_rot_deg > 0 && stop_trans_mm > 0))

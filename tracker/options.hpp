@@ -29,15 +29,21 @@ struct TrackOptions {
 
   // --- Gauss–Newton / Levenberg–Marquardt (method gn)
   int levels = 3;                // pyramid levels, 1..5; level L halves the image L times
-  double sample_spacing_px = 2;  // finest level's surface sample spacing, pixels (0.5–8);
-                                 // level L uses spacing · 2^L (fewer samples, coarse first);
-                                 // 3 is 2× faster but loses track on a re-rendered variant
+  double sample_spacing_px = 3;  // finest level's surface sample spacing, pixels (0.5–8);
+                                 // level L uses every 4^L-th sample (spacing · 2^L); 2: 2.2×
+                                 // the samples for the same errors on the fixture; 4 loses track
   int max_iterations = 4;        // LM iterations per level, 1..100 (8: 1.5× slower, a little
                                  // more accurate; 3 under-fits the lip closure of [p])
   double huber_delta = 10;       // Huber threshold on a residual, grey levels (> 0): larger
                                  // residuals (specular spots, occlusions) count linearly
   double param_prior = 0.5;      // weight of a zero-mean prior on the six parameters, per
                                  // sample, ≥ 0 (keeps unobservable directions at neutral)
+  int finest_iterations = 2;     // LM iterations on the finest level, 1..100 (the costliest)
+  double stop_cost_rel = 0;      // convergence: an accepted step lowering the cost by less than
+                                 // this fraction ends the level (0: off; 1e-3 saves passes)
+  double reuse_param = 0.3;      // a frame reuses the last synthesis (visible samples, colours)
+  double reuse_rot_deg = 0.5;    // while its start is within these of the synthesis' state:
+  double reuse_trans_mm = 1.0;   // SDs, degrees, mm (≥ 0; 0: synthesise every frame)
   double stop_param = 0.005;     // convergence: largest parameter step below this (SDs) ...
   double stop_rot_deg = 0.005;   // ... and rotation step below this (degrees) ...
   double stop_trans_mm = 0.01;   // ... and translation step below this (mm)

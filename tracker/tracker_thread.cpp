@@ -18,13 +18,21 @@ TrackerThread::~TrackerThread() {
 
 void TrackerThread::set_consumer(Consumer c) { consumer_ = std::move(c); }
 
+void TrackerThread::set_on_exit(std::function<void()> f) { on_exit_ = std::move(f); }
+
 void TrackerThread::start_live(capture::LatestSlot<capture::Frame>* slot, int latency_clock,
                                uint64_t max_frames) {
-  thread_ = std::thread([=, this] { run_live(slot, latency_clock, max_frames); });
+  thread_ = std::thread([=, this] {
+    run_live(slot, latency_clock, max_frames);
+    if (on_exit_) on_exit_();
+  });
 }
 
 void TrackerThread::start_replay(capture::FrameSource* source, uint64_t max_frames) {
-  thread_ = std::thread([=, this] { run_replay(source, max_frames); });
+  thread_ = std::thread([=, this] {
+    run_replay(source, max_frames);
+    if (on_exit_) on_exit_();
+  });
 }
 
 void TrackerThread::stop() { stop_ = true; }

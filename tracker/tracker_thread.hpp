@@ -54,6 +54,9 @@ class TrackerThread {
   TrackerThread& operator=(const TrackerThread&) = delete;
 
   void set_consumer(Consumer c);  // before start
+  // Before start: called on the tracker thread when it ends, whatever the reason (end of the
+  // source, max_frames, stop(), an error) — e.g. to close a render::AvatarFeed.
+  void set_on_exit(std::function<void()> f);
   // max_frames > 0: stop after that many fitted frames.
   void start_live(capture::LatestSlot<capture::Frame>* slot, int latency_clock,
                   uint64_t max_frames = 0);
@@ -71,6 +74,7 @@ class TrackerThread {
 
   FrameTracker* tracker_;
   Consumer consumer_;
+  std::function<void()> on_exit_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
   mutable std::mutex mu_;

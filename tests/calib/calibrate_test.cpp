@@ -17,11 +17,11 @@ struct Outcome {
   CalibResult result;
 };
 
-// The synthetic rigs have tangential distortion: these tests estimate the full model (the
-// default keeps p1, p2 at 0, see CalibOptions::estimate_tangential).
+// The synthetic rigs have tangential distortion: these tests estimate the full model (p1, p2
+// free: the default, see CalibOptions::estimate_tangential).
 CalibOptions full_model() {
   CalibOptions o;
-  o.estimate_tangential = true;
+  EXPECT_TRUE(o.estimate_tangential);
   o.border_px = 0;  // synthetic corners are exact projections: a tag cut by the edge is fine
   return o;
 }

@@ -5,6 +5,7 @@
 // (with a message) while the fixture is not there. Variants: scripts/calib-figures.sh.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +29,11 @@ const std::string kLayout = std::string(MOTHER_SOURCE_DIR) + "/fixtures/target.y
 bool have_fixture() {
   return std::filesystem::exists(kDir + "calib.mkv") &&
          std::filesystem::exists(kDir + "calib.truth.json") && std::filesystem::exists(kLayout);
+}
+
+nlohmann::json truth_json() {
+  std::ifstream f(kDir + "calib.truth.json");
+  return nlohmann::json::parse(f);
 }
 
 // One line per figure: what we got, the issue's threshold, the baseline.
@@ -66,11 +72,12 @@ TEST(FixtureFigures, CalibrationMeetsTheIssueWhereItCanAndBeatsTheBaseline) {
   // The session covers the views (the warning for narrow sessions is not raised).
   EXPECT_GE(res.coverage_direct, 0.5);
   EXPECT_GE(res.coverage_mirror, 0.3);
-  EXPECT_GT(ours.points, 1500);
-  EXPECT_GE(ours.frames, 60);
-  // Met: the issue's thresholds (with refined corners: RMS 0.061, d 0.24 mm, f 0.011 %, head
-  // rotation 0.15°, measured).
+  EXPECT_GT(ours.points, 2500);
+  EXPECT_GE(ours.frames, 100);
+  // Met: the issue's thresholds (120-frame session, 4×4 sensor supersampling, p1 p2 estimated:
+  // RMS 0.048 px, n 0.066°, d 0.14 mm, f 0.042 %, head rotation 0.105°, measured).
   EXPECT_LE(ours.rms_px, 0.3);
+  EXPECT_LE(ours.normal_deg, 0.1);
   EXPECT_LE(ours.distance_mm, 0.5);
   EXPECT_LE(ours.focal_pct, 0.3);
   EXPECT_LE(ours.head_rot_rms_deg, 0.2);
@@ -82,16 +89,15 @@ TEST(FixtureFigures, CalibrationMeetsTheIssueWhereItCanAndBeatsTheBaseline) {
   EXPECT_LE(ours.points_rms_mm, base.points_rms_mm);
   EXPECT_LE(ours.head_rot_rms_deg, base.head_rot_rms_deg);
   EXPECT_LE(ours.head_t_rms_mm, base.head_t_rms_mm);
-  // NOT met (issue: n 0.1°, points 0.3 mm, head 0.5 mm): measured n 0.136°, points 1.39 mm, head
-  // 1.38 mm, principal point 1.77 px off. The refined corners are closer to the truth (RMS
-  // 0.09–0.10 px vs 0.12–0.14, no size bias) and fit better (RMS 0.061 vs 0.081 px), yet these
-  // do not improve: what is left is a per-tag shift (~0.05 px RMS, the same with or without
-  // refinement: in the rendered image, e.g. the renderer's 2×2 supersampling quantises
-  // near-axis-aligned edges). Regression guards at today's figures (+30 %):
-  EXPECT_LE(ours.normal_deg, 0.18);
-  EXPECT_LE(ours.points_rms_mm, 1.8);
-  EXPECT_LE(ours.head_t_rms_mm, 1.8);
-  EXPECT_LE(ours.principal_px, 2.3);
+  // NOT met (issue: points 0.3 mm, head 0.5 mm): measured points 0.88 mm, head 0.86 mm, the
+  // principal point 1.11 px off. The principal point is weakly observable (it trades against a
+  // rotation of the whole rig): with the truth's corners plus white noise of the detections'
+  // size it is 0.1–1.0 px off at 75 frames, 0.12 px at 200; the real detections add a
+  // pose-dependent per-tag bias (~0.03 px beyond noise, larger in the mirror view) that leaves
+  // 0.54 px at 200 frames. Regression guards at today's figures (+30 %):
+  EXPECT_LE(ours.points_rms_mm, 1.15);
+  EXPECT_LE(ours.head_t_rms_mm, 1.12);
+  EXPECT_LE(ours.principal_px, 1.45);
 }
 
 // Every tag of a view's panel whose four corners the truth puts inside the view (2 px margin),
@@ -101,8 +107,7 @@ TEST(FixtureFigures, DetectionFindsTheVisibleTagsInBothViewsUnbiased) {
   if (!have_fixture()) GTEST_SKIP() << "fixtures/calib.mkv or calib.truth.json not rendered yet";
   TargetLayout layout;
   ASSERT_TRUE(TargetLayout::load(kLayout, &layout).ok());
-  std::ifstream f(kDir + "calib.truth.json");
-  const nlohmann::json t = nlohmann::json::parse(f);
+  const nlohmann::json t = truth_json();
   const Rig rig = testing_util::truth_rig(t);
   TagDetector det;
   capture::MirrorSplit split(rig.split);
@@ -183,8 +188,7 @@ TEST(FixtureFigures, WithKnownIntrinsicsEveryThresholdIsMet) {
   if (!have_fixture()) GTEST_SKIP() << "fixtures/calib.mkv or calib.truth.json not rendered yet";
   TargetLayout layout;
   ASSERT_TRUE(TargetLayout::load(kLayout, &layout).ok());
-  std::ifstream f(kDir + "calib.truth.json");
-  const Rig known = testing_util::truth_rig(nlohmann::json::parse(f));
+  const Rig known = testing_util::truth_rig(truth_json());
   TagDetector det;
   std::vector<FrameTags> frames;
   cv::Size size;
@@ -203,6 +207,51 @@ TEST(FixtureFigures, WithKnownIntrinsicsEveryThresholdIsMet) {
   EXPECT_LE(ours.points_rms_mm, 0.3);
   EXPECT_LE(ours.head_rot_rms_deg, 0.2);
   EXPECT_LE(ours.head_t_rms_mm, 0.5);
+}
+
+// The observability diagnosis (`mother calibrate --truth-corners`): the sightings keep their
+// ids and views, their corners become the truth's plus the requested noise, in the chosen views.
+TEST(FixtureFigures, TruthCornersReplaceTheChosenViewsWithTheRequestedNoise) {
+  if (!have_fixture()) GTEST_SKIP() << "fixtures/calib.mkv or calib.truth.json not rendered yet";
+  TargetLayout layout;
+  ASSERT_TRUE(TargetLayout::load(kLayout, &layout).ok());
+  const nlohmann::json t = truth_json();
+  const Rig rig = testing_util::truth_rig(t);
+  std::vector<FrameTags> frames;
+  for (int fi = 0; fi < 40; ++fi) {
+    FrameTags ft;
+    ft.index = ft.frame_in_source = t["frames"][fi]["index"].get<int>();
+    for (const testing_util::VisibleTag& v :
+         testing_util::visible_tags(t, t["frames"][fi], rig, layout)) {
+      TagDetection d;
+      d.view = v.view;
+      d.id = v.id;
+      for (int k = 0; k < 4; ++k) d.corners[k] = v.corners[k] + cv::Point2d(0.7, -0.4);
+      ft.tags.push_back(d);
+    }
+    frames.push_back(ft);
+  }
+  CornerErrors e;
+  ASSERT_TRUE(corner_errors_vs_truth(kDir + "calib.truth.json", frames, layout, &e).ok());
+  EXPECT_NEAR(e.view[0].mean_px.x, 0.7, 1e-6);  // the offset is seen as an error
+  std::vector<FrameTags> exact = frames, noisy = frames, direct_only = frames;
+  ASSERT_TRUE(replace_corners_with_truth(kDir + "calib.truth.json", layout, 0, 1, &exact).ok());
+  ASSERT_TRUE(replace_corners_with_truth(kDir + "calib.truth.json", layout, 0.1, 1, &noisy).ok());
+  ASSERT_TRUE(
+      replace_corners_with_truth(kDir + "calib.truth.json", layout, 0, 1, &direct_only, 1).ok());
+  CornerErrors ee, en, ed;
+  ASSERT_TRUE(corner_errors_vs_truth(kDir + "calib.truth.json", exact, layout, &ee).ok());
+  ASSERT_TRUE(corner_errors_vs_truth(kDir + "calib.truth.json", noisy, layout, &en).ok());
+  ASSERT_TRUE(corner_errors_vs_truth(kDir + "calib.truth.json", direct_only, layout, &ed).ok());
+  for (int v = 0; v < 2; ++v) {
+    ASSERT_GT(ee.view[v].corners, 100) << "view " << v;
+    EXPECT_EQ(ee.view[v].corners, e.view[v].corners);  // same sightings
+    EXPECT_LT(ee.view[v].rms_px, 1e-6);
+    // σ per coordinate 0.1 px: the 2-D RMS is 0.1·√2.
+    EXPECT_NEAR(en.view[v].rms_px, 0.1 * std::sqrt(2.0), 0.015) << "view " << v;
+  }
+  EXPECT_LT(ed.view[0].rms_px, 1e-6);
+  EXPECT_NEAR(ed.view[1].mean_px.x, 0.7, 1e-6);  // mirror view left as it was
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
-// Lips from the blue contours, LT from the chin, never-seen points filled from a chart.
+// Lips from the generic lip model fitted to the blue contours of both views; never-seen points
+// filled from a chart.
 #include "model/lips.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <map>
 
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
@@ -17,113 +19,175 @@ namespace {
 
 const std::string kDir = std::string(MOTHER_SOURCE_DIR) + "/fixtures/";
 
-// Corpus frame `index` decoded, and the truth (rig, pose, points) of the corpus and calibration.
-struct Fixture {
-  Truth corpus, calib;
-  cv::Mat bgr;
+// A recording's frames (decoded) with its truth; `only`: the labelled central frames.
+struct Session {
+  Truth truth;
+  std::map<int, cv::Mat> bgr;
+  std::map<int, std::string> names;
   bool ok = false;
 };
-const Fixture& fixture() {
-  static Fixture f = [] {
-    Fixture x;
-    if (!load_truth(kDir + "corpus.truth.json", &x.corpus).ok()) return x;
-    if (!load_truth(kDir + "calib.truth.json", &x.calib).ok()) return x;
-    capture::RecordingReader r;
-    if (!r.open(kDir + "corpus.mkv").ok()) return x;
-    capture::Frame fr;
-    capture::Decoder dec;
-    for (int i = 0; i <= 1; ++i)
-      if (!r.read(&fr).ok()) return x;
-    x.ok = dec.to_bgr(fr, &x.bgr).ok();
-    return x;
-  }();
-  return f;
+Session load_session(const std::string& base, bool central_only) {
+  Session s;
+  if (!load_truth(kDir + base + ".truth.json", &s.truth).ok()) return s;
+  Labels labels;
+  if (central_only && !load_labels(kDir + base + ".labels.yaml", &labels).ok()) return s;
+  for (const Segment& g : labels.segments) s.names[g.central_frame()] = g.name;
+  capture::RecordingReader r;
+  if (!r.open(kDir + base + ".mkv").ok()) return s;
+  capture::Frame fr;
+  capture::Decoder dec;
+  for (int i = 0; r.read(&fr).ok(); ++i) {
+    if (central_only && !s.names.count(i)) continue;
+    cv::Mat bgr;
+    if (!dec.to_bgr(fr, &bgr).ok()) return s;
+    s.bgr[i] = bgr;
+  }
+  s.ok = !s.bgr.empty();
+  return s;
 }
 
-TEST(Lips, FitsTheOpenMouthOfTheCorpusWithinAFewMm) {
-  const Fixture& f = fixture();
-  ASSERT_TRUE(f.ok);
-  LipChart chart;  // another session's posture (biting the target) as the generic lip shape
-  ASSERT_TRUE(lip_chart_from(f.calib.frames[0].points, &chart));
-  const TruthFrame* t = f.corpus.frame(1);
-  ASSERT_NE(t, nullptr);
-  // As measure_recording does: the chart's lower lip carried by the jaw (from the chin beads).
-  JawChart jc;
-  ASSERT_TRUE(jaw_chart_from(f.calib.frames[0].points, f.calib.rigid, {}, &jc));
+struct Charts {
+  Truth calib;
+  LipChart lips;
+  JawChart jaw;
+  bool ok = false;
+};
+const Charts& charts() {
+  static Charts c = [] {
+    Charts x;  // another session's posture (biting the target) as the speaker's lip shape
+    x.ok = load_truth(kDir + "calib.truth.json", &x.calib).ok() &&
+           lip_chart_from(x.calib.frames[0].points, &x.lips) &&
+           jaw_chart_from(x.calib.frames[0].points, x.calib.rigid, {}, &x.jaw);
+    return x;
+  }();
+  return c;
+}
+const Session& corpus() {
+  static Session s = load_session("corpus", true);
+  return s;
+}
+
+// As measure_recording does: the chart's lower lip carried by the jaw (from the chin beads).
+LipChart carried(const PointSet& frame) {
+  const Charts& c = charts();
+  LipChart out = c.lips;
   Eigen::Matrix4d jaw;
-  ASSERT_TRUE(jaw_from_chin(jc, t->points, &jaw));
-  LipChart carried = chart;
-  for (int i = 0; i < kLipPoints; ++i)
-    if (lip_is_lower(i))
-      carried[i] = jaw.topLeftCorner<3, 3>() * chart[i] + jaw.topRightCorner<3, 1>();
+  if (jaw_from_chin(c.jaw, frame, &jaw))
+    for (int i = 0; i < kLipPoints; ++i)
+      if (lip_is_lower(i))
+        out[i] = jaw.topLeftCorner<3, 3>() * c.lips[i] + jaw.topRightCorner<3, 1>();
+  return out;
+}
+
+TEST(Lips, FitsTheOpenMouthOfTheCorpus) {
+  const Session& s = corpus();
+  ASSERT_TRUE(s.ok && charts().ok);
+  const TruthFrame* t = s.truth.frame(1);  // "a"
+  ASSERT_NE(t, nullptr);
   LipMeasurement m;
   std::string why;
-  ASSERT_TRUE(fit_lips(f.bgr, f.corpus.rig, t->camera_from_head, carried, {}, &m, &why)) << why;
-  EXPECT_TRUE(m.open);  // "a": lips apart
+  ASSERT_TRUE(
+      fit_lips(s.bgr.at(1), s.truth.rig, t->camera_from_head, carried(t->points), {}, &m, &why))
+      << why;
+  EXPECT_TRUE(m.open);  // lips apart
   double s2 = 0, chart2 = 0;
   for (int i = 0; i < kLipPoints; ++i) {
     const Eigen::Vector3d truth = t->points.x[kFirstLip + i];
     s2 += (m.x[i] - truth).squaredNorm();
-    chart2 += (chart[i] - truth).squaredNorm();
-    EXPECT_LT((m.x[i] - truth).norm(), 5.0) << point_names()[kFirstLip + i];
+    chart2 += (charts().lips[i] - truth).squaredNorm();
+    EXPECT_LT((m.x[i] - truth).norm(), 2.0) << point_names()[kFirstLip + i];
   }
   const double rms = std::sqrt(s2 / kLipPoints), chart_rms = std::sqrt(chart2 / kLipPoints);
-  EXPECT_LT(rms, 3.0);
-  EXPECT_LT(rms, 0.5 * chart_rms);  // the fit moves the points toward the truth
-  // Aperture |L17 − L22| (the open "a") within 1.5 mm.
+  EXPECT_LT(rms, 1.0);               // measured 0.81 mm
+  EXPECT_LT(rms, 0.25 * chart_rms);  // the fit moves the points toward the truth
+  // Aperture |L17 − L22| (the open "a").
   EXPECT_NEAR((m.x[16] - m.x[21]).norm(),
-              (t->points.x[kFirstLip + 16] - t->points.x[kFirstLip + 21]).norm(), 1.5);
+              (t->points.x[kFirstLip + 16] - t->points.x[kFirstLip + 21]).norm(), 0.8);
+}
+
+// The figure of issue 5 for the lip fit itself (true head pose and chin beads: the measured
+// ones add their own error, see the report): every central frame of the corpus, lips ≤ 0.6 mm.
+TEST(Lips, CorpusPosturesWithinTheTarget) {
+  const Session& s = corpus();
+  ASSERT_TRUE(s.ok && charts().ok);
+  double s2 = 0, depth2 = 0;
+  int n = 0, closed = 0, protruded = 0;
+  for (const auto& [index, bgr] : s.bgr) {
+    const TruthFrame* t = s.truth.frame(index);
+    ASSERT_NE(t, nullptr);
+    LipMeasurement m;
+    std::string why;
+    ASSERT_TRUE(fit_lips(bgr, s.truth.rig, t->camera_from_head, carried(t->points), {}, &m, &why))
+        << s.names.at(index) << ": " << why;
+    double f2 = 0;
+    for (int i = 0; i < kLipPoints; ++i) {
+      const Eigen::Vector3d e = m.x[i] - t->points.x[kFirstLip + i];
+      f2 += e.squaredNorm(), depth2 += e.x() * e.x();
+    }
+    EXPECT_LT(std::sqrt(f2 / kLipPoints), 1.2) << s.names.at(index);
+    s2 += f2, n += kLipPoints;
+    closed += !m.open;
+    protruded += m.shift_upper_mm > 5;  // the rounded vowels and the u-context consonants
+  }
+  EXPECT_EQ(s.bgr.size(), 34u);
+  EXPECT_LT(std::sqrt(s2 / n), 0.6);       // measured 0.558 mm
+  EXPECT_LT(std::sqrt(depth2 / n), 0.35);  // depth (x) alone: 0.27 mm (uniform shift: 1.5)
+  EXPECT_EQ(closed, 3);                    // apa, ipi, upu
+  EXPECT_GE(protruded, 14);
 }
 
 TEST(Lips, RefusesAFrameWithoutBlueLips) {
-  const Fixture& f = fixture();
-  ASSERT_TRUE(f.ok);
-  LipChart chart;
-  ASSERT_TRUE(lip_chart_from(f.calib.frames[0].points, &chart));
-  cv::Mat grey(f.bgr.size(), CV_8UC3, cv::Scalar(128, 128, 128));
+  const Session& s = corpus();
+  ASSERT_TRUE(s.ok && charts().ok);
+  cv::Mat grey(s.bgr.at(1).size(), CV_8UC3, cv::Scalar(128, 128, 128));
   LipMeasurement m;
   std::string why;
   EXPECT_FALSE(
-      fit_lips(grey, f.corpus.rig, f.corpus.frames[1].camera_from_head, chart, {}, &m, &why));
+      fit_lips(grey, s.truth.rig, s.truth.frames[1].camera_from_head, charts().lips, {}, &m, &why));
   EXPECT_NE(why.find("no blue"), std::string::npos) << why;
   LipOptions bad;
-  bad.poly_degree = 0;
+  bad.iterations = 0;
+  EXPECT_FALSE(bad.check(&why));
+  bad = {};
+  bad.step_mm = 0;
   EXPECT_FALSE(bad.check(&why));
 }
 
-TEST(Incisors, ChinMotionCarriesLtRigidly) {
-  PointSet chart = synth::face({});
-  std::vector<bool> rigid(kPoints, false);
-  JawChart jc;
-  ASSERT_TRUE(jaw_chart_from(chart, rigid, {}, &jc));
-  ASSERT_GE(jc.chin.size(), 3u);
-  // Move the whole face rigidly in the mid-sagittal plane: the prediction follows exactly.
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const Eigen::Vector3d t(1, 0, 3);  // the jaw moves in the mid-sagittal plane
-  PointSet moved;
-  for (int p = 0; p < kPoints; ++p) moved.set(p, R * chart.x[p] + t);
-  Eigen::Vector3d lt;
-  ASSERT_TRUE(predict_lt_from_chin(jc, moved, &lt));
-  EXPECT_LT((lt - (R * chart.x[kLT] + t)).norm(), 1e-9);
-  PointSet none;  // no chin bead measured
-  EXPECT_FALSE(predict_lt_from_chin(jc, none, &lt));
-}
-
-TEST(Incisors, CorrectionLearnsAnAffineMap) {
-  const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() * 1.1;
-  const Eigen::Vector3d b(0.5, -0.2, 1.0);
-  std::vector<Eigen::Vector3d> pred, meas;
-  for (int i = 0; i < 40; ++i) {
-    const Eigen::Vector3d p(std::sin(i) * 10, std::cos(1.7 * i) * 10, i * 0.5 - 10);
-    pred.push_back(p), meas.push_back(A * p + b);
+// The generic model's baked coefficients are exactly what learn_lip_model gives on the
+// reference session (provenance), and the reference frames are fitted by it.
+TEST(Lips, GenericModelIsTheReferenceSessionsFit) {
+  const Session ref = load_session("apa-ipi-upu", false);
+  ASSERT_TRUE(ref.ok && charts().ok);
+  std::vector<LipTrainingFrame> frames;
+  for (const auto& [index, bgr] : ref.bgr) {
+    const TruthFrame* t = ref.truth.frame(index);
+    ASSERT_NE(t, nullptr);
+    LipChart truth;
+    ASSERT_TRUE(lip_chart_from(t->points, &truth));
+    LipTrainingFrame f;
+    std::string why;
+    ASSERT_TRUE(observe_lip_training(bgr, ref.truth.rig, t->camera_from_head, carried(t->points),
+                                     truth, {}, &f, &why))
+        << index << ": " << why;
+    frames.push_back(f);
   }
-  const LtCorrection c = fit_lt_correction(pred, meas);
-  EXPECT_EQ(c.pairs, 40);
-  for (int i = 0; i < 40; ++i) EXPECT_LT((c.apply(pred[i]) - meas[i]).norm(), 0.05);
-  // Few pairs: the mean offset only.
-  const LtCorrection o = fit_lt_correction({pred[0], pred[1]}, {pred[0] + b, pred[1] + b});
-  EXPECT_LT((o.b - b).norm(), 1e-12);
-  EXPECT_TRUE(o.A.isIdentity());
+  LipModel m;
+  std::string why;
+  ASSERT_TRUE(learn_lip_model(frames, &m, &why)) << why;
+  const LipModel& g = LipModel::generic();
+  EXPECT_EQ(m.frames, g.frames);
+  for (int i = 0; i < kLipPoints; ++i) {
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(m.depth[i][k], g.depth[i][k], 2e-4) << i << " " << k;
+    for (int k = 0; k < 2; ++k) EXPECT_NEAR(m.lateral[i][k], g.lateral[i][k], 2e-5) << i;
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(m.height[i][k], g.height[i][k], 2e-4) << i << " " << k;
+  }
+  // Anatomy the model learned: the midline moves more than the corners with protrusion, and
+  // spreading (ΔW > 0) pulls the lateral points back.
+  EXPECT_GT(g.depth[25][0], 0.9);  // L26, upper anterior midline
+  EXPECT_LT(g.depth[2][0], 0.5);   // L03, upper outer near the corner
+  EXPECT_LT(g.depth[2][2], -0.1);
+  frames.resize(5);
+  EXPECT_FALSE(learn_lip_model(frames, &m, &why));
 }
 
 TEST(Build, NeverSeenPointFilledFromTheChartOrRefusedByName) {

@@ -2,6 +2,7 @@
 // and their bad-input exits.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -50,9 +51,48 @@ TEST(RenderCli, TexturesThenResynth) {
   std::ifstream f(report);
   const nlohmann::json j = nlohmann::json::parse(f);
   ASSERT_EQ(j["frames"].size(), 34u);
-  EXPECT_LT(j["mean"].get<double>(), 13.0);
-  EXPECT_GT(j["mean"].get<double>(), 1.0);
   EXPECT_TRUE(fs::exists(dir / "png" / "0046_aSa.png"));
+  // The neutral texture alone (paper Fig. 3a) against five blended ones (Fig. 3b).
+  const std::string report1 = (dir / "rs1.json").string();
+  ASSERT_EQ(sh("resynth " + F + "corpus.mkv" + common + " --truth " + truth +
+                   " --textures 1 --report " + report1,
+               &out),
+            0)
+      << out;
+  std::ifstream f1(report1);
+  const nlohmann::json j1 = nlohmann::json::parse(f1);
+  const double m5 = j["mean"].get<double>(), m1 = j1["mean"].get<double>();
+  std::printf(
+      "resynth mean rms: 1 texture %.2f (expected > 1.12 x 5 textures), 5 textures %.2f "
+      "(expected < 9.3)\n",
+      m1, m5);
+  EXPECT_LT(m5, 9.3);
+  EXPECT_GT(m5, 1.0);
+  EXPECT_GT(m1, 1.12 * m5);
+  // On the textured surface alone (what blending acts on) the gain is much larger.
+  const double s5 = j["surface_rms"].get<double>(), s1 = j1["surface_rms"].get<double>();
+  std::printf(
+      "textured surface rms: 1 texture %.2f, 5 textures %.2f (expected < 0.7 x 1 "
+      "texture)\n",
+      s1, s5);
+  EXPECT_LT(s5, 0.7 * s1);
+  // Where the error is: per region and view, the parts seen through open mouths.
+  const nlohmann::json& d = j["regions"]["direct"];
+  std::printf(
+      "direct view: lips %.2f, skin %.2f, inner mouth %.2f (%ld px), teeth %ld px, edge "
+      "%.2f\n",
+      d["lips"]["rms"].get<double>(), d["skin"]["rms"].get<double>(),
+      d["inner"]["rms"].get<double>(), d["inner"]["pixels"].get<long>(),
+      d["teeth"]["pixels"].get<long>(), d["edge"]["rms"].get<double>());
+  EXPECT_GT(d["teeth"]["pixels"].get<long>(), 300);
+  EXPECT_GT(d["inner"]["pixels"].get<long>(), 5000);
+  EXPECT_LT(d["skin"]["rms"].get<double>(), 4.0);
+  EXPECT_LT(d["lips"]["rms"].get<double>(),
+            0.8 * j1["regions"]["direct"]["lips"]["rms"].get<double>());
+  double share = 0;
+  for (const char* v : {"direct", "mirror"})
+    for (const auto& r : j["regions"][v].items()) share += r.value()["share"].get<double>();
+  EXPECT_NEAR(share, 1.0, 1e-6);
   // Bad arguments: a texture count other than 1 or 5, a model without textures.
   EXPECT_EQ(
       sh("resynth " + F + "corpus.mkv" + common + " --truth " + truth + " --textures 3", &out), 2)

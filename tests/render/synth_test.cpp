@@ -50,7 +50,10 @@ TEST(FaceMesh, VerticesAreTheModelsMeshAndLinear) {
   }
   // 144 quads, the 2 × 6 corner quads give one triangle each.
   EXPECT_EQ(groups[0], 2 * 144 - 2 * 2 * c.model.topology.lip_rows);
-  EXPECT_EQ(groups[1], int(c.model.topology.sewing.size()));
+  // FaceMesh leaves out the sewing triangles that reach across the mouth opening (no beads on
+  // the speaker's right: see render/face_mesh.hpp), so at most the model's sewing triangles.
+  EXPECT_LE(groups[1], int(c.model.topology.sewing.size()));
+  EXPECT_GT(groups[1], 20) << "sewing triangles kept";
   EXPECT_GT(groups[2], 20);
   model::Params p;
   p << 1.5, -2, 0.7, 2.2, -1, 0.4;

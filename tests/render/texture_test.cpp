@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -155,10 +156,84 @@ TEST(Textures, FiveBlendedTexturesResynthesiseBetterThanOne) {
       frames += tex == 5;
     }
   }
-  std::printf("images rms over %d training frames: 1 texture %.2f, 5 textures %.2f\n", frames,
-              sum[0] / frames, sum[1] / frames);
-  EXPECT_LT(sum[1], 0.95 * sum[0]);
-  EXPECT_LT(sum[1] / frames, 14.0);
+  std::printf(
+      "images rms over %d training frames: 1 texture %.2f, 5 textures %.2f (expected "
+      "< 0.9 x 1 texture and < 9.6)\n",
+      frames, sum[0] / frames, sum[1] / frames);
+  EXPECT_LT(sum[1], 0.9 * sum[0]);
+  EXPECT_LT(sum[1] / frames, 9.6);
+}
+
+}  // namespace
+}  // namespace mother::render
+
+namespace mother::render {
+namespace {
+
+// Pixels of the direct view drawn in exactly one of the parts' flat colours, and the real
+// frame's mean grey under them.
+struct PartPixels {
+  int count = 0;
+  double frame_grey = 0;
+};
+PartPixels part_pixels(const Synthesis& s, const cv::Mat& frame, const Eigen::Vector3f& bgr) {
+  PartPixels out;
+  const ViewSynthesis& v = s.view[kDirect];
+  uint8_t want[3];
+  for (int c = 0; c < 3; ++c) want[c] = uint8_t(std::clamp(bgr[c] + 0.5f, 0.f, 255.f));
+  for (int y = v.roi.y; y < v.roi.y + v.roi.height; ++y)
+    for (int x = v.roi.x; x < v.roi.x + v.roi.width; ++x) {
+      const uint8_t* p = v.bgr.ptr<uint8_t>(y) + 3 * x;
+      if (!v.mask.at<uint8_t>(y, x) || p[0] != want[0] || p[1] != want[1] || p[2] != want[2])
+        continue;
+      const cv::Vec3b f = frame.at<cv::Vec3b>(y, x);
+      out.frame_grey += 0.114 * f[0] + 0.587 * f[1] + 0.299 * f[2];
+      ++out.count;
+    }
+  if (out.count) out.frame_grey /= out.count;
+  return out;
+}
+
+int posture_named(const model::FaceModel& m, const std::string& name) {
+  for (size_t i = 0; i < m.postures.size(); ++i)
+    if (m.postures[i].name == name) return int(i);
+  return -1;
+}
+
+TEST(MouthParts, OpenMouthShowsTeethTongueAndDarkCavityWhereTheFrameDoes) {
+  const auto& c = corpus();
+  TextureSet set = five();
+  Synthesizer synth(c.model, c.mesh, set, c.truth.rig, SynthOptions{});
+  Synthesis out;
+  const int a = posture_named(c.model, "a"), upu = posture_named(c.model, "upu");
+  ASSERT_GE(a, 0);
+  ASSERT_GE(upu, 0);
+  synth.run(c.model.postures[size_t(a)].params, c.pose_of(a), &out);
+  const cv::Mat& fa = c.frames[size_t(a)];
+  const PartPixels teeth = part_pixels(out, fa, set.teeth_bgr),
+                   tongue = part_pixels(out, fa, set.gums_bgr),
+                   cavity = part_pixels(out, fa, set.mouth_bgr);
+  std::printf(
+      "[a] direct view: teeth %d px (frame grey %.0f), tongue %d px (%.0f), cavity %d px "
+      "(%.0f)\n",
+      teeth.count, teeth.frame_grey, tongue.count, tongue.frame_grey, cavity.count,
+      cavity.frame_grey);
+  // All three show through the opening of [a], where the frame shows bright teeth, a paler
+  // tongue and a dark cavity.
+  EXPECT_GT(teeth.count, 40);
+  EXPECT_GT(tongue.count, 80);
+  EXPECT_GT(cavity.count, 600);
+  EXPECT_GT(teeth.frame_grey, cavity.frame_grey + 40);
+  EXPECT_GT(tongue.frame_grey, cavity.frame_grey + 15);
+  EXPECT_LT(cavity.frame_grey, 70);
+  // Closed lips ([upu]) hide them all.
+  synth.run(c.model.postures[size_t(upu)].params, c.pose_of(upu), &out);
+  const cv::Mat& fu = c.frames[size_t(upu)];
+  const int hidden = part_pixels(out, fu, set.teeth_bgr).count +
+                     part_pixels(out, fu, set.gums_bgr).count +
+                     part_pixels(out, fu, set.mouth_bgr).count;
+  std::printf("[upu] direct view: %d part pixels\n", hidden);
+  EXPECT_LT(hidden, 30);
 }
 
 }  // namespace

@@ -55,7 +55,7 @@ TEST(Fit, GaussNewtonReachesTheOracleOnAnOpenJawFrame) {
       st.iterations);
   for (int k = 0; k < 6; ++k)
     std::printf("  p%d fit %.2f oracle %.2f\n", k, s.params[k], oracle.params[k]);
-  // Issue 7's targets (measured: rms 7.16 vs oracle 7.50, 0.25 mm, 0.18°, 0.37 mm).
+  // Issue 7's targets (measured 13 Dec: rms 6.11 vs oracle 6.15, 0.32 mm, 0.49°, 0.54 mm).
   EXPECT_LT(rms_oracle, rms_neutral);
   EXPECT_LT(st.rms, rms_oracle * 1.1);
   EXPECT_LT(e.points_rmse_mm, 0.8);

@@ -1,5 +1,6 @@
 // The tracker thread on the fake V4L2 device: every frame fitted in replay, a dozen black frames
-// injected → the track is declared lost and recovers by itself within 10 frames; the live path
+// injected → the track is declared lost and recovers by itself within 10 frames (with or without
+// the face detector); the live path
 // takes frames from the latest-wins slot without making the capture thread wait.
 #include <gtest/gtest.h>
 
@@ -17,16 +18,20 @@ using namespace mother::tracker;
 using tracker_test::fixture;
 using tracker_test::inputs;
 
-TEST(TrackerThread, RecoversAfterADozenBlackFrames) {
+// A dozen black frames from frame 8 (injected by the fake V4L2 device): declared lost, then
+// back within 10 frames of the first good one, with and without the Haar face detection
+// (`mother track`'s default re-initialises from it).
+void recovers_after_black_frames(bool face_detector, bool known_start) {
   const auto& in = inputs();
   TrackOptions opt;
-  opt.use_face_detector = false;  // the synthetic face: the last good pose re-initialises
+  opt.use_face_detector = face_detector;  // off: the last good pose re-initialises
   FrameTracker ft(in.model, in.mesh, in.textures, in.rig, opt);
-  ft.set_initial_pose([&] {
-    Eigen::Isometry3d p;
-    p.matrix() = in.apa_truth.frames[0].camera_from_head;
-    return p;
-  }());
+  if (known_start)
+    ft.set_initial_pose([&] {
+      Eigen::Isometry3d p;
+      p.matrix() = in.apa_truth.frames[0].camera_from_head;
+      return p;
+    }());
   std::unique_ptr<capture::FrameSource> src;
   ASSERT_TRUE(
       capture::open_source("fake:" + fixture("apa-ipi-upu.mkv") + "?faults=black@8x12", {}, &src)
@@ -55,6 +60,13 @@ TEST(TrackerThread, RecoversAfterADozenBlackFrames) {
   EXPECT_EQ(results[back].status, TrackStatus::kRecovered);
   for (int i = back; i < 34; ++i) EXPECT_LT(results[i].rms, opt.lost_rms) << i;
   for (size_t i = 0; i < results.size(); ++i) EXPECT_EQ(results[i].frame, i);
+}
+
+TEST(TrackerThread, RecoversAfterADozenBlackFrames) { recovers_after_black_frames(false, true); }
+
+// As `mother track` runs: the face detector on, no initial pose given (the neutral texture's).
+TEST(TrackerThread, RecoversAfterADozenBlackFramesWithTheFaceDetector) {
+  recovers_after_black_frames(true, false);
 }
 
 TEST(TrackerThread, LiveTakesTheNewestFrameAndCountsDrops) {

@@ -1,0 +1,127 @@
+#!/usr/bin/env bash
+# Tracking figures (issue 7, "Done when"): the committed [apa] [ipi] [upu] fixture, re-rendered
+# variants of fixtures/scenes/apa-ipi-upu.yaml (another seed, sensor noise σ 4, head motion ×2)
+# and fixtures/scenes/free.yaml (free speech, larger head motion, a dimming light), each tracked
+# with both methods (gn, seed) against its truth; prints one table: the tracking RMS beside the
+# paper's reference errors (rms_oracle, rms_neutral, rms_training — the paper's 12.8 vs 10 and
+# 19.4), the ratio rms/oracle, the 3D points and head pose errors, lost frames and speed, each
+# figure marked against the issue's threshold (ok / MISS); then gn's speed-up over seed.
+# Usage: scripts/track-figures.sh [BUILD_DIR]   (default build-tview)
+#   OUT=DIR keeps everything there (default $TMPDIR/track-figures); REUSE=1 keeps renders,
+#   rig, model and track reports already there; RIG=truth tracks with each recording's true
+#   rig instead of the rig calibrated on fixtures/calib.mkv; METHODS="gn seed" (default);
+#   SEED_FRAMES=N tracks only the first N frames with seed (1-5 s a frame on a loaded machine;
+#   default 0 = all); TRACK_ARGS="..." goes to every `mother track`. Takes ~1 h with seed on
+#   every frame (2 shared cores), ~15 min with SEED_FRAMES=40.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN="${1:-build-tview}/bin/mother"
+OUT="${OUT:-${TMPDIR:-/tmp}/track-figures}"
+METHODS="${METHODS:-gn seed}"
+mkdir -p "$OUT"
+have() { [ "${REUSE:-0}" = 1 ] && [ -s "$1" ]; }
+
+# The rig: calibrated on the calibration fixture (as a user would), or the truth's.
+if [ "${RIG:-calib}" != truth ]; then
+  have "$OUT/rig.yaml" ||
+    "$BIN" calibrate fixtures/calib.mkv --layout fixtures/target.yaml --out "$OUT/rig.yaml" -q \
+      >"$OUT/calibrate.log"
+fi
+rig_of() { if [ "${RIG:-calib}" = truth ]; then echo "$1"; else echo "$OUT/rig.yaml"; fi; }
+
+# The model: from the corpus truth, textures captured on the corpus frames at their true poses.
+if ! have "$OUT/model.yaml"; then
+  "$BIN" build-model fixtures/corpus.truth.json --labels fixtures/corpus.labels.yaml \
+    --out "$OUT/model.yaml" >"$OUT/model.log"
+  "$BIN" textures fixtures/corpus.mkv --model "$OUT/model.yaml" \
+    --rig "$(rig_of fixtures/corpus.truth.json)" --labels fixtures/corpus.labels.yaml \
+    --truth fixtures/corpus.truth.json >>"$OUT/model.log"
+fi
+
+variants=(
+  "fixture:apa-ipi-upu:"
+  "seed32:apa-ipi-upu:--seed 32"
+  "noise4:apa-ipi-upu:--noise 4"
+  "motion2:apa-ipi-upu:--head-motion 2"
+  "free:free:"
+)
+names=()
+for v in "${variants[@]}"; do
+  name="${v%%:*}"; rest="${v#*:}"; scene="${rest%%:*}"; args="${rest#*:}"
+  if [ "$name" = fixture ]; then
+    rec=fixtures/apa-ipi-upu.mkv; truth=fixtures/apa-ipi-upu.truth.json
+    labels=fixtures/apa-ipi-upu.labels.yaml
+  else
+    rec="$OUT/$name.mkv"; truth="$OUT/$name.truth.json"; labels="$OUT/$name.labels.yaml"
+    have "$rec" && have "$truth" ||
+    # shellcheck disable=SC2086
+    "$BIN" simulate "fixtures/scenes/$scene.yaml" $args --out "$rec" --truth "$truth" \
+      --labels "$labels" --quiet
+  fi
+  for m in $METHODS; do
+    max=0
+    [ "$m" = seed ] && max="${SEED_FRAMES:-0}"
+    echo "=== $name, $m ($rec) ==="
+    if have "$OUT/$name.$m.json"; then echo "(kept)"; continue; fi
+    # shellcheck disable=SC2086
+    "$BIN" track --source "file:$rec" --rig "$(rig_of "$truth")" --model "$OUT/model.yaml" \
+      --method "$m" --truth "$truth" --labels "$labels" --max-frames "$max" \
+      --training fixtures/corpus.mkv --training-truth fixtures/corpus.truth.json \
+      --out "$OUT/$name.$m.csv" --plot "$OUT/$name.$m.png" --report "$OUT/$name.$m.json" \
+      --quiet ${TRACK_ARGS:-}
+  done
+  names+=("$name")
+done
+
+python3 - "$OUT" "$METHODS" "${names[@]}" <<'PY'
+import json, os, sys
+out, methods, names = sys.argv[1], sys.argv[2].split(), sys.argv[3:]
+# (key, column, threshold or None, how the threshold reads)
+cols = [("frames", "frames", None), ("rms", "rms", None), ("rms_oracle", "oracle", None),
+        ("rms_neutral", "neutral", None), ("rms_training", "train", None),
+        ("rms_over_oracle", "ratio<=1.1", 1.1), ("points_rmse_mm", "pts<=0.8mm", 0.8),
+        ("head_rot_err_deg", "rot<=0.5deg", 0.5), ("head_trans_err_mm", "trans<=1mm", 1.0),
+        ("lost_frames", "lost=0", 0), ("fps", "fps", None), ("fit_fps", "fit_fps", None)]
+def get(r, k):
+    v = r.get(k)
+    return v["mean"] if isinstance(v, dict) else v
+print("=== tracking figures (paper: 12.8 +- 0.8, optimum 10, neutral 19.4; "
+      "ok/MISS vs the issue) ===")
+print("%-8s %-5s" % ("variant", "meth") + "".join("%15s" % c for _, c, _ in cols))
+rows = {}
+for n in names:
+    for m in methods:
+        p = os.path.join(out, "%s.%s.json" % (n, m))
+        if not os.path.exists(p):
+            continue
+        r = json.load(open(p))
+        rows[(n, m)] = r
+        line = "%-8s %-5s" % (n, m)
+        for k, _, t in cols:
+            v = get(r, k)
+            if v is None:
+                line += "%15s" % "-"
+            elif k in ("frames", "lost_frames"):
+                line += "%15s" % ("%d%s" % (v, "" if t is None else (" ok" if v <= t else " MISS")))
+            else:
+                mark = "" if t is None else (" ok" if v <= t else " MISS")
+                line += "%15s" % ("%.2f%s" % (v, mark))
+        print(line)
+if "gn" in methods and "seed" in methods:
+    print("=== speed: gn vs seed (fit time per frame, same frames' mean rms) ===")
+    for n in names:
+        g, s = rows.get((n, "gn")), rows.get((n, "seed"))
+        if not g or not s:
+            continue
+        gm, sm = g["timings_us"]["fit_mean"], s["timings_us"]["fit_mean"]
+        # gn's mean RMS over the frames seed tracked (SEED_FRAMES may cap them)
+        import csv
+        with open(os.path.join(out, "%s.gn.csv" % n)) as f:
+            gr = [float(row["rms"]) for row in csv.DictReader(f)][: s["frames"]]
+        g_rms = sum(gr) / len(gr) if gr else float("nan")
+        print("%-8s gn %.2f ms, seed %.2f ms: x%.1f faster (>= 30: %s); decode %.2f ms; "
+              "rms gn %.2f vs seed %.2f" % (n, gm / 1e3, sm / 1e3, sm / gm if gm else 0,
+                                            "ok" if gm and sm / gm >= 30 else "MISS",
+                                            g["timings_us"]["decode_mean"] / 1e3,
+                                            g_rms, s["rms"]["mean"]))
+PY

@@ -1,0 +1,76 @@
+// tracker/fitter_batch.hpp — internal to tracker/fitter.cpp: the structure-of-arrays batches of
+// held surface samples and the vectorised kernels that re-project them and fill Jacobian rows.
+//
+//   detail::Batch b; b.reserve(n); ... fill kX0, kB, kGrey ...; b.n = n;
+//   detail::project_batch(&b, args, /*jacobian=*/true);   // kPx, kOk, kJp, kXh
+//   detail::jacobian_batch(&b, jargs);                      // the 14 columns (after kGx, kSw)
+//
+// The kernels are plain loops over float arrays, compiled twice (portable and AVX2+FMA) and
+// picked at run time. Pitfall: a sample behind the view gets a meaningless pixel; its depth in
+// kOk (used only when > 1e-3 mm) is what rejects it — no branch in the loop, or it would not
+// vectorise.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace mother::tracker::detail {
+
+// The geometry of a surface sample as a linear function of the parameters: x_head = x0 + B p
+// (the bary-weighted mesh basis). Filled the first time the synthesis reports the sample (its
+// index is stable), so a synthesis costs no per-sample basis products afterwards.
+struct SampleGeometry {
+  float x0[3];
+  float B[18];  // row-major 3 × 6
+  bool ready = false;
+};
+
+// Structure-of-arrays fields of a batch of held samples (one level, one view): the geometry
+// (x0, B row-major), the synthetic grey, then per-accumulation scratch.
+enum Field : int {
+  kX0 = 0,      // 3
+  kB = 3,       // 18
+  kGrey = 21,   // 1
+  kPx = 22,     // 2: pixel (level scale applied)
+  kOk = 24,     // 1: view-frame depth (the sample is used only when > 1e-3 mm)
+  kJp = 25,     // 6: d(px)/d(xv), row-major 2 × 3
+  kXh = 31,     // 3: x_head
+  kGx = 34,     // 2: sw · ∇I (level pixels → full-frame pixels)
+  kSw = 36,     // 1: sqrt Huber weight (0: sample unused)
+  kFields = 37  // then the 14 Jacobian columns, then the weighted residuals
+};
+constexpr int kCols = 14;
+
+struct Batch {
+  int n = 0, cap = 0;
+  std::vector<float> f;  // (kFields + kCols + 1) × cap
+  float* at(int field) { return f.data() + std::size_t(field) * std::size_t(cap); }
+  float* col(int k) { return at(kFields + k); }
+  float* res() { return at(kFields + kCols); }
+  void reserve(int want) {
+    if (want <= cap) return;
+    cap = (want + 15) & ~15;
+    f.assign(std::size_t(kFields + kCols + 1) * std::size_t(cap), 0.f);
+  }
+};
+
+struct ProjectArgs {
+  float p[6];
+  float Rv[9], tv[3];  // view_from_head, row-major
+  float fx, fy, cx, cy, k1, k2, p1, p2, k3;
+  float scale;  // level pixels per full-frame pixel
+};
+
+struct JacobianArgs {
+  float Rv[9];  // view_from_head rotation, row-major
+  float R[9];   // camera_from_head rotation, row-major
+  float tp[3];  // camera_from_head translation − pivot (camera frame)
+};
+
+// x_head = x0 + B p, its view-frame point, pixel (level scale) and, with jacobian, d(px)/d(xv)
+// and x_head.
+void project_batch(Batch* b, const ProjectArgs& a, bool jacobian);
+// The 14 sqrt-weighted Jacobian columns from the stored gradients (kGx, kSw, kJp, kXh, kGrey).
+void jacobian_batch(Batch* b, const JacobianArgs& a);
+
+}  // namespace mother::tracker::detail
