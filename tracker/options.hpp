@@ -28,12 +28,16 @@ struct TrackOptions {
   int textures = 5;                      // textures blended by the synthesis, 1..5 (1 = faster)
 
   // --- Gauss–Newton / Levenberg–Marquardt (method gn)
-  int levels = 3;                // pyramid levels, 1..5; level L halves the image L times
+  int levels = 2;                // pyramid levels, 1..5; level L halves the image L times.
+                                 // Frame-to-frame motion is small, so 2 with 6 iterations is
+                                 // as accurate as 3 with 4 on the fixture and its variants and
+                                 // ~2× faster (the coarsest level's blurred image took steps
+                                 // the finer levels undid, with a resynthesis each time)
   double sample_spacing_px = 3;  // finest level's surface sample spacing, pixels (0.5–8);
                                  // level L uses every 4^L-th sample (spacing · 2^L); 2: 2.2×
                                  // the samples for the same errors on the fixture; 4 loses track
-  int max_iterations = 4;        // LM iterations per level, 1..100 (8: 1.5× slower, a little
-                                 // more accurate; 3 under-fits the lip closure of [p])
+  int max_iterations = 6;        // LM iterations per coarse level, 1..100 (4 with 2 levels:
+                                 // RMS 1.03× instead of 0.99× the oracle on the fixture)
   double huber_delta = 10;       // Huber threshold on a residual, grey levels (> 0): larger
                                  // residuals (specular spots, occlusions) count linearly
   double param_prior = 0.5;      // weight of a zero-mean prior on the six parameters, per
@@ -41,9 +45,11 @@ struct TrackOptions {
   int finest_iterations = 2;     // LM iterations on the finest level, 1..100 (the costliest)
   double stop_cost_rel = 0;      // convergence: an accepted step lowering the cost by less than
                                  // this fraction ends the level (0: off; 1e-3 saves passes)
-  double reuse_param = 0.3;      // a frame reuses the last synthesis (visible samples, colours)
-  double reuse_rot_deg = 0.5;    // while its start is within these of the synthesis' state:
-  double reuse_trans_mm = 1.0;   // SDs, degrees, mm (≥ 0; 0: synthesise every frame)
+  double reuse_param = 0.8;      // a frame reuses the last synthesis (visible samples, colours)
+  double reuse_rot_deg = 1.0;    // while its start is within these of the synthesis' state:
+  double reuse_trans_mm = 2.0;   // SDs, degrees, mm (≥ 0; 0: synthesise every frame). At
+                                 // 0.3/0.5/1 the fixture resynthesised on ~every frame for
+                                 // the same errors (0.76 syntheses per frame now, 1.25× faster)
   double stop_param = 0.005;     // convergence: largest parameter step below this (SDs) ...
   double stop_rot_deg = 0.005;   // ... and rotation step below this (degrees) ...
   double stop_trans_mm = 0.01;   // ... and translation step below this (mm)
