@@ -1,8 +1,11 @@
 // Speed of the tracker's fit per frame (Gauss–Newton and the paper's dichotomic descent) beside
 // the MJPEG decode of the same 640×480 frame, one thread. Inputs are made from the fixtures as
 // the tests make them (truth-derived model, true rig, textures at the true poses).
+// Counters: fps, x_decode (CPU per fitted frame / CPU per decode of the same frames, measured in
+// the same run: 3 = three decodes), decode_ms, iters, synth (syntheses per frame), rms.
 //   build-X/bin/mother_bench_tracker --benchmark_filter=.
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <iostream>
 #include <memory>
@@ -29,7 +32,14 @@ struct Inputs {
   model::Truth truth;
   std::vector<capture::Frame> frames;  // apa-ipi-upu, MJPEG payloads
   std::vector<cv::Mat> bgr;
+  double decode_s = 0;  // CPU seconds per MJPEG decode of these frames (the baseline)
 };
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 const Inputs& inputs() {
   static std::unique_ptr<Inputs> in = [] {
@@ -79,6 +89,13 @@ const Inputs& inputs() {
       in->frames.push_back(f);
       in->bgr.push_back(m.clone());
     }
+    // The baseline every fit is reported against: decoding the same frames, same thread.
+    cv::Mat m;
+    const int reps = 10;
+    const double t0 = cpu_seconds();
+    for (int r = 0; r < reps; ++r)
+      for (const auto& fr : in->frames) dec.to_bgr(fr, &m);
+    in->decode_s = (cpu_seconds() - t0) / double(reps * std::max<size_t>(in->frames.size(), 1));
     return in;
   }();
   return *in;
@@ -101,7 +118,7 @@ void fit_bench(benchmark::State& state, tracker::Method method, bool args = fals
   }
   tracker::FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
   size_t i = 0;
-  double rms = 0, iters = 0, samples = 0, syntheses = 0;
+  double rms = 0, iters = 0, samples = 0, syntheses = 0, cpu = 0;
   tracker::FitState s;
   for (auto _ : state) {
     const size_t k = 1 + (i++ % (in.bgr.size() - 1));
@@ -114,9 +131,11 @@ void fit_bench(benchmark::State& state, tracker::Method method, bool args = fals
       fit.evaluate(&s, true);
       state.ResumeTiming();
     }
+    const double t0 = cpu_seconds();
     fit.set_frame(in.bgr[k]);
     const tracker::FitStats st =
         method == tracker::Method::kSeed ? fit.fit_seed(&s) : fit.fit_gn(&s);
+    cpu += cpu_seconds() - t0;
     rms += st.rms;
     iters += st.iterations;
     syntheses += st.syntheses;
@@ -127,6 +146,10 @@ void fit_bench(benchmark::State& state, tracker::Method method, bool args = fals
   state.counters["iters"] = iters / double(state.iterations());
   state.counters["samples"] = samples / double(state.iterations());
   state.counters["synth"] = syntheses / double(state.iterations());
+  // CPU time per fitted frame (set_frame + fit) over one MJPEG decode of the same frames.
+  const double per = cpu / double(std::max<benchmark::IterationCount>(state.iterations(), 1));
+  state.counters["decode_ms"] = 1e3 * in.decode_s;
+  state.counters["x_decode"] = per / in.decode_s;
   state.counters["fps"] =
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
