@@ -31,6 +31,16 @@ struct ViewOptions {
   render::AvatarWindowOptions window;
 };
 
+// The offscreen renderer draws what the window would: same camera, textures, overlay, background.
+render::OffscreenOptions offscreen_options(const render::AvatarWindowOptions& w) {
+  render::OffscreenOptions oo;
+  oo.camera = w.camera;
+  oo.textures = w.textures;
+  oo.overlay = w.overlay;
+  oo.background_bgr = w.background_bgr;
+  return oo;
+}
+
 int run_view(const ViewOptions& o) {
   model::FaceModel model;
   capture::Status s = model::FaceModel::load(o.model, &model);
@@ -57,13 +67,8 @@ int run_view(const ViewOptions& o) {
   if (o.fps <= 0 || o.fps > 240) return fail(2, "view", "--fps must be in (0, 240]");
 
   if (!o.video.empty() || !o.pngs.empty()) {
-    render::OffscreenOptions oo;
-    oo.camera = w.camera;
-    oo.textures = w.textures;
-    oo.overlay = w.overlay;
-    oo.background_bgr = w.background_bgr;
     std::unique_ptr<render::OffscreenRenderer> r;
-    s = render::OffscreenRenderer::create(model, textures, oo, &r);
+    s = render::OffscreenRenderer::create(model, textures, offscreen_options(w), &r);
     if (!s.ok()) return fail(s.exit_code(), "view", s.message);
     if (r->uses_gl()) std::cerr << "view: rendering with " << r->backend() << "\n";
     if (!o.video.empty()) {
@@ -84,13 +89,8 @@ int run_view(const ViewOptions& o) {
   if (!render::display_available(&no_display)) {
     if (o.screenshot.empty()) return fail(2, "view", no_display);
     // A screenshot needs no window: render it offscreen (CPU synthesis).
-    render::OffscreenOptions oo;
-    oo.camera = w.camera;
-    oo.textures = w.textures;
-    oo.overlay = w.overlay;
-    oo.background_bgr = w.background_bgr;
     std::unique_ptr<render::OffscreenRenderer> r;
-    s = render::OffscreenRenderer::create(model, textures, oo, &r);
+    s = render::OffscreenRenderer::create(model, textures, offscreen_options(w), &r);
     if (!s.ok()) return fail(s.exit_code(), "view", s.message);
     cv::Mat img;
     const int64_t t = int64_t((o.frames > 1 ? o.frames - 1 : 0) * 1e6 / o.fps);

@@ -16,10 +16,6 @@ namespace {
 using capture::Status;
 Status bad(const std::string& m) { return Status::Error(Status::kBadInput, m); }
 
-Eigen::Vector3d apply(const Eigen::Matrix4d& T, const Eigen::Vector3d& x) {
-  return T.topLeftCorner<3, 3>() * x + T.topRightCorner<3, 1>();
-}
-
 }  // namespace
 
 std::vector<Blob> detect_beads(const cv::Mat& bgr, const capture::PixelRect& roi,
@@ -145,7 +141,7 @@ bool find_head_pose(const HeadBeads& ref, const std::vector<Eigen::Vector3d>& P,
       std::vector<Eigen::Vector3d> a, b;
       std::vector<bool> used(P.size());
       for (int r : rig) {
-        const Eigen::Vector3d x = apply(T, ref.x[r]);
+        const Eigen::Vector3d x = apply_transform(T, ref.x[r]);
         int best = -1;
         double bd = o.rigid_gate_mm;
         for (int j = 0; j < int(P.size()); ++j)

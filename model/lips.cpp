@@ -8,10 +8,6 @@
 namespace mother::model {
 namespace {
 
-Eigen::Vector3d apply(const Eigen::Matrix4d& T, const Eigen::Vector3d& x) {
-  return T.topLeftCorner<3, 3>() * x + T.topRightCorner<3, 1>();
-}
-
 bool fail(std::string* why, const std::string& m) {
   if (why) *why = m;
   return false;
@@ -80,7 +76,7 @@ bool mirror_front(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix
     int first = -1;
     for (int k = 0; k < nx; ++k) {
       const calib::Rig::Projection pr =
-          rig.project(apply(cfh, Eigen::Vector3d(x_front - k * o.step_mm, 0, z)));
+          rig.project(apply_transform(cfh, Eigen::Vector3d(x_front - k * o.step_mm, 0, z)));
       b[k] = pr.mirror_valid ? blueness_at(bgr, pr.mirror) : -1;
       if (first < 0 && b[k] > o.min_blueness) first = k;
       if (first >= 0 && k > first + win) {
@@ -110,7 +106,7 @@ bool find_corners(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix
                   std::string* why) {
   std::array<cv::Point2d, kLipPoints> prior;
   for (int i = 0; i < kLipPoints; ++i) {
-    const calib::Rig::Projection pr = rig.project(apply(cfh, chart[i]));
+    const calib::Rig::Projection pr = rig.project(apply_transform(cfh, chart[i]));
     if (!pr.direct_valid) return fail(why, "chart lips outside the direct view");
     prior[i] = pr.direct;
   }
@@ -267,13 +263,14 @@ bool contours_at(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4
   std::vector<cv::Point2d> px(n);
   for (int k = 0; k < n; ++k) {
     const calib::Rig::Projection pr =
-        rig.project(apply(cfh, Eigen::Vector3d(x, y, z_top - k * o.step_mm)));
+        rig.project(apply_transform(cfh, Eigen::Vector3d(x, y, z_top - k * o.step_mm)));
     if (!pr.direct_valid) return false;
     px[k] = pr.direct, b[k] = blueness_at(bgr, pr.direct);
     if (o.band_mm > 0) {  // the band's mean: MJPEG noise averaged along the contour
       const double z = z_top - k * o.step_mm;
       for (double dy : {-o.band_mm, o.band_mm}) {
-        const calib::Rig::Projection q = rig.project(apply(cfh, Eigen::Vector3d(x, y + dy, z)));
+        const calib::Rig::Projection q =
+            rig.project(apply_transform(cfh, Eigen::Vector3d(x, y + dy, z)));
         b[k] += q.direct_valid ? blueness_at(bgr, q.direct) : b[k] / 3;
       }
       b[k] /= 3;
@@ -371,7 +368,7 @@ bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& 
       z = zo + h[0] * (zi - zo) + offset;
     }
     m.x[i] = {xs[i], ys[i], z};
-    const calib::Rig::Projection pr = rig.project(apply(cfh, m.x[i]));
+    const calib::Rig::Projection pr = rig.project(apply_transform(cfh, m.x[i]));
     m.direct_px[i] = pr.direct;
   }
   m.shift_upper_mm = d[0], m.shift_lower_mm = d[1];

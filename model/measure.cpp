@@ -24,9 +24,6 @@ namespace {
 using capture::Status;
 Status bad(const std::string& m) { return Status::Error(Status::kBadInput, m); }
 
-Eigen::Vector3d apply(const Eigen::Matrix4d& T, const Eigen::Vector3d& x) {
-  return T.topLeftCorner<3, 3>() * x + T.topRightCorner<3, 1>();
-}
 Eigen::Matrix4d inverse(const Eigen::Matrix4d& T) {
   Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
   I.topLeftCorner<3, 3>() = T.topLeftCorner<3, 3>().transpose();
@@ -53,7 +50,7 @@ Eigen::Matrix4d refine_target_pose(const calib::Rig& rig, const Eigen::Matrix4d&
   auto residuals = [&](const Eigen::Matrix4d& T, Eigen::VectorXd* r) {
     r->resize(2 * n);
     for (int i = 0; i < n; ++i) {
-      const calib::Rig::Projection pr = rig.project(apply(T, obj[i]));
+      const calib::Rig::Projection pr = rig.project(apply_transform(T, obj[i]));
       const cv::Point2d q = mirror[i] ? pr.mirror : pr.direct;
       (*r)(2 * i) = q.x - img[i].x, (*r)(2 * i + 1) = q.y - img[i].y;
     }
@@ -194,7 +191,7 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     const Eigen::Matrix4d head_from_camera = inverse(cft * layout.target_from_head);
     ++used;
     for (const Bead3& b : frame_beads(bgr, rig, o)) {
-      const Eigen::Vector3d x = apply(head_from_camera, b.x_in_camera);
+      const Eigen::Vector3d x = apply_transform(head_from_camera, b.x_in_camera);
       int best = -1;
       double bd = o.cluster_gate_mm;
       for (int c = 0; c < int(cl.size()); ++c)
@@ -351,14 +348,14 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       std::vector<Eigen::Vector3d> ra, pa;
       for (int b = 0; b < kBeads; ++b) {
         if (nm[b] < 0) continue;
-        xc[b] = apply(*ob.cfh, cand[nm[b]].x_in_head);
+        xc[b] = apply_transform(*ob.cfh, cand[nm[b]].x_in_head);
         if (ref.rigid[b] && ref.valid[b]) ra.push_back(ref.x[b]), pa.push_back(xc[b]);
       }
       cfh = int(ra.size()) >= o.min_rigid ? fit_rigid(ra, pa) : *ob.cfh;
       mf.camera_from_head = cfh;
       const Eigen::Matrix4d hfc = inverse(cfh);
       for (int b = 0; b < kBeads; ++b)
-        if (nm[b] >= 0) mf.points.set(b, apply(hfc, xc[b])), ++named;
+        if (nm[b] >= 0) mf.points.set(b, apply_transform(hfc, xc[b])), ++named;
       // UT is rigid with the skull and the head frame's origin is defined at its edge by the
       // bite plate (target_from_head), so in the head frame it is known exactly.
       mf.points.set(kUT, Eigen::Vector3d::Zero());
@@ -395,7 +392,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       for (const Blob& b : ob.bm) cv::circle(img, b.px, 4, cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
       for (int b = 0; b < kBeads; ++b) {
         if (!mf.points.valid[b]) continue;
-        const auto pr = rig.project(apply(cfh, mf.points.x[b]));
+        const auto pr = rig.project(apply_transform(cfh, mf.points.x[b]));
         for (int v = 0; v < 2; ++v)
           if (v ? pr.mirror_valid : pr.direct_valid)
             cv::putText(img, point_names()[b], (v ? pr.mirror : pr.direct) + cv::Point2d(4, -4),

@@ -33,6 +33,12 @@
 
 namespace mother::model {
 
+// x_in_b = b_from_a · x_in_a for a 4×4 rigid transform (the poses points files carry).
+inline Eigen::Vector3d apply_transform(const Eigen::Matrix4d& b_from_a,
+                                       const Eigen::Vector3d& x_in_a) {
+  return b_from_a.topLeftCorner<3, 3>() * x_in_a + b_from_a.topRightCorner<3, 1>();
+}
+
 inline constexpr int kPoints = 64, kBeads = 32, kLipPoints = 30, kDims = 3 * kPoints;
 inline constexpr int kFirstLip = 32, kUT = 62, kLT = 63;
 

@@ -23,6 +23,7 @@
 #include "render/gl_context.hpp"
 #include "render/offscreen.hpp"
 #include "render/texture.hpp"
+#include "tests/common/run_command.hpp"
 
 namespace mother::render {
 namespace {
@@ -32,13 +33,9 @@ namespace fs = std::filesystem;
 const Eigen::Vector3f kKey(255, 0, 255);  // background no face pixel has
 
 std::string run(const std::string& cmd, int* code) {
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  char buf[512];
-  while (p && fgets(buf, sizeof buf, p)) out += buf;
-  const int st = p ? pclose(p) : -1;
-  *code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return out;
+  const mother::testing_util::CommandRun r = mother::testing_util::run_command(cmd);
+  *code = r.exit_code;
+  return r.out;
 }
 
 bool have_display() {

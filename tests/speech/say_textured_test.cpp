@@ -13,6 +13,8 @@
 #include <sstream>
 #include <string>
 
+#include "tests/common/run_command.hpp"
+
 #ifndef MOTHER_BIN
 #define MOTHER_BIN "mother"
 #endif
@@ -25,13 +27,9 @@ const std::string kData = kSrc + "/tests/speech/data/";
 const std::string kBin = MOTHER_BIN;
 
 int sh(const std::string& cmd, std::string* out = nullptr) {
-  std::unique_ptr<FILE, int (*)(FILE*)> p(popen((cmd + " 2>&1").c_str(), "r"), pclose);
-  std::string s;
-  std::array<char, 4096> buf;
-  while (size_t n = fread(buf.data(), 1, buf.size(), p.get())) s.append(buf.data(), n);
-  const int rc = pclose(p.release());
-  if (out) *out = s;
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  const mother::testing_util::CommandRun r = mother::testing_util::run_command(cmd);
+  if (out) *out = r.out;
+  return r.exit_code;
 }
 
 bool have_display() {

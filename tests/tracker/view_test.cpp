@@ -19,6 +19,7 @@
 
 #include "render/avatar_mesh_overlay.hpp"
 #include "render/gl_context.hpp"
+#include "tests/common/run_command.hpp"
 #include "tests/tracker/tracker_fixture_util.hpp"
 
 namespace {
@@ -29,13 +30,9 @@ using tracker_test::fixture;
 using tracker_test::inputs;
 
 std::string run(const std::string& cmd, int* code) {
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  char buf[512];
-  while (p && fgets(buf, sizeof buf, p)) out += buf;
-  const int st = p ? pclose(p) : -1;
-  *code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return out;
+  const mother::testing_util::CommandRun r = mother::testing_util::run_command(cmd);
+  *code = r.exit_code;
+  return r.out;
 }
 
 std::vector<std::vector<std::string>> read_csv(const std::string& path) {
