@@ -2,6 +2,8 @@
 // [--intrinsics FILE] [--plot calib.png] [--truth TRUTH.json]`: mirror-rig calibration from the
 // AprilTags of the bite-plane target (calib/calibrate.hpp). Progress goes to stderr; the summary
 // (and, with --truth, the figures against a simulator truth, ours beside the baseline) to stdout.
+// Two passes: the first calibration's lens lets the second re-measure every corner from edges
+// straightened in the undistorted image (--single-pass: one).
 // Bad input (no tags, one view empty, one pose only, unknown ids, unreadable files): exit 2.
 #include <iomanip>
 #include <iostream>
@@ -25,6 +27,7 @@ struct CalibrateCmd {
   bool quiet = false;
   bool no_baseline = false;
   bool no_refine = false;
+  bool single_pass = false;  // no second detection pass with the first pass's lens
   bool fix_tangential = false;
   double truth_corners_sigma = -1;  // ≥ 0: calibrate on the truth's corners plus this noise
   int truth_corners_seed = 1;       // ... drawn from this seed
@@ -74,31 +77,41 @@ int run_calibrate(const CalibrateCmd& o) {
   TagDetector detector(dopt);
   std::vector<FrameTags> frames;
   cv::Size size;
-  for (const std::string& rec : o.recordings) {
-    cv::Size this_size;
-    int skipped = 0;
-    s = detect_recording(rec, &detector, o.split.empty() ? nullptr : &split_arg, int(frames.size()),
-                         &frames, &this_size, say, &skipped);
-    if (!s.ok()) return fail(2, cmd, s.message);
-    if (size.area() && this_size != size)
-      return fail(2, cmd, rec + ": frame size differs from the first recording's");
-    size = this_size;
-    size_t tags = 0;
-    for (const FrameTags& f : frames) tags += f.source == rec ? f.tags.size() : 0;
-    say(rec + ": " + std::to_string(tags) + " tag detections" +
-        (skipped ? ", " + std::to_string(skipped) + " undecodable frames skipped" : ""));
-  }
-  if (o.truth_corners_sigma >= 0) {
-    if (o.truth.empty()) return fail(2, cmd, "--truth-corners needs --truth");
-    const int views = o.truth_corners_views == "direct"   ? 1
-                      : o.truth_corners_views == "mirror" ? 2
-                                                          : 3;
-    s = replace_corners_with_truth(o.truth, layout, o.truth_corners_sigma, o.truth_corners_seed,
-                                   &frames, views);
-    if (!s.ok()) return fail(2, cmd, s.message);
-    say("corners replaced by the truth's, noise sigma " + std::to_string(o.truth_corners_sigma) +
-        " px");
-  }
+  auto detect_all = [&]() -> capture::Status {
+    frames.clear();
+    for (const std::string& rec : o.recordings) {
+      cv::Size this_size;
+      int skipped = 0;
+      capture::Status st = detect_recording(rec, &detector, o.split.empty() ? nullptr : &split_arg,
+                                            int(frames.size()), &frames, &this_size, say, &skipped);
+      if (!st.ok()) return st;
+      if (size.area() && this_size != size)
+        return capture::Status::Error(capture::Status::kBadInput,
+                                      rec + ": frame size differs from the first recording's");
+      size = this_size;
+      size_t tags = 0;
+      for (const FrameTags& f : frames) tags += f.source == rec ? f.tags.size() : 0;
+      say(rec + ": " + std::to_string(tags) + " tag detections" +
+          (skipped ? ", " + std::to_string(skipped) + " undecodable frames skipped" : ""));
+    }
+    if (o.truth_corners_sigma >= 0) {
+      if (o.truth.empty())
+        return capture::Status::Error(capture::Status::kBadInput, "--truth-corners needs --truth");
+      const int views = o.truth_corners_views == "direct"   ? 1
+                        : o.truth_corners_views == "mirror" ? 2
+                                                            : 3;
+      capture::Status st = replace_corners_with_truth(o.truth, layout, o.truth_corners_sigma,
+                                                      o.truth_corners_seed, &frames, views);
+      if (!st.ok()) return st;
+      say("corners replaced by the truth's, noise sigma " + std::to_string(o.truth_corners_sigma) +
+          " px");
+    }
+    return capture::Status::Ok();
+  };
+  // Known intrinsics: the refinement fits edges in undistorted coordinates from the start.
+  if (!o.intrinsics.empty()) detector.set_lens(fixed.K, fixed.dist);
+  s = detect_all();
+  if (!s.ok()) return fail(2, cmd, s.message);
   const capture::SplitGeometry split =
       o.split.empty() ? capture::SplitGeometry::halves(size.width, size.height) : split_arg;
   if (!o.intrinsics.empty() && fixed.image_size != size)
@@ -108,6 +121,21 @@ int run_calibrate(const CalibrateCmd& o) {
                     std::to_string(size.width) + "x" + std::to_string(size.height));
 
   CalibResult res;
+  const bool two_pass = o.intrinsics.empty() && dopt.refine_corners && !o.single_pass;
+  if (two_pass) {
+    // Pass 1 gives the lens; pass 2 re-measures every corner with edges straightened by it
+    // (corner_refine.hpp) and calibrates again. The baseline runs on pass 2's detections.
+    CalibOptions first = copt;
+    first.baseline = false;
+    say("pass 1 of 2: corners from edges straight in the image");
+    s = calibrate(frames, layout, size, split, first, &res, nullptr, say);
+    if (!s.ok()) return fail(s.exit_code(), cmd, s.message);
+    say("pass 2 of 2: corners from edges straight in the undistorted image");
+    detector.set_lens(res.rig.K, res.rig.dist);
+    s = detect_all();
+    if (!s.ok()) return fail(2, cmd, s.message);
+    res = CalibResult{};
+  }
   s = calibrate(frames, layout, size, split, copt, &res, o.intrinsics.empty() ? nullptr : &fixed,
                 say);
   if (!s.ok()) return fail(s.exit_code(), cmd, s.message);
@@ -159,9 +187,9 @@ int run_calibrate(const CalibrateCmd& o) {
         << res.baseline.rms_px << "\n";
   else if (copt.baseline)
     out << "  baseline: not run (" << res.baseline.why << ")\n";
-  if (res.tags_at_border || res.tags_rejected)
+  if (res.tags_at_border || res.tags_rejected || res.tags_oblique)
     out << "  tag sightings left out: " << res.tags_at_border << " near a view's edge, "
-        << res.tags_rejected << " outliers\n";
+        << res.tags_oblique << " oblique, " << res.tags_rejected << " outliers\n";
   for (const std::string& w : res.warnings) out << "  warning: " << w << "\n";
   for (const Rejection& j : res.rejected)
     out << "  rejected frame " << j.index << ": " << j.why << "\n";
@@ -191,8 +219,16 @@ void setup(CLI::App& root, Runner* run) {
   cmd->add_flag("--no-refine", o->no_refine,
                 "Keep apriltag's corners (no edge-based corner refinement), for comparison");
   cmd->add_option("--refine-gamma", o->detector.refine_gamma,
-                  "Grey-level gamma undone by the corner refinement (1 = linear images)");
+                  "Grey-level response undone by the corner refinement: 0 = sRGB (default), "
+                  "else a power law (1 = linear images)");
+  cmd->add_flag("--single-pass", o->single_pass,
+                "One detection pass: edges taken as straight in the distorted image (no second "
+                "pass in undistorted coordinates), for comparison");
   cmd->add_option("--min-tags", o->calib.min_tags_direct, "Minimum tags in the direct view");
+  cmd->add_option("--full-weight-side", o->calib.full_weight_side_px,
+                  "Tags whose shortest side is below this (px) weigh less, as side^2 (0 = off)");
+  cmd->add_option("--max-incidence", o->calib.max_incidence_deg,
+                  "Leave out tags seen more obliquely than this (deg, 30..90; 90 keeps all)");
   cmd->add_flag("--estimate-k3", o->calib.estimate_k3, "Estimate k3 too (wide lenses)");
   cmd->add_flag("--fix-tangential", o->fix_tangential,
                 "Keep the tangential terms p1, p2 at 0 (narrow sessions)");

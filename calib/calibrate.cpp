@@ -34,6 +34,10 @@ bool CalibOptions::check(std::string* why) const {
   if (!(border_px >= 0 && border_px < 100)) return bad("border_px must be in [0, 100)");
   if (!(max_tag_rms_px > 0)) return bad("max_tag_rms_px must be > 0");
   if (!(tag_outlier_factor > 1)) return bad("tag_outlier_factor must be > 1");
+  if (!(full_weight_side_px == 0 || (full_weight_side_px >= 4 && full_weight_side_px <= 200)))
+    return bad("full_weight_side_px must be 0 or in 4..200");
+  if (!(max_incidence_deg >= 30 && max_incidence_deg <= 90))
+    return bad("max_incidence_deg must be in 30..90");
   if (!(min_rotation_spread_deg >= 0)) return bad("min_rotation_spread_deg must be >= 0");
   if (max_iterations < 1) return bad("max_iterations must be >= 1");
   if (threads < 1 || threads > 64) return bad("threads must be in 1..64");
@@ -277,7 +281,30 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
   };
   res.start = to_rig(p);
 
-  // 7. Joint refinement; drop frames with large residuals and refine again.
+  // 7. Oblique sightings out (start poses and mirror are good to a degree or so).
+  if (opt.max_incidence_deg < 90) {
+    res.tags_oblique = drop_oblique_tags(p, layout, opt.max_incidence_deg, &frames);
+    if (res.tags_oblique)
+      say(std::to_string(res.tags_oblique) + " tag sightings seen more obliquely than " +
+          fmt(opt.max_incidence_deg, 0) + " deg left out");
+    std::vector<WorkFrame> kept;
+    for (WorkFrame& f : frames) {
+      const int nd = int(f.ids[0].size()), nm = int(f.ids[1].size());
+      if (nd < opt.min_tags_direct || nm < opt.min_tags_mirror)
+        res.rejected.push_back(
+            {f.index, "too few tags left after dropping oblique ones: " + std::to_string(nd) +
+                          " direct, " + std::to_string(nm) + " mirror"});
+      else
+        kept.push_back(std::move(f));
+    }
+    frames = std::move(kept);
+    if (frames.size() < 2)
+      return Status::Error(Status::kBadInput,
+                           "too few frames left after dropping tags seen more obliquely than " +
+                               fmt(opt.max_incidence_deg, 0) + " deg");
+  }
+
+  // 8. Joint refinement; drop frames with large residuals and refine again.
   for (int round = 0; round < 8; ++round) {
     std::string summary;
     solve(opt, fixed, &p, &frames, &summary);
@@ -324,7 +351,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     say(std::to_string(res.tags_at_border) + " tag sightings within " + fmt(opt.border_px, 1) +
         " px of a view's edge ignored");
 
-  // 8. Results.
+  // 9. Results.
   res.rig = to_rig(p);
   double sum[2] = {0, 0};
   int n[2] = {0, 0};

@@ -16,9 +16,10 @@
 // the reflected target (reflection = R_m S Rᵀ, d = n·(t + t_m)/2). Then one joint robust (Huber)
 // Ceres refinement over all corners of both views, frames with large residuals rejected, repeat.
 //
-// Tags clipped by a view's edge are ignored, and after each solve single outlier tags (grazing,
-// half hidden) are dropped before whole frames are judged; a narrow session (low coverage) is
-// warned about (result.warnings).
+// Tags clipped by a view's edge are ignored, tags seen more obliquely than max_incidence_deg (at
+// the start poses) are left out, small tags' corners weigh less (full_weight_side_px), and after
+// each solve single outlier tags (half hidden) are dropped before whole frames are judged; a narrow
+// session (low coverage) is warned about (result.warnings).
 //
 // Pitfalls: k3 is weakly observable over a small field and trades against k1/k2 (and focal): it
 // stays fixed at 0 unless estimate_k3; p1, p2 are estimated (estimate_tangential) since fixing
@@ -62,6 +63,15 @@ struct CalibOptions {
                                   // grazing or partly hidden tags (1–2 px off, measured) bias
                                   // the intrinsics (0.4 → 0.25: principal point 1.8 → 1.2 px)
   double tag_outlier_factor = 3.0;   // ... relative to the median tag RMS (> 1)
+  double max_incidence_deg = 55;     // 30..90: drop sightings whose tag is seen more obliquely
+                                     // (angle between its normal and the line of sight, from
+                                     // the start poses; 90 = keep all). Foreshortened 4:1 and
+                                     // worse, a tag's edges are a few px long across and its
+                                     // corners 2–5x less precise (0.12–0.17 px vs 0.03, wing
+                                     // tags seen directly, measured), yet weigh as much
+  double full_weight_side_px = 48;   // 0 (off) or 4..200: tags whose shortest side in the image
+                                     // is shorter weigh less, ∝ side² (detail::tag_weight):
+                                     // small and foreshortened tags' corners are 2–5x noisier
   bool estimate_k3 = false;          // k3 free (wide lenses) or fixed at its start value (0)
   bool estimate_tangential = true;   // p1, p2 free (decentering). A real lens (and the
                                      // simulator's) has p ≈ 1e-3; fixed at 0 they are absorbed by
@@ -129,6 +139,7 @@ struct CalibResult {
   std::vector<std::string> warnings;                // unknown ids, low coverage etc.
   int tags_at_border = 0;                           // tag sightings dropped near a view edge
   int tags_rejected = 0;                            // tag sightings dropped as outliers
+  int tags_oblique = 0;                             // ... seen beyond max_incidence_deg
   BaselineResult baseline;
   Rig start;  // the closed-form start (before refinement)
 };

@@ -24,7 +24,11 @@ bool EdgeRefineOptions::check(std::string* why) const {
 cv::Mat linearize(const cv::Mat& gray8, double gamma) {
   CV_Assert(gray8.type() == CV_8UC1);
   float lut[256];
-  for (int v = 0; v < 256; ++v) lut[v] = float(std::pow(v / 255.0, gamma));
+  for (int v = 0; v < 256; ++v) {
+    const double e = v / 255.0;
+    lut[v] = gamma > 0 ? float(std::pow(e, gamma))
+                       : float(e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4));
+  }
   cv::Mat out(gray8.size(), CV_32F);
   for (int y = 0; y < gray8.rows; ++y) {
     const uint8_t* s = gray8.ptr<uint8_t>(y);
@@ -96,7 +100,8 @@ bool intersect(const Line& a, const Line& b, cv::Point2d* x) {
 }  // namespace
 
 bool refine_tag_corners(const cv::Mat& linear, const EdgeRefineOptions& o,
-                        std::array<cv::Point2f, 4>* corners, EdgeRefineStats* stats) {
+                        std::array<cv::Point2f, 4>* corners, EdgeRefineStats* stats,
+                        const EdgeLens* lens) {
   EdgeRefineStats local;
   EdgeRefineStats& st = stats ? *stats : local;
   st = {};
@@ -161,7 +166,7 @@ bool refine_tag_corners(const cv::Mat& linear, const EdgeRefineOptions& o,
         e = e + w - area;
         if (std::abs(e) > w) ok = false;  // no step inside the window
       }
-      if (ok) pts.push_back(p + e * n);
+      if (ok) pts.push_back(lens ? lens->to_ideal(p + e * n) : p + e * n);
     }
     if (pts.size() < 6) return fail("too few edge points");
     double rms = 0;
@@ -178,6 +183,7 @@ bool refine_tag_corners(const cv::Mat& linear, const EdgeRefineOptions& o,
   for (int k = 0; k < 4; ++k) {
     cv::Point2d x;
     if (!intersect(lines[(k + 3) % 4], lines[k], &x)) return fail("edges nearly parallel");
+    if (lens) x = lens->to_image(x);
     const double shift = cv::norm(x - c[k]);
     if (!(shift <= o.max_shift_px)) return fail("refined corner moved too far");
     st.max_shift_px = std::max(st.max_shift_px, shift);

@@ -1,7 +1,7 @@
 // calib/corner_refine.hpp — sub-pixel refinement of an AprilTag's four outer corners on the
 // full-resolution view, from its four black-border edges.
 //
-//   cv::Mat linear = calib::linearize(gray_view, 1.7);   // CV_32F, light-linear grey levels
+//   cv::Mat linear = calib::linearize(gray_view, 0);     // CV_32F, sRGB undone: linear light
 //   std::array<cv::Point2f, 4> c = ...;                   // apriltag's corners, pixel centres
 //   calib::EdgeRefineStats st;
 //   if (calib::refine_tag_corners(linear, {}, &c, &st)) ...;  // c now on the edge lines
@@ -17,14 +17,21 @@
 // ring's middle along that edge. A straight line is fitted to the edge points (total least
 // squares, outliers dropped) and adjacent lines intersect at the corners.
 //
+// With an EdgeLens (the camera's K and distortion, known after a first calibration) the edge
+// points are mapped to the undistorted image before the lines are fitted, and the corners back:
+// the lens bends a tag's edges, and a straight line through a bent edge misplaces the corner
+// (0.55 px → 0.016 px for a 110 px tag near the corner of a k1 = −0.35 frame, tested; on the
+// fixtures' mild lens, k1 = −0.06 and tags ≤ 60 px, the difference is within ±0.03 mm).
+//
 // Pitfalls: the tag needs its white ring (one cell) — it does anyway to be detected; the window
 // is half a cell, so tags under ~12 px across (cells < 1.5 px) are left as apriltag found them;
-// the lens's curvature of an edge is ignored (< 0.03 px over a tag); the gamma must be the
-// image's effective one (too low moves edges to the dark side, too high to the bright side:
-// ±0.1 px per ±0.5 of gamma on the fixtures).
+// without a lens the curvature of an edge is ignored; the response curve must be the image's
+// (too low a gamma moves edges to the dark side, too high to the bright side: ±0.1 px per ±0.5
+// of gamma on the fixtures).
 #pragma once
 
 #include <array>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -54,14 +61,22 @@ struct EdgeRefineStats {
   std::string why_not;      // when refine_tag_corners() returned false
 };
 
-// Light-linear float image: v ↦ (v/255)^gamma, gamma ≥ 1 (1: just scaled to [0, 1]).
+// Where a tag's edges are straight: image pixels ↔ the undistorted (pinhole) image, same K.
+struct EdgeLens {
+  std::function<cv::Point2d(const cv::Point2d&)> to_ideal;  // image px → undistorted px
+  std::function<cv::Point2d(const cv::Point2d&)> to_image;  // undistorted px → image px
+};
+
+// Light-linear float image: v ↦ (v/255)^gamma, gamma ≥ 1 (1: just scaled to [0, 1]); gamma 0
+// means the sRGB curve (webcams, the simulator).
 cv::Mat linearize(const cv::Mat& gray8, double gamma);
 
 // Refines `corners` (4 corners of one tag's black square, in order around it, pixel centres at
 // integers) on `linear` (CV_32F, from linearize). Returns false and leaves them unchanged when
 // the tag is too small, an edge is too weak or too short of points, or a corner would move
-// more than max_shift_px.
+// more than max_shift_px. `lens` (optional): fit the edges where they are straight.
 bool refine_tag_corners(const cv::Mat& linear, const EdgeRefineOptions& options,
-                        std::array<cv::Point2f, 4>* corners, EdgeRefineStats* stats = nullptr);
+                        std::array<cv::Point2f, 4>* corners, EdgeRefineStats* stats = nullptr,
+                        const EdgeLens* lens = nullptr);
 
 }  // namespace mother::calib

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "calib/camera_model.hpp"
+
 namespace mother::calib {
 
 const char* tag_view_name(TagView v) {
@@ -37,7 +39,8 @@ bool DetectorOptions::check(std::string* why) const {
     return bad("linearize_gamma must be in 1..3");
   if (subpix_half_window < 0 || subpix_half_window > 10)
     return bad("subpix_half_window must be in 0..10");
-  if (!(refine_gamma >= 1 && refine_gamma <= 3)) return bad("refine_gamma must be in 1..3");
+  if (!(refine_gamma == 0 || (refine_gamma >= 1 && refine_gamma <= 3)))
+    return bad("refine_gamma must be 0 (sRGB) or in 1..3");
   if (!refine.check(why)) return false;
   return true;
 }
@@ -124,7 +127,37 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     bool refined = false;
     if (options_.refine_corners) {
       if (linear.empty()) linear = linearize(raw, options_.refine_gamma);
-      refined = refine_tag_corners(linear, options_.refine, &c);
+      if (has_lens_) {
+        // View pixels → full frame → undistorted (same K), and back.
+        EdgeLens lens;
+        lens.to_ideal = [&](const cv::Point2d& v) {
+          const cv::Point2d f = map.to_full(v);
+          const double xd = (f.x - intr_[2]) / intr_[0], yd = (f.y - intr_[3]) / intr_[1];
+          double x = xd, y = yd;
+          // Fixed-point inversion of the OpenCV model: converges for the mild lenses
+          // calibrate accepts (|Δ| < 1e-9 after ~10 steps at the frame's corners).
+          for (int it = 0; it < 30; ++it) {
+            const double r2 = x * x + y * y;
+            const double rad = 1 + r2 * (dist_[0] + r2 * (dist_[1] + r2 * dist_[4]));
+            const double dx = 2 * dist_[2] * x * y + dist_[3] * (r2 + 2 * x * x);
+            const double dy = dist_[2] * (r2 + 2 * y * y) + 2 * dist_[3] * x * y;
+            const double nx = (xd - dx) / rad, ny = (yd - dy) / rad;
+            const bool done = std::abs(nx - x) + std::abs(ny - y) < 1e-12;
+            x = nx, y = ny;
+            if (done) break;
+          }
+          return cv::Point2d(intr_[0] * x + intr_[2], intr_[1] * y + intr_[3]);
+        };
+        lens.to_image = [&](const cv::Point2d& i) {
+          const double X[3] = {(i.x - intr_[2]) / intr_[0], (i.y - intr_[3]) / intr_[1], 1};
+          double uv[2];
+          project_pinhole(intr_, dist_, X, uv);
+          return map.to_view({uv[0], uv[1]});
+        };
+        refined = refine_tag_corners(linear, options_.refine, &c, nullptr, &lens);
+      } else {
+        refined = refine_tag_corners(linear, options_.refine, &c);
+      }
     }
     if (options_.subpix_half_window > 0) {
       double side = 0;
@@ -156,6 +189,14 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
             [](const TagDetection& a, const TagDetection& b) { return a.id < b.id; });
   return out;
 }
+
+void TagDetector::set_lens(const cv::Matx33d& K, const cv::Vec<double, 5>& dist) {
+  intr_[0] = K(0, 0), intr_[1] = K(1, 1), intr_[2] = K(0, 2), intr_[3] = K(1, 2);
+  for (int i = 0; i < 5; ++i) dist_[i] = dist[i];
+  has_lens_ = true;
+}
+
+void TagDetector::clear_lens() { has_lens_ = false; }
 
 std::vector<TagDetection> TagDetector::detect_views(const cv::Mat& gray,
                                                     const capture::MirrorSplit& split) {

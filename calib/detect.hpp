@@ -59,11 +59,10 @@ struct DetectorOptions {
                                // the full-resolution, linearised view (corner_refine.hpp):
                                // apriltag's own corners carry ~0.1 px pose-dependent errors.
                                // Off (`--no-refine`) for comparison
-  double refine_gamma = 1.7;   // 1..3: grey-level gamma undone for that refinement (1: linear
-                               // images). On the simulator's renders (sRGB-encoded, but its lens
-                               // warp interpolates encoded values, and MJPEG) the corners' size
-                               // bias vs truth is ≈ 0 at 1.7 (measured: −0.14 px at 1, +0.11 at
-                               // 2.2); a real camera: check with a printed target
+  double refine_gamma = 0;     // 0 or 1..3: grey-level response undone for that refinement:
+                               // 0 = the sRGB curve (webcams, the simulator), else a power law
+                               // (1: linear images). Wrong by ±0.5 of gamma moves edges ±0.1 px
+                               // (squares grow or shrink); check a camera with a printed target
   EdgeRefineOptions refine;    // the refinement's settings
 
   bool check(std::string* why) const;
@@ -96,6 +95,12 @@ class TagDetector {
   // The unsplit image (an ordinary photograph of printed tags).
   std::vector<TagDetection> detect_whole(const cv::Mat& gray);
   const DetectorOptions& options() const { return options_; }
+  // The camera's lens (full-frame K and distortion, e.g. from a first calibration): from now on
+  // the corner refinement fits edges in the undistorted image, where they are straight
+  // (corner_refine.hpp). clear_lens() goes back to straight edges in the image.
+  void set_lens(const cv::Matx33d& K, const cv::Vec<double, 5>& dist);
+  void clear_lens();
+  bool has_lens() const { return has_lens_; }
 
  private:
   std::vector<TagDetection> detect_image(const cv::Mat& gray_view, TagView view,
@@ -103,6 +108,8 @@ class TagDetector {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   DetectorOptions options_;
+  bool has_lens_ = false;
+  double intr_[4] = {0, 0, 0, 0}, dist_[5] = {0, 0, 0, 0, 0};
 };
 
 }  // namespace mother::calib

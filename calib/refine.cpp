@@ -18,8 +18,8 @@ namespace mother::calib::detail {
 namespace {
 
 struct DirectCost {
-  DirectCost(cv::Point2d px, cv::Point3d X, bool square)  // square: fy := fx
-      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square) {}
+  DirectCost(cv::Point2d px, cv::Point3d X, bool square, double w)  // square: fy := fx
+      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square), w(w) {}
   template <typename T>
   bool operator()(const T* intr_in, const T* dist, const T* pose, T* res) const {
     const T intr[4] = {intr_in[0], sq ? intr_in[0] : intr_in[1], intr_in[2], intr_in[3]};
@@ -27,17 +27,18 @@ struct DirectCost {
     ceres::AngleAxisRotatePoint(pose, Xt, xc);
     for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
     project_pinhole(intr, dist, xc, uv);
-    res[0] = uv[0] - T(u);
-    res[1] = uv[1] - T(v);
+    res[0] = (uv[0] - T(u)) * w;
+    res[1] = (uv[1] - T(v)) * w;
     return true;
   }
   double u, v, X[3];
   bool sq;
+  double w;  // 1 / relative corner σ of its tag (tag_weight)
 };
 
 struct MirrorCost {
-  MirrorCost(cv::Point2d px, cv::Point3d X, bool square)
-      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square) {}
+  MirrorCost(cv::Point2d px, cv::Point3d X, bool square, double w)
+      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square), w(w) {}
   template <typename T>
   bool operator()(const T* intr_in, const T* dist, const T* n, const T* d, const T* pose,
                   T* res) const {
@@ -47,15 +48,24 @@ struct MirrorCost {
     for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
     reflect_point(n, d[0], xc, xr);
     project_pinhole(intr, dist, xr, uv);
-    res[0] = uv[0] - T(u);
-    res[1] = uv[1] - T(v);
+    res[0] = (uv[0] - T(u)) * w;
+    res[1] = (uv[1] - T(v)) * w;
     return true;
   }
   double u, v, X[3];
   bool sq;
+  double w;  // 1 / relative corner σ of its tag (tag_weight)
 };
 
 }  // namespace
+
+double tag_weight(const CalibOptions& opt, const cv::Point2d* c) {
+  if (!(opt.full_weight_side_px > 0)) return 1;
+  double side = 1e9;
+  for (int k = 0; k < 4; ++k) side = std::min(side, cv::norm(c[(k + 1) % 4] - c[k]));
+  const double r = side / opt.full_weight_side_px;
+  return r >= 1 ? 1 : r * r;
+}
 
 // Reprojection of one corner with the current parameters.
 cv::Point2d reproject(const Params& p, const double* pose, const cv::Point3d& X, bool mirror) {
@@ -93,13 +103,15 @@ void solve(const CalibOptions& opt, bool fix_intrinsics, Params* p, std::vector<
   ceres::Problem::Options po;
   for (WorkFrame& f : *frames) {
     for (size_t i = 0; i < f.obj[0].size(); ++i)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DirectCost, 2, 4, 5, 6>(
-                                   new DirectCost(f.px[0][i], f.obj[0][i], square)),
-                               loss, p->intr, p->dist, f.pose);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DirectCost, 2, 4, 5, 6>(new DirectCost(
+              f.px[0][i], f.obj[0][i], square, tag_weight(opt, &f.px[0][i / 4 * 4]))),
+          loss, p->intr, p->dist, f.pose);
     for (size_t i = 0; i < f.obj[1].size(); ++i)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MirrorCost, 2, 4, 5, 3, 1, 6>(
-                                   new MirrorCost(f.px[1][i], f.obj[1][i], square)),
-                               loss, p->intr, p->dist, p->n, &p->d, f.pose);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<MirrorCost, 2, 4, 5, 3, 1, 6>(new MirrorCost(
+              f.px[1][i], f.obj[1][i], square, tag_weight(opt, &f.px[1][i / 4 * 4]))),
+          loss, p->intr, p->dist, p->n, &p->d, f.pose);
   }
   // One loss shared by all blocks: the Problem owns it and deletes it once.
   problem.SetManifold(p->n, new ceres::SphereManifold<3>());
@@ -164,6 +176,35 @@ int drop_outlier_tags(const Params& p, const CalibOptions& opt, std::vector<Work
         ++dropped;
       }
     }
+  return dropped;
+}
+
+int drop_oblique_tags(const Params& p, const TargetLayout& layout, double max_deg,
+                      std::vector<WorkFrame>* frames) {
+  const double cos_max = std::cos(max_deg * M_PI / 180);
+  int dropped = 0;
+  for (WorkFrame& f : *frames) {
+    const Eigen::Matrix4d T = params_to_pose(f.pose);
+    for (int v = 0; v < 2; ++v)
+      for (int t = int(f.ids[v].size()) - 1; t >= 0; --t) {
+        const TagGeometry* g = layout.find(f.ids[v][t]);
+        if (!g) continue;
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        for (const Eigen::Vector3d& x : g->corners_in_target) c += x / 4;
+        Eigen::Vector3d c_cam = T.topLeftCorner<3, 3>() * c + T.topRightCorner<3, 1>();
+        Eigen::Vector3d n_cam = T.topLeftCorner<3, 3>() * g->normal();
+        if (v == 1) {  // through the mirror: reflect the centre and the normal
+          const Eigen::Vector3d m = Eigen::Vector3d(p.n[0], p.n[1], p.n[2]).normalized();
+          c_cam -= 2 * (m.dot(c_cam) - p.d) * m;
+          n_cam -= 2 * m.dot(n_cam) * m;
+        }
+        if (std::abs(n_cam.dot(c_cam.normalized())) >= cos_max) continue;
+        f.ids[v].erase(f.ids[v].begin() + t);
+        f.obj[v].erase(f.obj[v].begin() + 4 * t, f.obj[v].begin() + 4 * t + 4);
+        f.px[v].erase(f.px[v].begin() + 4 * t, f.px[v].begin() + 4 * t + 4);
+        ++dropped;
+      }
+  }
   return dropped;
 }
 

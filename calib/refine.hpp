@@ -52,6 +52,14 @@ void solve(const CalibOptions& opt, bool fix_intrinsics, Params* p, std::vector<
 // Drops single tags (4 corners) whose reprojection RMS is far above the typical tag's. Returns
 // how many.
 int drop_outlier_tags(const Params& p, const CalibOptions& opt, std::vector<WorkFrame>* frames);
+// Weight of a tag's corner residuals (its 4 corners from c[0]): 1 for tags whose shortest side
+// is at least full_weight_side_px, falling as (side / that)² below (a corner's σ grows about as
+// 1/side² there, measured on the fixture: 0.03 px at ≥ 32 px, 0.06 at 16–24, 0.1–0.25 below).
+double tag_weight(const CalibOptions& opt, const cv::Point2d* c);
+// Drops sightings whose tag is seen more obliquely than max_deg (its normal vs the line of
+// sight, in the direct view or through the mirror). Returns how many.
+int drop_oblique_tags(const Params& p, const TargetLayout& layout, double max_deg,
+                      std::vector<WorkFrame>* frames);
 double median(std::vector<double> v);
 std::string fmt(double x, int prec = 3);
 // Intrinsics start: cv::calibrateCamera on the largest coplanar tag group seen directly per frame.

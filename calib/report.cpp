@@ -95,7 +95,9 @@ std::string report_json(const CalibResult& r, const ReportInputs& in, const Trut
   j["frames"] = fr;
   j["coverage"] = {{"direct", r.coverage_direct}, {"mirror", r.coverage_mirror}, {"grid", "10x10"}};
   j["warnings"] = r.warnings;
-  j["tags_dropped"] = {{"near_view_edge", r.tags_at_border}, {"outliers", r.tags_rejected}};
+  j["tags_dropped"] = {{"near_view_edge", r.tags_at_border},
+                       {"oblique", r.tags_oblique},
+                       {"outliers", r.tags_rejected}};
   j["start"] = {
       {"K", mat(r.start.K)},
       {"mirror",

@@ -58,7 +58,6 @@ struct RigRenderer::Impl {
   int mx0 = 0, mx1 = 0, my0 = 0, my1 = 0;       // mirror bounding box, supersampled pixels
   std::vector<float> back_albedo, side_albedo;  // per ideal (1x) pixel
   std::vector<float> acc;                       // linear BGR accumulator, ideal 1x
-  std::vector<uint16_t> ideal16;                // 8.8 fixed-point sRGB, ideal 1x
   std::vector<int32_t> map_idx;  // per output pixel: top-left tap (pixel index in ideal)
   std::vector<uint8_t> map_w;    // per output pixel: wx, wy in 0..128
   std::vector<uint16_t> lut;     // linear → 8.8 sRGB
@@ -181,7 +180,6 @@ RigRenderer::RigRenderer(const Rig& rig_in, int threads) : rig_(rig_in) {
       m.noise[i] = int32_t(std::lround(q[i] * rig_.sensor.noise_sigma * 256));
   }
   m.acc.assign(size_t(iw_) * ih_ * 3, 0.f);
-  m.ideal16.assign(size_t(iw_) * ih_ * 3, 0);
   const float refl = rig_.mirror.reflectance;
   m.tint =
       cv::Vec3f(refl * rig_.mirror.tint[2], refl * rig_.mirror.tint[1], refl * rig_.mirror.tint[0]);
@@ -275,19 +273,15 @@ void RigRenderer::accumulate(const std::vector<SceneObject>& objects, const Ligh
 
 void RigRenderer::finish(uint64_t seed, uint64_t frame, cv::Mat* bgr) {
   Impl& m = *impl_;
-  const float gain = float(rig_.sensor.exposure) * kLutSize;
-  const int rows_per = 16;
-  m.pool.run((ih_ + rows_per - 1) / rows_per, [&](int task) {
-    const int y0 = task * rows_per, y1 = std::min(ih_, y0 + rows_per);
-    for (size_t i = size_t(y0) * iw_ * 3; i < size_t(y1) * iw_ * 3; ++i) {
-      const float v = m.acc[i] * gain;
-      const int k = v <= 0 ? 0 : v >= kLutSize ? kLutSize : int(v + 0.5f);
-      m.ideal16[i] = m.lut[k];
-    }
-  });
+  // The lens warp resamples the ideal image in linear light, then the sensor's response (sRGB)
+  // encodes it: optics blur light, not code values. Interpolating encoded values instead blurs
+  // edges asymmetrically by an amount set by each pixel's sub-pixel phase, a pose-dependent
+  // corner bias no real camera has (it cost calib/ ~1 px of principal point, measured).
+  const float gain = float(rig_.sensor.exposure) * kLutSize / (128.f * 128.f);
   const int W = rig_.camera.width, H = rig_.camera.height;
   bgr->create(H, W, CV_8UC3);
   const bool noisy = rig_.sensor.noise_sigma > 0;
+  const int rows_per = 16;
   m.pool.run((H + rows_per - 1) / rows_per, [&](int task) {
     const int v0 = task * rows_per, v1 = std::min(H, v0 + rows_per);
     for (int v = v0; v < v1; ++v) {
@@ -299,13 +293,15 @@ void RigRenderer::finish(uint64_t seed, uint64_t frame, cv::Mat* bgr) {
       uint8_t* out = bgr->ptr<uint8_t>(v);
       for (int u = 0; u < W; ++u) {
         const size_t p = size_t(v) * W + u;
-        const uint16_t* t = &m.ideal16[3 * size_t(m.map_idx[p])];
-        const uint16_t* tb = t + 3 * size_t(iw_);
-        const uint32_t wx = m.map_w[2 * p], wy = m.map_w[2 * p + 1];
+        const float* t = &m.acc[3 * size_t(m.map_idx[p])];
+        const float* tb = t + 3 * size_t(iw_);
+        const float wx = m.map_w[2 * p], wy = m.map_w[2 * p + 1];
         for (int c = 0; c < 3; ++c) {
-          const uint32_t top = t[c] * (128 - wx) + t[3 + c] * wx;
-          const uint32_t bot = tb[c] * (128 - wx) + tb[3 + c] * wx;
-          int32_t val = int32_t((top * (128 - wy) + bot * wy + 8192) >> 14);  // 8.8 fixed
+          const float top = t[c] * (128 - wx) + t[3 + c] * wx;
+          const float bot = tb[c] * (128 - wx) + tb[3 + c] * wx;
+          const float lin = (top * (128 - wy) + bot * wy) * gain;
+          const int k = lin <= 0 ? 0 : lin >= kLutSize ? kLutSize : int(lin + 0.5f);
+          int32_t val = m.lut[k];  // 8.8 fixed-point sRGB
           if (noisy) {
             if (left == 0) bits = splitmix(state), left = 5;
             val += m.noise[bits & (kNoiseTable - 1)];

@@ -12,8 +12,10 @@
 //
 // How: both passes are rendered into an *ideal* (undistorted) supersampled pinhole image that
 // is slightly wider than the real field of view; after box-downsampling, each output pixel
-// samples the ideal image at undistort(pixel) (bilinear, precomputed fixed-point map). So a
-// point projected with K and the distortion lands exactly where the image shows it.
+// samples the ideal image at undistort(pixel) (bilinear, precomputed fixed-point map) in linear
+// light, and only then is the sensor's sRGB response applied (interpolating encoded values would
+// blur each edge asymmetrically by its sub-pixel phase: a pose-dependent corner bias no camera
+// has). So a point projected with K and the distortion lands exactly where the image shows it.
 // Composite: where the mirror rectangle is the nearest thing seen directly, the pixel shows the
 // mirror pass × reflectance × tint; elsewhere the direct pass; where nothing was drawn, a
 // lightly textured grey wall (back wall directly, side wall in the mirror).

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <map>
 
+#include "calib/refine.hpp"
 #include "tests/calib/synth_util.hpp"
 
 namespace mother::calib {
@@ -23,6 +24,11 @@ CalibOptions full_model() {
   CalibOptions o;
   EXPECT_TRUE(o.estimate_tangential);
   o.border_px = 0;  // synthetic corners are exact projections: a tag cut by the edge is fine
+  // Their noise is the same at every incidence and size, unlike a detector's: keep every
+  // sighting at full weight (what max_incidence_deg and full_weight_side_px correct for is
+  // absent here; they cost these scenes 0.05° of pose, measured).
+  o.max_incidence_deg = 90;
+  o.full_weight_side_px = 0;
   return o;
 }
 
@@ -79,7 +85,8 @@ TEST(Calibrate, RecoversKnownRigFromNoisyCorners) {
     EXPECT_LT(std::sqrt(sum / n), 1.5);  // the mirror normal dominates: 0.1° ≈ 1 mm here
     // The baseline ran on the same detections and did not beat us on the mirror.
     ASSERT_TRUE(r.result.baseline.ok) << r.result.baseline.why;
-    EXPECT_GT(r.result.baseline.frames, 20);
+    // (Frames with tags in both views once oblique sightings are out: 17 of 40 at 50°.)
+    EXPECT_GT(r.result.baseline.frames, 12);
     const double base_angle =
         synth::angle_deg(r.result.baseline.implied_normal, truth.mirror_normal);
     EXPECT_LT(synth::angle_deg(got.mirror_normal, truth.mirror_normal), base_angle + 1e-3);
@@ -164,6 +171,61 @@ TEST(Calibrate, BadInputIsRefusedWithAReason) {
   // A layout that knows none of the ids.
   TargetLayout other = TargetLayout::grid(2, 2, 12, 4, 100);
   expect_refused(scene.frames, "wrong layout", other);
+}
+
+// Small and foreshortened tags weigh less (∝ side² below full_weight_side_px); tags seen more
+// obliquely than max_incidence_deg are dropped, in either view, keeping obj/px/ids in step.
+TEST(Calibrate, SmallTagsWeighLessAndObliqueOnesAreDropped) {
+  CalibOptions o;
+  o.full_weight_side_px = 40;
+  const cv::Point2d big[4] = {{0, 0}, {50, 0}, {50, 45}, {0, 45}};
+  const cv::Point2d thin[4] = {{0, 0}, {50, 0}, {50, 20}, {0, 20}};
+  EXPECT_DOUBLE_EQ(detail::tag_weight(o, big), 1);
+  EXPECT_NEAR(detail::tag_weight(o, thin), 0.25, 1e-12);
+  o.full_weight_side_px = 0;
+  EXPECT_DOUBLE_EQ(detail::tag_weight(o, thin), 1);
+
+  const Rig rig = synth::make_rig(45);
+  const TargetLayout layout = synth::make_layout(true);
+  detail::Params p{};
+  p.n[0] = rig.mirror_normal.x(), p.n[1] = rig.mirror_normal.y(), p.n[2] = rig.mirror_normal.z();
+  p.d = rig.mirror_distance_mm;
+  // One frame sighting every tag in both views, at a pose turned 0, 40 and 75 deg about the
+  // vertical: the count of tags kept must fall as the incidence grows, and match a direct count.
+  for (double yaw : {0.0, 40.0, 75.0}) {
+    detail::WorkFrame f;
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    T.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisd(yaw * M_PI / 180, Eigen::Vector3d::UnitY()).matrix();
+    T.block<3, 1>(0, 3) = Eigen::Vector3d(-60, 0, 550);
+    detail::pose_to_params(T, f.pose);
+    int expect_kept = 0;
+    for (int v = 0; v < 2; ++v)
+      for (const TagGeometry& g : layout.tags) {
+        f.ids[v].push_back(g.id);
+        for (int k = 0; k < 4; ++k) {
+          const Eigen::Vector3d& x = g.corners_in_target[k];
+          f.obj[v].emplace_back(x.x(), x.y(), x.z());
+          f.px[v].emplace_back(k, v);
+        }
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        for (const Eigen::Vector3d& x : g.corners_in_target) c += x / 4;
+        Eigen::Vector3d cc = (T * c.homogeneous()).head<3>(),
+                        n = T.topLeftCorner<3, 3>() * g.normal();
+        if (v == 1) cc = rig.reflect(cc), n -= 2 * rig.mirror_normal.dot(n) * rig.mirror_normal;
+        expect_kept += std::abs(n.dot(cc.normalized())) >= std::cos(60 * M_PI / 180);
+      }
+    std::vector<detail::WorkFrame> frames{f};
+    const int before = int(f.ids[0].size() + f.ids[1].size());
+    const int dropped = detail::drop_oblique_tags(p, layout, 60, &frames);
+    const detail::WorkFrame& g = frames[0];
+    EXPECT_EQ(before - dropped, expect_kept) << "yaw " << yaw;
+    for (int v = 0; v < 2; ++v) {
+      EXPECT_EQ(g.obj[v].size(), 4 * g.ids[v].size());
+      EXPECT_EQ(g.px[v].size(), 4 * g.ids[v].size());
+    }
+    if (yaw == 75.0) EXPECT_GT(dropped, 0);
+  }
 }
 
 TEST(Calibrate, MirrorFromPosesInvertsTheReflection) {

@@ -159,6 +159,66 @@ TEST(CornerRefine, GammaOfTheImageIsUndone) {
   EXPECT_LT(wrong, -0.1);
 }
 
+// sRGB: linearize(·, 0) is the standard curve (its linear toe, then the 2.4 power).
+TEST(CornerRefine, SrgbCurveIsUndone) {
+  cv::Mat v(1, 4, CV_8U);
+  v.at<uint8_t>(0) = 0, v.at<uint8_t>(1) = 10, v.at<uint8_t>(2) = 128, v.at<uint8_t>(3) = 255;
+  const cv::Mat l = linearize(v, 0);
+  EXPECT_NEAR(l.at<float>(0), 0, 1e-7);
+  EXPECT_NEAR(l.at<float>(1), 10 / 255.0 / 12.92, 1e-6);
+  EXPECT_NEAR(l.at<float>(2), 0.2158605, 1e-5);  // the sRGB table's value for 128
+  EXPECT_NEAR(l.at<float>(3), 1, 1e-6);
+}
+
+// A strong barrel lens bends a big tag's edges near the frame's corner: straight lines through
+// them put the corners off; with the lens (EdgeLens) the edges are fitted where they are
+// straight and the corners come back.
+TEST(CornerRefine, LensStraightensBentEdges) {
+  const double f = 650, cx = 319.5, cy = 239.5, k1 = -0.35;
+  auto distort = [&](cv::Point2d i) {  // undistorted px → image px
+    const double x = (i.x - cx) / f, y = (i.y - cy) / f, s = 1 + k1 * (x * x + y * y);
+    return cv::Point2d(f * x * s + cx, f * y * s + cy);
+  };
+  auto undistort = [&](cv::Point2d p) {
+    const double xd = (p.x - cx) / f, yd = (p.y - cy) / f;
+    double x = xd, y = yd;
+    for (int it = 0; it < 50; ++it) {
+      const double s = 1 + k1 * (x * x + y * y);
+      x = xd / s, y = yd / s;
+    }
+    return cv::Point2d(f * x + cx, f * y + cy);
+  };
+  // The tag in the undistorted image, near the top-left corner, 110 px across.
+  const std::array<cv::Point2d, 4> ideal = quad({118.4, 96.7}, 110, 0.15, 0.04);
+  const cv::Mat flat = render_tag(3, ideal, 640, 480, 1);  // linear
+  cv::Mat mx(480, 640, CV_32F), my(480, 640, CV_32F);
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x) {
+      const cv::Point2d u = undistort({double(x), double(y)});
+      mx.at<float>(y, x) = float(u.x), my.at<float>(y, x) = float(u.y);
+    }
+  cv::Mat flat_f, bent;
+  flat.convertTo(flat_f, CV_32F, 1 / 255.0);
+  cv::remap(flat_f, bent, mx, my, cv::INTER_LINEAR, cv::BORDER_REPLICATE);  // in linear light
+  std::array<cv::Point2d, 4> want;
+  for (int k = 0; k < 4; ++k) want[k] = distort(ideal[k]);
+  EdgeLens lens{undistort, distort};
+  auto refine = [&](const EdgeLens* l) {
+    std::array<cv::Point2f, 4> q;
+    for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(want[k]) + cv::Point2f(0.3f, -0.25f);
+    EdgeRefineStats st;
+    EXPECT_TRUE(refine_tag_corners(bent, {}, &q, &st, l)) << st.why_not;
+    std::array<cv::Point2d, 4> got;
+    for (int k = 0; k < 4; ++k) got[k] = q[k];
+    return corner_error(got, want);
+  };
+  const Err straight = refine(nullptr), with_lens = refine(&lens);
+  std::printf("bent edges: corners RMS %.4f px as straight lines, %.4f px with the lens\n",
+              straight.rms, with_lens.rms);
+  EXPECT_LT(with_lens.rms, 0.03);
+  EXPECT_LT(with_lens.rms, 0.5 * straight.rms);
+}
+
 TEST(CornerRefine, RefusesBadStartsAndTinyTagsLeavingCornersAlone) {
   const std::array<cv::Point2d, 4> c = quad({160.3, 240.6}, 36, 0.25, 0);
   const cv::Mat lin = linearize(render_tag(9, c, 320, 480, 1), 1);
@@ -192,6 +252,8 @@ TEST(CornerRefine, OptionsCheck) {
   DetectorOptions d;
   d.refine_gamma = 0.5;
   EXPECT_FALSE(d.check(&why));
+  d.refine_gamma = 0;  // sRGB
+  EXPECT_TRUE(d.check(&why)) << why;
   d = {};
   d.refine.outlier_px = 0;
   EXPECT_FALSE(d.check(&why));

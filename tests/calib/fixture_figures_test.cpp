@@ -73,9 +73,8 @@ TEST(FixtureFigures, CalibrationMeetsTheIssueWhereItCanAndBeatsTheBaseline) {
   EXPECT_GE(res.coverage_direct, 0.5);
   EXPECT_GE(res.coverage_mirror, 0.3);
   EXPECT_GT(ours.points, 2500);
-  EXPECT_GE(ours.frames, 100);
-  // Met: the issue's thresholds (120-frame session, 4×4 sensor supersampling, p1 p2 estimated:
-  // RMS 0.048 px, n 0.066°, d 0.14 mm, f 0.042 %, head rotation 0.105°, measured).
+  EXPECT_GE(ours.frames, 90);  // 96 of 120: oblique sightings out leave some frames too thin
+  // Met: the issue's thresholds (120-frame session, 4×4 sensor supersampling, p1 p2 estimated).
   EXPECT_LE(ours.rms_px, 0.3);
   EXPECT_LE(ours.normal_deg, 0.1);
   EXPECT_LE(ours.distance_mm, 0.5);
@@ -89,15 +88,13 @@ TEST(FixtureFigures, CalibrationMeetsTheIssueWhereItCanAndBeatsTheBaseline) {
   EXPECT_LE(ours.points_rms_mm, base.points_rms_mm);
   EXPECT_LE(ours.head_rot_rms_deg, base.head_rot_rms_deg);
   EXPECT_LE(ours.head_t_rms_mm, base.head_t_rms_mm);
-  // NOT met (issue: points 0.3 mm, head 0.5 mm): measured points 0.88 mm, head 0.86 mm, the
-  // principal point 1.11 px off. The principal point is weakly observable (it trades against a
-  // rotation of the whole rig): with the truth's corners plus white noise of the detections'
-  // size it is 0.1–1.0 px off at 75 frames, 0.12 px at 200; the real detections add a
-  // pose-dependent per-tag bias (~0.03 px beyond noise, larger in the mirror view) that leaves
-  // 0.54 px at 200 frames. Regression guards at today's figures (+30 %):
-  EXPECT_LE(ours.points_rms_mm, 1.15);
-  EXPECT_LE(ours.head_t_rms_mm, 1.12);
-  EXPECT_LE(ours.principal_px, 1.45);
+  // Met since the simulator warps its lens in linear light (encoded-value warping had left a
+  // pose-dependent corner bias, 1.1 px of principal point), sightings beyond 55° of incidence
+  // are left out and small tags weigh less: points 0.05 mm, head 0.06 mm, principal point
+  // 0.06 px (measured; 0.88 mm, 0.86 mm, 1.11 px before).
+  EXPECT_LE(ours.points_rms_mm, 0.3);
+  EXPECT_LE(ours.head_t_rms_mm, 0.5);
+  EXPECT_LE(ours.principal_px, 0.5);
 }
 
 // Every tag of a view's panel whose four corners the truth puts inside the view (2 px margin),
