@@ -394,6 +394,8 @@ void setup(CLI::App& root, Runner* run) {
   c->add_flag("--smooth", o->smooth, "Smooth the published results (off: raw fit)");
   c->add_option("--max-frames", o->max_frames, "Stop after N fitted frames (0: all)");
   c->add_option("--levels", o->opt.levels, "Gauss–Newton pyramid levels (1..5)");
+  c->add_option("--articulated-weight", o->opt.articulated_weight,
+                "gn: weight of the moving face's samples against the rigid face's (0, 1]");
   c->add_option("--textures", o->opt.textures, "Textures blended (1..5)");
   c->add_option("--spacing", o->opt.sample_spacing_px, "Finest sample spacing, pixels");
   c->add_option("--iterations", o->opt.max_iterations, "Gauss–Newton iterations per level");

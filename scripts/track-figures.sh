@@ -10,9 +10,9 @@
 #   OUT=DIR keeps everything there (default $TMPDIR/track-figures); REUSE=1 keeps renders,
 #   rig, model and track reports already there; RIG=truth tracks with each recording's true
 #   rig instead of the rig calibrated on fixtures/calib.mkv; METHODS="gn seed" (default);
-#   SEED_FRAMES=N tracks only the first N frames with seed (1-5 s a frame on a loaded machine;
-#   default 0 = all); TRACK_ARGS="..." goes to every `mother track`. Takes ~1 h with seed on
-#   every frame (2 shared cores), ~15 min with SEED_FRAMES=40.
+#   SEED_FRAMES=N tracks only the first N frames with seed (0.2-0.5 s a frame on a loaded
+#   machine; default 0 = all); TRACK_ARGS="..." goes to every `mother track`. Takes ~10 min with
+#   seed on every frame (2 shared cores), ~5 min with SEED_FRAMES=40.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN="${1:-build-tview}/bin/mother"

@@ -118,6 +118,7 @@ void FrameFitter::synthesise(const FitState& s) {
   h.synth->run(s.params, s.camera_from_head, &h.out);
   h.valid = true;
   h.at = s;
+  const float art_sw = float(std::sqrt(options_.articulated_weight));  // kWt holds sqrt
   for (int v = 0; v < 2; ++v) {
     const auto& samples = h.out.view[v].samples;
     for (auto& L : levels_) {
@@ -137,6 +138,9 @@ void FrameFitter::synthesise(const FitState& s) {
           for (int e = 0; e < 18; ++e) g.B[e] += sm.bary[j] * basis_[k * 18 + size_t(e)];
           for (int e = 0; e < 3; ++e) g.x0[e] += sm.bary[j] * mean_[k * 3 + size_t(e)];
         }
+        float m = 0;
+        for (int e = 0; e < 18; ++e) m = std::max(m, std::abs(g.B[e]));
+        g.rigid = m < 1e-3f ? 1.f : 0.f;  // mm per SD: no vertex of the triangle moves
         g.ready = true;
       }
       Batch& bt = levels_[0]->batch[size_t(v)];
@@ -144,6 +148,8 @@ void FrameFitter::synthesise(const FitState& s) {
       for (int e = 0; e < 3; ++e) bt.f[size_t(kX0 + e) * cap + at] = g.x0[e];
       for (int e = 0; e < 18; ++e) bt.f[size_t(kB + e) * cap + at] = g.B[e];
       bt.f[size_t(kGrey) * cap + at] = sm.grey;
+      bt.f[size_t(kWt) * cap + at] = g.rigid > 0 ? 1.f : art_sw;
+      bt.f[size_t(kArt) * cap + at] = 1.f - g.rigid;
     }
     // Coarser levels: every stride-th sample of the finest, field by field.
     const Batch& fine = levels_[0]->batch[size_t(v)];
@@ -151,7 +157,7 @@ void FrameFitter::synthesise(const FitState& s) {
       Batch& bt = levels_[l]->batch[size_t(v)];
       const size_t stride = size_t(levels_[l]->stride);
       bt.n = int((size_t(fine.n) + stride - 1) / stride);
-      for (int e = 0; e <= kGrey; ++e) {
+      for (int e = 0; e <= kArt; ++e) {
         const float* src = fine.f.data() + size_t(e) * size_t(fine.cap);
         float* dst = bt.at(e);
         for (int j = 0; j < bt.n; ++j) dst[j] = src[size_t(j) * stride];
@@ -173,7 +179,7 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
   const float sc = L.scale;
   const float c = float(options_.huber_delta);
   const int W = L.grey.cols, H = L.grey.rows;
-  double rho_sum = 0;
+  double rho_sum = 0, art_count = 0, art_weight = 0;
   for (int v = 0; v < 2; ++v) {
     Batch& bt = L.batch[size_t(v)];
     // Between syntheses the visible samples and their colours are held; only their geometry
@@ -200,6 +206,8 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     const float* __restrict pv = bt.at(kPx + 1);
     const float* __restrict ok = bt.at(kOk);
     const float* __restrict grey = bt.at(kGrey);
+    const float* __restrict wts = bt.at(kWt);
+    const float* __restrict art = bt.at(kArt);
     float* __restrict gxs = bt.at(kGx);
     float* __restrict gys = bt.at(kGx + 1);
     float* __restrict sws = bt.at(kSw);
@@ -209,7 +217,7 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     const float* X0 = L.gx.ptr<float>();
     const float* Y0 = L.gy.ptr<float>();
     // Sums in double: the closed-form gain and the SSE difference nearly equal sums.
-    double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0, rho = 0;
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0, rho = 0, n_art = 0, w_art = 0;
     int count = 0;
     for (int i = 0; i < bt.n; ++i) {
       const float u = pu[i], w = pv[i];
@@ -233,9 +241,12 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
       s0 += sg, s1 += double(sg) * sg, s2 += I, s3 += double(sg) * I, s4 += double(I) * I;
       s5 += double(r) * r;
       const float ar = std::abs(r);
-      rho += ar <= c ? 0.5f * r * r : c * (ar - 0.5f * c);
+      const float wt = wts[i];  // sqrt of the sample's weight
+      rho += wt * wt * (ar <= c ? 0.5f * r * r : c * (ar - 0.5f * c));
+      n_art += art[i];
+      w_art += art[i] * wt * wt;
       if (!need_jacobian) continue;
-      const float sw = ar <= c ? 1.f : std::sqrt(c / ar);  // sqrt of the Huber weight
+      const float sw = wt * (ar <= c ? 1.f : std::sqrt(c / ar));  // sqrt(Huber weight · weight)
       gxs[i] = sw * sc * bil(X0, xstep);
       gys[i] = sw * sc * bil(Y0, ystep);
       sws[i] = sw;
@@ -244,6 +255,8 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     n->n[v] = count;
     n->sums[v] = {s0, s1, s2, s3, s4, s5};
     rho_sum += rho;
+    art_count += n_art;
+    art_weight += w_art;
     if (!need_jacobian || count == 0) continue;
     JacobianArgs ja;
     for (int r = 0; r < 3; ++r) {
@@ -275,10 +288,14 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     return;
   }
   const double mu = options_.param_prior;
-  n->cost = rho_sum / total + 0.5 * mu * s.params.squaredNorm();
+  // Normalised by (the articulated samples' mean weight × samples): the parameters' data term
+  // and prior keep the balance they have with every weight 1 (only articulated samples depend on
+  // the parameters).
+  const double norm = double(total) * (art_count > 0 ? art_weight / art_count : 1.0);
+  n->cost = rho_sum / norm + 0.5 * mu * s.params.squaredNorm();
   if (need_jacobian) {
-    n->H /= double(total);
-    n->b /= double(total);
+    n->H /= norm;
+    n->b /= norm;
     n->H.topLeftCorner<6, 6>().diagonal().array() += mu;
     n->b.head<6>() += mu * s.params;
   }
@@ -459,71 +476,6 @@ double FrameFitter::seed_cost(FitState* s, int* evals) {
     sse += e;
   }
   return std::sqrt(sse / total);
-}
-
-FitStats FrameFitter::fit_seed(FitState* s) {
-  // Scaled coordinates z (12): θ_i = z_i · h_i around the frame's starting state.
-  Eigen::Matrix<double, 12, 1> h;
-  h.head<6>().setConstant(options_.seed_step_param);
-  h.segment<3>(6).setConstant(options_.seed_step_rot_deg * M_PI / 180.0);
-  h.segment<3>(9).setConstant(options_.seed_step_trans_mm);
-  const FitState start = *s;
-  auto state_at = [&](const Eigen::Matrix<double, 12, 1>& z) {
-    FitState x = start;
-    const Eigen::Matrix<double, 12, 1> th = z.cwiseProduct(h);
-    x.params += th.head<6>();
-    x.camera_from_head = apply_twist(th.segment<3>(6), th.segment<3>(9), start.camera_from_head,
-                                     start.camera_from_head * pivot_in_head_);
-    return x;
-  };
-  int evals = 0;
-  Eigen::Matrix<double, 12, 1> z = Eigen::Matrix<double, 12, 1>::Zero(), g;
-  FitState best = start;
-  double f = seed_cost(&best, &evals);
-  double alpha = 1;
-  int halvings = 0;
-  const int budget = options_.seed_max_evaluations;
-  bool converged = false;
-  while (evals + 25 <= budget) {
-    // Central differences at half the current step.
-    const double eps = 0.5 * alpha;
-    for (int i = 0; i < 12; ++i) {
-      Eigen::Matrix<double, 12, 1> zp = z, zm = z;
-      zp[i] += eps, zm[i] -= eps;
-      FitState a = state_at(zp), b = state_at(zm);
-      const double fp = seed_cost(&a, &evals), fm = seed_cost(&b, &evals);
-      g[i] = (std::isfinite(fp) && std::isfinite(fm)) ? (fp - fm) / (2 * eps) : 0;
-    }
-    const double gn = g.norm();
-    bool moved = false;
-    if (gn > 0) {
-      // Dichotomy along the descent direction: halve until the cost decreases.
-      while (evals < budget) {
-        const Eigen::Matrix<double, 12, 1> zc = z - (alpha / gn) * g;
-        FitState c = state_at(zc);
-        const double fc = seed_cost(&c, &evals);
-        if (fc < f) {
-          z = zc, f = fc, best = c, moved = true;
-          break;
-        }
-        alpha *= 0.5;
-        if (++halvings > options_.seed_halvings) break;
-      }
-    } else {
-      alpha *= 0.5;
-      ++halvings;
-    }
-    if (halvings > options_.seed_halvings) {
-      converged = true;
-      break;
-    }
-    if (!moved && evals >= budget) break;
-  }
-  *s = best;
-  FitStats st = evaluate(s, false);
-  st.iterations = evals + 1;
-  st.converged = converged;
-  return st;
 }
 
 }  // namespace mother::tracker

@@ -17,6 +17,11 @@
 // Gauss–Newton (fit_gn): ∂r/∂u = ∇I at u; ∂u/∂x_head = Sample::d_px_d_x (through the mirror
 // reflection in the mirror view); x_head = Σ bary_j (mean_j + B_j p) gives ∂/∂p; the pose
 // derivative at x_cam = T x_head, with a = R·(∂r/∂x_head)ᵀ: ∂r/∂v = a, ∂r/∂ω = (x_cam − c) × a.
+// Sample weights: a sample on a triangle whose vertices do not move with the parameters (rigid
+// with the skull) weighs 1, a moving one `articulated_weight`; the robust cost is the weighted
+// sum over (samples × the moving samples' mean weight), so the parameters' equations and their
+// prior are those of the unweighted cost while the pose leans on the rigid face (the moving
+// parts' unmodelled deformations no longer pull it). The reported RMS is unweighted.
 // The synthesis (visibility with its z-buffer, blended colours) runs once per frame at the finest
 // spacing — and not at all while a frame starts within reuse_* of the last synthesis' state —
 // and coarse level L takes every 4^L-th of its samples. The LM iterations hold that set of
@@ -27,10 +32,10 @@
 // colours: no extra synthesis). Normal equations: sqrt-Huber-weighted Jacobian rows in float, H =
 // JᵀJ by one matrix product per view. Levenberg–Marquardt with Marquardt's diagonal damping, Huber
 // weights, coarse-to-fine over `levels` (level L: image pyrDown'ed L times, samples 2^L times
-// sparser), early stop on small steps. Dichotomic descent (fit_seed, the paper's baseline):
-// finite-difference gradient of the RMS (with the optimal gain/offset per view in closed form) over
-// the 12 geometric unknowns, a step along it halved until the cost decreases, on the finest level
-// only.
+// sparser), early stop on small steps. Dichotomic descent (fit_seed, the paper's baseline, in
+// tracker/fitter_seed.cpp): finite-difference gradient of the plain RMS (with the optimal
+// gain/offset per view in closed form) over the 12 geometric unknowns, each unknown's step scaled
+// by the curvature the same differences give, halved until the cost decreases, finest level only.
 //
 // Pitfalls: the pose derivative assumes d_px_d_x is w.r.t. the head-frame position, as
 // render/synth.hpp documents. Costs of different levels are not comparable (different samples).

@@ -22,6 +22,7 @@ namespace mother::tracker::detail {
 struct SampleGeometry {
   float x0[3];
   float B[18];  // row-major 3 × 6
+  float rigid;  // 1 where B is zero (the sample moves with the skull only), else 0
   bool ready = false;
 };
 
@@ -31,13 +32,15 @@ enum Field : int {
   kX0 = 0,      // 3
   kB = 3,       // 18
   kGrey = 21,   // 1
-  kPx = 22,     // 2: pixel (level scale applied)
-  kOk = 24,     // 1: view-frame depth (the sample is used only when > 1e-3 mm)
-  kJp = 25,     // 6: d(px)/d(xv), row-major 2 × 3
-  kXh = 31,     // 3: x_head
-  kGx = 34,     // 2: sw · ∇I (level pixels → full-frame pixels)
-  kSw = 36,     // 1: sqrt Huber weight (0: sample unused)
-  kFields = 37  // then the 14 Jacobian columns, then the weighted residuals
+  kWt = 22,     // 1: sqrt of the sample's weight in the cost (see FrameFitter::synthesise)
+  kArt = 23,    // 1: 1 where the sample moves with the parameters (articulated), else 0
+  kPx = 24,     // 2: pixel (level scale applied)
+  kOk = 26,     // 1: view-frame depth (the sample is used only when > 1e-3 mm)
+  kJp = 27,     // 6: d(px)/d(xv), row-major 2 × 3
+  kXh = 33,     // 3: x_head
+  kGx = 36,     // 2: sw · ∇I (level pixels → full-frame pixels)
+  kSw = 38,     // 1: sqrt of (Huber weight × sample weight) (0: sample unused)
+  kFields = 39  // then the 14 Jacobian columns, then the weighted residuals
 };
 constexpr int kCols = 14;
 

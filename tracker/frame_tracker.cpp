@@ -111,6 +111,23 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
   if (lost_) reinitialise(bgr);
   FitStats st =
       options_.method == Method::kSeed ? fitter_.fit_seed(&state_) : fitter_.fit_gn(&state_);
+  if (was_lost && options_.method == Method::kGaussNewton) {
+    // From a re-initialisation (the first frame, a recovery) the pose may be degrees off, more
+    // than one pass covers (6.8° left on free.yaml's first frame): more passes until it settles.
+    for (int k = 1; k < options_.settle_passes; ++k) {
+      const FitState before = state_;
+      const int iterations = st.iterations, syntheses = st.syntheses;
+      st = fitter_.fit_gn(&state_);
+      st.iterations += iterations, st.syntheses += syntheses;
+      const double dr = Eigen::AngleAxisd(state_.camera_from_head.linear() *
+                                          before.camera_from_head.linear().transpose())
+                            .angle();
+      const double dt =
+          (state_.camera_from_head.translation() - before.camera_from_head.translation()).norm();
+      const double dp = (state_.params - before.params).cwiseAbs().maxCoeff();
+      if (dr < 0.02 * M_PI / 180 && dt < 0.05 && dp < 0.01) break;
+    }
+  }
   const bool bad = is_bad(st);
   bad_run_ = bad ? bad_run_ + 1 : 0;
   TrackStatus status = TrackStatus::kTracking;

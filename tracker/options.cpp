@@ -27,6 +27,8 @@ bool TrackOptions::check(std::string* why) const {
     return bad("reuse thresholds must be >= 0");
   if (!(huber_delta > 0)) return bad("huber_delta must be > 0");
   if (!(param_prior >= 0)) return bad("param_prior must be >= 0");
+  if (!(articulated_weight > 0 && articulated_weight <= 1))
+    return bad("articulated_weight must be in (0, 1]");
   if (!(stop_param > 0 && stop_rot_deg > 0 && stop_trans_mm > 0))
     return bad("stop thresholds must be > 0");
   if (!(seed_step_param > 0 && seed_step_rot_deg > 0 && seed_step_trans_mm > 0))
@@ -37,6 +39,7 @@ bool TrackOptions::check(std::string* why) const {
   if (lost_after < 1) return bad("lost_after must be >= 1");
   if (!(max_abs_param > 0)) return bad("max_abs_param must be > 0");
   if (min_samples < 1) return bad("min_samples must be >= 1");
+  if (settle_passes < 1) return bad("settle_passes must be >= 1");
   if (!(smooth_alpha > 0 && smooth_alpha <= 1)) return bad("smooth_alpha must be in (0, 1]");
   return true;
 }

@@ -40,19 +40,30 @@ struct TrackOptions {
                                  // RMS 1.03× instead of 0.99× the oracle on the fixture)
   double huber_delta = 10;       // Huber threshold on a residual, grey levels (> 0): larger
                                  // residuals (specular spots, occlusions) count linearly
-  double param_prior = 0.5;      // weight of a zero-mean prior on the six parameters, per
-                                 // sample, ≥ 0 (keeps unobservable directions at neutral)
-  int finest_iterations = 2;     // LM iterations on the finest level, 1..100 (the costliest)
-  double stop_cost_rel = 0;      // convergence: an accepted step lowering the cost by less than
-                                 // this fraction ends the level (0: off; 1e-3 saves passes)
-  double reuse_param = 0.8;      // a frame reuses the last synthesis (visible samples, colours)
-  double reuse_rot_deg = 1.0;    // while its start is within these of the synthesis' state:
-  double reuse_trans_mm = 2.0;   // SDs, degrees, mm (≥ 0; 0: synthesise every frame). At
-                                 // 0.3/0.5/1 the fixture resynthesised on ~every frame for
-                                 // the same errors (0.76 syntheses per frame now, 1.25× faster)
-  double stop_param = 0.005;     // convergence: largest parameter step below this (SDs) ...
-  double stop_rot_deg = 0.005;   // ... and rotation step below this (degrees) ...
-  double stop_trans_mm = 0.01;   // ... and translation step below this (mm)
+  double param_prior = 0.2;      // weight of a zero-mean prior on the six parameters, per
+                                 // sample, ≥ 0 (keeps unobservable directions at neutral); 0.5:
+                                 // points 0.64 mm instead of 0.43 on the fixture; 0.05 loses track
+  // Weight of the surface samples that move with the parameters (lips, chin, cheeks) against
+  // those rigid with the skull (1), in (0, 1]. For a given pose the parameters' fit is unchanged
+  // (only moving samples depend on them; the prior keeps its balance), but the pose leans on the
+  // rigid face: the moving parts' deformations the 6 parameters cannot express (mouth asymmetry,
+  // ...) pulled the joint fit's head rotation. With the true rig, rotation on the fixture: 1 (one
+  // joint cost, the old prior 0.5) 0.53°, 0.2 0.30°, 0.1 0.24°, 0.05 0.21°; on motion ×2: 0.76°,
+  // 0.47°, 0.44°, 0.47°. A model without rigid points weighs every sample alike (as 1 does).
+  double articulated_weight = 0.1;
+  int finest_iterations = 2;    // LM iterations on the finest level, 1..100 (the costliest)
+  double stop_cost_rel = 0;     // convergence: an accepted step lowering the cost by less than
+                                // this fraction ends the level (0: off; 1e-3 saves passes)
+  double reuse_param = 1.0;     // a frame reuses the last synthesis (visible samples, colours)
+  double reuse_rot_deg = 1.0;   // while its start is within these of the synthesis' state:
+  double reuse_trans_mm = 2.0;  // SDs, degrees, mm (≥ 0; 0: synthesise every frame). At
+                                // 0.3/0.5/1 the fixture resynthesised on ~every frame for
+                                // the same errors (0.76 syntheses per frame now, 1.25× faster);
+                                // with param_prior 0.2 the parameters move more: 0.8 SD gave
+                                // 1.2 syntheses per frame (bench), 1.0 gives 0.88, same errors
+  double stop_param = 0.005;    // convergence: largest parameter step below this (SDs) ...
+  double stop_rot_deg = 0.005;  // ... and rotation step below this (degrees) ...
+  double stop_trans_mm = 0.01;  // ... and translation step below this (mm)
 
   // --- dichotomic descent (method seed)
   double seed_step_param = 0.5;    // initial step per parameter, SDs (> 0)
@@ -60,6 +71,11 @@ struct TrackOptions {
   double seed_step_trans_mm = 2;   // initial translation step, mm (> 0)
   int seed_halvings = 6;           // how many times the steps halve before stopping, 1..20
   int seed_max_evaluations = 400;  // cost evaluations per frame at most, ≥ 10
+  // Seed steps: each unknown's step scaled by the cost's curvature along it (from the same
+  // central differences), halved until the cost decreases; false: a step along the normalised
+  // gradient whose length only halves (drifted 10° on the motion ×2 variant; see
+  // tracker/fitter_seed.cpp).
+  bool seed_scaled = true;
 
   // --- loss of track and recovery
   double lost_rms = 35;           // a frame is bad when its RMS is above this (grey levels)
@@ -67,6 +83,9 @@ struct TrackOptions {
   double max_abs_param = 5;       // a parameter beyond ±this SDs is implausible (bad at once)
   int min_samples = 200;          // fewer visible samples than this: the face is not there
   bool use_face_detector = true;  // Haar cascades re-initialise the head position on loss
+  int settle_passes = 8;          // gn passes at most on a frame that starts from a
+                                  // re-initialisation (first frame, recovery), ≥ 1: they stop
+                                  // once a pass moves less than 0.02° / 0.05 mm / 0.01 SD
 
   // --- output
   bool smooth = false;        // exponential smoothing of the published values (off: raw fit)

@@ -55,13 +55,12 @@ TEST(Fit, GaussNewtonReachesTheOracleOnAnOpenJawFrame) {
       st.iterations);
   for (int k = 0; k < 6; ++k)
     std::printf("  p%d fit %.2f oracle %.2f\n", k, s.params[k], oracle.params[k]);
-  // Issue 7's targets (measured 13 Dec: rms 6.11 vs oracle 6.15, 0.32 mm, 0.49°, 0.54 mm).
+  // Issue 7's targets (measured 13 Dec, rigid face driving the pose: rms 5.92 vs oracle 6.07,
+  // 0.25 mm, 0.20°, 0.41 mm; the joint cost gave 0.505°).
   EXPECT_LT(rms_oracle, rms_neutral);
   EXPECT_LT(st.rms, rms_oracle * 1.1);
   EXPECT_LT(e.points_rmse_mm, 0.8);
-  // Issue 7 wants ≤ 0.5°: measured 0.505° on this frame (0.528° over the sequence) since the
-  // fixtures were re-rendered with the lens warped in linear light (0.49° before). Guard: 0.55.
-  EXPECT_LT(e.rot_err_deg, 0.55);
+  EXPECT_LT(e.rot_err_deg, 0.5);
   EXPECT_LT(e.trans_err_mm, 1.0);
   EXPECT_NEAR(s.params[model::kJawOpening], oracle.params[model::kJawOpening], 0.6);
 }
@@ -101,6 +100,10 @@ TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
   Eigen::Matrix<double, 16, 1> g;
   fit.robust_cost(s, 0, &g);
   Eigen::Matrix<double, 16, 1> numeric;
+  // The fitter's rotations turn about the mean mesh vertex (tracker/fitter.hpp).
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+  for (int i = 0; i < in.mesh.vertex_count(); ++i) pivot += in.mesh.vertex_mean.segment<3>(3 * i);
+  pivot /= in.mesh.vertex_count();
   const double h[16] = {0.02, 0.02, 0.02, 0.02, 0.02,  0.02, 1e-3,  1e-3,
                         1e-3, 0.1,  0.1,  0.1,  0.005, 0.2,  0.005, 0.2};
   for (int i = 0; i < 16; ++i) {
@@ -110,7 +113,7 @@ TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
       Eigen::Vector3d w = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
       if (i >= 6 && i < 9) w[i - 6] = d;
       if (i >= 9 && i < 12) v[i - 9] = d;
-      x.camera_from_head = apply_twist(w, v, s.camera_from_head);
+      x.camera_from_head = apply_twist(w, v, s.camera_from_head, s.camera_from_head * pivot);
       if (i == 12) x.gain[0] += d;
       if (i == 13) x.offset[0] += d;
       if (i == 14) x.gain[1] += d;
@@ -123,9 +126,15 @@ TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
     numeric[i] = num;
     // Gain and offset enter linearly: exact. Geometry: visibility flicker makes the cost
     // slightly rough, so the pose is compared as a direction below.
-    if (i >= 12) EXPECT_NEAR(g[i], num, 0.02 * std::abs(num) + 0.01) << "unknown " << i;
+    if (i >= 12) {
+      EXPECT_NEAR(g[i], num, 0.02 * std::abs(num) + 0.01) << "unknown " << i;
+    }
   }
-  const Eigen::Matrix<double, 6, 1> ga = g.segment<6>(6), gn = numeric.segment<6>(6);
-  EXPECT_GT(ga.dot(gn) / (ga.norm() * gn.norm()), 0.9);
+  // Rotations (about the fitter's pivot) and translations, each block as a direction (measured
+  // 0.998 and 0.9999 on 13 Dec).
+  for (int block : {6, 9}) {
+    const Eigen::Vector3d ga = g.segment<3>(block), gn = numeric.segment<3>(block);
+    EXPECT_GT(ga.dot(gn) / (ga.norm() * gn.norm()), 0.98) << "block " << block;
+  }
 }
 }  // namespace
