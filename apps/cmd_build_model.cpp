@@ -2,7 +2,9 @@
 // the guided PCA over the training postures (model/). INPUT is a points file written by
 // `mother measure`, a simulator truth JSON (its points_in_head: the truth-derived model), or a
 // corpus recording (.mkv, measured here: needs --rig and a bead reference, see `measure`).
+#include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -22,6 +24,7 @@ using namespace mother;
 struct Args {
   std::string input, rig, labels, out, report, truth, head_beads, calib_rec, layout, names_from;
   bool no_loo = false;
+  model::MeasureOptions measure;  // bead detection (recording input)
 };
 
 bool is_truth_json(const std::string& path) {
@@ -31,6 +34,50 @@ bool is_truth_json(const std::string& path) {
   const std::string head(buf);
   return head.find("\"rig\"") != std::string::npos ||
          head.find("\"articulator_names\"") != std::string::npos;
+}
+
+// Per bead: RMS over the postures, the mean error vector (bias, head frame) and the count;
+// then the decomposition of all bead errors: the share explained by the beads' biases, the
+// rest (noise), and the per-posture mean error (common to a posture's beads: a head pose error).
+nlohmann::json bead_errors(const std::vector<model::PointSet>& meas,
+                           const std::vector<model::PointSet>& tru) {
+  nlohmann::json per = nlohmann::json::object();
+  std::array<Eigen::Vector3d, model::kBeads> bias;
+  std::array<int, model::kBeads> count{};
+  double s_bias = 0, s_noise = 0;
+  int n_all = 0;
+  for (int q = 0; q < model::kBeads; ++q) {
+    bias[q].setZero();
+    double s2 = 0;
+    for (size_t k = 0; k < meas.size(); ++k)
+      if (meas[k].valid[q] && tru[k].valid[q])
+        bias[q] += meas[k].x[q] - tru[k].x[q], s2 += (meas[k].x[q] - tru[k].x[q]).squaredNorm(),
+            ++count[q];
+    if (count[q] == 0) continue;
+    bias[q] /= count[q];
+    per[model::point_names()[q]] = {{"rms", std::sqrt(s2 / count[q])},
+                                    {"bias", {bias[q].x(), bias[q].y(), bias[q].z()}},
+                                    {"n", count[q]}};
+    s_bias += count[q] * bias[q].squaredNorm();
+    s_noise += s2 - count[q] * bias[q].squaredNorm();
+    n_all += count[q];
+  }
+  double s_common = 0;
+  int n_common = 0;
+  for (size_t k = 0; k < meas.size(); ++k) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (int q = 0; q < model::kBeads; ++q)
+      if (meas[k].valid[q] && tru[k].valid[q]) m += meas[k].x[q] - tru[k].x[q] - bias[q], ++n;
+    if (n) s_common += n * (m / n).squaredNorm(), n_common += n;
+  }
+  nlohmann::json j;
+  j["per_bead"] = per;
+  if (n_all)
+    j["decomposition"] = {{"bias_rms", std::sqrt(s_bias / n_all)},
+                          {"noise_rms", std::sqrt(std::max(0.0, s_noise) / n_all)},
+                          {"posture_common_rms", n_common ? std::sqrt(s_common / n_common) : 0.0}};
+  return j;
 }
 
 int run(const Args& a) {
@@ -69,7 +116,7 @@ int run(const Args& a) {
         s = model::load_truth(a.names_from, &names);
         if (!s.ok()) return apps::fail(2, cmd, s.message);
       }
-      s = model::head_beads_from_calibration(a.calib_rec, rig, layout, {},
+      s = model::head_beads_from_calibration(a.calib_rec, rig, layout, a.measure,
                                              a.names_from.empty() ? nullptr : &names, &ref, &log);
     } else {
       return apps::fail(2, cmd,
@@ -77,7 +124,7 @@ int run(const Args& a) {
     }
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     if (ref.has_chart) chart = ref.chart;
-    s = model::measure_recording(a.input, rig, ref, &labels, {}, "", &pf, &log);
+    s = model::measure_recording(a.input, rig, ref, &labels, a.measure, "", &pf, &log);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     std::cerr << log;
     source = "measured";
@@ -136,13 +183,25 @@ int run(const Args& a) {
                                      {"bias", {bias.x(), bias.y(), bias.z()}}};
     }
     j["errors_per_point_mm"] = pp;
+    j["errors_per_bead_mm"] = bead_errors(meas, tru);
+    if (j["errors_per_bead_mm"].contains("decomposition")) {
+      const auto& dc = j["errors_per_bead_mm"]["decomposition"];
+      std::printf("bead errors: per-bead bias %.3f mm RMS, noise %.3f, common to a posture %.3f\n",
+                  dc["bias_rms"].get<double>(), dc["noise_rms"].get<double>(),
+                  dc["posture_common_rms"].get<double>());
+    }
     // Misnamed beads (farther than 2.5 mm from their truth) per posture and in all.
     nlohmann::json mis = nlohmann::json::object();
     int misnamed = 0;
     for (size_t k = 0; k < meas.size(); ++k) {
       const int n = model::count_misnamed(meas[k], tru[k]);
       misnamed += n;
-      if (n) mis[postures[k].name] = n;
+      if (n == 0) continue;
+      nlohmann::json which = nlohmann::json::array();
+      for (int q = 0; q < model::kBeads; ++q)
+        if (meas[k].valid[q] && tru[k].valid[q] && (meas[k].x[q] - tru[k].x[q]).norm() > 2.5)
+          which.push_back(model::point_names()[q]);
+      mis[postures[k].name] = {{"count", n}, {"beads", which}};
     }
     j["misnamed_beads"] = {{"total", misnamed}, {"per_posture", mis}};
     std::printf("misnamed beads (> 2.5 mm from truth): %d in %zu postures\n", misnamed,
@@ -248,6 +307,25 @@ void setup(CLI::App& root, apps::Runner* run_out) {
                 "Truth JSON whose first posture names the beads and is the chart: generic lip "
                 "shape, chin beads for LT, fill for points never measured");
   c->add_flag("--no-loo", a->no_loo, "Skip the leave-one-out figure");
+  c->add_option("--bead-diameter", a->measure.bead_diameter_mm,
+                "The beads' diameter, mm (recording input)")
+      ->capture_default_str();
+  c->add_option("--merge-share", a->measure.merge_share,
+                "A named bead's blob within this share of a bead's image diameter of an unnamed "
+                "bead's predicted image is refused as merged")
+      ->capture_default_str();
+  c->add_option("--max-residual", a->measure.max_residual_px,
+                "A direct/mirror blob pair is a candidate below this RMS reprojection error, px")
+      ->capture_default_str();
+  c->add_option("--min-radius-share", a->measure.min_radius_share,
+                "Blobs smaller than this share of the view's median bead radius are dropped as "
+                "half hidden (0 keeps all)")
+      ->capture_default_str();
+  c->add_option("--min-seen-share", a->measure.min_seen_share,
+                "A bead named in fewer than this share of the posed frames is left missing in all")
+      ->capture_default_str();
+  c->add_flag("!--no-disc-fit", a->measure.disc_fit,
+              "Bead centres by the weighted centroid instead of the disc fit (for comparison)");
   *run_out = [a] { return run(*a); };
 }
 MOTHER_COMMAND(62, setup);

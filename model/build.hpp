@@ -28,7 +28,9 @@ struct Posture {
 
 struct BuildOptions {
   GuidedPcaOptions pca;
-  double min_bead_fraction = 0.5;  // a posture needs at least this share of its beads, (0, 1]
+  double min_bead_fraction = 0.4;  // a posture needs at least this share of its beads, (0, 1]:
+                                   // an open [a] hides chin beads (15 of 32 seen on a re-rendered
+                                   // corpus); the missing ones are imputed
   bool leave_one_out = true;       // compute loo_rmse_mm (N more guided PCAs)
   bool check(std::string* why) const;
 };

@@ -230,10 +230,12 @@ std::array<int, kBeads> label_frame(const std::vector<BeadCandidate>& c, const P
   if (rig) {
     // Merged blobs: an unnamed bead predicted where a named bead's blob is (closer than
     // merge_share of a bead's image diameter) may be part of that blob, whose centroid then
-    // lies between the two: the named bead is refused too.
+    // lies between the two: the named bead is refused too. Rigid beads as well: a merged rigid
+    // bead (B07 and B10 share one blob in the corpus's mirror view) is 1–1.4 mm off in depth and
+    // tilts the head pose of every frame; the others give the pose.
     const double f = rig->K(0, 0);
     for (int b = 0; b < kBeads; ++b) {
-      if (name[b] < 0 || rigid[b]) continue;
+      if (name[b] < 0) continue;
       const BeadCandidate& k = c[name[b]];
       for (int q = 0; q < kBeads && name[b] >= 0; ++q) {
         if (q == b || !valid[q] || name[q] >= 0) continue;

@@ -132,6 +132,13 @@ bool MeasureOptions::check(std::string* why) const {
     return fail("centroid_radius_px must be in 1..4");
   if (!(centroid_floor >= 0 && centroid_floor < 1)) return fail("centroid_floor must be in [0, 1)");
   if (!(min_area_px > 0 && max_area_px >= min_area_px)) return fail("bad blob area range");
+  if (!(min_seen_share >= 0 && min_seen_share < 1)) return fail("min_seen_share must be in [0, 1)");
+  if (!(min_radius_share >= 0 && min_radius_share < 1))
+    return fail("min_radius_share must be in [0, 1)");
+  if (!(min_ray_spread_deg > 0 && min_ray_spread_deg < 90))
+    return fail("min_ray_spread_deg must be in (0, 90)");
+  if (!(disc_edge_blur_px > 0 && disc_max_shift_px > 0))
+    return fail("need disc_edge_blur_px > 0, disc_max_shift_px > 0");
   if (!(max_residual_px > 0)) return fail("max_residual_px must be > 0");
   if (min_rigid < 3) return fail("min_rigid must be ≥ 3");
   if (!(label_sigma_mm > 0 && bead_diameter_mm > 0 && merge_share >= 0))
@@ -153,9 +160,13 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
   capture::Decoder dec;
   capture::Frame f;
   cv::Mat bgr, gray;
+  // Per bead: the mean of its triangulations (head frame) and the normal equations of its
+  // direct-view rays over the frames, Σ(I − ddᵀ)·x = Σ(I − ddᵀ)·o (see the end).
   struct Cluster {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int n = 0;
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
     Eigen::Vector3d mean() const { return sum / n; }
   };
   std::vector<Cluster> cl;
@@ -198,14 +209,42 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
         if ((cl[c].mean() - x).norm() < bd) bd = (cl[c].mean() - x).norm(), best = c;
       if (best < 0) cl.push_back({}), best = int(cl.size()) - 1;
       cl[best].sum += x, cl[best].n++;
+      const cv::Point2d u = rig.undistort(b.direct);
+      const Eigen::Vector3d d =
+          head_from_camera.topLeftCorner<3, 3>() * Eigen::Vector3d(u.x, u.y, 1).normalized();
+      const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - d * d.transpose();
+      cl[best].A += P, cl[best].b += P * head_from_camera.topRightCorner<3, 1>();
     }
   }
   if (!s.is_end()) return s;
   if (used < 3)
     return bad(path + ": target pose found in only " + std::to_string(used) + " frames");
+  // A bead's position: where its direct-view rays over the session meet, when the head turned
+  // enough for them to cross (the spread of ray directions: smallest eigenvalue of Σ(I − ddᵀ)
+  // ≥ n·sin²(min_ray_spread)); else the mean of its triangulations. Why: the mirror's profile
+  // view of a bead is small and oblique, its centre biased by a few tenths of a pixel (per bead,
+  // mostly along the image's x: depth, for the direct camera), and that bias shifted the rigid
+  // reference 0.27 mm forward in the head frame, and with it every measured point; the direct
+  // view's centres are unbiased to 0.05 px.
   std::vector<Eigen::Vector3d> beads;
-  for (const Cluster& c : cl)
-    if (c.n >= std::max(3, int(0.15 * used))) beads.push_back(c.mean());
+  int from_rays = 0;
+  for (const Cluster& c : cl) {
+    if (c.n < std::max(3, int(0.15 * used))) continue;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c.A);
+    const double s = std::sin(o.min_ray_spread_deg * M_PI / 180);
+    const bool crossed = o.reference_from_rays && es.eigenvalues()(0) >= c.n * s * s;
+    if (crossed) {
+      const Eigen::Vector3d x = c.A.ldlt().solve(c.b);
+      if ((x - c.mean()).norm() < o.cluster_gate_mm) {
+        beads.push_back(x), ++from_rays;
+        continue;
+      }
+    }
+    beads.push_back(c.mean());
+  }
+  if (log)
+    *log += path + ": " + std::to_string(from_rays) + " of " + std::to_string(beads.size()) +
+            " reference beads located by their direct-view rays\n";
   HeadBeads h;
   h.frames_used = used;
   if (names_from && !names_from->frames.empty()) {
@@ -303,7 +342,29 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     if (!s.is_end()) return s;
   }
   // The names, over the whole corpus at once.
-  const CorpusLabels cl = label_corpus(bf, ref, o, &rig);
+  CorpusLabels cl = label_corpus(bf, ref, o, &rig);
+  // A bead named in only a few of the posed frames sits at the edge of visibility (grazing at
+  // the cheek's side in the direct view, merged with its neighbours in the mirror's profile):
+  // its few measurements are partial or merged discs, 1–4 mm off, and such beads were the only
+  // misnamed ones. It is left missing everywhere; the model imputes it.
+  {
+    std::array<int, kBeads> seen{};
+    int posed_frames = 0;
+    for (size_t k = 0; k < cl.names.size(); ++k) {
+      if (!obs[k].cfh) continue;
+      ++posed_frames;
+      for (int b = 0; b < kBeads; ++b) seen[b] += cl.names[k][b] >= 0;
+    }
+    std::string dropped;
+    for (int b = 0; b < kBeads; ++b)
+      if (seen[b] > 0 && seen[b] < o.min_seen_share * posed_frames) {
+        for (auto& nm : cl.names) nm[b] = -1;
+        dropped += " " + point_names()[b] + " (" + std::to_string(seen[b]) + ")";
+      }
+    if (log && !dropped.empty())
+      *log += path + ": beads named in too few of the " + std::to_string(posed_frames) +
+              " posed frames, left missing:" + dropped + "\n";
+  }
   // Pass 2: points (head pose refitted on the named rigid beads), lips, LT, overlays.
   LipChart lip_chart;
   JawChart jaw_chart;

@@ -9,14 +9,18 @@
 //   model::measure_recording("fixtures/corpus.mkv", rig, ref, &labels, {}, "", &pf, &log);
 //
 // Beads: green blobs (peaks of a difference of Gaussians of the greenness g − max(r, b), above an
-// absolute greenness floor, sub-pixel centroids weighted by the response) in each view's split
-// rectangle, full-frame pixels. Matching: every direct/mirror pair is triangulated through the
+// absolute greenness floor) in each view's split rectangle, full-frame pixels; their sub-pixel
+// centres by a disc fit on the chromaticity (touching beads fitted together, one radius per
+// view: MeasureOptions::disc_fit), not a brightness-weighted centroid, which the key light
+// pulls toward a bead's lit side. Matching: every direct/mirror pair is triangulated through the
 // mirror rig; pairs whose reprojection residual is below max_residual_px are accepted greedily by
 // increasing residual (one-to-one, ambiguous pairs refused): the residual *is* the distance to
 // the mirror's epipolar curve, measured in both views. Reference: in the calibration recording
 // the speaker bites the target, so camera_from_head = camera_from_target · target_from_head
 // (target pose by PnP on the direct view's tag corners, refined on the corners of both views);
-// the beads triangulated there, in the head frame, clustered over the frames, are the reference.
+// the beads triangulated there, in the head frame, clustered over the frames, are the reference,
+// each located where its direct-view rays over the session cross (the head turns; the mirror's
+// oblique profile view biases a bead's depth by a few tenths of a mm, the direct view's not).
 // Names: a chart (`names_from`: a posture of a truth file — best the calibration session's own,
 // a near-rest posture) gives the names, the rigid flags and the moving beads' labelling prior;
 // rigid beads are always the calibration's measurements. Without a chart: sorted from the top of
@@ -24,7 +28,8 @@
 // the head pose from the rigid beads (distance-invariant triplet search, then all inliers,
 // Kabsch; or from the previous frame's pose) and every candidate direct/mirror pair in the head
 // frame. Then the names over the whole corpus (model/label.hpp: propagation from the chart
-// through the most similar postures, growing-gate naming per frame). Second pass: the
+// through the most similar postures, growing-gate naming per frame); a bead named in fewer than
+// min_seen_share of the frames (at the edge of visibility) is left missing. Second pass: the
 // head pose refitted on the named rigid beads, the points, lips and LT. A bead seen in one view
 // only, or not confidently named, is missing, never guessed. Labelled segments: a held
 // posture's frames are averaged into its central frame. UT: the head frame's origin is the
@@ -61,7 +66,23 @@ struct MeasureOptions {
   double centroid_floor = 0.3;  // centroid weights: response minus this share of the peak, 0..1
   int min_area_px = 1;          // pixels above the floor in the window: a bead has 1..max_area
   int max_area_px = 25;
-  double max_residual_px = 1.0;  // direct/mirror pair accepted below this RMS reprojection error
+  // Sub-pixel centre by a disc fit (model/beads.cpp) instead of the weighted centroid: the key
+  // light makes a bead's lit side greener (g − max(r, b) scales with brightness), which pulled
+  // the centroid 0.25 px toward it. The fit is on the chromaticity 255·(g − max(r, b)) /
+  // (r + g + b + 30), nearly shading-invariant, and models a flat disc blurred at the edge plus
+  // a planar background (skin, lips, wall); the disc's radius is the view's median radius
+  // (a first fit with a free radius per blob), pixels nearer another blob are left out.
+  bool disc_fit = true;
+  double disc_edge_blur_px = 1.0;   // edge blur σ of the disc, px (anti-aliasing, 4:2:0 chroma)
+  double disc_max_shift_px = 2.0;   // a fit moving the centre farther than this is refused
+  double disc_merge_px = 1.5;       // fitted centres closer than this are one bead (keep one)
+  double disc_min_radius_px = 2.2;  // a view whose median bead radius is below this keeps the
+                                    // centroids (a disc that small is all edge)
+  bool disc_group_fit = false;      // touching blobs fitted together (measured: centres 0.01 px
+                                    // better on the corpus, but a misname on a 3 mm test face)
+  double min_radius_share = 0.0;    // a blob whose own radius is below this share of the view's
+                                    // median is a half-hidden bead: dropped (0 keeps all)
+  double max_residual_px = 1.0;     // direct/mirror pair accepted below this RMS reprojection error
   double ambiguity_ratio = 2.5;  // ... unless a rival pair sharing a blob fits within this factor
   double rigid_gate_mm = 2.5;    // head pose: a rigid bead matches within this distance
   int min_rigid = 4;             // rigid beads needed for a head pose (≥ 3)
@@ -73,17 +94,25 @@ struct MeasureOptions {
   double bead_diameter_mm = 5;   // the beads' diameter (the user knows it), mm
   double merge_share = 0.8;      // a named bead's blob closer than this share of a bead's image
                                  // diameter to an unnamed bead's prediction is refused (merged)
+  double min_seen_share = 0.25;  // a bead named in fewer than this share of the posed frames is
+                                 // at the edge of visibility: left missing in all (0 keeps all)
   bool average_segment = true;   // labels given: a held posture's frames are averaged into its
                                  // central frame (points within average_gate_mm of the median)
   double average_gate_mm = 1.0;
   double rigid_above_z_mm = 26;  // rigid beads without a template: head-frame z above this
   double cluster_gate_mm = 2.0;  // calibration reference: same bead across frames within this
+  // Calibration reference from the direct-view rays of each bead over the session (the head
+  // turns, so they cross: no mirror bias) instead of the mean of its triangulations, when
+  // their directions spread by at least min_ray_spread_deg (RMS-like, smallest eigenvalue).
+  bool reference_from_rays = true;
+  double min_ray_spread_deg = 3.0;
   bool check(std::string* why) const;
 };
 
 struct Blob {
   cv::Point2d px;  // full-frame pixels, sub-pixel
   double area = 0;
+  double radius_px = 0;  // the disc fit's own radius (0: not fitted), px: a merged blob's is big
 };
 std::vector<Blob> detect_beads(const cv::Mat& bgr, const capture::PixelRect& roi,
                                const MeasureOptions& options);

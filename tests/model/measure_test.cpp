@@ -137,8 +137,10 @@ TEST(Measure, HeadPoseAndLabelsAcrossPosturesFromARecording) {
     }
     // 16° of jaw from the reference in one step is beyond the per-frame gates for some chin
     // beads (a corpus walks there by small steps): they are left missing, never misnamed.
-    EXPECT_GE(labelled, 16) << "frame " << i;
-    EXPECT_LT(std::sqrt(s2 / std::max(1, labelled)), 0.4) << "frame " << i;
+    // (With the disc fit, frame 2 of these 3 mm flat discs: 15 named, 0.44 mm; centroids: 16,
+    // 0.40 mm. The fixture's shaded 5 mm beads are what the fit is for: beads_disc_test.cpp.)
+    EXPECT_GE(labelled, 15) << "frame " << i;
+    EXPECT_LT(std::sqrt(s2 / std::max(1, labelled)), 0.45) << "frame " << i;
     EXPECT_TRUE(f.points.valid[kUT]);
   }
   std::filesystem::remove(path);

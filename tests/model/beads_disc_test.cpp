@@ -1,0 +1,149 @@
+// Bead centres by the disc fit (model/beads.cpp): a shaded bead (one side lit) on skin, two
+// touching beads, the corpus fixture's blobs against the true projections of the bead centres,
+// and the calibration reference from the direct-view rays.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "capture/decode.hpp"
+#include "capture/recording.hpp"
+#include "model/measure.hpp"
+
+namespace mother::model {
+namespace {
+
+const std::string kDir = std::string(MOTHER_SOURCE_DIR) + "/fixtures/";
+
+// A green bead of radius r px at c, lit from the upper left (brightness falls linearly across
+// it from 1 to 0.35: the key light's lit side), on skin with a slight slope, 4× supersampled.
+cv::Mat shaded_bead(const std::vector<cv::Point2d>& centres, double r) {
+  const int s = 4, W = 80, H = 60;
+  cv::Mat big(H * s, W * s, CV_32FC3);
+  for (int y = 0; y < H * s; ++y)
+    for (int x = 0; x < W * s; ++x) {
+      const double u = (x + 0.5) / s - 0.5, v = (y + 0.5) / s - 0.5;
+      cv::Vec3f px(150 + 0.2f * float(u), 160, 190);  // BGR skin
+      for (const cv::Point2d& c : centres) {
+        const double dx = u - c.x, dy = v - c.y;
+        if (dx * dx + dy * dy > r * r) continue;
+        const double lit = std::clamp(0.675 - 0.325 * (dx + dy) / (r * std::sqrt(2.0)), 0.3, 1.0);
+        px = cv::Vec3f(float(60 * lit), float(210 * lit), float(60 * lit));
+      }
+      big.at<cv::Vec3f>(y, x) = px;
+    }
+  cv::Mat small, out;
+  cv::resize(big, small, cv::Size(W, H), 0, 0, cv::INTER_AREA);
+  small.convertTo(out, CV_8UC3);
+  return out;
+}
+
+TEST(BeadsDisc, ShadedBeadCentreIsUnbiasedWhereTheWeightedCentroidIsNot) {
+  const cv::Point2d truth(40.3, 29.6);
+  const cv::Mat img = shaded_bead({truth}, 3.3);
+  const capture::PixelRect roi{0, 0, img.cols, img.rows};
+  MeasureOptions o;
+  o.disc_fit = false;
+  const std::vector<Blob> centroid = detect_beads(img, roi, o);
+  o.disc_fit = true;
+  const std::vector<Blob> disc = detect_beads(img, roi, o);
+  ASSERT_EQ(centroid.size(), 1u);
+  ASSERT_EQ(disc.size(), 1u);
+  // The centroid is pulled toward the lit side (up-left); the disc fit is not.
+  const double e_centroid = cv::norm(centroid[0].px - truth), e_disc = cv::norm(disc[0].px - truth);
+  EXPECT_GT(e_centroid, 0.5);
+  EXPECT_LT(centroid[0].px.x + centroid[0].px.y, truth.x + truth.y);
+  EXPECT_LT(e_disc, 0.15) << "centroid " << centroid[0].px << " disc " << disc[0].px;
+  EXPECT_NEAR(disc[0].radius_px, 3.3, 0.4);
+}
+
+TEST(BeadsDisc, TouchingBeadsAreFittedTogether) {
+  const std::vector<cv::Point2d> truth = {{36.2, 30.4}, {42.1, 31.1}};  // 5.9 px apart, r = 2.6
+  const cv::Mat img = shaded_bead(truth, 2.6);
+  MeasureOptions o;
+  const std::vector<Blob> b = detect_beads(img, {0, 0, img.cols, img.rows}, o);
+  ASSERT_EQ(b.size(), 2u);
+  for (const cv::Point2d& t : truth) {
+    double best = 1e9;
+    for (const Blob& x : b) best = std::min(best, cv::norm(x.px - t));
+    EXPECT_LT(best, 0.2) << t;
+  }
+}
+
+// The corpus fixture: every detected blob within 2 px of a bead centre's true projection, in
+// the labelled central frames. Measured: direct 0.24 px RMS, bias (0.05, −0.03) — the
+// weighted centroid gave 0.46 px, (0.02, −0.24); mirror 0.70 px (0.74).
+TEST(BeadsDisc, CorpusFixtureCentresAgainstTheTrueProjections) {
+  Truth t;
+  ASSERT_TRUE(load_truth(kDir + "corpus.truth.json", &t).ok());
+  Labels labels;
+  ASSERT_TRUE(load_labels(kDir + "corpus.labels.yaml", &labels).ok());
+  std::map<int, bool> central;
+  for (const Segment& g : labels.segments) central[g.central_frame()] = true;
+  capture::RecordingReader reader;
+  ASSERT_TRUE(reader.open(kDir + "corpus.mkv").ok());
+  capture::Decoder dec;
+  capture::Frame f;
+  cv::Mat bgr;
+  MeasureOptions o;
+  double s2[2] = {0, 0};
+  cv::Point2d bias[2];
+  int n[2] = {0, 0}, index = -1;
+  while (reader.read(&f).ok()) {
+    if (!central.count(++index)) continue;
+    ASSERT_TRUE(dec.to_bgr(f, &bgr).ok());
+    const TruthFrame* tf = t.frame(index);
+    ASSERT_NE(tf, nullptr);
+    for (int v = 0; v < 2; ++v) {
+      const std::vector<Blob> blobs =
+          detect_beads(bgr, v ? t.rig.split.mirror : t.rig.split.direct, o);
+      for (int b = 0; b < kBeads; ++b) {
+        const auto& p = v ? tf->mirror_px[b] : tf->direct_px[b];
+        if (!p) continue;
+        const cv::Point2d q(p->x(), p->y());
+        double best = 2;
+        cv::Point2d e;
+        for (const Blob& x : blobs)
+          if (cv::norm(x.px - q) < best) best = cv::norm(x.px - q), e = x.px - q;
+        if (best >= 2) continue;
+        s2[v] += e.dot(e), bias[v] += e, ++n[v];
+      }
+    }
+  }
+  ASSERT_GT(n[0], 1000);
+  ASSERT_GT(n[1], 900);
+  EXPECT_LT(std::sqrt(s2[0] / n[0]), 0.28);
+  EXPECT_LT(std::hypot(bias[0].x / n[0], bias[0].y / n[0]), 0.1);
+  EXPECT_LT(std::sqrt(s2[1] / n[1]), 0.73);
+}
+
+// The calibration's rigid beads in the head frame, from their direct-view rays (the head
+// turns over the session): 0.15 mm RMS of truth, mean offset < 0.1 mm (the mean of their
+// direct/mirror triangulations was 0.33 mm RMS, 0.27 mm forward).
+TEST(BeadsDisc, CalibrationReferenceFromDirectRays) {
+  Truth names;
+  ASSERT_TRUE(load_truth(kDir + "calib.truth.json", &names).ok());
+  calib::TargetLayout layout;
+  ASSERT_TRUE(calib::TargetLayout::load(kDir + "target.yaml", &layout).ok());
+  HeadBeads ref;
+  std::string log;
+  ASSERT_TRUE(
+      head_beads_from_calibration(kDir + "calib.mkv", names.rig, layout, {}, &names, &ref, &log)
+          .ok());
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double s2 = 0;
+  int n = 0;
+  for (int b = 0; b < kBeads; ++b) {
+    if (!ref.rigid[b] || !ref.valid[b]) continue;
+    const Eigen::Vector3d e = ref.x[b] - names.frames[0].points.x[b];
+    mean += e, s2 += e.squaredNorm(), ++n;
+  }
+  ASSERT_GE(n, 8);
+  EXPECT_LT(std::sqrt(s2 / n), 0.22);
+  EXPECT_LT((mean / n).norm(), 0.12);
+  EXPECT_NE(log.find("located by their direct-view rays"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mother::model
