@@ -65,6 +65,26 @@ bool mirror_from_poses(const Eigen::Matrix4d& cft, const Eigen::Matrix4d& cfr, E
 
 using namespace detail;
 
+namespace {
+
+// Frames left with fewer tags than the minimum per view after dropping `what` go to *rejected.
+void drop_thin_frames(const CalibOptions& opt, const std::string& what,
+                      std::vector<WorkFrame>* frames, std::vector<Rejection>* rejected) {
+  std::vector<WorkFrame> kept;
+  for (WorkFrame& f : *frames) {
+    const int nd = int(f.ids[0].size()), nm = int(f.ids[1].size());
+    if (nd < opt.min_tags_direct || nm < opt.min_tags_mirror)
+      rejected->push_back({f.index, "too few tags left after dropping " + what + ": " +
+                                        std::to_string(nd) + " direct, " + std::to_string(nm) +
+                                        " mirror"});
+    else
+      kept.push_back(std::move(f));
+  }
+  *frames = std::move(kept);
+}
+
+}  // namespace
+
 Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout,
                  cv::Size image_size, const capture::SplitGeometry& split, const CalibOptions& opt,
                  CalibResult* result, const Rig* intrinsics, const Progress& progress) {
@@ -287,17 +307,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     if (res.tags_oblique)
       say(std::to_string(res.tags_oblique) + " tag sightings seen more obliquely than " +
           fmt(opt.max_incidence_deg, 0) + " deg left out");
-    std::vector<WorkFrame> kept;
-    for (WorkFrame& f : frames) {
-      const int nd = int(f.ids[0].size()), nm = int(f.ids[1].size());
-      if (nd < opt.min_tags_direct || nm < opt.min_tags_mirror)
-        res.rejected.push_back(
-            {f.index, "too few tags left after dropping oblique ones: " + std::to_string(nd) +
-                          " direct, " + std::to_string(nm) + " mirror"});
-      else
-        kept.push_back(std::move(f));
-    }
-    frames = std::move(kept);
+    drop_thin_frames(opt, "oblique ones", &frames, &res.rejected);
     if (frames.size() < 2)
       return Status::Error(Status::kBadInput,
                            "too few frames left after dropping tags seen more obliquely than " +
@@ -329,17 +339,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
       res.tags_rejected += dropped;
       changed = dropped > 0;
       if (dropped) say(std::to_string(dropped) + " tag sightings dropped as outliers");
-      std::vector<WorkFrame> thick;
-      for (WorkFrame& f : kept) {
-        const int nd = int(f.ids[0].size()), nm = int(f.ids[1].size());
-        if (nd < opt.min_tags_direct || nm < opt.min_tags_mirror)
-          res.rejected.push_back(
-              {f.index, "too few tags left after dropping outlier tags: " + std::to_string(nd) +
-                            " direct, " + std::to_string(nm) + " mirror"});
-        else
-          thick.push_back(std::move(f));
-      }
-      kept = std::move(thick);
+      drop_thin_frames(opt, "outlier tags", &kept, &res.rejected);
     }
     frames = std::move(kept);
     if (frames.size() < 2)

@@ -17,6 +17,43 @@ namespace {
 using capture::Status;
 Status bad(const std::string& m) { return Status::Error(Status::kBadInput, m); }
 
+// Levenberg–Marquardt on a forward-difference Jacobian over the first `free` entries of *p (the
+// rest held): up to 30 iterations, stops when no step lowers the cost or a step is < 1e-4.
+void levenberg_marquardt(const std::function<void(const Eigen::VectorXd&, Eigen::VectorXd*)>& f,
+                         int free, Eigen::VectorXd* p_io) {
+  Eigen::VectorXd& p = *p_io;
+  Eigen::VectorXd res, res1;
+  f(p, &res);
+  double cost = res.squaredNorm(), lambda = 1e-3;
+  for (int it = 0; it < 30; ++it) {
+    Eigen::MatrixXd J(res.size(), free);
+    for (int q = 0; q < free; ++q) {
+      Eigen::VectorXd pq = p;
+      pq(q) += 1e-4;
+      f(pq, &res1);
+      J.col(q) = (res1 - res) / 1e-4;
+    }
+    const Eigen::MatrixXd H = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * res;
+    bool better = false, converged = false;
+    for (int tries = 0; tries < 8 && !better; ++tries) {
+      Eigen::MatrixXd Hl = H;
+      for (int q = 0; q < free; ++q) Hl(q, q) *= 1 + lambda;
+      const Eigen::VectorXd step = Hl.ldlt().solve(-g);
+      Eigen::VectorXd pq = p;
+      pq.head(free) += step;
+      f(pq, &res1);
+      if (res1.squaredNorm() < cost) {
+        p = pq, res = res1, cost = res1.squaredNorm(), lambda *= 0.3, better = true;
+        converged = step.norm() < 1e-4;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!better || converged) break;
+  }
+}
+
 // A bead's image, fitted by least squares in a window of the chromaticity image `c` (ROI
 // pixels) around `c0`: c(x) ≈ a·φ(x) + b·(1 − φ(x)) + bx·u + by·v, with φ the disc of centre p
 // and radius r blurred by σ at its edge (φ = ½ erfc((|x − p| − r) / σ√2)) and u, v the window's
@@ -47,7 +84,7 @@ bool fit_disc(const cv::Mat& c, cv::Point2d c0, double r0, bool fit_radius, doub
   if (n < 12) return false;
   const Eigen::Map<const Eigen::VectorXd> b(val.data(), n);
   const double k = 1 / (sigma * std::sqrt(2.0));
-  auto residual = [&](const Eigen::Vector3d& p, Eigen::VectorXd* res) {
+  auto residual = [&](const Eigen::VectorXd& p, Eigen::VectorXd* res) {
     Eigen::MatrixXd A(n, 4);
     const double r = std::max(0.5, p(2));
     for (int i = 0; i < n; ++i) {
@@ -58,38 +95,9 @@ bool fit_disc(const cv::Mat& c, cv::Point2d c0, double r0, bool fit_radius, doub
     const Eigen::Vector4d amp = (A.transpose() * A).ldlt().solve(A.transpose() * b);
     *res = A * amp - b;
   };
-  Eigen::Vector3d p(c0.x, c0.y, r0);
-  const int np = fit_radius ? 3 : 2;
-  Eigen::VectorXd res, res1;
-  residual(p, &res);
-  double cost = res.squaredNorm(), lambda = 1e-3;
-  for (int it = 0; it < 30; ++it) {
-    Eigen::MatrixXd J(n, np);
-    for (int q = 0; q < np; ++q) {
-      Eigen::Vector3d pq = p;
-      pq(q) += 1e-4;
-      residual(pq, &res1);
-      J.col(q) = (res1 - res) / 1e-4;
-    }
-    const Eigen::MatrixXd H = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * res;
-    bool better = false, converged = false;
-    for (int tries = 0; tries < 8 && !better; ++tries) {
-      Eigen::MatrixXd Hl = H;
-      for (int q = 0; q < np; ++q) Hl(q, q) *= 1 + lambda;
-      const Eigen::VectorXd step = Hl.ldlt().solve(-g);
-      Eigen::Vector3d pq = p;
-      pq.head(np) += step;
-      residual(pq, &res1);
-      if (res1.squaredNorm() < cost) {
-        p = pq, res = res1, cost = res1.squaredNorm(), lambda *= 0.3, better = true;
-        converged = step.norm() < 1e-4;
-      } else {
-        lambda *= 10;
-      }
-    }
-    if (!better || converged) break;
-  }
+  Eigen::VectorXd p(3);
+  p << c0.x, c0.y, r0;
+  levenberg_marquardt(residual, fit_radius ? 3 : 2, &p);
   if (std::hypot(p(0) - c0.x, p(1) - c0.y) > max_shift || p(2) < 0.5 * r0 || p(2) > 2 * r0)
     return false;
   *centre = {p(0), p(1)};
@@ -149,36 +157,9 @@ bool fit_disc_group(const cv::Mat& c, std::vector<cv::Point2d>* centres, double 
     const Eigen::VectorXd amp = (A.transpose() * A).ldlt().solve(A.transpose() * b);
     *res = A * amp - b;
   };
-  Eigen::VectorXd p(2 * k), res, res1;
+  Eigen::VectorXd p(2 * k);
   for (int j = 0; j < k; ++j) p(2 * j) = c0[j].x, p(2 * j + 1) = c0[j].y;
-  residual(p, &res);
-  double cost = res.squaredNorm(), lambda = 1e-3;
-  for (int it = 0; it < 30; ++it) {
-    Eigen::MatrixXd J(n, 2 * k);
-    for (int q = 0; q < 2 * k; ++q) {
-      Eigen::VectorXd pq = p;
-      pq(q) += 1e-4;
-      residual(pq, &res1);
-      J.col(q) = (res1 - res) / 1e-4;
-    }
-    const Eigen::MatrixXd H = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * res;
-    bool better = false, converged = false;
-    for (int tries = 0; tries < 8 && !better; ++tries) {
-      Eigen::MatrixXd Hl = H;
-      for (int q = 0; q < 2 * k; ++q) Hl(q, q) *= 1 + lambda;
-      const Eigen::VectorXd step = Hl.ldlt().solve(-g);
-      const Eigen::VectorXd pq = p + step;
-      residual(pq, &res1);
-      if (res1.squaredNorm() < cost) {
-        p = pq, res = res1, cost = res1.squaredNorm(), lambda *= 0.3, better = true;
-        converged = step.norm() < 1e-4;
-      } else {
-        lambda *= 10;
-      }
-    }
-    if (!better || converged) break;
-  }
+  levenberg_marquardt(residual, 2 * k, &p);
   for (int j = 0; j < k; ++j)
     if (std::hypot(p(2 * j) - c0[j].x, p(2 * j + 1) - c0[j].y) > max_shift) return false;
   for (int j = 0; j < k; ++j) (*centres)[j] = {p(2 * j), p(2 * j + 1)};

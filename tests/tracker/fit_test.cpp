@@ -11,12 +11,7 @@ namespace {
 using namespace mother;
 using namespace mother::tracker;
 using tracker_test::inputs;
-
-const model::TruthFrame& truth_frame(int i) {
-  const model::TruthFrame* t = inputs().apa_truth.frame(i);
-  EXPECT_NE(t, nullptr);
-  return *t;
-}
+using tracker_test::truth_frame;
 
 // Start: neutral parameters, the true pose turned by 2° about the head's origin and moved 3 mm
 // (more than a frame's head motion).

@@ -15,12 +15,7 @@ namespace {
 using namespace mother;
 using namespace mother::tracker;
 using tracker_test::inputs;
-
-const model::TruthFrame& truth_frame(int i) {
-  const model::TruthFrame* t = inputs().apa_truth.frame(i);
-  EXPECT_NE(t, nullptr);
-  return *t;
-}
+using tracker_test::truth_frame;
 
 // Frames where the joint cost's rotation was off most (at rest, [a], [u]): from the true state,
 // the fit should stay near the true pose.

@@ -104,4 +104,10 @@ const std::vector<cv::Mat>& fixture_frames(const std::string& name) {
   return out;
 }
 
+const mother::model::TruthFrame& truth_frame(int i) {
+  const mother::model::TruthFrame* t = inputs().apa_truth.frame(i);
+  EXPECT_NE(t, nullptr) << "apa-ipi-upu truth has no frame " << i;
+  return t ? *t : *inputs().apa_truth.frame(0);
+}
+
 }  // namespace tracker_test

@@ -31,6 +31,8 @@ struct Inputs {
 
 std::string fixture(const std::string& name);  // MOTHER_SOURCE_DIR/fixtures/name
 const Inputs& inputs();                        // aborts the test run on failure
+// Truth frame i of the apa-ipi-upu fixture (a test failure, and frame 0, if there is none).
+const mother::model::TruthFrame& truth_frame(int i);
 // Decoded frames of a fixture recording (cached per file).
 const std::vector<cv::Mat>& fixture_frames(const std::string& name);
 
