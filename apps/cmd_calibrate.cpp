@@ -4,6 +4,9 @@
 // (and, with --truth, the figures against a simulator truth, ours beside the baseline) to stdout.
 // Two passes: the first calibration's lens lets the second re-measure every corner from edges
 // straightened in the undistorted image (--single-pass: one).
+// A grid session (`--intrinsics-only` on a recording of `mother target --grid`, held close and
+// tilted widely) calibrates the lens alone: pass its file to the rig calibration with
+// --intrinsics (e.g. a lens calibrated once, a rig re-calibrated whenever the mirror moves).
 // Bad input (no tags, one view empty, one pose only, unknown ids, unreadable files): exit 2.
 #include <iomanip>
 #include <iostream>
@@ -67,7 +70,7 @@ int run_calibrate(const CalibrateCmd& o) {
   if (!s.ok()) return fail(2, cmd, s.message);
   Rig fixed;
   if (!o.intrinsics.empty()) {
-    s = Rig::load(o.intrinsics, &fixed);
+    s = Rig::load(o.intrinsics, &fixed, /*allow_intrinsics_only=*/true);
     if (!s.ok()) return fail(2, cmd, s.message);
   }
   capture::SplitGeometry split_arg;
@@ -127,6 +130,7 @@ int run_calibrate(const CalibrateCmd& o) {
     // (corner_refine.hpp) and calibrates again. The baseline runs on pass 2's detections.
     CalibOptions first = copt;
     first.baseline = false;
+    first.precision = false;
     say("pass 1 of 2: corners from edges straight in the image");
     s = calibrate(frames, layout, size, split, first, &res, nullptr, say);
     if (!s.ok()) return fail(s.exit_code(), cmd, s.message);
@@ -176,8 +180,11 @@ int run_calibrate(const CalibrateCmd& o) {
       << "\n  dist " << std::setprecision(6) << g.dist[0] << " " << g.dist[1] << " " << g.dist[2]
       << " " << g.dist[3] << " " << g.dist[4] << "\n";
   out.precision(5);
-  out << "  mirror n (" << g.mirror_normal.x() << ", " << g.mirror_normal.y() << ", "
-      << g.mirror_normal.z() << "), d " << g.mirror_distance_mm << " mm\n";
+  if (g.intrinsics_only)
+    out << "  mirror: not calibrated (intrinsics only: pass this file as --intrinsics)\n";
+  else
+    out << "  mirror n (" << g.mirror_normal.x() << ", " << g.mirror_normal.y() << ", "
+        << g.mirror_normal.z() << "), d " << g.mirror_distance_mm << " mm\n";
   out.precision(3);
   out << "  coverage: direct " << 100 * res.coverage_direct << " %, mirror "
       << 100 * res.coverage_mirror << " %\n";
@@ -208,7 +215,11 @@ void setup(CLI::App& root, Runner* run) {
       ->required();
   cmd->add_option("--out", o->out, "Rig file to write (OpenCV YAML)")->required();
   cmd->add_option("--report", o->report, "Report JSON to write");
-  cmd->add_option("--intrinsics", o->intrinsics, "Rig file whose K and dist are kept fixed");
+  cmd->add_option("--intrinsics", o->intrinsics,
+                  "Rig file whose K and dist are kept fixed (e.g. from --intrinsics-only)");
+  cmd->add_flag("--intrinsics-only", o->calib.intrinsics_only,
+                "A grid session (mother target --grid): K and dist only, no mirror; the file it "
+                "writes serves as --intrinsics");
   cmd->add_option("--plot", o->plot, "PNG of per-frame errors and coverage");
   cmd->add_option("--truth", o->truth, "Simulator truth JSON: print the errors against it");
   cmd->add_option("--split", o->split, "Views as x,y,w,h:x,y,w,h (direct:mirror); default halves");
@@ -225,6 +236,9 @@ void setup(CLI::App& root, Runner* run) {
                 "One detection pass: edges taken as straight in the distorted image (no second "
                 "pass in undistorted coordinates), for comparison");
   cmd->add_option("--min-tags", o->calib.min_tags_direct, "Minimum tags in the direct view");
+  cmd->add_option("--min-tags-mirror", o->calib.min_tags_mirror,
+                  "Minimum tags in the mirror view (0 keeps frames seen only directly: a grid "
+                  "session for --intrinsics)");
   cmd->add_option("--full-weight-side", o->calib.full_weight_side_px,
                   "Tags whose shortest side is below this (px) weigh less, as side^2 (0 = off)");
   cmd->add_option("--max-incidence", o->calib.max_incidence_deg,

@@ -143,7 +143,8 @@ void from_pose(const Eigen::Matrix4d& T, double* p) {
 }  // namespace
 
 BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size image_size,
-                            const capture::SplitGeometry& split, const Rig& start) {
+                            const capture::SplitGeometry& split, const Rig& start,
+                            bool fix_intrinsics) {
   BaselineResult b;
   b.mirror_roi = split.mirror;
   const double c2 = split.mirror.x + split.mirror.w - 1;
@@ -193,9 +194,38 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size i
     K2.at<double>(0, 2) = c2 - start.K(0, 2);
     K2.at<double>(1, 2) = start.K(1, 2) - split.mirror.y;
     D2.at<double>(3) = -D2.at<double>(3);
-    const int flags = cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K3;
+    // Known intrinsics: every intrinsic fixed, calibrateCamera then only fits the poses.
+    const int flags =
+        cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K3 |
+        (fix_intrinsics ? cv::CALIB_FIX_FOCAL_LENGTH | cv::CALIB_FIX_PRINCIPAL_POINT |
+                              cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_TANGENT_DIST
+                        : 0);
     std::vector<cv::Mat> rv1, tv1, rv2, tv2;
     cv::calibrateCamera(o1, i1, image_size, K1, D1, rv1, tv1, flags);
+    bool any_mirror = false;
+    for (const auto& v : o2) any_mirror = any_mirror || !v.empty();
+    if (!any_mirror) {
+      // An intrinsics-only session: the baseline is the plain single-camera calibration.
+      b.method = "cv::calibrateCamera on the direct view (no mirror sightings)";
+      b.frames = int(o1.size());
+      b.K1 = cv::Matx33d(K1);
+      for (int i = 0; i < 5; ++i) b.dist1[i] = D1.at<double>(i);
+      double e = 0;
+      size_t n = 0;
+      for (size_t f = 0; f < o1.size(); ++f) {
+        std::vector<cv::Point2f> q;
+        cv::projectPoints(o1[f], rv1[f], tv1[f], K1, D1, q);
+        for (size_t i = 0; i < q.size(); ++i) e += std::pow(cv::norm(q[i] - i1[f][i]), 2);
+        n += q.size();
+        b.frame_index.push_back(frames[f].index);
+        b.camera_from_target.push_back(pose_from_rvec_tvec(cv::Vec3d(rv1[f]), cv::Vec3d(tv1[f])));
+      }
+      b.rms_px = b.rms_direct_px = std::sqrt(e / (2.0 * std::max<size_t>(1, n)));
+      b.implied_normal = Eigen::Vector3d::Constant(std::nan(""));
+      b.implied_distance_mm = std::nan("");
+      b.ok = true;
+      return b;
+    }
     // imageSize only seeds and sanity-checks the principal point: the flipped camera's sits near
     // the split line, at the edge of its own view, so give it the whole frame.
     cv::calibrateCamera(o2, i2, image_size, K2, D2, rv2, tv2, flags);
@@ -203,8 +233,8 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size i
       b.method = "cv::stereoCalibrate on the tags seen in both views";
       b.frames = int(os.size());
       cv::Mat R, T, E, F, per_view;
-      b.rms_px =
-          cv::stereoCalibrate(os, s1, s2, K1, D1, K2, D2, image_size, R, T, E, F, per_view, flags);
+      b.rms_px = cv::stereoCalibrate(os, s1, s2, K1, D1, K2, D2, image_size, R, T, E, F, per_view,
+                                     fix_intrinsics ? cv::CALIB_FIX_INTRINSIC : flags);
       double e1 = 0, e2 = 0, n = 0;
       for (int i = 0; i < per_view.rows; ++i) {
         const double m = double(os[i].size());
@@ -259,8 +289,12 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size i
                                        new SecondCameraCost(i2[f][i], o2[f][i])),
                                    nullptr, in2, d2, extr, poses[f].data());
       }
-      problem.SetManifold(d1, new ceres::SubsetManifold(5, {4}));
-      problem.SetManifold(d2, new ceres::SubsetManifold(5, {4}));
+      if (fix_intrinsics) {
+        for (double* blk : {in1, d1, in2, d2}) problem.SetParameterBlockConstant(blk);
+      } else {
+        problem.SetManifold(d1, new ceres::SubsetManifold(5, {4}));
+        problem.SetManifold(d2, new ceres::SubsetManifold(5, {4}));
+      }
       ceres::Solver::Options so;
       so.linear_solver_type = ceres::DENSE_SCHUR;
       so.max_num_iterations = 200;

@@ -26,7 +26,7 @@ bool CalibOptions::check(std::string* why) const {
     return false;
   };
   if (min_tags_direct < 1 || min_tags_direct > 100) return bad("min_tags_direct must be in 1..100");
-  if (min_tags_mirror < 1 || min_tags_mirror > 100) return bad("min_tags_mirror must be in 1..100");
+  if (min_tags_mirror < 0 || min_tags_mirror > 100) return bad("min_tags_mirror must be in 0..100");
   if (!(blur_ratio >= 0 && blur_ratio < 1)) return bad("blur_ratio must be in [0, 1)");
   if (!(huber_px > 0)) return bad("huber_px must be > 0");
   if (!(max_frame_rms_px > 0)) return bad("max_frame_rms_px must be > 0");
@@ -86,13 +86,19 @@ void drop_thin_frames(const CalibOptions& opt, const std::string& what,
 }  // namespace
 
 Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout,
-                 cv::Size image_size, const capture::SplitGeometry& split, const CalibOptions& opt,
-                 CalibResult* result, const Rig* intrinsics, const Progress& progress) {
+                 cv::Size image_size, const capture::SplitGeometry& split,
+                 const CalibOptions& options, CalibResult* result, const Rig* intrinsics,
+                 const Progress& progress) {
   auto say = [&](const std::string& m) {
     if (progress) progress(m);
   };
   std::string why;
-  if (!opt.check(&why)) return Status::Error(EINVAL, "calibration options: " + why);
+  if (!options.check(&why)) return Status::Error(EINVAL, "calibration options: " + why);
+  if (options.intrinsics_only && intrinsics)
+    return Status::Error(EINVAL, "calibration options: intrinsics_only with fixed intrinsics");
+  CalibOptions opt = options;
+  const bool only_k = opt.intrinsics_only;  // grid session: the direct view, no mirror
+  if (only_k) opt.min_tags_mirror = 0;
   if (!split.check(image_size.width, image_size.height, &why))
     return Status::Error(Status::kBadInput, why);
   CalibResult res;
@@ -137,15 +143,36 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     any_direct += has[0];
     any_mirror += has[1];
     f.sharpness = median(sharp);
-    const int nd = int(f.ids[0].size()), nm = int(f.ids[1].size());
-    if (nd < opt.min_tags_direct || nm < opt.min_tags_mirror) {
-      res.rejected.push_back({f.index, "too few tags: " + std::to_string(nd) + " direct (need " +
-                                           std::to_string(opt.min_tags_direct) + "), " +
-                                           std::to_string(nm) + " mirror (need " +
-                                           std::to_string(opt.min_tags_mirror) + ")"});
-      continue;
+    // Intrinsics only: the mirror view's tags are the reflected target seen by the real camera
+    // (its own proper pose; corners mirrored by S = diag(1, −1, 1) in the target frame), so they
+    // constrain K and dist over the mirror half of the frame without any mirror unknowns.
+    std::vector<WorkFrame> cand;
+    if (only_k) {
+      WorkFrame fm;
+      fm.index = f.index;
+      fm.reflected = true;
+      fm.sharpness = f.sharpness;
+      for (const cv::Point3d& X : f.obj[1]) fm.obj[0].emplace_back(X.x, -X.y, X.z);
+      fm.px[0] = std::move(f.px[1]);
+      fm.ids[0] = std::move(f.ids[1]);
+      f.obj[1].clear(), f.px[1].clear(), f.ids[1].clear();
+      cand.push_back(std::move(f));
+      if (!fm.ids[0].empty()) cand.push_back(std::move(fm));
+    } else {
+      cand.push_back(std::move(f));
     }
-    frames.push_back(std::move(f));
+    for (WorkFrame& c : cand) {
+      const int nd = int(c.ids[0].size()), nm = int(c.ids[1].size());
+      if (nd < opt.min_tags_direct || nm < opt.min_tags_mirror) {
+        res.rejected.push_back(
+            {c.index, std::string(c.reflected ? "mirror view (as a reflected target): " : "") +
+                          "too few tags: " + std::to_string(nd) + " direct (need " +
+                          std::to_string(opt.min_tags_direct) + "), " + std::to_string(nm) +
+                          " mirror (need " + std::to_string(opt.min_tags_mirror) + ")"});
+        continue;
+      }
+      frames.push_back(std::move(c));
+    }
   }
   const std::string n_in = std::to_string(input.size());
   if (input.empty()) return Status::Error(Status::kBadInput, "no frames to calibrate from");
@@ -158,7 +185,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     res.warnings.push_back("tag ids not in the layout " + layout.source + " ignored: " + ids);
     say("warning: " + res.warnings.back());
   }
-  if (any_mirror == 0)
+  if (any_mirror == 0 && !only_k)
     return Status::Error(
         Status::kBadInput,
         "tags were found only in the direct view, never in the mirror view "
@@ -199,7 +226,8 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     }
     frames = std::move(kept);
   }
-  say(std::to_string(frames.size()) + " of " + n_in + " frames have enough tags in both views");
+  say(std::to_string(frames.size()) + " of " + n_in + " frames have enough tags in " +
+      (only_k ? "the direct view" : "both views"));
 
   // 3. Intrinsics start.
   Params p{};
@@ -249,7 +277,8 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
   double spread = 0;
   {
     std::vector<Eigen::Matrix3d> Rs;
-    for (const WorkFrame& f : frames) Rs.push_back(params_to_pose(f.pose).topLeftCorner<3, 3>());
+    for (const WorkFrame& f : frames)
+      if (!f.reflected) Rs.push_back(params_to_pose(f.pose).topLeftCorner<3, 3>());
     for (size_t i = 0; i < Rs.size(); ++i)
       for (size_t j = i + 1; j < Rs.size(); ++j)
         spread = std::max(spread, Eigen::AngleAxisd(Rs[i].transpose() * Rs[j]).angle());
@@ -266,7 +295,10 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
             "--intrinsics");
 
   // 6. Mirror start: direct pose vs the pose of the reflected target.
-  {
+  if (only_k) {
+    p.n[0] = 1, p.n[1] = p.n[2] = 0;  // not in the problem: no mirror sightings
+    p.d = 1;
+  } else {
     std::vector<double> ds, nx, ny, nz;
     for (const WorkFrame& f : frames) {
       std::vector<cv::Point3d> flipped;
@@ -297,6 +329,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     r.split = split;
     r.mirror_normal = Eigen::Vector3d(q.n[0], q.n[1], q.n[2]).normalized();
     r.mirror_distance_mm = q.d;
+    r.intrinsics_only = only_k;
     return r;
   };
   res.start = to_rig(p);
@@ -353,9 +386,28 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
 
   // 9. Results.
   res.rig = to_rig(p);
+  if (opt.precision && estimate_uncertainty(opt, fixed, p, frames, &res.uncertainty)) {
+    const Uncertainty& u = res.uncertainty;
+    say("precision (1 sigma): " +
+        (fixed ? std::string()
+               : "focal " + fmt(u.intr_std[0], 2) + " px, principal point " +
+                     fmt(u.principal_point_px(), 2) + " px, ") +
+        (only_k ? std::string("no mirror (intrinsics only)")
+                : "mirror normal " + fmt(u.mirror_normal_std_deg, 4) + " deg, distance " +
+                      fmt(u.mirror_distance_std_mm, 3) + " mm"));
+  }
   double sum[2] = {0, 0};
   int n[2] = {0, 0};
+  std::set<int> used;
   for (const WorkFrame& f : frames) {
+    used.insert(f.index);
+    for (int v = 0; v < 2; ++v) {
+      const int view = f.reflected ? 1 : v;  // a reflected target's corners are mirror pixels
+      res.corners_px[view].insert(res.corners_px[view].end(), f.px[v].begin(), f.px[v].end());
+      sum[view] += f.rms[v] * f.rms[v] * f.obj[v].size();
+      n[view] += int(f.obj[v].size());
+    }
+    if (f.reflected) continue;  // its pose is the reflected target's: not a head pose
     FrameResult fr;
     fr.index = f.index;
     fr.camera_from_target = params_to_pose(f.pose);
@@ -366,25 +418,22 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     fr.tags_direct = int(f.ids[0].size());
     fr.tags_mirror = int(f.ids[1].size());
     res.frames.push_back(fr);
-    for (int v = 0; v < 2; ++v) {
-      res.corners_px[v].insert(res.corners_px[v].end(), f.px[v].begin(), f.px[v].end());
-      sum[v] += f.rms[v] * f.rms[v] * f.obj[v].size();
-      n[v] += int(f.obj[v].size());
-    }
   }
   res.corners_direct = n[0];
   res.corners_mirror = n[1];
   res.rig.rms_direct_px = n[0] ? std::sqrt(sum[0] / n[0]) : 0;
   res.rig.rms_mirror_px = n[1] ? std::sqrt(sum[1] / n[1]) : 0;
   res.rig.rms_all_px = std::sqrt((sum[0] + sum[1]) / std::max(1, n[0] + n[1]));
-  res.rig.frames_used = int(frames.size());
+  res.rig.frames_used = int(used.size());
   std::time_t now = std::time(nullptr);
   char date[32];
   std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   res.rig.date = date;
   res.coverage_direct = coverage(frames, 0, split.direct);
-  res.coverage_mirror = coverage(frames, 1, split.mirror);
-  if (!fixed && (res.coverage_direct < kLowCoverage[0] || res.coverage_mirror < kLowCoverage[1])) {
+  res.coverage_mirror = coverage(frames, only_k ? 0 : 1, split.mirror);
+  // (A grid session's mirror sightings are a bonus: only its direct coverage is judged.)
+  if (!fixed && (res.coverage_direct < kLowCoverage[0] ||
+                 (!only_k && res.coverage_mirror < kLowCoverage[1]))) {
     res.warnings.push_back(
         "the tags' corners cover only " + fmt(100 * res.coverage_direct, 0) +
         " % of the direct "
@@ -412,7 +461,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
       }
       bf.push_back(std::move(b));
     }
-    res.baseline = run_baseline(bf, image_size, split, res.start);
+    res.baseline = run_baseline(bf, image_size, split, res.start, fixed);
     say(res.baseline.ok ? "baseline (stereoCalibrate): RMS " + fmt(res.baseline.rms_px) +
                               " px on " + std::to_string(res.baseline.frames) + " frames"
                         : "baseline failed: " + res.baseline.why);

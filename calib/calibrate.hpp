@@ -29,6 +29,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <functional>
 #include <opencv2/core.hpp>
 #include <string>
@@ -51,7 +52,9 @@ struct FrameTags {
 
 struct CalibOptions {
   int min_tags_direct = 2;        // frames with fewer known tags in the direct view are rejected
-  int min_tags_mirror = 1;        // ... and in the mirror view
+  int min_tags_mirror = 1;        // ... and in the mirror view; 0 keeps frames seen only
+                                  // directly (their poses still constrain K and dist: a grid
+                                  // session held in front of the face, for --intrinsics)
   double blur_ratio = 0.3;        // reject frames whose tag sharpness < ratio × median (0 = off)
   double huber_px = 1.0;          // robust loss scale, px: corners beyond it count linearly
   double max_frame_rms_px = 1.0;  // reject frames with RMS above max(this, outlier_factor×median)
@@ -87,8 +90,30 @@ struct CalibOptions {
   int max_iterations = 200;            // Ceres iterations per solve
   int threads = 2;                     // Ceres threads
   bool baseline = true;                // also run cv::stereoCalibrate as the baseline
+  bool precision = true;               // estimate the 1σ precision (CalibResult::uncertainty)
+  bool intrinsics_only = false;        // a grid session (mother target --grid): K and dist only, no
+                                       // mirror unknowns (mirror-view tags count as the reflected
+                                       // target seen directly); the rig file it writes serves as
+                                 // --intrinsics. Measured on rendered grid sessions: principal
+                                 // point 0.21 px (1 sigma), no better than the bite-plane
+                                 // session's 0.25 — its x trades against a yaw of the rig
 
   bool check(std::string* why) const;
+};
+
+// 1σ precision of the calibration (calibrate() fills it after the last solve): the scatter the
+// same session would show with fresh corner noise, from the Gauss–Newton covariance scaled by the
+// fit's own residual σ. Biases are not in it. The principal point is usually the weakest figure
+// (it trades against a rotation of the whole rig): a large principal_point_px() is a cue to record
+// a wider session or to pass --intrinsics from a grid session.
+struct Uncertainty {
+  bool ok = false;
+  double sigma_px = 0;                // residual σ per coordinate (weighted), px
+  double intr_std[4] = {0, 0, 0, 0};  // fx fy cx cy, px (0 when intrinsics are fixed)
+  double dist_std[5] = {0, 0, 0, 0, 0};
+  double mirror_normal_std_deg = 0;
+  double mirror_distance_std_mm = 0;
+  double principal_point_px() const { return std::hypot(intr_std[2], intr_std[3]); }
 };
 
 struct FrameResult {
@@ -140,6 +165,7 @@ struct CalibResult {
   int tags_at_border = 0;                           // tag sightings dropped near a view edge
   int tags_rejected = 0;                            // tag sightings dropped as outliers
   int tags_oblique = 0;                             // ... seen beyond max_incidence_deg
+  Uncertainty uncertainty;                          // precision of rig (see Uncertainty)
   BaselineResult baseline;
   Rig start;  // the closed-form start (before refinement)
 };

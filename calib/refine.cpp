@@ -94,40 +94,50 @@ void frame_rms(const Params& p, WorkFrame* f) {
   f->rms_all = n ? std::sqrt((sum[0] + sum[1]) / (2.0 * n)) : 0;
 }
 
+namespace {
+
+// The joint problem's residual blocks and manifolds (shared by solve and estimate_uncertainty).
+// `loss` may be null (plain least squares); the Problem owns it.
+void build_problem(const CalibOptions& opt, bool fix_intrinsics, ceres::LossFunction* loss,
+                   Params* p, std::vector<WorkFrame>* frames, ceres::Problem* problem) {
+  const bool square = opt.square_pixels && !fix_intrinsics;
+  for (WorkFrame& f : *frames) {
+    for (size_t i = 0; i < f.obj[0].size(); ++i)
+      problem->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DirectCost, 2, 4, 5, 6>(new DirectCost(
+              f.px[0][i], f.obj[0][i], square, tag_weight(opt, &f.px[0][i / 4 * 4]))),
+          loss, p->intr, p->dist, f.pose);
+    for (size_t i = 0; i < f.obj[1].size(); ++i)
+      problem->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<MirrorCost, 2, 4, 5, 3, 1, 6>(new MirrorCost(
+              f.px[1][i], f.obj[1][i], square, tag_weight(opt, &f.px[1][i / 4 * 4]))),
+          loss, p->intr, p->dist, p->n, &p->d, f.pose);
+  }
+  if (problem->HasParameterBlock(p->n)) problem->SetManifold(p->n, new ceres::SphereManifold<3>());
+  if (fix_intrinsics) {
+    problem->SetParameterBlockConstant(p->intr);
+    problem->SetParameterBlockConstant(p->dist);
+  } else {
+    std::vector<int> fixed;
+    if (!opt.estimate_tangential) fixed.insert(fixed.end(), {2, 3});
+    if (!opt.estimate_k3) fixed.push_back(4);
+    if (!fixed.empty()) problem->SetManifold(p->dist, new ceres::SubsetManifold(5, fixed));
+    std::vector<int> fixed_k;
+    if (opt.square_pixels) fixed_k.push_back(1);
+    if (opt.fix_principal_point) fixed_k.insert(fixed_k.end(), {2, 3});
+    if (!fixed_k.empty()) problem->SetManifold(p->intr, new ceres::SubsetManifold(4, fixed_k));
+  }
+}
+
+}  // namespace
+
 void solve(const CalibOptions& opt, bool fix_intrinsics, Params* p, std::vector<WorkFrame>* frames,
            std::string* summary) {
   const bool square = opt.square_pixels && !fix_intrinsics;
   if (square) p->intr[1] = p->intr[0];
   ceres::Problem problem;
-  ceres::LossFunction* loss = new ceres::HuberLoss(opt.huber_px);
-  ceres::Problem::Options po;
-  for (WorkFrame& f : *frames) {
-    for (size_t i = 0; i < f.obj[0].size(); ++i)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<DirectCost, 2, 4, 5, 6>(new DirectCost(
-              f.px[0][i], f.obj[0][i], square, tag_weight(opt, &f.px[0][i / 4 * 4]))),
-          loss, p->intr, p->dist, f.pose);
-    for (size_t i = 0; i < f.obj[1].size(); ++i)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<MirrorCost, 2, 4, 5, 3, 1, 6>(new MirrorCost(
-              f.px[1][i], f.obj[1][i], square, tag_weight(opt, &f.px[1][i / 4 * 4]))),
-          loss, p->intr, p->dist, p->n, &p->d, f.pose);
-  }
   // One loss shared by all blocks: the Problem owns it and deletes it once.
-  problem.SetManifold(p->n, new ceres::SphereManifold<3>());
-  if (fix_intrinsics) {
-    problem.SetParameterBlockConstant(p->intr);
-    problem.SetParameterBlockConstant(p->dist);
-  } else {
-    std::vector<int> fixed;
-    if (!opt.estimate_tangential) fixed.insert(fixed.end(), {2, 3});
-    if (!opt.estimate_k3) fixed.push_back(4);
-    if (!fixed.empty()) problem.SetManifold(p->dist, new ceres::SubsetManifold(5, fixed));
-    std::vector<int> fixed_k;
-    if (opt.square_pixels) fixed_k.push_back(1);
-    if (opt.fix_principal_point) fixed_k.insert(fixed_k.end(), {2, 3});
-    if (!fixed_k.empty()) problem.SetManifold(p->intr, new ceres::SubsetManifold(4, fixed_k));
-  }
+  build_problem(opt, fix_intrinsics, new ceres::HuberLoss(opt.huber_px), p, frames, &problem);
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
   so.max_num_iterations = opt.max_iterations;
@@ -141,6 +151,55 @@ void solve(const CalibOptions& opt, bool fix_intrinsics, Params* p, std::vector<
   if (summary) *summary = s.BriefReport();
   if (square) p->intr[1] = p->intr[0];
   for (WorkFrame& f : *frames) frame_rms(*p, &f);
+}
+
+bool estimate_uncertainty(const CalibOptions& opt, bool fix_intrinsics, Params p,
+                          std::vector<WorkFrame> frames, Uncertainty* u) {
+  *u = Uncertainty{};
+  ceres::Problem problem;
+  build_problem(opt, fix_intrinsics, nullptr, &p, &frames, &problem);
+  // σ̂² from the weighted residuals at the solution, over the degrees of freedom left.
+  double cost = 0;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  const int m = problem.NumResiduals();
+  int k = 0;  // free unknowns: tangent sizes (the unit normal has 2) of non-constant blocks
+  std::vector<double*> all;
+  problem.GetParameterBlocks(&all);
+  for (double* b : all)
+    if (!problem.IsParameterBlockConstant(b)) k += problem.ParameterBlockTangentSize(b);
+  if (m <= k) return false;
+  const bool mirror = problem.HasParameterBlock(p.n);
+  u->sigma_px = std::sqrt(2 * cost / (m - k));
+  ceres::Covariance::Options co;
+  // Sparse QR: the Jacobian is block-sparse (6 pose unknowns per frame); a dense SVD of it costs
+  // seconds at 100 frames and minutes at 500. Rank deficiency (none with the manifolds above)
+  // makes Compute() fail: then no precision is reported.
+  co.algorithm_type = ceres::SPARSE_QR;
+  co.num_threads = opt.threads;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> blocks;
+  if (mirror) blocks.insert(blocks.end(), {{p.n, p.n}, {&p.d, &p.d}});
+  if (!fix_intrinsics) blocks.insert(blocks.end(), {{p.intr, p.intr}, {p.dist, p.dist}});
+  if (blocks.empty() || !cov.Compute(blocks, &problem)) return false;
+  const double s2 = u->sigma_px * u->sigma_px;
+  double cn[9], cd, ci[16], cdist[25];
+  if (mirror) {
+    cov.GetCovarianceBlock(p.n, p.n, cn);
+    cov.GetCovarianceBlock(&p.d, &p.d, &cd);
+    // n is a unit vector: its 3×3 covariance has rank 2; its trace is the angle variance (rad²).
+    u->mirror_normal_std_deg = std::sqrt(s2 * (cn[0] + cn[4] + cn[8])) * 180 / M_PI;
+    u->mirror_distance_std_mm = std::sqrt(s2 * cd);
+  } else {
+    u->mirror_normal_std_deg = u->mirror_distance_std_mm = std::nan("");
+  }
+  if (!fix_intrinsics) {
+    cov.GetCovarianceBlock(p.intr, p.intr, ci);
+    cov.GetCovarianceBlock(p.dist, p.dist, cdist);
+    for (int i = 0; i < 4; ++i) u->intr_std[i] = std::sqrt(s2 * ci[5 * i]);
+    for (int i = 0; i < 5; ++i) u->dist_std[i] = std::sqrt(s2 * cdist[6 * i]);
+  }
+  u->ok = true;
+  return true;
 }
 
 // Drops single tags (4 corners) whose reprojection RMS is far above the typical tag's: a
@@ -187,12 +246,14 @@ int drop_oblique_tags(const Params& p, const TargetLayout& layout, double max_de
     const Eigen::Matrix4d T = params_to_pose(f.pose);
     for (int v = 0; v < 2; ++v)
       for (int t = int(f.ids[v].size()) - 1; t >= 0; --t) {
-        const TagGeometry* g = layout.find(f.ids[v][t]);
-        if (!g) continue;
-        Eigen::Vector3d c = Eigen::Vector3d::Zero();
-        for (const Eigen::Vector3d& x : g->corners_in_target) c += x / 4;
+        if (!layout.find(f.ids[v][t])) continue;
+        // Centre and normal from the frame's own corners: a reflected target's are mirrored.
+        const cv::Point3d* q = &f.obj[v][4 * t];
+        auto e = [](const cv::Point3d& a) { return Eigen::Vector3d(a.x, a.y, a.z); };
+        const Eigen::Vector3d c = (e(q[0]) + e(q[1]) + e(q[2]) + e(q[3])) / 4;
+        const Eigen::Vector3d nt = (e(q[1]) - e(q[0])).cross(e(q[3]) - e(q[0])).normalized();
         Eigen::Vector3d c_cam = T.topLeftCorner<3, 3>() * c + T.topRightCorner<3, 1>();
-        Eigen::Vector3d n_cam = T.topLeftCorner<3, 3>() * g->normal();
+        Eigen::Vector3d n_cam = T.topLeftCorner<3, 3>() * nt;
         if (v == 1) {  // through the mirror: reflect the centre and the normal
           const Eigen::Vector3d m = Eigen::Vector3d(p.n[0], p.n[1], p.n[2]).normalized();
           c_cam -= 2 * (m.dot(c_cam) - p.d) * m;

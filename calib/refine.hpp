@@ -27,6 +27,8 @@ struct WorkFrame {
   std::vector<cv::Point2d> px[2];   // full-frame pixels
   std::vector<int> ids[2];          // tag id per tag (not per corner)
   double sharpness = 0;
+  bool reflected = false;  // intrinsics only: a frame's mirror-view tags as the reflected target
+                           // (obj mirrored by diag(1, −1, 1)) seen directly, in slot 0
   double pose[6] = {0, 0, 0, 0, 0, 0};  // angle-axis, t (camera_from_target)
   double rms[2] = {0, 0}, rms_all = 0;
 };
@@ -49,6 +51,11 @@ void frame_rms(const Params& p, WorkFrame* f);
 // One robust joint solve over all frames (intrinsics constant when fix_intrinsics).
 void solve(const CalibOptions& opt, bool fix_intrinsics, Params* p, std::vector<WorkFrame>* frames,
            std::string* summary);
+// Standard deviations of the solution (1σ), from the Jacobian at the solution (Gauss–Newton
+// covariance, Ceres) scaled by the residuals' own σ̂: what the same session with fresh noise would
+// scatter by. It ignores biases (a corner detector's pose-dependent error) and the Huber loss.
+bool estimate_uncertainty(const CalibOptions& opt, bool fix_intrinsics, Params p,
+                          std::vector<WorkFrame> frames, Uncertainty* u);
 // Drops single tags (4 corners) whose reprojection RMS is far above the typical tag's. Returns
 // how many.
 int drop_outlier_tags(const Params& p, const CalibOptions& opt, std::vector<WorkFrame>* frames);

@@ -75,8 +75,23 @@ std::string report_json(const CalibResult& r, const ReportInputs& in, const Trut
   j["rms_px"] = {{"direct", g.rms_direct_px}, {"mirror", g.rms_mirror_px}, {"all", g.rms_all_px}};
   j["K"] = mat(g.K);
   j["dist"] = vec(g.dist);
-  j["mirror"] = {{"normal", {g.mirror_normal.x(), g.mirror_normal.y(), g.mirror_normal.z()}},
-                 {"distance_mm", g.mirror_distance_mm}};
+  if (g.intrinsics_only) {
+    j["intrinsics_only"] = true;
+    j["mirror"] = nullptr;  // not calibrated: a grid session for --intrinsics
+  } else {
+    j["mirror"] = {{"normal", {g.mirror_normal.x(), g.mirror_normal.y(), g.mirror_normal.z()}},
+                   {"distance_mm", g.mirror_distance_mm}};
+  }
+  if (r.uncertainty.ok) {
+    const Uncertainty& u = r.uncertainty;
+    j["precision_1sigma"] = {
+        {"sigma_px", u.sigma_px},
+        {"K_std", {u.intr_std[0], u.intr_std[1], u.intr_std[2], u.intr_std[3]}},
+        {"dist_std", std::vector<double>(u.dist_std, u.dist_std + 5)},
+        {"principal_point_px", u.principal_point_px()},
+        {"mirror_normal_deg", u.mirror_normal_std_deg},
+        {"mirror_distance_mm", u.mirror_distance_std_mm}};
+  }
   j["frames_used"] = g.frames_used;
   j["corners"] = {{"direct", r.corners_direct}, {"mirror", r.corners_mirror}};
   json rej = json::array();
@@ -226,12 +241,19 @@ Status write_plot(const std::string& path, const CalibResult& r) {
   const Rig& g = r.rig;
   lines.push_back("fx " + num(g.K(0, 0), 2) + "  fy " + num(g.K(1, 1), 2));
   lines.push_back("cx " + num(g.K(0, 2), 2) + "  cy " + num(g.K(1, 2), 2));
+  if (r.uncertainty.ok && r.uncertainty.intr_std[0] > 0)
+    lines.push_back("1 sigma: f " + num(r.uncertainty.intr_std[0], 2) + " px, centre " +
+                    num(r.uncertainty.principal_point_px(), 2) + " px");
   lines.push_back("k1 " + num(g.dist[0], 4) + " k2 " + num(g.dist[1], 4) + " k3 " +
                   num(g.dist[4], 4));
   lines.push_back("p1 " + num(g.dist[2], 5) + " p2 " + num(g.dist[3], 5));
-  lines.push_back("mirror n (" + num(g.mirror_normal.x(), 4) + ", " + num(g.mirror_normal.y(), 4) +
-                  ", " + num(g.mirror_normal.z(), 4) + ")");
-  lines.push_back("mirror d " + num(g.mirror_distance_mm, 2) + " mm");
+  if (g.intrinsics_only) {
+    lines.push_back("mirror: not calibrated (intrinsics only)");
+  } else {
+    lines.push_back("mirror n (" + num(g.mirror_normal.x(), 4) + ", " +
+                    num(g.mirror_normal.y(), 4) + ", " + num(g.mirror_normal.z(), 4) + ")");
+    lines.push_back("mirror d " + num(g.mirror_distance_mm, 2) + " mm");
+  }
   for (size_t i = 0; i < r.rejected.size() && i < 6; ++i)
     lines.push_back("rejected " + std::to_string(r.rejected[i].index) + ": " +
                     r.rejected[i].why.substr(0, 42));
@@ -272,6 +294,7 @@ Status compare_with_truth(const std::string& truth_path, const CalibResult& r,
       F->principal_px = std::hypot(K(0, 2) - cx, K(1, 2) - cy);
     };
     intrinsics(ours, r.rig.K, r.rig.mirror_normal, r.rig.mirror_distance_mm);
+    if (r.rig.intrinsics_only) ours->normal_deg = ours->distance_mm = std::nan("");
     ours->rms_px = r.rig.rms_all_px;
     if (r.baseline.ok) {
       intrinsics(base, r.baseline.K1, r.baseline.implied_normal, r.baseline.implied_distance_mm);
@@ -286,7 +309,7 @@ Status compare_with_truth(const std::string& truth_path, const CalibResult& r,
       const json& pin = fr.at("points_in_head");
       const json& pd = fr.at("points_px").at("direct");
       const json& pm = fr.at("points_px").at("mirror");
-      for (size_t i = 0; i < pin.size(); ++i) {
+      for (size_t i = 0; i < pin.size() && !r.rig.intrinsics_only; ++i) {
         if (pd.at(i).is_null() || pm.at(i).is_null()) continue;
         Eigen::Vector4d xh(pin[i][0].get<double>(), pin[i][1].get<double>(),
                            pin[i][2].get<double>(), 1);
@@ -301,9 +324,9 @@ Status compare_with_truth(const std::string& truth_path, const CalibResult& r,
       }
     }
     ours->points = n_ours;
-    ours->points_rms_mm = n_ours ? std::sqrt(s_ours / n_ours) : 0;
+    ours->points_rms_mm = n_ours ? std::sqrt(s_ours / n_ours) : std::nan("");
     base->points = n_base;
-    base->points_rms_mm = n_base ? std::sqrt(s_base / n_base) : 0;
+    base->points_rms_mm = n_base ? std::sqrt(s_base / n_base) : std::nan("");
     // Head poses of the used frames.
     auto poses = [&](TruthFigures* F, const std::vector<int>& idx,
                      const std::vector<Eigen::Matrix4d>& cft) {

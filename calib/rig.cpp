@@ -120,8 +120,9 @@ bool Rig::check(std::string* why) const {
   };
   if (image_size.width < 16 || image_size.height < 16) return bad("rig: image size too small");
   if (!(K(0, 0) > 0 && K(1, 1) > 0)) return bad("rig: focal lengths must be positive");
-  if (!(std::abs(mirror_normal.norm() - 1) < 1e-6)) return bad("rig: mirror normal is not unit");
-  if (!(mirror_distance_mm > 0)) return bad("rig: mirror distance must be > 0");
+  if (!intrinsics_only && !(std::abs(mirror_normal.norm() - 1) < 1e-6))
+    return bad("rig: mirror normal is not unit");
+  if (!intrinsics_only && !(mirror_distance_mm > 0)) return bad("rig: mirror distance must be > 0");
   std::string w;
   if (!split.check(image_size.width, image_size.height, &w)) return bad("rig: " + w);
   return true;
@@ -142,13 +143,14 @@ capture::Status Rig::save(const std::string& path) const {
     fs << "rms_direct_px" << rms_direct_px << "rms_mirror_px" << rms_mirror_px << "rms_all_px"
        << rms_all_px;
     fs << "frames_used" << frames_used << "date" << date;
+    fs << "intrinsics_only" << int(intrinsics_only);
   } catch (const cv::Exception& e) {
     return capture::Status::Error(EIO, path + ": " + e.what());
   }
   return capture::Status::Ok();
 }
 
-capture::Status Rig::load(const std::string& path, Rig* rig) {
+capture::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_only) {
   Rig r;
   try {
     cv::FileStorage fs(path, cv::FileStorage::READ);
@@ -194,9 +196,17 @@ capture::Status Rig::load(const std::string& path, Rig* rig) {
     if (!fs["rms_all_px"].empty()) fs["rms_all_px"] >> r.rms_all_px;
     if (!fs["frames_used"].empty()) fs["frames_used"] >> r.frames_used;
     if (!fs["date"].empty()) fs["date"] >> r.date;
+    if (!fs["intrinsics_only"].empty()) r.intrinsics_only = int(fs["intrinsics_only"]) != 0;
   } catch (const cv::Exception& e) {
     return capture::Status::Error(capture::Status::kBadInput, path + ": " + e.what());
   }
+  if (r.intrinsics_only && !allow_intrinsics_only)
+    return capture::Status::Error(
+        capture::Status::kBadInput,
+        path +
+            ": holds intrinsics only (a grid session, calibrate --intrinsics-only), no mirror: "
+            "calibrate the rig with `mother calibrate REC --layout L --intrinsics " +
+            path + "`");
   if (r.mirror_normal.norm() > 0) r.mirror_normal.normalize();
   std::string why;
   if (!r.check(&why)) return capture::Status::Error(capture::Status::kBadInput, path + ": " + why);

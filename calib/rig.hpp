@@ -38,7 +38,9 @@ struct Rig {
   double mirror_distance_mm = 1;                                // d > 0
   double rms_direct_px = 0, rms_mirror_px = 0, rms_all_px = 0;  // calibration residuals
   int frames_used = 0;                                          // frames the calibration used
-  std::string date;                                             // ISO 8601 UTC, when calibrated
+  bool intrinsics_only = false;  // from a grid session (calibrate --intrinsics-only): K and dist
+                                 // only, the mirror is not calibrated (use it as --intrinsics)
+  std::string date;              // ISO 8601 UTC, when calibrated
 
   struct Projection {
     cv::Point2d direct, mirror;  // full-frame pixels
@@ -61,9 +63,11 @@ struct Rig {
   cv::Point2d undistort(cv::Point2d px) const;
 
   bool check(std::string* why) const;
-  // OpenCV FileStorage YAML. load() checks the contents and names the file in errors.
+  // OpenCV FileStorage YAML. load() checks the contents and names the file in errors; it refuses
+  // an intrinsics-only file (no mirror) unless allow_intrinsics_only.
   capture::Status save(const std::string& path) const;
-  static capture::Status load(const std::string& path, Rig* rig);
+  static capture::Status load(const std::string& path, Rig* rig,
+                              bool allow_intrinsics_only = false);
 };
 
 }  // namespace mother::calib

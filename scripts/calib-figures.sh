@@ -9,6 +9,10 @@
 #   busy 2-core machine)
 #   OUT=DIR keeps the renders there (default $TMPDIR/calib-figures); REUSE=1 keeps renders
 #   already there; CALIB_ARGS="--no-refine" (etc.) is passed to every `mother calibrate`.
+#   GRID=1: each variant first gets an intrinsics session (fixtures/scenes/grid.yaml, a tag grid
+#   held close, rendered with the variant's seed / mirror angle / noise), calibrated with
+#   --intrinsics-only; the bite-plane session then runs with --intrinsics (baseline: the same
+#   fixed intrinsics), so the table compares the two-session workflow.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN="${1:-build-calib}/bin/mother"
@@ -34,9 +38,20 @@ for v in "${variants[@]}"; do
     # shellcheck disable=SC2086
     "$BIN" simulate fixtures/scenes/calib.yaml $args --out "$rec" --truth "$truth" --quiet
   fi
+  intr=()
+  if [ "${GRID:-0}" = 1 ]; then
+    g="$OUT/$name.grid"
+    [ "${REUSE:-0}" = 1 ] && [ -s "$g.mkv" ] ||
+    # shellcheck disable=SC2086
+    "$BIN" simulate fixtures/scenes/grid.yaml $args --out "$g.mkv" --truth "$g.truth.json" --quiet
+    echo "=== $name: intrinsics session ($g.mkv) ==="
+    "$BIN" calibrate "$g.mkv" --layout fixtures/grid.yaml --intrinsics-only --out "$g.rig.yaml" \
+      --report "$g.json" --truth "$g.truth.json" --no-baseline -q | grep -E 'focal|principal'
+    intr=(--intrinsics "$g.rig.yaml")
+  fi
   echo "=== $name ($rec) ==="
   "$BIN" calibrate "$rec" --layout fixtures/target.yaml --out "$OUT/$name.rig.yaml" \
-    --report "$OUT/$name.json" --truth "$truth" -q ${CALIB_ARGS:-} |
+    --report "$OUT/$name.json" --truth "$truth" -q "${intr[@]}" ${CALIB_ARGS:-} |
     sed -n '/coverage/p;/^vs truth/,$p'
   names+=("$name")
 done
