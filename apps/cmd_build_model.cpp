@@ -317,6 +317,10 @@ void setup(CLI::App& root, apps::Runner* run_out) {
   c->add_option("--max-residual", a->measure.max_residual_px,
                 "A direct/mirror blob pair is a candidate below this RMS reprojection error, px")
       ->capture_default_str();
+  c->add_option("--mirror-weight", a->measure.mirror_weight,
+                "Weight of the mirror view's residuals when triangulating named beads, "
+                "(sigma_direct/sigma_mirror)^2; 1 = unweighted")
+      ->capture_default_str();
   c->add_option("--min-radius-share", a->measure.min_radius_share,
                 "Blobs smaller than this share of the view's median bead radius are dropped as "
                 "half hidden (0 keeps all)")

@@ -15,6 +15,7 @@ using namespace mother;
 struct Args {
   std::string rec, rig, labels, out, draw, calib_rec, layout, head_beads, write_head_beads,
       names_from, truth;
+  model::MeasureOptions measure;  // bead detection, matching and triangulation
 };
 
 int run(const Args& a) {
@@ -47,7 +48,7 @@ int run(const Args& a) {
       s = model::load_truth(a.names_from, &names);
       if (!s.ok()) return apps::fail(2, cmd, s.message);
     }
-    s = model::head_beads_from_calibration(a.calib_rec, rig, layout, {},
+    s = model::head_beads_from_calibration(a.calib_rec, rig, layout, a.measure,
                                            a.names_from.empty() ? nullptr : &names, &ref, &log);
   } else {
     return apps::fail(2, cmd,
@@ -59,8 +60,8 @@ int run(const Args& a) {
     if (!s.ok()) return apps::fail(1, cmd, s.message);
   }
   model::PointsFile pf;
-  s = model::measure_recording(a.rec, rig, ref, a.labels.empty() ? nullptr : &labels, {}, a.draw,
-                               &pf, &log);
+  s = model::measure_recording(a.rec, rig, ref, a.labels.empty() ? nullptr : &labels, a.measure,
+                               a.draw, &pf, &log);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   std::cerr << log;
   s = model::save_points(a.out, pf);
@@ -106,6 +107,12 @@ void setup(CLI::App& root, apps::Runner* run_out) {
                 "Truth JSON whose first posture names the beads and is the chart: generic lip "
                 "shape, chin beads for LT, fill for points never measured");
   c->add_option("--truth", a->truth, "Truth JSON: print the RMS error of the measured points");
+  c->add_option("--bead-diameter", a->measure.bead_diameter_mm, "The beads' diameter, mm")
+      ->capture_default_str();
+  c->add_option("--mirror-weight", a->measure.mirror_weight,
+                "Weight of the mirror view's residuals when triangulating named beads, "
+                "(sigma_direct/sigma_mirror)^2; 1 = unweighted")
+      ->capture_default_str();
   *run_out = [a] { return run(*a); };
 }
 MOTHER_COMMAND(61, setup);

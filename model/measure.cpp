@@ -140,6 +140,7 @@ bool MeasureOptions::check(std::string* why) const {
   if (!(disc_edge_blur_px > 0 && disc_max_shift_px > 0))
     return fail("need disc_edge_blur_px > 0, disc_max_shift_px > 0");
   if (!(max_residual_px > 0)) return fail("max_residual_px must be > 0");
+  if (!(mirror_weight > 0 && mirror_weight <= 4)) return fail("mirror_weight must be in (0, 4]");
   if (min_rigid < 3) return fail("min_rigid must be ≥ 3");
   if (!(label_sigma_mm > 0 && bead_diameter_mm > 0 && merge_share >= 0))
     return fail("need label_sigma_mm, bead_diameter_mm > 0, merge_share ≥ 0");
@@ -410,6 +411,9 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       for (int b = 0; b < kBeads; ++b) {
         if (nm[b] < 0) continue;
         xc[b] = apply_transform(*ob.cfh, cand[nm[b]].x_in_head);
+        if (o.mirror_weight != 1)
+          xc[b] = triangulate_weighted(rig, cand[nm[b]].direct_px, cand[nm[b]].mirror_px,
+                                       o.mirror_weight, xc[b]);
         if (ref.rigid[b] && ref.valid[b]) ra.push_back(ref.x[b]), pa.push_back(xc[b]);
       }
       cfh = int(ra.size()) >= o.min_rigid ? fit_rigid(ra, pa) : *ob.cfh;

@@ -29,8 +29,10 @@
 // Kabsch; or from the previous frame's pose) and every candidate direct/mirror pair in the head
 // frame. Then the names over the whole corpus (model/label.hpp: propagation from the chart
 // through the most similar postures, growing-gate naming per frame); a bead named in fewer than
-// min_seen_share of the frames (at the edge of visibility) is left missing. Second pass: the
-// head pose refitted on the named rigid beads, the points, lips and LT. A bead seen in one view
+// min_seen_share of the frames (at the edge of visibility) is left missing. Second pass: each
+// named bead re-triangulated with the views weighted by their precision (mirror_weight: the
+// mirror's profile centres are 3× noisier), the head pose refitted on the named rigid beads,
+// the points, lips and LT. A bead seen in one view
 // only, or not confidently named, is missing, never guessed. Labelled segments: a held
 // posture's frames are averaged into its central frame. UT: the head frame's origin is the
 // upper incisors' edge (the bite plate defines it), so UT is the origin in every posed frame.
@@ -82,7 +84,15 @@ struct MeasureOptions {
                                     // better on the corpus, but a misname on a 3 mm test face)
   double min_radius_share = 0.0;    // a blob whose own radius is below this share of the view's
                                     // median is a half-hidden bead: dropped (0 keeps all)
-  double max_residual_px = 1.0;     // direct/mirror pair accepted below this RMS reprojection error
+  // Triangulation of the named beads weighted by each view's precision: the weight of the
+  // mirror's residuals, ≈ (σ_direct/σ_mirror)² (corpus: 0.24 and 0.70 px RMS); 1 = the rig's
+  // plain triangulation. Why: depth comes from the mirror's coordinate along its epipolar
+  // curve either way, but the one redundant coordinate (across the curve, ≈ image rows) was
+  // split evenly between the views, so the mirror's per-bead vertical biases (up to 0.8 px)
+  // moved the beads' height by half. Measured on the corpus, beads: 1 → 0.454 mm RMS, 0.25 →
+  // 0.426, 0.1 → 0.422, 0.03 → 0.421 (lips, incisors, LOO unchanged or better).
+  double mirror_weight = 0.1;
+  double max_residual_px = 1.0;  // direct/mirror pair accepted below this RMS reprojection error
   double ambiguity_ratio = 2.5;  // ... unless a rival pair sharing a blob fits within this factor
   double rigid_gate_mm = 2.5;    // head pose: a rigid bead matches within this distance
   int min_rigid = 4;             // rigid beads needed for a head pose (≥ 3)
@@ -124,6 +134,11 @@ struct Bead3 {
 };
 std::vector<Bead3> match_beads(const std::vector<Blob>& direct, const std::vector<Blob>& mirror,
                                const calib::Rig& rig, const MeasureOptions& options);
+
+// The point seen at `direct` and `mirror` (full-frame px), from `init` (camera frame, e.g.
+// rig.triangulate's), minimising |direct residual|² + mirror_weight·|mirror residual|².
+Eigen::Vector3d triangulate_weighted(const calib::Rig& rig, cv::Point2d direct, cv::Point2d mirror,
+                                     double mirror_weight, const Eigen::Vector3d& init);
 
 // Least-squares rigid transform b = T a (Kabsch/Umeyama without scale). Needs ≥ 3 points.
 Eigen::Matrix4d fit_rigid(const std::vector<Eigen::Vector3d>& a,
