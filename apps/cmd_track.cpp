@@ -396,6 +396,15 @@ void setup(CLI::App& root, Runner* run) {
   c->add_option("--levels", o->opt.levels, "Gauss–Newton pyramid levels (1..5)");
   c->add_option("--articulated-weight", o->opt.articulated_weight,
                 "gn: weight of the moving face's samples against the rigid face's (0, 1]");
+  const std::map<std::string, tracker::Illumination> illum{
+      {"gain", tracker::Illumination::kGainOffset},
+      {"gradient", tracker::Illumination::kImageGradient},
+      {"normals", tracker::Illumination::kNormals}};
+  c->add_option("--illumination", o->opt.illumination,
+                "Per-view light model: gain (gain + offset, default), gradient (plus a gain "
+                "gradient across the view: uneven light, ~1.6x the fit time), normals (plus "
+                "first-order shading)")
+      ->transform(CLI::CheckedTransformer(illum, CLI::ignore_case));
   c->add_option("--textures", o->opt.textures, "Textures blended (1..5)");
   c->add_option("--spacing", o->opt.sample_spacing_px, "Finest sample spacing, pixels");
   c->add_option("--iterations", o->opt.max_iterations, "Gauss–Newton iterations per level");

@@ -183,7 +183,7 @@ void BM_FitParts(benchmark::State& state) {
   render::Synthesis out;
   tracker::FitState s = tracker::oracle_state(in.model, *in.truth.frame(5));
   fit.set_frame(in.bgr[5]);
-  Eigen::Matrix<double, 16, 1> g;
+  Eigen::Matrix<double, tracker::FrameFitter::kUnknowns, 1> g;
   for (auto _ : state) {
     switch (state.range(0)) {
       case 0:

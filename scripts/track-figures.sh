@@ -5,7 +5,9 @@
 # with both methods (gn, seed) against its truth; prints one table: the tracking RMS beside the
 # paper's reference errors (rms_oracle, rms_neutral, rms_training — the paper's 12.8 vs 10 and
 # 19.4), the ratio rms/oracle, the 3D points and head pose errors, lost frames and speed, each
-# figure marked against the issue's threshold (ok / MISS); then gn's speed-up over seed.
+# figure marked against the issue's threshold (ok / MISS); then gn against seed on the same
+# frames: the fit-time ratio (>= 30) beside both methods' RMS, 3D points and head rotation errors
+# (the issue: ">= 30x faster than seed at equal or lower error").
 # Usage: scripts/track-figures.sh [BUILD_DIR]   (default build-tview)
 #   OUT=DIR keeps everything there (default $TMPDIR/track-figures); REUSE=1 keeps renders,
 #   rig, model and track reports already there; RIG=truth tracks with each recording's true
@@ -70,6 +72,14 @@ for v in "${variants[@]}"; do
       --out "$OUT/$name.$m.csv" --plot "$OUT/$name.$m.png" --report "$OUT/$name.$m.json" \
       --quiet ${TRACK_ARGS:-}
   done
+  # gn on seed's frames only (SEED_FRAMES caps them): the comparison's gn figures.
+  if [ "${SEED_FRAMES:-0}" != 0 ] && [[ " $METHODS " == *" gn "* ]] &&
+     [[ " $METHODS " == *" seed "* ]] && ! have "$OUT/$name.gn_seedframes.json"; then
+    # shellcheck disable=SC2086
+    "$BIN" track --source "file:$rec" --rig "$(rig_of "$truth")" --model "$OUT/model.yaml" \
+      --method gn --truth "$truth" --max-frames "$SEED_FRAMES" \
+      --report "$OUT/$name.gn_seedframes.json" --quiet ${TRACK_ARGS:-}
+  fi
   names+=("$name")
 done
 
@@ -108,20 +118,30 @@ for n in names:
                 line += "%15s" % ("%.2f%s" % (v, mark))
         print(line)
 if "gn" in methods and "seed" in methods:
-    print("=== speed: gn vs seed (fit time per frame, same frames' mean rms) ===")
+    print("=== gn vs seed on the same frames: fit time per frame (median: a mean over few frames "
+          "is the first frame's settling and face detection), speed-up (>= 30), rms, 3D points "
+          "and head rotation errors (gn equal or lower: ok) ===")
+    print("%-8s %6s %9s %9s %9s %15s %15s %15s" % ("variant", "frames", "gn ms", "seed ms",
+          "x faster", "rms gn/seed", "pts gn/seed", "rot gn/seed"))
     for n in names:
         g, s = rows.get((n, "gn")), rows.get((n, "seed"))
         if not g or not s:
             continue
-        gm, sm = g["timings_us"]["fit_mean"], s["timings_us"]["fit_mean"]
-        # gn's mean RMS over the frames seed tracked (SEED_FRAMES may cap them)
-        import csv
-        with open(os.path.join(out, "%s.gn.csv" % n)) as f:
-            gr = [float(row["rms"]) for row in csv.DictReader(f)][: s["frames"]]
-        g_rms = sum(gr) / len(gr) if gr else float("nan")
-        print("%-8s gn %.2f ms, seed %.2f ms: x%.1f faster (>= 30: %s); decode %.2f ms; "
-              "rms gn %.2f vs seed %.2f" % (n, gm / 1e3, sm / 1e3, sm / gm if gm else 0,
-                                            "ok" if gm and sm / gm >= 30 else "MISS",
-                                            g["timings_us"]["decode_mean"] / 1e3,
-                                            g_rms, s["rms"]["mean"]))
+        # gn's figures over the frames seed tracked (SEED_FRAMES may cap them)
+        p = os.path.join(out, "%s.gn_seedframes.json" % n)
+        if s["frames"] < g["frames"] and os.path.exists(p):
+            g = json.load(open(p))
+        gm, sm = g["timings_us"]["fit_median"], s["timings_us"]["fit_median"]
+        def pair(k):
+            a, b = get(g, k), get(s, k)
+            if a is None or b is None:
+                return "-"
+            return "%.2f/%.2f %s" % (a, b, "ok" if a <= b + 1e-9 else "hi")
+        x = sm / gm if gm else 0
+        print("%-8s %6d %9.2f %9.2f %9s %15s %15s %15s" % (
+            n, s["frames"], gm / 1e3, sm / 1e3, "%.1f %s" % (x, "ok" if x >= 30 else "MISS"),
+            pair("rms"), pair("points_rmse_mm"), pair("head_rot_err_deg")))
+    print("(decode per frame: %s ms)" % ", ".join(
+        "%s %.2f" % (n, rows[(n, "gn")]["timings_us"]["decode_mean"] / 1e3)
+        for n in names if (n, "gn") in rows))
 PY

@@ -10,12 +10,14 @@
 
 #include "render/raster.hpp"
 #include "tracker/fitter_batch.hpp"
+#include "tracker/illumination.hpp"
 
 namespace mother::tracker {
 
 namespace {
 
-constexpr int kN = 16;  // p(6) ω(3) v(3) g_d o_d g_m o_m
+constexpr int kN = FrameFitter::kUnknowns;  // p(6) ω(3) v(3), per view g o c₀ c₁ c₂
+constexpr int kIllum = 5;                   // illumination unknowns per view
 constexpr int kOmega = 6, kV = 9, kGain = 12;
 using Vec = Eigen::Matrix<double, kN, 1>;
 using Mat = Eigen::Matrix<double, kN, kN>;
@@ -23,6 +25,16 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Motion since the last synthesis beyond which fit_gn synthesises again (SDs, radians, mm):
 // frame-to-frame tracking stays below them, a re-initialisation or a fast move does not.
 constexpr double kResynthParam = 1.0, kResynthRot = 1.0 * M_PI / 180, kResynthMm = 2.0;
+// The seed's closed-form gain is held within these (inside the loss detector's plausible 0.5–2):
+// where the synthesis is misaligned with the frame, the least-squares gain shrinks toward 0 (it
+// regresses on a poor predictor) and lowers the RMS by flattening the prediction, and the
+// descent followed that into a wrong minimum (free.yaml's [p] at frame 136: gain 0.26).
+constexpr double kSeedGainLo = 0.6, kSeedGainHi = 1.8;
+constexpr float kIllumUnitPx = 100;  // Illumination::kImageGradient's unit, full-frame pixels
+// Shading terms of the basis in use (the others are held at 0).
+int shade_terms(Illumination m) {
+  return m == Illumination::kNormals ? 3 : m == Illumination::kImageGradient ? 2 : 0;
+}
 
 }  // namespace
 
@@ -53,6 +65,9 @@ struct FrameFitter::Normal {
   std::array<int, 2> n{0, 0};
   // Per view: Σs, Σs², ΣI, ΣsI, ΣI², Σr² (for closed-form gain/offset and plain RMS).
   std::array<std::array<double, 6>, 2> sums{};
+  // Per view, with illum_sums: the Gram matrix of a = (s, 1, s·b₀, s·b₁, s·b₂) (upper triangle,
+  // row by row: 15) and Σ a·I (5), for the closed-form illumination.
+  std::array<std::array<double, 20>, 2> illum{};
 };
 
 struct FrameFitter::Held {
@@ -61,6 +76,10 @@ struct FrameFitter::Held {
   bool valid = false;                    // out and the batches hold a synthesis ...
   FitState at;                           // ... made at this state
   std::vector<SampleGeometry> geometry;  // per surface sample (index), filled lazily
+  // Per view, the mean illumination basis of the visible samples: the batches hold b − mean, so
+  // that g is the gain at the face's centre (the loss detector's plausible range keeps its
+  // meaning) and barely correlates with the shading terms.
+  std::array<Eigen::Vector3f, 2> basis_mean{Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero()};
 };
 
 FrameFitter::FrameFitter(const model::FaceModel& model, const render::FaceMesh& mesh,
@@ -91,6 +110,23 @@ FrameFitter::FrameFitter(const model::FaceModel& model, const render::FaceMesh& 
   const int nv = mesh.vertex_count();
   for (int i = 0; i < nv; ++i) pivot_in_head_ += mesh.vertex_mean.segment<3>(3 * i);
   if (nv) pivot_in_head_ /= nv;
+  // Vertex normals of the mean mesh, each triangle's facing away from a point 60 mm behind the
+  // face's centre (the face is a shell around it; the mesh's winding is not relied on).
+  normals_.assign(size_t(3 * nv), 0.f);
+  const Eigen::Vector3d behind = pivot_in_head_ - Eigen::Vector3d(60, 0, 0);
+  for (const auto& tri : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.vertex_mean.segment<3>(3 * tri[0]);
+    const Eigen::Vector3d b = mesh.vertex_mean.segment<3>(3 * tri[1]);
+    const Eigen::Vector3d c = mesh.vertex_mean.segment<3>(3 * tri[2]);
+    Eigen::Vector3d n = (b - a).cross(c - a);  // area-weighted
+    if (n.dot((a + b + c) / 3 - behind) < 0) n = -n;
+    for (int j = 0; j < 3; ++j)
+      for (int e = 0; e < 3; ++e) normals_[size_t(3 * tri[j] + e)] += float(n[e]);
+  }
+  for (int i = 0; i < nv; ++i) {
+    Eigen::Map<Eigen::Vector3f> n(normals_.data() + 3 * i);
+    if (n.norm() > 0) n.normalize();
+  }
   cur_ = std::make_unique<Normal>();
   cand_ = std::make_unique<Normal>();
 }
@@ -126,6 +162,9 @@ void FrameFitter::synthesise(const FitState& s) {
       bt.reserve(int(samples.size() / size_t(L->stride)) + 1);  // allocation-free once warm
       bt.n = 0;
     }
+    const Eigen::Matrix3f Rc = s.camera_from_head.linear().cast<float>();
+    const int terms = shade_terms(options_.illumination);
+    Eigen::Vector3d basis_sum = Eigen::Vector3d::Zero();
     for (size_t i = 0; i < samples.size(); ++i) {
       const render::Sample& sm = samples[i];
       SampleGeometry& g = h.geometry[size_t(sm.index)];
@@ -141,6 +180,11 @@ void FrameFitter::synthesise(const FitState& s) {
         float m = 0;
         for (int e = 0; e < 18; ++e) m = std::max(m, std::abs(g.B[e]));
         g.rigid = m < 1e-3f ? 1.f : 0.f;  // mm per SD: no vertex of the triangle moves
+        Eigen::Map<Eigen::Vector3f> n(g.normal);
+        n.setZero();
+        for (int j = 0; j < 3; ++j)
+          n += sm.bary[j] * Eigen::Map<const Eigen::Vector3f>(normals_.data() + 3 * tri[j]);
+        if (n.norm() > 0) n.normalize();
         g.ready = true;
       }
       Batch& bt = levels_[0]->batch[size_t(v)];
@@ -150,6 +194,20 @@ void FrameFitter::synthesise(const FitState& s) {
       bt.f[size_t(kGrey) * cap + at] = sm.grey;
       bt.f[size_t(kWt) * cap + at] = g.rigid > 0 ? 1.f : art_sw;
       bt.f[size_t(kArt) * cap + at] = 1.f - g.rigid;
+      Eigen::Vector3f b = Eigen::Vector3f::Zero();
+      if (terms == 3) b = Rc * Eigen::Map<const Eigen::Vector3f>(g.normal);
+      if (terms == 2) b.head<2>() = sm.px / kIllumUnitPx;
+      for (int e = 0; e < 3; ++e) bt.f[size_t(kShade + e) * cap + at] = b[e];
+      basis_sum += b.cast<double>();
+    }
+    // Centred on the view's mean basis.
+    Batch& fine0 = levels_[0]->batch[size_t(v)];
+    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+    if (fine0.n) mean = (basis_sum / double(fine0.n)).cast<float>();
+    h.basis_mean[size_t(v)] = mean;
+    for (int e = 0; e < 3; ++e) {
+      float* b = fine0.at(kShade + e);
+      for (int j = 0; j < fine0.n; ++j) b[j] -= mean[e];
     }
     // Coarser levels: every stride-th sample of the finest, field by field.
     const Batch& fine = levels_[0]->batch[size_t(v)];
@@ -157,7 +215,7 @@ void FrameFitter::synthesise(const FitState& s) {
       Batch& bt = levels_[l]->batch[size_t(v)];
       const size_t stride = size_t(levels_[l]->stride);
       bt.n = int((size_t(fine.n) + stride - 1) / stride);
-      for (int e = 0; e <= kArt; ++e) {
+      for (int e = 0; e < kHeld; ++e) {
         const float* src = fine.f.data() + size_t(e) * size_t(fine.cap);
         float* dst = bt.at(e);
         for (int j = 0; j < bt.n; ++j) dst[j] = src[size_t(j) * stride];
@@ -166,12 +224,14 @@ void FrameFitter::synthesise(const FitState& s) {
   }
 }
 
-void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_jacobian) {
+void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_jacobian,
+                             bool illum_sums) {
   Level& L = *levels_[level];
   n->H.setZero();
   n->b.setZero();
   n->n = {0, 0};
   for (auto& v : n->sums) v.fill(0);
+  for (auto& v : n->illum) v.fill(0);
   const Eigen::Matrix3f R = s.camera_from_head.linear().cast<float>();
   const Eigen::Vector3f t = s.camera_from_head.translation().cast<float>();
   // Rotations turn about the face's centre (well conditioned against translations).
@@ -202,6 +262,11 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     const float cy0 = std::max((float(cam.clip.y0) - 0.5f) * sc, 0.f);
     const float cy1 = std::min((float(cam.clip.y1) - 0.5f) * sc, float(H - 1));
     const float g = float(s.gain[v]), o = float(s.offset[v]);
+    const float c0 = float(s.shade[v][0]), c1 = float(s.shade[v][1]), c2 = float(s.shade[v][2]);
+    const float* __restrict sb0 = bt.at(kShade);
+    const float* __restrict sb1 = bt.at(kShade + 1);
+    const float* __restrict sb2 = bt.at(kShade + 2);
+    std::array<double, 20> il{};
     const float* __restrict pu = bt.at(kPx);
     const float* __restrict pv = bt.at(kPx + 1);
     const float* __restrict ok = bt.at(kOk);
@@ -236,10 +301,18 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
       };
       const float I = bil(I0, gstep);
       const float sg = grey[i];
-      const float r = I - (g * sg + o);
+      const float r = I - (sg * (g + c0 * sb0[i] + c1 * sb1[i] + c2 * sb2[i]) + o);
       ++count;
       s0 += sg, s1 += double(sg) * sg, s2 += I, s3 += double(sg) * I, s4 += double(I) * I;
       s5 += double(r) * r;
+      if (illum_sums) {
+        const double a2 = double(sg) * sb0[i], a3 = double(sg) * sb1[i], a4 = double(sg) * sb2[i];
+        il[2] += sg * a2, il[3] += sg * a3, il[4] += sg * a4;
+        il[6] += a2, il[7] += a3, il[8] += a4;
+        il[9] += a2 * a2, il[10] += a2 * a3, il[11] += a2 * a4;
+        il[12] += a3 * a3, il[13] += a3 * a4, il[14] += a4 * a4;
+        il[17] += a2 * I, il[18] += a3 * I, il[19] += a4 * I;
+      }
       const float ar = std::abs(r);
       const float wt = wts[i];  // sqrt of the sample's weight
       rho += wt * wt * (ar <= c ? 0.5f * r * r : c * (ar - 0.5f * c));
@@ -254,6 +327,10 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     }
     n->n[v] = count;
     n->sums[v] = {s0, s1, s2, s3, s4, s5};
+    if (illum_sums) {  // the entries the plain sums already hold
+      il[0] = s1, il[1] = s0, il[5] = count, il[15] = s3, il[16] = s2;
+      n->illum[v] = il;
+    }
     rho_sum += rho;
     art_count += n_art;
     art_weight += w_art;
@@ -267,20 +344,20 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, kCols>, 0, Eigen::OuterStride<>> Jm(
         bt.col(0), bt.n, kCols, Eigen::OuterStride<>(bt.cap));
     const Eigen::Map<const Eigen::VectorXf> rm(bt.res(), bt.n);
-    Eigen::Matrix<float, kCols, kCols> H14f = Eigen::Matrix<float, kCols, kCols>::Zero();
-    H14f.selfadjointView<Eigen::Lower>().rankUpdate(Jm.transpose());
-    const Eigen::Matrix<float, kCols, 1> b14f = Jm.transpose() * rm;
-    Eigen::Matrix<double, kCols, kCols> H14 = H14f.cast<double>();
-    H14.triangularView<Eigen::StrictlyUpper>() = H14.transpose();
-    const Eigen::Matrix<double, kCols, 1> b14 = b14f.cast<double>();
-    // Scatter: geometric block shared, gain/offset block per view.
-    const int gi = kGain + 2 * v;
-    n->H.topLeftCorner<12, 12>() += H14.topLeftCorner<12, 12>();
-    n->H.block<12, 2>(0, gi) += H14.block<12, 2>(0, 12);
-    n->H.block<2, 12>(gi, 0) += H14.block<2, 12>(12, 0);
-    n->H.block<2, 2>(gi, gi) += H14.block<2, 2>(12, 12);
-    n->b.head<12>() += b14.head<12>();
-    n->b.segment<2>(gi) += b14.tail<2>();
+    Eigen::Matrix<float, kCols, kCols> Hvf = Eigen::Matrix<float, kCols, kCols>::Zero();
+    Hvf.selfadjointView<Eigen::Lower>().rankUpdate(Jm.transpose());
+    const Eigen::Matrix<float, kCols, 1> bvf = Jm.transpose() * rm;
+    Eigen::Matrix<double, kCols, kCols> Hv = Hvf.cast<double>();
+    Hv.triangularView<Eigen::StrictlyUpper>() = Hv.transpose();
+    const Eigen::Matrix<double, kCols, 1> bv = bvf.cast<double>();
+    // Scatter: geometric block shared, illumination block per view.
+    const int gi = kGain + kIllum * v;
+    n->H.topLeftCorner<12, 12>() += Hv.topLeftCorner<12, 12>();
+    n->H.block<12, kIllum>(0, gi) += Hv.block<12, kIllum>(0, 12);
+    n->H.block<kIllum, 12>(gi, 0) += Hv.block<kIllum, 12>(12, 0);
+    n->H.block<kIllum, kIllum>(gi, gi) += Hv.block<kIllum, kIllum>(12, 12);
+    n->b.head<12>() += bv.head<12>();
+    n->b.segment<kIllum>(gi) += bv.tail<kIllum>();
   }
   const int total = n->n[0] + n->n[1];
   if (total < std::max(20, options_.min_samples / 4)) {
@@ -298,28 +375,21 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     n->b /= norm;
     n->H.topLeftCorner<6, 6>().diagonal().array() += mu;
     n->b.head<6>() += mu * s.params;
+    // Shading terms not in the basis, or held: their equations are δ = 0.
+    const int free_terms = hold_shading_ ? 0 : shade_terms(options_.illumination);
+    if (free_terms < 3) {
+      for (int v = 0; v < 2; ++v)
+        for (int k = kGain + kIllum * v + 2 + free_terms; k < kGain + kIllum * (v + 1); ++k) {
+          n->H.row(k).setZero();
+          n->H.col(k).setZero();
+          n->H(k, k) = 1;
+          n->b[k] = 0;
+        }
+    }
   }
 }
 
 namespace {
-// Gain/offset minimising Σ(I − g s − o)² from the view's sums; the SSE they leave.
-void closed_form_gain(const std::array<double, 6>& s, int n, double* g, double* o, double* sse) {
-  if (n < 2) {
-    *g = 1, *o = 0, *sse = 0;
-    return;
-  }
-  const double det = s[1] * n - s[0] * s[0];
-  if (std::abs(det) > 1e-9 * s[1] * n) {
-    *g = (s[3] * n - s[0] * s[2]) / det;
-    *o = (s[1] * s[2] - s[0] * s[3]) / det;
-  } else {
-    *g = 1, *o = (s[2] - s[0]) / n;
-  }
-  const double G = *g, O = *o;
-  *sse = std::max(0.0,
-                  s[4] - 2 * G * s[3] - 2 * O * s[2] + G * G * s[1] + 2 * G * O * s[0] + n * O * O);
-}
-
 void fill_stats(const std::array<int, 2>& n, const std::array<double, 2>& sse, FitStats* st) {
   for (int v = 0; v < 2; ++v) {
     st->samples[v] = n[v];
@@ -330,18 +400,32 @@ void fill_stats(const std::array<int, 2>& n, const std::array<double, 2>& sse, F
 }
 }  // namespace
 
+double FrameFitter::solve_illumination(const Normal& n, int v, FitState* s, bool bounded) const {
+  FitState scratch;
+  FitState& x = s ? *s : scratch;
+  double sse = 0;
+  Vec5 il;
+  const int terms = hold_shading_ ? 0 : shade_terms(options_.illumination);
+  bounded = bounded && !seed_free_gain_;
+  const double lo = bounded ? kSeedGainLo : 0, hi = bounded ? kSeedGainHi : kInf;
+  if ((terms > 0 || bounded) && closed_form_illumination(n.illum[size_t(v)], n.sums[size_t(v)][4],
+                                                         terms, lo, hi, &il, &sse)) {
+    x.gain[v] = il[0], x.offset[v] = il[1];
+    for (int k = 0; k < 3; ++k) x.shade[v][k] = il[2 + k];
+    return sse;
+  }
+  closed_form_gain(n.sums[size_t(v)], n.n[size_t(v)], &x.gain[v], &x.offset[v], &sse);
+  x.shade[v] = {0, 0, 0};
+  return sse;
+}
+
 FitStats FrameFitter::evaluate(FitState* s, bool solve_gain) {
   synthesise(*s);
-  accumulate(0, *s, cur_.get(), false);
+  accumulate(0, *s, cur_.get(), false, solve_gain);
   FitStats st;
   std::array<double, 2> sse{};
-  for (int v = 0; v < 2; ++v) {
-    if (solve_gain) {
-      closed_form_gain(cur_->sums[v], cur_->n[v], &s->gain[v], &s->offset[v], &sse[v]);
-    } else {
-      sse[v] = cur_->sums[v][5];
-    }
-  }
+  for (int v = 0; v < 2; ++v)
+    sse[v] = solve_gain ? solve_illumination(*cur_, v, s) : cur_->sums[v][5];
   fill_stats(cur_->n, sse, &st);
   st.iterations = 1;
   st.syntheses = 1;
@@ -351,33 +435,46 @@ FitStats FrameFitter::evaluate(FitState* s, bool solve_gain) {
 double FrameFitter::coarse_cost(const FitState& s, int level) {
   level = std::clamp(level, 0, levels() - 1);
   synthesise(s);
-  accumulate(level, s, cand_.get(), false);
+  accumulate(level, s, cand_.get(), false, true);
   const int total = cand_->n[0] + cand_->n[1];
   if (total < std::max(20, options_.min_samples >> (2 * level))) return kInf;
+  // Gain and offset only: free shading terms absorb part of a candidate's misalignment and
+  // ranked a pose 12° off first on the fixture's first frame (as fit_gn's hold_shading).
+  hold_shading_ = true;
   double sse = 0;
-  for (int v = 0; v < 2; ++v) {
-    double g, o, e;
-    closed_form_gain(cand_->sums[v], cand_->n[v], &g, &o, &e);
-    sse += e;
-  }
+  for (int v = 0; v < 2; ++v) sse += solve_illumination(*cand_, v, nullptr);
+  hold_shading_ = false;
   return std::sqrt(sse / total);
 }
 
 double FrameFitter::robust_cost(const FitState& s, int level,
-                                Eigen::Matrix<double, 16, 1>* gradient) {
+                                Eigen::Matrix<double, kUnknowns, 1>* gradient) {
   synthesise(s);
   accumulate(std::clamp(level, 0, levels() - 1), s, cand_.get(), gradient != nullptr);
   if (gradient) *gradient = cand_->b;
   return cand_->cost;
 }
 
-FitStats FrameFitter::fit_gn(FitState* s) {
+FitStats FrameFitter::fit_gn(FitState* s, bool hold_shading) {
   FitStats st;
+  hold_shading_ = hold_shading;
   const double stop_rot = options_.stop_rot_deg * M_PI / 180.0;
   // One synthesis serves every level (coarse levels take every 4^L-th of its samples), and the
   // next frames too while their starting state stays near it (what is visible and its colours
   // depend on the geometry only, not on the image); another once the state has moved far.
   const Held& h = *held_;
+  // A new synthesis moves the basis' origin (Held::basis_mean): the gain at the new origin
+  // keeps every sample's predicted illumination as it was.
+  auto resynthesise = [&](FitState* x) {
+    const std::array<Eigen::Vector3f, 2> before = h.basis_mean;
+    const bool had = h.valid;
+    synthesise(*x);
+    ++st.syntheses;
+    for (int v = 0; v < 2 && had; ++v) {
+      const Eigen::Vector3f d = h.basis_mean[size_t(v)] - before[size_t(v)];
+      for (int k = 0; k < 3; ++k) x->gain[v] += x->shade[v][k] * d[k];
+    }
+  };
   double moved_p = kInf, moved_rot = kInf, moved_mm = kInf;  // since the last synthesis
   if (h.valid) {
     moved_p = (s->params - h.at.params).cwiseAbs().maxCoeff();
@@ -388,8 +485,7 @@ FitStats FrameFitter::fit_gn(FitState* s) {
   }
   if (!(moved_p <= options_.reuse_param && moved_rot <= options_.reuse_rot_deg * M_PI / 180 &&
         moved_mm <= options_.reuse_trans_mm)) {
-    synthesise(*s);
-    ++st.syntheses;
+    resynthesise(s);
     moved_p = moved_rot = moved_mm = 0;
   }
   // Net distance from the synthesis' state (steps that come back do not count).
@@ -404,7 +500,9 @@ FitStats FrameFitter::fit_gn(FitState* s) {
   };
   bool have_finest = false;
   for (int level = levels() - 1; level >= 0; --level) {
-    accumulate(level, *s, cur_.get(), true);
+    // The finest level also gathers the closed-form illumination's sums (for the report).
+    const bool fine = level == 0 && options_.final_illumination;
+    accumulate(level, *s, cur_.get(), true, fine);
     ++st.iterations;
     have_finest = level == 0;
     if (!std::isfinite(cur_->cost)) continue;
@@ -420,10 +518,12 @@ FitStats FrameFitter::fit_gn(FitState* s) {
       c.camera_from_head = apply_twist(delta.segment<3>(kOmega), delta.segment<3>(kV),
                                        s->camera_from_head, s->camera_from_head * pivot_in_head_);
       for (int v = 0; v < 2; ++v) {
-        c.gain[v] += delta[kGain + 2 * v];
-        c.offset[v] += delta[kGain + 2 * v + 1];
+        const int gi = kGain + kIllum * v;
+        c.gain[v] += delta[gi];
+        c.offset[v] += delta[gi + 1];
+        for (int k = 0; k < 3; ++k) c.shade[v][k] += delta[gi + 2 + k];
       }
-      accumulate(level, c, cand_.get(), true);
+      accumulate(level, c, cand_.get(), true, fine);
       ++st.iterations;
       if (cand_->cost < cur_->cost) {
         const double decrease = (cur_->cost - cand_->cost) / std::max(cur_->cost, 1e-12);
@@ -433,9 +533,8 @@ FitStats FrameFitter::fit_gn(FitState* s) {
         // Far from the last synthesis (a large step, or several), the held visibility and
         // colours go stale (the mouth opens, blending weights move): synthesise again here.
         if (far_from_synthesis(*s)) {
-          synthesise(*s);
-          ++st.syntheses;
-          accumulate(level, *s, cur_.get(), true);
+          resynthesise(s);
+          accumulate(level, *s, cur_.get(), true, fine);
           ++st.iterations;
         }
         const bool small = delta.head<6>().cwiseAbs().maxCoeff() < options_.stop_param &&
@@ -457,8 +556,16 @@ FitStats FrameFitter::fit_gn(FitState* s) {
   // The reported error: the finest level's last accumulation, at the final state with the
   // held visibility and colours (no extra synthesis; within a frame's small final steps they
   // differ from a fresh synthesis' by a few hundredths of a grey level).
-  if (!have_finest) accumulate(0, *s, cur_.get(), false);
+  // With final_illumination, the illumination is then solved for the plain (unweighted) RMS at
+  // that geometry, as fit_seed and evaluate do at every evaluation: the step's illumination
+  // minimised the rigid-led weighted cost, which leaves the moving samples' RMS a little higher.
+  // Reported only: *s keeps the step's illumination (the next frame starts from it; written
+  // into *s, the next frame's steps moved more and synthesised 1.0 instead of 0.8 times a frame).
+  if (!have_finest) accumulate(0, *s, cur_.get(), false, options_.final_illumination);
   std::array<double, 2> sse{cur_->sums[0][5], cur_->sums[1][5]};
+  if (options_.final_illumination)
+    for (int v = 0; v < 2; ++v) sse[size_t(v)] = solve_illumination(*cur_, v, nullptr);
+  hold_shading_ = false;
   fill_stats(cur_->n, sse, &st);
   return st;
 }
@@ -466,15 +573,11 @@ FitStats FrameFitter::fit_gn(FitState* s) {
 double FrameFitter::seed_cost(FitState* s, int* evals) {
   ++*evals;
   synthesise(*s);
-  accumulate(0, *s, cand_.get(), false);
+  accumulate(0, *s, cand_.get(), false, true);
   const int total = cand_->n[0] + cand_->n[1];
   if (total < options_.min_samples) return kInf;
   double sse = 0;
-  for (int v = 0; v < 2; ++v) {
-    double e;
-    closed_form_gain(cand_->sums[v], cand_->n[v], &s->gain[v], &s->offset[v], &e);
-    sse += e;
-  }
+  for (int v = 0; v < 2; ++v) sse += solve_illumination(*cand_, v, s, true);
   return std::sqrt(sse / total);
 }
 

@@ -11,12 +11,28 @@
 //
 // Unknowns θ: the six parameters p, the pose (a rotation ω, radians about camera axes through
 // the face's centre c = T·(mean vertex), then a translation v, mm, applied on the left of
-// camera_from_head — pivoting at the face keeps ω and v nearly independent), and a gain g and
-// offset o per view. Residual of a visible surface sample seen at pixel u in view v:
-//   r = I(u) − (g_v · s + o_v),   s = the synthetic grey level of the sample.
+// camera_from_head — pivoting at the face keeps ω and v nearly independent), and per view an
+// illumination: a gain g, an offset o and three shading coefficients c. Residual of a visible
+// surface sample seen at pixel u in view v:
+//   r = I(u) − (s · (g_v + c_v·b) + o_v),   s = the synthetic grey level of the sample,
+// b = the sample's illumination basis (TrackOptions::illumination), held from the synthesis and
+// centred on the view's mean (so g is the gain at the face's centre): none (default: gain and
+// offset, for speed — see TrackOptions::illumination), its pixel per 100 px (a gain gradient
+// across the view), or its surface normal in the camera frame. A
+// Lambertian face's shading is linear in its normal, so a light that dims or turns, or a head
+// turned away from the pose the textures were captured at, changes each sample's brightness by
+// s · (c·b) to first order — what a uniform gain cannot follow. Still linear in (g, o, c): the
+// seed fit solves them in closed form, gn in its step. Measured (calibrated rig, 13 Dec) head
+// rotation error gain+offset / gradient / normals: free.yaml 0.53° / 0.51° / 0.53°, fixture
+// 0.23° / 0.22° / 0.25°, motion ×2 0.44° / 0.44° / 0.45°; the normals fit the image best (RMS
+// 6.51 vs 6.65 on free.yaml) but let shading take some of the pose's signal. Shading is held at
+// 0 where the pose may be degrees off (the first passes after a re-initialisation, the
+// recovery's candidate scores): free terms there absorbed the misalignment and the fit landed
+// 10° off (free.yaml's first frame with gn, the fixture's with seed).
 // Gauss–Newton (fit_gn): ∂r/∂u = ∇I at u; ∂u/∂x_head = Sample::d_px_d_x (through the mirror
 // reflection in the mirror view); x_head = Σ bary_j (mean_j + B_j p) gives ∂/∂p; the pose
-// derivative at x_cam = T x_head, with a = R·(∂r/∂x_head)ᵀ: ∂r/∂v = a, ∂r/∂ω = (x_cam − c) × a.
+// derivative at x_cam = T x_head, with a = R·(∂r/∂x_head)ᵀ: ∂r/∂v = a, ∂r/∂ω = (x_cam − c) × a
+// (the basis b is held like the colours: no derivative through the pose).
 // Sample weights: a sample on a triangle whose vertices do not move with the parameters (rigid
 // with the skull) weighs 1, a moving one `articulated_weight`; the robust cost is the weighted
 // sum over (samples × the moving samples' mean weight), so the parameters' equations and their
@@ -34,7 +50,8 @@
 // weights, coarse-to-fine over `levels` (level L: image pyrDown'ed L times, samples 2^L times
 // sparser), early stop on small steps. Dichotomic descent (fit_seed, the paper's baseline, in
 // tracker/fitter_seed.cpp): finite-difference gradient of the plain RMS (with the optimal
-// gain/offset per view in closed form) over the 12 geometric unknowns, each unknown's step scaled
+// illumination per view in closed form, its gain held within 0.6–1.8) over the 12 geometric
+// unknowns, each unknown's step scaled
 // by the curvature the same differences give, halved until the cost decreases, finest level only.
 //
 // Pitfalls: the pose derivative assumes d_px_d_x is w.r.t. the head-frame position, as
@@ -62,6 +79,9 @@ struct FitState {
   model::Params params = model::Params::Zero();
   Eigen::Isometry3d camera_from_head = Eigen::Isometry3d::Identity();
   std::array<double, 2> gain{1, 1}, offset{0, 0};
+  // Per view, the shading coefficients c (gain change per unit of the basis; 0 with
+  // Illumination::kGainOffset).
+  std::array<std::array<double, 3>, 2> shade{};
 };
 
 struct FitStats {
@@ -85,8 +105,13 @@ class FrameFitter {
 
   // The frame to fit (CV_8UC3 BGR, rig-sized): builds the grey pyramid and its gradients.
   void set_frame(const cv::Mat& bgr);
-  FitStats fit_gn(FitState* s);
-  FitStats fit_seed(FitState* s);
+  // hold_shading: the shading coefficients stay as they are in *s, e.g. on a frame that starts
+  // from a re-initialisation, whose pose may be degrees off: free shading there absorbs part of
+  // the pose error at the coarse level and the fit lands elsewhere (free.yaml's first frame).
+  FitStats fit_gn(FitState* s, bool hold_shading = false);
+  // free_gain: seed's gain unbounded (a frame re-initialised from a face detection, whose gain is
+  // unknown); otherwise it stays within [0.6, 1.8].
+  FitStats fit_seed(FitState* s, bool hold_shading = false, bool free_gain = false);
   // The error of a given geometry on the finest level; solve_gain: gain/offset per view by
   // least squares first (written into *s), else *s's own.
   FitStats evaluate(FitState* s, bool solve_gain);
@@ -94,9 +119,10 @@ class FrameFitter {
   // the recovery's pose search to score candidates cheaply. Returns the robust mean cost.
   double coarse_cost(const FitState& s, int level);
   int levels() const { return int(levels_.size()); }
-  // For tests: the robust mean cost (with s's gain/offset) and its analytic gradient over the
-  // 16 unknowns (p, ω, v, g_d, o_d, g_m, o_m) at one level.
-  double robust_cost(const FitState& s, int level, Eigen::Matrix<double, 16, 1>* gradient);
+  // For tests: the robust mean cost (with s's illumination) and its analytic gradient over the
+  // 22 unknowns (p, ω, v, then per view g, o, c₀, c₁, c₂: direct, mirror) at one level.
+  static constexpr int kUnknowns = 22;
+  double robust_cost(const FitState& s, int level, Eigen::Matrix<double, kUnknowns, 1>* gradient);
 
  private:
   struct Level;
@@ -106,8 +132,12 @@ class FrameFitter {
   void synthesise(const FitState& s);
   // Accumulates cost and normal equations at s over the level's share of the held samples,
   // re-projected at s with their colours held (cheap: no z-buffer, no blending).
-  void accumulate(int level, const FitState& s, Normal* n, bool need_jacobian);
-  void solve_gain_offset(int level, FitState* s);
+  // illum_sums: also the sums the closed-form illumination needs (evaluate, seed, coarse_cost).
+  void accumulate(int level, const FitState& s, Normal* n, bool need_jacobian,
+                  bool illum_sums = false);
+  // The illumination of view v minimising the plain SSE at the last accumulation in *n (into
+  // *s unless null); returns that SSE. bounded: the gain within the seed's range (fitter.cpp).
+  double solve_illumination(const Normal& n, int v, FitState* s, bool bounded = false) const;
   double seed_cost(FitState* s, int* evals);
 
   const model::FaceModel& model_;
@@ -119,6 +149,9 @@ class FrameFitter {
   std::vector<std::unique_ptr<Level>> levels_;
   std::unique_ptr<Held> held_;  // the one synthesis (finest spacing) and its held samples
   std::unique_ptr<Normal> cur_, cand_;
+  bool hold_shading_ = false;   // fit_gn's argument: c out of the step
+  bool seed_free_gain_ = true;  // fit_seed's argument: its closed-form gain unbounded
+  std::vector<float> normals_;  // per mesh vertex, head frame, unit (3V)
   cv::Mat grey8_;
   Eigen::Vector3d pivot_in_head_ = Eigen::Vector3d::Zero();  // mean mesh vertex
 };

@@ -68,7 +68,7 @@ MOTHER_INLINE void project_impl(Batch* b, const ProjectArgs& a) {
   }
 }
 
-// The 14 sqrt-weighted Jacobian columns and weighted residuals from the stored gradients.
+// The 17 sqrt-weighted Jacobian columns from the stored gradients.
 MOTHER_INLINE void jacobian_impl(Batch* b, const JacobianArgs& a) {
   const int n = b->n;
   const float* B[18];
@@ -80,6 +80,9 @@ MOTHER_INLINE void jacobian_impl(Batch* b, const JacobianArgs& a) {
   const float* __restrict gy = b->at(kGx + 1);
   const float* __restrict sw = b->at(kSw);
   const float* __restrict grey = b->at(kGrey);
+  const float* __restrict b0 = b->at(kShade);
+  const float* __restrict b1 = b->at(kShade + 1);
+  const float* __restrict b2 = b->at(kShade + 2);
   float* __restrict c[kCols];
   for (int k = 0; k < kCols; ++k) c[k] = b->col(k);
   const float* Rv = a.Rv;
@@ -106,8 +109,12 @@ MOTHER_INLINE void jacobian_impl(Batch* b, const JacobianArgs& a) {
     c[7][i] = q2 * a0 - q0 * a2;
     c[8][i] = q0 * a1 - q1 * a0;
     c[9][i] = a0, c[10][i] = a1, c[11][i] = a2;
-    c[12][i] = -sw[i] * grey[i];
+    const float ws = -sw[i] * grey[i];
+    c[12][i] = ws;
     c[13][i] = -sw[i];
+    c[14][i] = ws * b0[i];
+    c[15][i] = ws * b1[i];
+    c[16][i] = ws * b2[i];
   }
 }
 

@@ -3,7 +3,7 @@
 //
 //   detail::Batch b; b.reserve(n); ... fill kX0, kB, kGrey ...; b.n = n;
 //   detail::project_batch(&b, args, /*jacobian=*/true);   // kPx, kOk, kJp, kXh
-//   detail::jacobian_batch(&b, jargs);                      // the 14 columns (after kGx, kSw)
+//   detail::jacobian_batch(&b, jargs);                      // the 17 columns (after kGx, kSw)
 //
 // The kernels are plain loops over float arrays, compiled twice (portable and AVX2+FMA) and
 // picked at run time. Pitfall: a sample behind the view gets a meaningless pixel; its depth in
@@ -21,8 +21,9 @@ namespace mother::tracker::detail {
 // index is stable), so a synthesis costs no per-sample basis products afterwards.
 struct SampleGeometry {
   float x0[3];
-  float B[18];  // row-major 3 × 6
-  float rigid;  // 1 where B is zero (the sample moves with the skull only), else 0
+  float B[18];      // row-major 3 × 6
+  float rigid;      // 1 where B is zero (the sample moves with the skull only), else 0
+  float normal[3];  // unit surface normal, head frame, of the mean mesh (bary-interpolated)
   bool ready = false;
 };
 
@@ -34,15 +35,19 @@ enum Field : int {
   kGrey = 21,   // 1
   kWt = 22,     // 1: sqrt of the sample's weight in the cost (see FrameFitter::synthesise)
   kArt = 23,    // 1: 1 where the sample moves with the parameters (articulated), else 0
-  kPx = 24,     // 2: pixel (level scale applied)
-  kOk = 26,     // 1: view-frame depth (the sample is used only when > 1e-3 mm)
-  kJp = 27,     // 6: d(px)/d(xv), row-major 2 × 3
-  kXh = 33,     // 3: x_head
-  kGx = 36,     // 2: sw · ∇I (level pixels → full-frame pixels)
-  kSw = 38,     // 1: sqrt of (Huber weight × sample weight) (0: sample unused)
-  kFields = 39  // then the 14 Jacobian columns, then the weighted residuals
+  kShade = 24,  // 3: the illumination basis b (FrameFitter: prediction = s · (g + c·b) + o)
+  kPx = 27,     // 2: pixel (level scale applied)
+  kOk = 29,     // 1: view-frame depth (the sample is used only when > 1e-3 mm)
+  kJp = 30,     // 6: d(px)/d(xv), row-major 2 × 3
+  kXh = 36,     // 3: x_head
+  kGx = 39,     // 2: sw · ∇I (level pixels → full-frame pixels)
+  kSw = 41,     // 1: sqrt of (Huber weight × sample weight) (0: sample unused)
+  kFields = 42  // then the 17 Jacobian columns, then the weighted residuals
 };
-constexpr int kCols = 14;
+constexpr int kHeld = kShade + 3;  // fields 0..kHeld-1 are held from the synthesis
+// Jacobian columns: p (6), ω (3), v (3), then the view's illumination: gain, offset and the
+// three shading coefficients c.
+constexpr int kCols = 17;
 
 struct Batch {
   int n = 0, cap = 0;
@@ -73,7 +78,8 @@ struct JacobianArgs {
 // x_head = x0 + B p, its view-frame point, pixel (level scale) and, with jacobian, d(px)/d(xv)
 // and x_head.
 void project_batch(Batch* b, const ProjectArgs& a, bool jacobian);
-// The 14 sqrt-weighted Jacobian columns from the stored gradients (kGx, kSw, kJp, kXh, kGrey).
+// The 17 sqrt-weighted Jacobian columns from the stored gradients (kGx, kSw, kJp, kXh, kGrey,
+// kShade).
 void jacobian_batch(Batch* b, const JacobianArgs& a);
 
 }  // namespace mother::tracker::detail

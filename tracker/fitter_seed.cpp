@@ -1,6 +1,13 @@
 // tracker/fitter_seed.cpp — the paper's baseline (§4.2): dichotomic gradient descent on the RMS
 // between synthesis and frame, over the 12 geometric unknowns (6 parameters, 3 rotations, 3
-// translations), the gain and offset per view in closed form at every evaluation.
+// translations), the illumination per view (gain, offset, shading: TrackOptions::illumination)
+// in closed form at every evaluation, its gain held within 0.6–1.8: a misaligned synthesis'
+// least-squares gain collapses toward 0 and the RMS then fell by flattening the prediction —
+// the descent followed it into a wrong minimum on free.yaml's [p] at frame 136 (gain 0.26,
+// rotation 2° off, the track lost at 138; bounds at 0.3, or at 0.6–1.8 or 0.8–1.25 times the
+// previous frame's gain, still lose it, measured). A frame re-initialised from a face detection
+// (the first, a recovery) is far from aligned and its gain unknown: unbounded there (the bound
+// held seed32's first frame 11° off for 16 frames).
 //
 // Every evaluation is a full synthesis (visibility, blending) at the candidate state, the plain
 // RMS of both views jointly: no image gradients, no Jacobian. The gradient is by central
@@ -36,7 +43,9 @@ constexpr double kMinStep = 0.01;    // a step below this (scaled units) has con
 constexpr double kParamBound = 0.9;  // parameters held within ±0.9 · max_abs_param (SDs)
 }  // namespace
 
-FitStats FrameFitter::fit_seed(FitState* s) {
+FitStats FrameFitter::fit_seed(FitState* s, bool hold_shading, bool free_gain) {
+  hold_shading_ = hold_shading;  // the closed-form illumination without shading terms
+  seed_free_gain_ = free_gain;
   // Scaled coordinates z (12): θ_i = z_i · h_i around the frame's starting state.
   Vec12 h;
   h.head<6>().setConstant(options_.seed_step_param);
@@ -151,6 +160,7 @@ FitStats FrameFitter::fit_seed(FitState* s) {
     eps = std::clamp(0.5 * step, kMinEps, kMaxEps);
   }
   *s = best;
+  hold_shading_ = false;
   FitStats st = evaluate(s, false);
   st.iterations = evals + 1;
   st.converged = converged;

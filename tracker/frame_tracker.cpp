@@ -109,15 +109,18 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
   fitter_.set_frame(bgr);
   const bool was_lost = lost_;
   if (lost_) reinitialise(bgr);
-  FitStats st =
-      options_.method == Method::kSeed ? fitter_.fit_seed(&state_) : fitter_.fit_gn(&state_);
+  // From a re-initialisation the shading is held (at 0) until the pose has settled.
+  bool hold = was_lost && options_.illumination != Illumination::kGainOffset;
+  FitStats st = options_.method == Method::kSeed ? fitter_.fit_seed(&state_, hold, was_lost)
+                                                 : fitter_.fit_gn(&state_, hold);
   if (was_lost && options_.method == Method::kGaussNewton) {
     // From a re-initialisation (the first frame, a recovery) the pose may be degrees off, more
-    // than one pass covers (6.8° left on free.yaml's first frame): more passes until it settles.
+    // than one pass covers (6.8° left on free.yaml's first frame): more passes until it settles,
+    // then (the shading released) until it settles again.
     for (int k = 1; k < options_.settle_passes; ++k) {
       const FitState before = state_;
       const int iterations = st.iterations, syntheses = st.syntheses;
-      st = fitter_.fit_gn(&state_);
+      st = fitter_.fit_gn(&state_, hold);
       st.iterations += iterations, st.syntheses += syntheses;
       const double dr = Eigen::AngleAxisd(state_.camera_from_head.linear() *
                                           before.camera_from_head.linear().transpose())
@@ -125,7 +128,10 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
       const double dt =
           (state_.camera_from_head.translation() - before.camera_from_head.translation()).norm();
       const double dp = (state_.params - before.params).cwiseAbs().maxCoeff();
-      if (dr < 0.02 * M_PI / 180 && dt < 0.05 && dp < 0.01) break;
+      if (dr < 0.02 * M_PI / 180 && dt < 0.05 && dp < 0.01) {
+        if (!hold) break;
+        hold = false;
+      }
     }
   }
   const bool bad = is_bad(st);
@@ -162,7 +168,12 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
     state_ = last_good_;  // never carry an implausible posture into the next frame
     state_.params.setZero();
   }
-  for (int v = 0; v < 2; ++v) state_.gain[v] = std::clamp(state_.gain[v], 0.2, 5.0);
+  for (int v = 0; v < 2; ++v) {
+    state_.gain[v] = std::clamp(state_.gain[v], 0.2, 5.0);
+    // Shading changing the gain by more than itself is no illumination: start over at 0.
+    for (double& c : state_.shade[v])
+      if (!(std::abs(c) < 1)) c = 0;
+  }
 
   r->params = state_.params;
   r->camera_from_head = state_.camera_from_head;

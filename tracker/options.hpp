@@ -20,6 +20,15 @@
 namespace mother::tracker {
 
 enum class Method { kGaussNewton, kSeed };
+// The illumination model per view, beside the textures' colours s (see tracker/fitter.hpp):
+// prediction = s · (g + c·b) + o with the basis b of a sample:
+//   kGainOffset:    none (c = 0): the gain and offset per view;
+//   kImageGradient: its pixel about the face's centre in the view, per 100 px (2 terms);
+//   kNormals:       its surface normal in the camera frame about the face's mean normal (3
+//                   terms): first-order shading from lights that change intensity or direction
+//                   relative to the face (a key light dimming, the head turned away from the
+//                   pose the textures were captured at).
+enum class Illumination { kGainOffset, kImageGradient, kNormals };
 const char* method_name(Method m);                   // "gn", "seed"
 bool parse_method(const std::string& s, Method* m);  // "gn" | "seed"
 
@@ -51,6 +60,16 @@ struct TrackOptions {
   // joint cost, the old prior 0.5) 0.53°, 0.2 0.30°, 0.1 0.24°, 0.05 0.21°; on motion ×2: 0.76°,
   // 0.47°, 0.44°, 0.47°. A model without rigid points weighs every sample alike (as 1 does).
   double articulated_weight = 0.1;
+  // Illumination per view, both methods and the reference errors evaluate() computes. On
+  // free.yaml (a key light dimming while the head turns 8°) see tracker/fitter.hpp: the gain
+  // gradient took its rotation error from 0.53° to 0.51° only, and gn synthesised 1.2 instead of
+  // 0.93 times a frame with 17 instead of 14 Jacobian columns: 1.6× the CPU per frame (bench
+  // x_decode 5.8 vs 3.5), below the 300 frames/s. Hence gain and offset by default.
+  Illumination illumination = Illumination::kGainOffset;
+  // gn: at the final geometry, the illumination solved in closed form for the plain RMS (as the
+  // seed method and the reference errors do) instead of the weighted step's: the reported RMS
+  // is then the same measure for both methods. The fit itself does not change.
+  bool final_illumination = true;
   int finest_iterations = 2;    // LM iterations on the finest level, 1..100 (the costliest)
   double stop_cost_rel = 0;     // convergence: an accepted step lowering the cost by less than
                                 // this fraction ends the level (0: off; 1e-3 saves passes)

@@ -92,16 +92,19 @@ TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
   fit.set_frame(tracker_test::fixture_frames("apa-ipi-upu.mkv")[idx]);
   FitState s = perturbed(t);
   s.params[model::kJawOpening] = 0.5;
-  Eigen::Matrix<double, 16, 1> g;
+  // Shading in both views.
+  s.shade[0] = {0.05, -0.04, 0.02}, s.shade[1] = {-0.03, 0.06, 0.01};
+  constexpr int kU = FrameFitter::kUnknowns;
+  Eigen::Matrix<double, kU, 1> g;
   fit.robust_cost(s, 0, &g);
-  Eigen::Matrix<double, 16, 1> numeric;
+  Eigen::Matrix<double, kU, 1> numeric;
   // The fitter's rotations turn about the mean mesh vertex (tracker/fitter.hpp).
   Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
   for (int i = 0; i < in.mesh.vertex_count(); ++i) pivot += in.mesh.vertex_mean.segment<3>(3 * i);
   pivot /= in.mesh.vertex_count();
-  const double h[16] = {0.02, 0.02, 0.02, 0.02, 0.02,  0.02, 1e-3,  1e-3,
-                        1e-3, 0.1,  0.1,  0.1,  0.005, 0.2,  0.005, 0.2};
-  for (int i = 0; i < 16; ++i) {
+  const double h[kU] = {0.02, 0.02,  0.02, 0.02,  0.02,  0.02,  1e-3,  1e-3, 1e-3,  0.1,   0.1,
+                        0.1,  0.005, 0.2,  0.005, 0.005, 0.005, 0.005, 0.2,  0.005, 0.005, 0.005};
+  for (int i = 0; i < kU; ++i) {
     auto at = [&](double d) {
       FitState x = s;
       if (i < 6) x.params[i] += d;
@@ -109,17 +112,20 @@ TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
       if (i >= 6 && i < 9) w[i - 6] = d;
       if (i >= 9 && i < 12) v[i - 9] = d;
       x.camera_from_head = apply_twist(w, v, s.camera_from_head, s.camera_from_head * pivot);
-      if (i == 12) x.gain[0] += d;
-      if (i == 13) x.offset[0] += d;
-      if (i == 14) x.gain[1] += d;
-      if (i == 15) x.offset[1] += d;
+      if (i >= 12) {
+        const size_t v = size_t(i - 12) / 5;
+        const int k = (i - 12) % 5;
+        if (k == 0) x.gain[v] += d;
+        if (k == 1) x.offset[v] += d;
+        if (k >= 2) x.shade[v][size_t(k - 2)] += d;
+      }
       return fit.robust_cost(x, 0, nullptr);
     };
     const double hs = i >= 6 && i < 12 ? 5.0 : 1.0;
     const double num = (at(hs * h[i]) - at(-hs * h[i])) / (2 * hs * h[i]);
     std::printf("unknown %2d: analytic %10.4f numeric %10.4f\n", i, g[i], num);
     numeric[i] = num;
-    // Gain and offset enter linearly: exact. Geometry: visibility flicker makes the cost
+    // The illumination enters linearly: exact. Geometry: visibility flicker makes the cost
     // slightly rough, so the pose is compared as a direction below.
     if (i >= 12) {
       EXPECT_NEAR(g[i], num, 0.02 * std::abs(num) + 0.01) << "unknown " << i;

@@ -57,7 +57,7 @@ TEST(Pose, OptionsRejectBadWeightsAndPasses) {
   EXPECT_FALSE(opt.check(&why));
 }
 
-// A track re-initialised 4° and 4 mm away from the head (a rest frame): with settling, the
+// A track re-initialised 5° and 5 mm away from the head (a rest frame): with settling, the
 // first frame ends near the true pose; one pass leaves it further.
 TEST(Pose, ReinitialisedFrameSettles) {
   const auto& in = inputs();
@@ -66,7 +66,7 @@ TEST(Pose, ReinitialisedFrameSettles) {
   Eigen::Isometry3d truth;
   truth.matrix() = t.camera_from_head;
   const Eigen::Isometry3d off =
-      apply_twist(Eigen::Vector3d(0.0, 0.05, 0.045), Eigen::Vector3d(3, -2, 2), truth,
+      apply_twist(Eigen::Vector3d(0.0, 0.065, 0.055), Eigen::Vector3d(4, -3, 2), truth,
                   truth * Eigen::Vector3d(30, 0, 0));
   double err[2];
   const int passes[2] = {1, TrackOptions().settle_passes};
