@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "apps/command.hpp"
+#include "apps/measure_flags.hpp"
 #include "model/build.hpp"
 #include "model/measure.hpp"
 
@@ -307,29 +308,7 @@ void setup(CLI::App& root, apps::Runner* run_out) {
                 "Truth JSON whose first posture names the beads and is the chart: generic lip "
                 "shape, chin beads for LT, fill for points never measured");
   c->add_flag("--no-loo", a->no_loo, "Skip the leave-one-out figure");
-  c->add_option("--bead-diameter", a->measure.bead_diameter_mm,
-                "The beads' diameter, mm (recording input)")
-      ->capture_default_str();
-  c->add_option("--merge-share", a->measure.merge_share,
-                "A named bead's blob within this share of a bead's image diameter of an unnamed "
-                "bead's predicted image is refused as merged")
-      ->capture_default_str();
-  c->add_option("--max-residual", a->measure.max_residual_px,
-                "A direct/mirror blob pair is a candidate below this RMS reprojection error, px")
-      ->capture_default_str();
-  c->add_option("--mirror-weight", a->measure.mirror_weight,
-                "Weight of the mirror view's residuals when triangulating named beads, "
-                "(sigma_direct/sigma_mirror)^2; 1 = unweighted")
-      ->capture_default_str();
-  c->add_option("--min-radius-share", a->measure.min_radius_share,
-                "Blobs smaller than this share of the view's median bead radius are dropped as "
-                "half hidden (0 keeps all)")
-      ->capture_default_str();
-  c->add_option("--min-seen-share", a->measure.min_seen_share,
-                "A bead named in fewer than this share of the posed frames is left missing in all")
-      ->capture_default_str();
-  c->add_flag("!--no-disc-fit", a->measure.disc_fit,
-              "Bead centres by the weighted centroid instead of the disc fit (for comparison)");
+  mother::apps::add_measure_flags(c, &a->measure);  // recording input
   *run_out = [a] { return run(*a); };
 }
 MOTHER_COMMAND(62, setup);

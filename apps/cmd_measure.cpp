@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "apps/command.hpp"
+#include "apps/measure_flags.hpp"
 #include "model/measure.hpp"
 
 namespace {
@@ -107,12 +108,7 @@ void setup(CLI::App& root, apps::Runner* run_out) {
                 "Truth JSON whose first posture names the beads and is the chart: generic lip "
                 "shape, chin beads for LT, fill for points never measured");
   c->add_option("--truth", a->truth, "Truth JSON: print the RMS error of the measured points");
-  c->add_option("--bead-diameter", a->measure.bead_diameter_mm, "The beads' diameter, mm")
-      ->capture_default_str();
-  c->add_option("--mirror-weight", a->measure.mirror_weight,
-                "Weight of the mirror view's residuals when triangulating named beads, "
-                "(sigma_direct/sigma_mirror)^2; 1 = unweighted")
-      ->capture_default_str();
+  mother::apps::add_measure_flags(c, &a->measure);
   *run_out = [a] { return run(*a); };
 }
 MOTHER_COMMAND(61, setup);

@@ -4,17 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <map>
 #include <opencv2/imgproc.hpp>
 
-#include "capture/decode.hpp"
-#include "capture/recording.hpp"
 #include "model/measure.hpp"
+#include "tests/model/fixture_util.hpp"
 
 namespace mother::model {
 namespace {
 
-const std::string kDir = std::string(MOTHER_SOURCE_DIR) + "/fixtures/";
+const std::string& kDir = test::kFixtureDir;
 
 // A green bead of radius r px at c, lit from the upper left (brightness falls linearly across
 // it from 1 to 0.35: the key light's lit side), on skin with a slight slope, 4× supersampled.
@@ -75,42 +73,28 @@ TEST(BeadsDisc, TouchingBeadsAreFittedTogether) {
 // the labelled central frames. Measured: direct 0.24 px RMS, bias (0.05, −0.03) — the
 // weighted centroid gave 0.46 px, (0.02, −0.24); mirror 0.70 px (0.74).
 TEST(BeadsDisc, CorpusFixtureCentresAgainstTheTrueProjections) {
-  Truth t;
-  ASSERT_TRUE(load_truth(kDir + "corpus.truth.json", &t).ok());
-  Labels labels;
-  ASSERT_TRUE(load_labels(kDir + "corpus.labels.yaml", &labels).ok());
-  std::map<int, bool> central;
-  for (const Segment& g : labels.segments) central[g.central_frame()] = true;
-  capture::RecordingReader reader;
-  ASSERT_TRUE(reader.open(kDir + "corpus.mkv").ok());
-  capture::Decoder dec;
-  capture::Frame f;
-  cv::Mat bgr;
   MeasureOptions o;
   double s2[2] = {0, 0};
   cv::Point2d bias[2];
-  int n[2] = {0, 0}, index = -1;
-  while (reader.read(&f).ok()) {
-    if (!central.count(++index)) continue;
-    ASSERT_TRUE(dec.to_bgr(f, &bgr).ok());
-    const TruthFrame* tf = t.frame(index);
-    ASSERT_NE(tf, nullptr);
-    for (int v = 0; v < 2; ++v) {
-      const std::vector<Blob> blobs =
-          detect_beads(bgr, v ? t.rig.split.mirror : t.rig.split.direct, o);
-      for (int b = 0; b < kBeads; ++b) {
-        const auto& p = v ? tf->mirror_px[b] : tf->direct_px[b];
-        if (!p) continue;
-        const cv::Point2d q(p->x(), p->y());
-        double best = 2;
-        cv::Point2d e;
-        for (const Blob& x : blobs)
-          if (cv::norm(x.px - q) < best) best = cv::norm(x.px - q), e = x.px - q;
-        if (best >= 2) continue;
-        s2[v] += e.dot(e), bias[v] += e, ++n[v];
-      }
-    }
-  }
+  int n[2] = {0, 0};
+  test::for_each_central_corpus_frame(
+      [&](const cv::Mat& bgr, const TruthFrame& tf, const Truth& t) {
+        for (int v = 0; v < 2; ++v) {
+          const std::vector<Blob> blobs =
+              detect_beads(bgr, v ? t.rig.split.mirror : t.rig.split.direct, o);
+          for (int b = 0; b < kBeads; ++b) {
+            const auto& p = v ? tf.mirror_px[b] : tf.direct_px[b];
+            if (!p) continue;
+            const cv::Point2d q(p->x(), p->y());
+            double best = 2;
+            cv::Point2d e;
+            for (const Blob& x : blobs)
+              if (cv::norm(x.px - q) < best) best = cv::norm(x.px - q), e = x.px - q;
+            if (best >= 2) continue;
+            s2[v] += e.dot(e), bias[v] += e, ++n[v];
+          }
+        }
+      });
   ASSERT_GT(n[0], 1000);
   ASSERT_GT(n[1], 900);
   EXPECT_LT(std::sqrt(s2[0] / n[0]), 0.28);

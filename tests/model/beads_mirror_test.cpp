@@ -5,30 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <map>
 
-#include "capture/decode.hpp"
-#include "capture/recording.hpp"
 #include "model/measure.hpp"
+#include "tests/model/fixture_util.hpp"
 
 namespace mother::model {
 namespace {
 
-const std::string kDir = std::string(MOTHER_SOURCE_DIR) + "/fixtures/";
-
-calib::Rig make_rig() {
-  calib::Rig r;
-  r.image_size = {640, 480};
-  r.K = cv::Matx33d(650, 0, 321.3, 0, 652, 238.2, 0, 0, 1);
-  r.dist = cv::Vec<double, 5>(-0.06, 0.04, 0.0008, -0.0005, 0);
-  r.split = capture::SplitGeometry::halves(640, 480);
-  r.mirror_normal = Eigen::Vector3d(std::cos(M_PI / 4), 0, std::sin(M_PI / 4));
-  r.mirror_distance_mm = 450;
-  return r;
-}
-
 TEST(BeadsMirror, WeightedTriangulationKeepsExactSightingsAndTrustsTheDirectView) {
-  const calib::Rig rig = make_rig();
+  const calib::Rig rig = test::synthetic_rig();
   const Eigen::Vector3d x(-120, 15, 480);  // camera frame, mm: seen in both views
   const calib::Rig::Projection p = rig.project(x);
   ASSERT_TRUE(p.direct_valid && p.mirror_valid);
@@ -57,36 +42,22 @@ TEST(BeadsMirror, WeightedTriangulationKeepsExactSightingsAndTrustsTheDirectView
 // 0.572 mm RMS of the bead centres, the weighted one (0.1) 0.558 mm; height (camera y) 0.141
 // -> 0.057 mm. Depth (from the mirror's coordinate along the curve) is the same either way.
 TEST(BeadsMirror, CorpusFixtureWeightedTriangulationOfMeasuredMirrorCentres) {
-  Truth t;
-  ASSERT_TRUE(load_truth(kDir + "corpus.truth.json", &t).ok());
-  Labels labels;
-  ASSERT_TRUE(load_labels(kDir + "corpus.labels.yaml", &labels).ok());
-  std::map<int, bool> central;
-  for (const Segment& g : labels.segments) central[g.central_frame()] = true;
-  capture::RecordingReader reader;
-  ASSERT_TRUE(reader.open(kDir + "corpus.mkv").ok());
-  capture::Decoder dec;
-  capture::Frame f;
-  cv::Mat bgr;
   MeasureOptions o;
   double s_plain = 0, s_weighted = 0, sy_plain = 0, sy_weighted = 0;
-  int n = 0, index = -1;
-  while (reader.read(&f).ok()) {
-    if (!central.count(++index)) continue;
-    ASSERT_TRUE(dec.to_bgr(f, &bgr).ok());
-    const TruthFrame* tf = t.frame(index);
-    ASSERT_NE(tf, nullptr);
+  int n = 0;
+  test::for_each_central_corpus_frame([&](const cv::Mat& bgr, const TruthFrame& tf,
+                                          const Truth& t) {
     const std::vector<Blob> mirror = detect_beads(bgr, t.rig.split.mirror, o);
     for (int b = 0; b < kBeads; ++b) {
-      if (!tf->direct_px[b] || !tf->mirror_px[b]) continue;
-      const cv::Point2d d(tf->direct_px[b]->x(), tf->direct_px[b]->y()),
-          q(tf->mirror_px[b]->x(), tf->mirror_px[b]->y());
+      if (!tf.direct_px[b] || !tf.mirror_px[b]) continue;
+      const cv::Point2d d(tf.direct_px[b]->x(), tf.direct_px[b]->y()),
+          q(tf.mirror_px[b]->x(), tf.mirror_px[b]->y());
       double best = 1.5;
       cv::Point2d m;
       for (const Blob& x : mirror)
         if (cv::norm(x.px - q) < best) best = cv::norm(x.px - q), m = x.px;
       if (best >= 1.5) continue;
-      const Eigen::Vector3d truth = apply_transform(tf->camera_from_head, tf->points.x[b]);
+      const Eigen::Vector3d truth = apply_transform(tf.camera_from_head, tf.points.x[b]);
       const calib::Rig::Triangulation tr = t.rig.triangulate(d, m);
       if (!tr.ok) continue;
       const Eigen::Vector3d xw = triangulate_weighted(t.rig, d, m, o.mirror_weight, tr.x_in_camera);
@@ -96,7 +67,7 @@ TEST(BeadsMirror, CorpusFixtureWeightedTriangulationOfMeasuredMirrorCentres) {
       sy_weighted += std::pow(xw.y() - truth.y(), 2);
       ++n;
     }
-  }
+  });
   ASSERT_GT(n, 800);
   const double plain = std::sqrt(s_plain / n), weighted = std::sqrt(s_weighted / n);
   const double y_plain = std::sqrt(sy_plain / n), y_weighted = std::sqrt(sy_weighted / n);

@@ -10,21 +10,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "capture/recording.hpp"
+#include "tests/model/fixture_util.hpp"
 #include "tests/model/synth_util.hpp"
 
 namespace mother::model {
 namespace {
-
-calib::Rig make_rig() {
-  calib::Rig r;
-  r.image_size = {640, 480};
-  r.K = cv::Matx33d(650, 0, 321.3, 0, 652, 238.2, 0, 0, 1);
-  r.dist = cv::Vec<double, 5>(-0.06, 0.04, 0.0008, -0.0005, 0);
-  r.split = capture::SplitGeometry::halves(640, 480);
-  r.mirror_normal = Eigen::Vector3d(std::cos(M_PI / 4), 0, std::sin(M_PI / 4));
-  r.mirror_distance_mm = 450;
-  return r;
-}
 
 // Speaker facing the camera: head +x → camera −z, +y (speaker's left) → camera +x, +z → −y.
 Eigen::Matrix4d head_pose(double yaw_deg, const Eigen::Vector3d& t) {
@@ -60,7 +50,7 @@ cv::Mat draw(const calib::Rig& rig, const PointSet& p, const Eigen::Matrix4d& cf
 }
 
 TEST(Measure, BeadsTriangulatedFromBothViewsWithinATenthOfAMillimetre) {
-  const calib::Rig rig = make_rig();
+  const calib::Rig rig = test::synthetic_rig();
   const PointSet p = synth::face({});
   const Eigen::Matrix4d cfh = head_pose(0, {-118, 28, 470});
   const cv::Mat img = draw(rig, p, cfh);
@@ -87,7 +77,7 @@ TEST(Measure, BeadsTriangulatedFromBothViewsWithinATenthOfAMillimetre) {
 // more than their spacing), the head moves a little; every named bead must be the right one
 // (no swap: beads are ≥ 5 mm apart, so a swapped name is off by far more than 1.5 mm).
 TEST(Measure, HeadPoseAndLabelsAcrossPosturesFromARecording) {
-  const calib::Rig rig = make_rig();
+  const calib::Rig rig = test::synthetic_rig();
   HeadBeads ref;
   const PointSet rest = synth::face({});
   for (int b = 0; b < kBeads; ++b) ref.x[b] = rest.x[b], ref.valid[b] = true, ref.rigid[b] = b < 10;

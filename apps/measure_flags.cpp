@@ -1,0 +1,30 @@
+#include "apps/measure_flags.hpp"
+
+namespace mother::apps {
+
+void add_measure_flags(CLI::App* c, model::MeasureOptions* m) {
+  c->add_option("--bead-diameter", m->bead_diameter_mm, "The beads' diameter, mm")
+      ->capture_default_str();
+  c->add_option("--merge-share", m->merge_share,
+                "A named bead's blob within this share of a bead's image diameter of an unnamed "
+                "bead's predicted image is refused as merged")
+      ->capture_default_str();
+  c->add_option("--max-residual", m->max_residual_px,
+                "A direct/mirror blob pair is a candidate below this RMS reprojection error, px")
+      ->capture_default_str();
+  c->add_option("--mirror-weight", m->mirror_weight,
+                "Weight of the mirror view's residuals when triangulating named beads, "
+                "(sigma_direct/sigma_mirror)^2; 1 = unweighted")
+      ->capture_default_str();
+  c->add_option("--min-radius-share", m->min_radius_share,
+                "Blobs smaller than this share of the view's median bead radius are dropped as "
+                "half hidden (0 keeps all)")
+      ->capture_default_str();
+  c->add_option("--min-seen-share", m->min_seen_share,
+                "A bead named in fewer than this share of the posed frames is left missing in all")
+      ->capture_default_str();
+  c->add_flag("!--no-disc-fit", m->disc_fit,
+              "Bead centres by the weighted centroid instead of the disc fit (for comparison)");
+}
+
+}  // namespace mother::apps

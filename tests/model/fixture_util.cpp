@@ -1,0 +1,55 @@
+#include "tests/model/fixture_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "capture/decode.hpp"
+#include "capture/recording.hpp"
+
+namespace mother::model::test {
+
+calib::Rig synthetic_rig() {
+  calib::Rig r;
+  r.image_size = {640, 480};
+  r.K = cv::Matx33d(650, 0, 321.3, 0, 652, 238.2, 0, 0, 1);
+  r.dist = cv::Vec<double, 5>(-0.06, 0.04, 0.0008, -0.0005, 0);
+  r.split = capture::SplitGeometry::halves(640, 480);
+  r.mirror_normal = Eigen::Vector3d(std::cos(M_PI / 4), 0, std::sin(M_PI / 4));
+  r.mirror_distance_mm = 450;
+  return r;
+}
+
+int for_each_central_corpus_frame(
+    const std::function<void(const cv::Mat& bgr, const TruthFrame& frame, const Truth& truth)>&
+        fn) {
+  Truth t;
+  Labels labels;
+  capture::RecordingReader reader;
+  if (!load_truth(kFixtureDir + "corpus.truth.json", &t).ok() ||
+      !load_labels(kFixtureDir + "corpus.labels.yaml", &labels).ok() ||
+      !reader.open(kFixtureDir + "corpus.mkv").ok()) {
+    ADD_FAILURE() << "cannot read the corpus fixture in " << kFixtureDir;
+    return 0;
+  }
+  std::set<int> central;
+  for (const Segment& g : labels.segments) central.insert(g.central_frame());
+  capture::Decoder dec;
+  capture::Frame f;
+  cv::Mat bgr;
+  int index = -1, n = 0;
+  while (reader.read(&f).ok()) {
+    if (!central.count(++index)) continue;
+    const TruthFrame* tf = t.frame(index);
+    if (!dec.to_bgr(f, &bgr).ok() || !tf) {
+      ADD_FAILURE() << "corpus frame " << index << ": cannot decode it or no truth for it";
+      return n;
+    }
+    fn(bgr, *tf, t);
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace mother::model::test

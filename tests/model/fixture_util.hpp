@@ -1,0 +1,32 @@
+// tests/model/fixture_util.hpp — shared pieces of the model/ tests that read the committed
+// fixtures or need a rig: a synthetic mirror rig and a walk over the corpus fixture's central
+// (labelled) frames, decoded, beside their truth.
+//
+//   int n = for_each_central_corpus_frame(
+//       [&](const cv::Mat& bgr, const TruthFrame& tf, const Truth& t) { ... });  // t.rig etc.
+//   ASSERT_GT(n, 30);
+//
+// Pitfall: a fixture that cannot be read or decoded is a test failure (ADD_FAILURE) and ends the
+// walk early: check the count it returns.
+#pragma once
+
+#include <functional>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "calib/rig.hpp"
+#include "model/measure.hpp"
+
+namespace mother::model::test {
+
+inline const std::string kFixtureDir = std::string(MOTHER_SOURCE_DIR) + "/fixtures/";
+
+// 640×480, fx 650, fy 652, mild distortion, a 45° mirror at 450 mm (the fixtures' rig).
+calib::Rig synthetic_rig();
+
+// Calls fn(frame, its truth, the whole truth) for every central frame of fixtures/corpus.mkv's
+// labelled segments; returns how many.
+int for_each_central_corpus_frame(
+    const std::function<void(const cv::Mat& bgr, const TruthFrame& frame, const Truth& truth)>& fn);
+
+}  // namespace mother::model::test
