@@ -83,16 +83,22 @@ TargetLayout TargetLayout::standard() {
   L.target_from_head(0, 3) = -kPlateFrontX;
   // Body (target frame): the plate in the mouth, a stem down in front of the chin, a front
   // panel below the mouth facing the camera and a wing on the speaker's left facing the mirror.
+  // The front panel carries 3 rows of 4 tags (142 × 109 mm): the principal point is observed
+  // only through how the lens maps a target spread over the view (it otherwise trades against
+  // a rotation of the whole rig), so the panel is as wide and tall as fits below the chin and
+  // beside the wing (+y stops at the wing). Measured on the calibration fixture's session: 1σ
+  // principal point 0.26 px with 2 rows of 3 tags, 0.17 px with these 12; on its 7 rendered
+  // variants, triangulated points 0.05–0.36 → 0.06–0.22 mm RMS (scripts/calib-figures.sh).
   L.plate = {{"bite_plate", {-33.5, 0, -1.5}, {67, 44, 3}},
              {"stem", {4, 0, -25}, {8, 16, 50}},
-             {"front_panel", {10, 0, -85.5}, {4, 108, 75}},
+             {"front_panel", {10, -17, -102.5}, {4, 142, 109}},
              {"wing", {45.5, 56, -85.5}, {75, 4, 75}}};
   const Eigen::Vector3d X(1, 0, 0), Y(0, 1, 0), Z(0, 0, 1);
-  const double zs[2] = {-68.5, -102.5};
   int id = 0;
-  for (double z : zs)
-    for (double y : {-34.0, 0.0, 34.0}) add_tag(&L, id++, "front", {12 + kTagProudMm, y, z}, Y, -Z);
-  for (double z : zs)
+  for (double z : {-68.5, -102.5, -136.5})
+    for (double y : {-68.0, -34.0, 0.0, 34.0})
+      add_tag(&L, id++, "front", {12 + kTagProudMm, y, z}, Y, -Z);
+  for (double z : {-68.5, -102.5})
     for (double x : {62.5, 28.5}) add_tag(&L, id++, "wing", {x, 58 + kTagProudMm, z}, -X, -Z);
   return L;
 }
@@ -283,8 +289,8 @@ Mesh build_target_mesh(const TargetLayout& L, int tpc) {
     const Eigen::Vector3d out = d.cross(r);
     const double half = L.tag_size_mm / 2 * double(cells) / (cells - 2);
     m.textures.push_back(tex);
-    add_quad(&m, quad(c, r, d, half, half), Eigen::Vector3f::Ones(),
-             int16_t(m.textures.size() - 1), 0.05f);
+    add_quad(&m, quad(c, r, d, half, half), Eigen::Vector3f::Ones(), int16_t(m.textures.size() - 1),
+             0.05f);
   }
   tag36h11_destroy(fam);
   return m;

@@ -52,7 +52,7 @@ struct TargetLayout {
   std::vector<TargetBox> plate;  // the plastic body
   std::vector<TargetTag> tags;
 
-  // The default layout: 6 tags on the front panel, 4 on the wing.
+  // The default layout: 12 tags on the front panel (3 rows of 4), 4 on the wing.
   static TargetLayout standard();
   bool check(std::string* why) const;
 };
