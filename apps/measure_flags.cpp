@@ -23,6 +23,9 @@ void add_measure_flags(CLI::App* c, model::MeasureOptions* m) {
   c->add_option("--min-seen-share", m->min_seen_share,
                 "A bead named in fewer than this share of the posed frames is left missing in all")
       ->capture_default_str();
+  c->add_flag("!--no-mirror-offset", m->mirror_offset,
+              "Keep the mirror centres as fitted instead of subtracting the shading offset the "
+              "calibration session measured");
   c->add_flag("!--no-disc-fit", m->disc_fit,
               "Bead centres by the weighted centroid instead of the disc fit (for comparison)");
 }

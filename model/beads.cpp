@@ -261,6 +261,10 @@ Status HeadBeads::save(const std::string& path) const {
     pts.push_back(valid[b] ? nlohmann::json::array({x[b].x(), x[b].y(), x[b].z()})
                            : nlohmann::json(nullptr));
   j["beads_in_head"] = pts;
+  if (mirror_offset_n > 0) {
+    j["mirror_offset_px"] = {mirror_offset_px.x(), mirror_offset_px.y()};
+    j["mirror_offset_n"] = mirror_offset_n;
+  }
   if (has_chart) {
     nlohmann::json c = nlohmann::json::array();
     for (int p = 0; p < kPoints; ++p)
@@ -291,6 +295,11 @@ Status HeadBeads::load(const std::string& path, HeadBeads* out) {
         h.x[b] =
             Eigen::Vector3d(p[b][0].get<double>(), p[b][1].get<double>(), p[b][2].get<double>()),
         h.valid[b] = true;
+    if (j.contains("mirror_offset_px")) {
+      const auto& m = j.at("mirror_offset_px");
+      h.mirror_offset_px = Eigen::Vector2d(m.at(0).get<double>(), m.at(1).get<double>());
+      h.mirror_offset_n = j.value("mirror_offset_n", 1);
+    }
     if (j.contains("chart_in_head")) {
       const auto& c = j.at("chart_in_head");
       if (c.size() != kPoints) return bad(path + ": chart_in_head needs 64 points");

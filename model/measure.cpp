@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -11,6 +12,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "calib/calibrate.hpp"
 #include "calib/detect.hpp"
@@ -171,6 +173,13 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     Eigen::Vector3d mean() const { return sum / n; }
   };
   std::vector<Cluster> cl;
+  // Every mirror sighting, for the mirror view's shading offset (see the end).
+  struct Sighting {
+    int cluster;
+    Eigen::Matrix4d camera_from_head;
+    cv::Point2d mirror;
+  };
+  std::vector<Sighting> sightings;
   int frames = 0, used = 0;
   while ((s = reader.read(&f)).ok()) {
     ++frames;
@@ -210,6 +219,7 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
         if ((cl[c].mean() - x).norm() < bd) bd = (cl[c].mean() - x).norm(), best = c;
       if (best < 0) cl.push_back({}), best = int(cl.size()) - 1;
       cl[best].sum += x, cl[best].n++;
+      sightings.push_back({best, inverse(head_from_camera), b.mirror});
       const cv::Point2d u = rig.undistort(b.direct);
       const Eigen::Vector3d d =
           head_from_camera.topLeftCorner<3, 3>() * Eigen::Vector3d(u.x, u.y, 1).normalized();
@@ -228,8 +238,10 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
   // reference 0.27 mm forward in the head frame, and with it every measured point; the direct
   // view's centres are unbiased to 0.05 px.
   std::vector<Eigen::Vector3d> beads;
+  std::vector<std::optional<Eigen::Vector3d>> by_rays(cl.size());
   int from_rays = 0;
-  for (const Cluster& c : cl) {
+  for (size_t ci = 0; ci < cl.size(); ++ci) {
+    const Cluster& c = cl[ci];
     if (c.n < std::max(3, int(0.15 * used))) continue;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c.A);
     const double s = std::sin(o.min_ray_spread_deg * M_PI / 180);
@@ -237,7 +249,7 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     if (crossed) {
       const Eigen::Vector3d x = c.A.ldlt().solve(c.b);
       if ((x - c.mean()).norm() < o.cluster_gate_mm) {
-        beads.push_back(x), ++from_rays;
+        beads.push_back(x), ++from_rays, by_rays[ci] = x;
         continue;
       }
     }
@@ -248,6 +260,35 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
             " reference beads located by their direct-view rays\n";
   HeadBeads h;
   h.frames_used = used;
+  // The mirror view's shading offset: the beads located by their direct rays, projected into
+  // the mirror with each frame's target pose, against the mirror centres measured there; the
+  // median per axis (a merged or half-hidden bead's centre is off by a pixel or more).
+  {
+    std::vector<double> dx, dy;
+    for (const Sighting& q : sightings) {
+      if (!by_rays[q.cluster]) continue;
+      const calib::Rig::Projection p =
+          rig.project(apply_transform(q.camera_from_head, *by_rays[q.cluster]));
+      if (!p.mirror_valid || cv::norm(q.mirror - p.mirror) > 1.5) continue;
+      dx.push_back(q.mirror.x - p.mirror.x), dy.push_back(q.mirror.y - p.mirror.y);
+    }
+    if (dx.size() >= 20) {
+      auto median = [](std::vector<double> v) {
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        return v[v.size() / 2];
+      };
+      h.mirror_offset_px = Eigen::Vector2d(median(dx), median(dy));
+      h.mirror_offset_n = int(dx.size());
+      if (log) {
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "%s: mirror-view centre offset (%+.3f, %+.3f) px from %d sightings\n",
+                      path.c_str(), h.mirror_offset_px.x(), h.mirror_offset_px.y(),
+                      h.mirror_offset_n);
+        *log += line;
+      }
+    }
+  }
   if (names_from && !names_from->frames.empty()) {
     const PointSet& tp = names_from->frames[0].points;
     struct Cand {
@@ -366,7 +407,14 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       *log += path + ": beads named in too few of the " + std::to_string(posed_frames) +
               " posed frames, left missing:" + dropped + "\n";
   }
-  // Pass 2: points (head pose refitted on the named rigid beads), lips, LT, overlays.
+  // Pass 2: points (head pose refitted on the named rigid beads), lips, LT, overlays. The
+  // mirror's shading offset is taken out here only, when the named beads are re-triangulated:
+  // the pairing and the names stay those of the centres as fitted (shifting them first
+  // changed which merged blobs got named, and misnamed one).
+  const cv::Point2d mirror_shift =
+      o.mirror_offset && ref.mirror_offset_n > 0
+          ? cv::Point2d(ref.mirror_offset_px.x(), ref.mirror_offset_px.y())
+          : cv::Point2d(0, 0);
   LipChart lip_chart;
   JawChart jaw_chart;
   const bool lips_on = ref.has_chart && lip_chart_from(ref.chart, &lip_chart);
@@ -411,9 +459,10 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       for (int b = 0; b < kBeads; ++b) {
         if (nm[b] < 0) continue;
         xc[b] = apply_transform(*ob.cfh, cand[nm[b]].x_in_head);
-        if (o.mirror_weight != 1)
-          xc[b] = triangulate_weighted(rig, cand[nm[b]].direct_px, cand[nm[b]].mirror_px,
-                                       o.mirror_weight, xc[b]);
+        if (o.mirror_weight != 1 || mirror_shift != cv::Point2d(0, 0))
+          xc[b] =
+              triangulate_weighted(rig, cand[nm[b]].direct_px, cand[nm[b]].mirror_px - mirror_shift,
+                                   o.mirror_weight, xc[b]);
         if (ref.rigid[b] && ref.valid[b]) ra.push_back(ref.x[b]), pa.push_back(xc[b]);
       }
       cfh = int(ra.size()) >= o.min_rigid ? fit_rigid(ra, pa) : *ob.cfh;

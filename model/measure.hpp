@@ -92,6 +92,19 @@ struct MeasureOptions {
   // moved the beads' height by half. Measured on the corpus, beads: 1 → 0.454 mm RMS, 0.25 →
   // 0.426, 0.1 → 0.422, 0.03 → 0.421 (lips, incisors, LOO unchanged or better).
   double mirror_weight = 0.1;
+  // The mirror view's centres are shifted by the lights' shading of the beads' spheres (the
+  // profile view sees each bead lit from the side): ≈ (+0.16, −0.10) px on the corpus, 0.9 mm
+  // of depth per px. Measured on renders with noise 0: the shift stays with key and fill both
+  // white (not the lights' colours) and vanishes under ambient light only or with the key at
+  // the mirror's virtual camera. The calibration session measures it without the truth
+  // (HeadBeads::mirror_offset_px: the median of its mirror centres minus the projections of
+  // the reference beads, which come from the direct rays); the named beads are re-triangulated
+  // with it subtracted (pass 2: pairing and names keep the fitted centres). A common shift is
+  // mostly absorbed by the head pose (the rigid beads move with it), so the gain is small:
+  // beads 0.422 → 0.417 mm, lips 0.573 → 0.561 (seed 33: 0.413 → 0.408). What is left is per
+  // bead (SD 0.23 px across beads, from the MJPEG coding: 0.10 px on a YUYV render). Needs the
+  // same lights in both sessions.
+  bool mirror_offset = true;
   double max_residual_px = 1.0;  // direct/mirror pair accepted below this RMS reprojection error
   double ambiguity_ratio = 2.5;  // ... unless a rival pair sharing a blob fits within this factor
   double rigid_gate_mm = 2.5;    // head pose: a rigid bead matches within this distance
@@ -149,6 +162,10 @@ struct HeadBeads {
   std::array<bool, kBeads> valid{};
   std::vector<bool> rigid = std::vector<bool>(kPoints, false);
   int frames_used = 0;
+  // The mirror view's shading offset (MeasureOptions::mirror_offset), px, and how many
+  // sightings measured it (0: not measured, no correction).
+  Eigen::Vector2d mirror_offset_px = Eigen::Vector2d::Zero();
+  int mirror_offset_n = 0;
   // The chart posture (names_from): the generic lip shape and the jaw chart for LT. Without
   // it lips and LT are not measured.
   PointSet chart;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <opencv2/imgproc.hpp>
 
 #include "model/measure.hpp"
@@ -102,9 +103,39 @@ TEST(BeadsDisc, CorpusFixtureCentresAgainstTheTrueProjections) {
   EXPECT_LT(std::sqrt(s2[1] / n[1]), 0.73);
 }
 
+// Mean of (measured − true) mirror centres over the corpus fixture's central frames, beads with
+// no other bead within 6 px (a merged blob's centre is not a shading offset).
+Eigen::Vector2d corpus_mirror_offset(const Eigen::Vector2d& subtract, int* n_out) {
+  MeasureOptions o;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int n = 0;
+  test::for_each_central_corpus_frame([&](const cv::Mat& bgr, const TruthFrame& tf,
+                                          const Truth& t) {
+    const std::vector<Blob> mirror = detect_beads(bgr, t.rig.split.mirror, o);
+    for (int b = 0; b < kBeads; ++b) {
+      if (!tf.mirror_px[b]) continue;
+      bool crowded = false;
+      for (int c = 0; c < kBeads; ++c)
+        crowded = crowded ||
+                  (c != b && tf.mirror_px[c] && (*tf.mirror_px[c] - *tf.mirror_px[b]).norm() < 6);
+      if (crowded) continue;
+      double best = 1.5;
+      Eigen::Vector2d m;
+      for (const Blob& x : mirror) {
+        const Eigen::Vector2d p = Eigen::Vector2d(x.px.x, x.px.y) - subtract;
+        if ((p - *tf.mirror_px[b]).norm() < best) best = (p - *tf.mirror_px[b]).norm(), m = p;
+      }
+      if (best < 1.5) sum += m - *tf.mirror_px[b], ++n;
+    }
+  });
+  *n_out = n;
+  return n ? Eigen::Vector2d(sum / n) : Eigen::Vector2d::Zero();
+}
+
 // The calibration's rigid beads in the head frame, from their direct-view rays (the head
 // turns over the session): 0.15 mm RMS of truth, mean offset < 0.1 mm (the mean of their
-// direct/mirror triangulations was 0.33 mm RMS, 0.27 mm forward).
+// direct/mirror triangulations was 0.33 mm RMS, 0.27 mm forward). And the mirror's shading
+// offset, measured there: (+0.163, −0.032) px.
 TEST(BeadsDisc, CalibrationReferenceFromDirectRays) {
   Truth names;
   ASSERT_TRUE(load_truth(kDir + "calib.truth.json", &names).ok());
@@ -127,6 +158,34 @@ TEST(BeadsDisc, CalibrationReferenceFromDirectRays) {
   EXPECT_LT(std::sqrt(s2 / n), 0.22);
   EXPECT_LT((mean / n).norm(), 0.12);
   EXPECT_NE(log.find("located by their direct-view rays"), std::string::npos);
+  // The same session measures the mirror view's shading offset without the truth
+  // (MeasureOptions::mirror_offset): it matches the corpus fixture's own, and subtracting it
+  // takes the mean horizontal (depth) error of the corpus's mirror centres away; the
+  // head-beads file keeps it.
+  ASSERT_GT(ref.mirror_offset_n, 200);
+  // The corpus fixture against its truth: (+0.163, −0.094) px before, (+0.000, −0.062) after.
+  int sightings = 0;
+  const Eigen::Vector2d before = corpus_mirror_offset(Eigen::Vector2d::Zero(), &sightings);
+  ASSERT_GT(sightings, 200);
+  const Eigen::Vector2d after = corpus_mirror_offset(ref.mirror_offset_px, &sightings);
+  std::printf(
+      "calibration offset (%+.3f, %+.3f) px; corpus mean error (%+.3f, %+.3f) -> "
+      "(%+.3f, %+.3f) px\n",
+      ref.mirror_offset_px.x(), ref.mirror_offset_px.y(), before.x(), before.y(), after.x(),
+      after.y());
+  EXPECT_GT(before.x(), 0.1);                // the shading offset is there, forward (depth) ...
+  EXPECT_GT(ref.mirror_offset_px.x(), 0.1);  // ... and the calibration session sees it
+  EXPECT_LT(std::abs(after.x()), 0.05);      // the depth coordinate's offset is gone
+  EXPECT_LT(std::abs(after.y()), std::abs(before.y()) + 0.02);
+  // The head-beads file keeps it.
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "mother_beads_offset_test.json").string();
+  ASSERT_TRUE(ref.save(path).ok());
+  HeadBeads back;
+  ASSERT_TRUE(HeadBeads::load(path, &back).ok());
+  std::filesystem::remove(path);
+  EXPECT_EQ(back.mirror_offset_n, ref.mirror_offset_n);
+  EXPECT_LT((back.mirror_offset_px - ref.mirror_offset_px).norm(), 1e-9);
 }
 
 }  // namespace
