@@ -396,6 +396,9 @@ void setup(CLI::App& root, Runner* run) {
   c->add_option("--levels", o->opt.levels, "Gauss–Newton pyramid levels (1..5)");
   c->add_option("--articulated-weight", o->opt.articulated_weight,
                 "gn: weight of the moving face's samples against the rigid face's (0, 1]");
+  c->add_option("--facing-power", o->opt.facing_power,
+                "gn: weigh samples by max(0, n·d)^P, grazing ones less (0: off)")
+      ->check(CLI::Range(0.0, 8.0));
   const std::map<std::string, tracker::Illumination> illum{
       {"gain", tracker::Illumination::kGainOffset},
       {"gradient", tracker::Illumination::kImageGradient},

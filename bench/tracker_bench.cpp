@@ -105,10 +105,12 @@ const Inputs& inputs() {
 // frames of the fixture again and again (restarting from frame 0's oracle state).
 // Arguments (gn): finest sample spacing in tenths of a pixel, LM iterations per level, factor on
 // the convergence thresholds (0: the defaults).
-void fit_bench(benchmark::State& state, tracker::Method method, bool args = false) {
+void fit_bench(benchmark::State& state, tracker::Method method, bool args = false,
+               void (*tweak)(benchmark::State&, tracker::TrackOptions*) = nullptr) {
   const Inputs& in = inputs();
   tracker::TrackOptions opt;
   opt.method = method;
+  if (tweak) tweak(state, &opt);
   if (args && state.range(0) > 0) opt.sample_spacing_px = 0.1 * double(state.range(0));
   if (args && state.range(1) > 0) opt.max_iterations = int(state.range(1));
   if (args && state.range(2) > 0) {
@@ -157,6 +159,22 @@ void fit_bench(benchmark::State& state, tracker::Method method, bool args = fals
 void BM_FitGaussNewton(benchmark::State& s) { fit_bench(s, tracker::Method::kGaussNewton); }
 void BM_FitGnOptions(benchmark::State& s) { fit_bench(s, tracker::Method::kGaussNewton, true); }
 void BM_FitSeed(benchmark::State& s) { fit_bench(s, tracker::Method::kSeed); }
+// gn with facing_power = arg / 10 (0: every sample weighs alike; the default 10 = 1): the
+// grazing-sample weights cost one normalisation and a pow per sample and synthesis.
+void BM_FitGnFacing(benchmark::State& s) {
+  fit_bench(s, tracker::Method::kGaussNewton, false,
+            [](benchmark::State& st, tracker::TrackOptions* o) {
+              o->facing_power = 0.1 * double(st.range(0));
+            });
+}
+// gn with each illumination model (0 gain + offset: 14 Jacobian columns; 1 gradient: 16;
+// 2 normals: 17): the column count is specialised on the model.
+void BM_FitGnIllumination(benchmark::State& s) {
+  fit_bench(s, tracker::Method::kGaussNewton, false,
+            [](benchmark::State& st, tracker::TrackOptions* o) {
+              o->illumination = tracker::Illumination(st.range(0));
+            });
+}
 
 void BM_DecodeMjpeg(benchmark::State& state) {
   const Inputs& in = inputs();
@@ -210,6 +228,8 @@ BENCHMARK(BM_FitGnOptions)
     ->ArgNames({"spacing10", "iters", "stopx"})
     ->Args({20, 8, 1})
     ->Args({30, 4, 1});
+BENCHMARK(BM_FitGnFacing)->Unit(benchmark::kMillisecond)->ArgName("facing10")->Arg(0)->Arg(10);
+BENCHMARK(BM_FitGnIllumination)->Unit(benchmark::kMillisecond)->ArgName("illum")->DenseRange(0, 2);
 BENCHMARK(BM_FitSeed)->Unit(benchmark::kMillisecond)->Iterations(10);
 
 }  // namespace

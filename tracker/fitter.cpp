@@ -11,6 +11,7 @@
 #include "render/raster.hpp"
 #include "tracker/fitter_batch.hpp"
 #include "tracker/illumination.hpp"
+#include "tracker/sample_weights.hpp"
 
 namespace mother::tracker {
 
@@ -163,6 +164,9 @@ void FrameFitter::synthesise(const FitState& s) {
       bt.n = 0;
     }
     const Eigen::Matrix3f Rc = s.camera_from_head.linear().cast<float>();
+    const Eigen::Vector3f centre =
+        render::ViewCamera::of(rig_, v, s.camera_from_head).centre_in_head;
+    const float facing = float(options_.facing_power);
     const int terms = shade_terms(options_.illumination);
     Eigen::Vector3d basis_sum = Eigen::Vector3d::Zero();
     for (size_t i = 0; i < samples.size(); ++i) {
@@ -192,7 +196,12 @@ void FrameFitter::synthesise(const FitState& s) {
       for (int e = 0; e < 3; ++e) bt.f[size_t(kX0 + e) * cap + at] = g.x0[e];
       for (int e = 0; e < 18; ++e) bt.f[size_t(kB + e) * cap + at] = g.B[e];
       bt.f[size_t(kGrey) * cap + at] = sm.grey;
-      bt.f[size_t(kWt) * cap + at] = g.rigid > 0 ? 1.f : art_sw;
+      float wt = g.rigid > 0 ? 1.f : art_sw;
+      float wf = 1;  // kWt holds the weight's square root
+      if (facing > 0)
+        wf = facing_weight(Eigen::Map<const Eigen::Vector3f>(g.normal), centre - sm.x_in_head,
+                           facing);
+      bt.f[size_t(kWt) * cap + at] = wt * std::sqrt(wf);
       bt.f[size_t(kArt) * cap + at] = 1.f - g.rigid;
       Eigen::Vector3f b = Eigen::Vector3f::Zero();
       if (terms == 3) b = Rc * Eigen::Map<const Eigen::Vector3f>(g.normal);
@@ -281,6 +290,9 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     const float* I0 = L.grey.ptr<float>();
     const float* X0 = L.gx.ptr<float>();
     const float* Y0 = L.gy.ptr<float>();
+    // The shading entries of the closed-form illumination's sums: all 0 without a shading basis
+    // (the gain + offset default), whose entries the plain sums give (filled below).
+    const bool shade_sums = illum_sums && shade_terms(options_.illumination) > 0;
     // Sums in double: the closed-form gain and the SSE difference nearly equal sums.
     double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0, rho = 0, n_art = 0, w_art = 0;
     int count = 0;
@@ -305,7 +317,7 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
       ++count;
       s0 += sg, s1 += double(sg) * sg, s2 += I, s3 += double(sg) * I, s4 += double(I) * I;
       s5 += double(r) * r;
-      if (illum_sums) {
+      if (shade_sums) {
         const double a2 = double(sg) * sb0[i], a3 = double(sg) * sb1[i], a4 = double(sg) * sb2[i];
         il[2] += sg * a2, il[3] += sg * a3, il[4] += sg * a4;
         il[6] += a2, il[7] += a3, il[8] += a4;
@@ -340,24 +352,17 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
       for (int k = 0; k < 3; ++k) ja.Rv[3 * r + k] = cam.R(r, k), ja.R[3 * r + k] = R(r, k);
       ja.tp[r] = t[r] - pivot[r];
     }
-    jacobian_batch(&bt, ja);
-    const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, kCols>, 0, Eigen::OuterStride<>> Jm(
-        bt.col(0), bt.n, kCols, Eigen::OuterStride<>(bt.cap));
-    const Eigen::Map<const Eigen::VectorXf> rm(bt.res(), bt.n);
-    Eigen::Matrix<float, kCols, kCols> Hvf = Eigen::Matrix<float, kCols, kCols>::Zero();
-    Hvf.selfadjointView<Eigen::Lower>().rankUpdate(Jm.transpose());
-    const Eigen::Matrix<float, kCols, 1> bvf = Jm.transpose() * rm;
-    Eigen::Matrix<double, kCols, kCols> Hv = Hvf.cast<double>();
-    Hv.triangularView<Eigen::StrictlyUpper>() = Hv.transpose();
-    const Eigen::Matrix<double, kCols, 1> bv = bvf.cast<double>();
-    // Scatter: geometric block shared, illumination block per view.
+    // Only the columns of the unknowns in the step: 14 with gain + offset (the default), not 17
+    // of which 3 are zero — the JᵀJ product is ~(14/17)² of the work.
+    const int terms = hold_shading_ ? 0 : shade_terms(options_.illumination);
+    jacobian_batch(&bt, ja, terms);
     const int gi = kGain + kIllum * v;
-    n->H.topLeftCorner<12, 12>() += Hv.topLeftCorner<12, 12>();
-    n->H.block<12, kIllum>(0, gi) += Hv.block<12, kIllum>(0, 12);
-    n->H.block<kIllum, 12>(gi, 0) += Hv.block<kIllum, 12>(12, 0);
-    n->H.block<kIllum, kIllum>(gi, gi) += Hv.block<kIllum, kIllum>(12, 12);
-    n->b.head<12>() += bv.head<12>();
-    n->b.segment<kIllum>(gi) += bv.tail<kIllum>();
+    if (terms == 3)
+      add_normal<kGeomCols + 5>(&bt, gi, &n->H, &n->b);
+    else if (terms == 2)
+      add_normal<kGeomCols + 4>(&bt, gi, &n->H, &n->b);
+    else
+      add_normal<kGeomCols + 2>(&bt, gi, &n->H, &n->b);
   }
   const int total = n->n[0] + n->n[1];
   if (total < std::max(20, options_.min_samples / 4)) {

@@ -37,7 +37,24 @@
 // with the skull) weighs 1, a moving one `articulated_weight`; the robust cost is the weighted
 // sum over (samples × the moving samples' mean weight), so the parameters' equations and their
 // prior are those of the unweighted cost while the pose leans on the rigid face (the moving
-// parts' unmodelled deformations no longer pull it). The reported RMS is unweighted.
+// parts' unmodelled deformations no longer pull it). The reported RMS is unweighted. Every
+// sample is also weighed by how squarely it faces its view, max(0, n·d)^facing_power
+// (tracker/sample_weights.hpp). Why, measured on free.yaml (calibrated rig, 13 Dec): its
+// per-frame rotation error, decomposed in the head frame, is not noise but grows with the head's
+// turn away from the pose the textures were captured at (the corpus' fixed pose): regressed on
+// that turn, roll error = 0.07 × yaw (correlation 0.93, the fixture 0.90), yaw error 0.11 ×
+// yaw, peaking at 1.9–2.2° on frames 60–70 where the head is turned 5.4° in yaw and 3–4° in
+// pitch from it. Tracking the corpus itself (the textures' own pose, every posture): 0.06°, no
+// bias. Not the rig (the true rig: 0.53° too), barely the dimming light (free.yaml without its
+// ramp: 0.50°), not the jaw (correlation ≤ 0.2), not first-order shading (the normals model:
+// 0.53°). At the true pose, the resynthesis residual there grows on the face's features (eye,
+// nose) and along the turned-away cheek: the texels sit at the planar mesh's depth, and once the
+// head turns the grazing ones slide against the image. Down-weighting grazing samples:
+// free.yaml 0.53 → 0.47°, motion ×2 0.44 → 0.41°, fixture 0.23 → 0.24° (in the direct view
+// only: free.yaml 0.55°; in the mirror view only: 0.54°). Weighing samples by the agreement of
+// their two views' texture colours instead (the depth error's signature) made it worse (0.56°):
+// the features that disagree are also those that carry the pose. What is left is the textures'
+// single capture pose: textures captured at more than one head pose should address the cause.
 // The synthesis (visibility with its z-buffer, blended colours) runs once per frame at the finest
 // spacing — and not at all while a frame starts within reuse_* of the last synthesis' state —
 // and coarse level L takes every 4^L-th of its samples. The LM iterations hold that set of
@@ -46,13 +63,14 @@
 // once the state is farther than 1 SD / 1° / 2 mm from the synthesis' state it synthesises
 // again. The reported RMS is the finest level's last accumulation (the final state, held
 // colours: no extra synthesis). Normal equations: sqrt-Huber-weighted Jacobian rows in float, H =
-// JᵀJ by one matrix product per view. Levenberg–Marquardt with Marquardt's diagonal damping, Huber
-// weights, coarse-to-fine over `levels` (level L: image pyrDown'ed L times, samples 2^L times
-// sparser), early stop on small steps. Dichotomic descent (fit_seed, the paper's baseline, in
-// tracker/fitter_seed.cpp): finite-difference gradient of the plain RMS (with the optimal
-// illumination per view in closed form, its gain held within 0.6–1.8) over the 12 geometric
-// unknowns, each unknown's step scaled
-// by the curvature the same differences give, halved until the cost decreases, finest level only.
+// JᵀJ by one matrix product per view, over the unknowns in the step only (14 columns with gain
+// and offset, 16 with the gradient, 17 with normals: tracker/fitter_batch.hpp). Levenberg–Marquardt
+// with Marquardt's diagonal damping, Huber weights, coarse-to-fine over `levels` (level L: image
+// pyrDown'ed L times, samples 2^L times sparser), early stop on small steps. Dichotomic descent
+// (fit_seed, the paper's baseline, in tracker/fitter_seed.cpp): finite-difference gradient of the
+// plain RMS (with the optimal illumination per view in closed form, its gain held within 0.6–1.8)
+// over the 12 geometric unknowns, each unknown's step scaled by the curvature the same differences
+// give, halved until the cost decreases, finest level only.
 //
 // Pitfalls: the pose derivative assumes d_px_d_x is w.r.t. the head-frame position, as
 // render/synth.hpp documents. Costs of different levels are not comparable (different samples).

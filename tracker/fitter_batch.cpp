@@ -68,7 +68,9 @@ MOTHER_INLINE void project_impl(Batch* b, const ProjectArgs& a) {
   }
 }
 
-// The 17 sqrt-weighted Jacobian columns from the stored gradients.
+// The 14 + kTerms sqrt-weighted Jacobian columns from the stored gradients (kTerms: the shading
+// terms in use; the gain+offset default fills 14, no zero columns to multiply out later).
+template <int kTerms>
 MOTHER_INLINE void jacobian_impl(Batch* b, const JacobianArgs& a) {
   const int n = b->n;
   const float* B[18];
@@ -112,22 +114,27 @@ MOTHER_INLINE void jacobian_impl(Batch* b, const JacobianArgs& a) {
     const float ws = -sw[i] * grey[i];
     c[12][i] = ws;
     c[13][i] = -sw[i];
-    c[14][i] = ws * b0[i];
-    c[15][i] = ws * b1[i];
-    c[16][i] = ws * b2[i];
+    if constexpr (kTerms >= 1) c[14][i] = ws * b0[i];
+    if constexpr (kTerms >= 2) c[15][i] = ws * b1[i];
+    if constexpr (kTerms >= 3) c[16][i] = ws * b2[i];
   }
 }
 
 void project_portable(Batch* b, const ProjectArgs& a, bool j) {
   j ? project_impl<true>(b, a) : project_impl<false>(b, a);
 }
-void jacobian_portable(Batch* b, const JacobianArgs& a) { jacobian_impl(b, a); }
+MOTHER_INLINE void jacobian_terms(Batch* b, const JacobianArgs& a, int terms) {
+  if (terms >= 3) return jacobian_impl<3>(b, a);
+  if (terms == 2) return jacobian_impl<2>(b, a);
+  jacobian_impl<0>(b, a);
+}
+void jacobian_portable(Batch* b, const JacobianArgs& a, int t) { jacobian_terms(b, a, t); }
 #ifdef MOTHER_X86
 __attribute__((target("avx2,fma"))) void project_avx2(Batch* b, const ProjectArgs& a, bool j) {
   j ? project_impl<true>(b, a) : project_impl<false>(b, a);
 }
-__attribute__((target("avx2,fma"))) void jacobian_avx2(Batch* b, const JacobianArgs& a) {
-  jacobian_impl(b, a);
+__attribute__((target("avx2,fma"))) void jacobian_avx2(Batch* b, const JacobianArgs& a, int t) {
+  jacobian_terms(b, a, t);
 }
 const bool kHaveAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 #endif
@@ -140,11 +147,11 @@ void project_batch(Batch* b, const ProjectArgs& a, bool j) {
 #endif
   project_portable(b, a, j);
 }
-void jacobian_batch(Batch* b, const JacobianArgs& a) {
+void jacobian_batch(Batch* b, const JacobianArgs& a, int shade_terms) {
 #ifdef MOTHER_X86
-  if (kHaveAvx2) return jacobian_avx2(b, a);
+  if (kHaveAvx2) return jacobian_avx2(b, a, shade_terms);
 #endif
-  jacobian_portable(b, a);
+  jacobian_portable(b, a, shade_terms);
 }
 
 }  // namespace mother::tracker::detail

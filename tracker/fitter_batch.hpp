@@ -3,7 +3,7 @@
 //
 //   detail::Batch b; b.reserve(n); ... fill kX0, kB, kGrey ...; b.n = n;
 //   detail::project_batch(&b, args, /*jacobian=*/true);   // kPx, kOk, kJp, kXh
-//   detail::jacobian_batch(&b, jargs);                      // the 17 columns (after kGx, kSw)
+//   detail::jacobian_batch(&b, jargs, terms);               // 14 + terms columns (kGx, kSw)
 //
 // The kernels are plain loops over float arrays, compiled twice (portable and AVX2+FMA) and
 // picked at run time. Pitfall: a sample behind the view gets a meaningless pixel; its depth in
@@ -11,6 +11,7 @@
 // vectorise.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <vector>
 
@@ -46,7 +47,9 @@ enum Field : int {
 };
 constexpr int kHeld = kShade + 3;  // fields 0..kHeld-1 are held from the synthesis
 // Jacobian columns: p (6), ω (3), v (3), then the view's illumination: gain, offset and the
-// three shading coefficients c.
+// shading coefficients c in use (0, 2 or 3 of them: kGeomCols + 2 + terms columns filled; the
+// batch has room for all 17).
+constexpr int kGeomCols = 12;
 constexpr int kCols = 17;
 
 struct Batch {
@@ -78,8 +81,33 @@ struct JacobianArgs {
 // x_head = x0 + B p, its view-frame point, pixel (level scale) and, with jacobian, d(px)/d(xv)
 // and x_head.
 void project_batch(Batch* b, const ProjectArgs& a, bool jacobian);
-// The 17 sqrt-weighted Jacobian columns from the stored gradients (kGx, kSw, kJp, kXh, kGrey,
-// kShade).
-void jacobian_batch(Batch* b, const JacobianArgs& a);
+// The 14 + shade_terms (0, 2 or 3) sqrt-weighted Jacobian columns from the stored gradients
+// (kGx, kSw, kJp, kXh, kGrey, kShade); the other columns are left as they are.
+void jacobian_batch(Batch* b, const JacobianArgs& a, int shade_terms);
+
+// Adds a view's JᵀJ and Jᵀr over the batch's first NC Jacobian columns (12 geometric, gain,
+// offset, then NC − 14 shading terms; JᵀJ in float by one rank update, summed in double) to the
+// normal equations *H, *b: the geometric block is shared, the view's illumination block starts
+// at row/column gi. Templated on NC so that the default gain + offset multiplies 14 columns.
+template <int NC, typename MatH, typename VecB>
+void add_normal(Batch* bt, int gi, MatH* H, VecB* b) {
+  constexpr int kI = NC - kGeomCols;
+  const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, NC>, 0, Eigen::OuterStride<>> Jm(
+      bt->col(0), bt->n, NC, Eigen::OuterStride<>(bt->cap));
+  const Eigen::Map<const Eigen::VectorXf> rm(bt->res(), bt->n);
+  Eigen::Matrix<float, NC, NC> Hvf = Eigen::Matrix<float, NC, NC>::Zero();
+  Hvf.template selfadjointView<Eigen::Lower>().rankUpdate(Jm.transpose());
+  const Eigen::Matrix<float, NC, 1> bvf = Jm.transpose() * rm;
+  Eigen::Matrix<double, NC, NC> Hv = Hvf.template cast<double>();
+  Hv.template triangularView<Eigen::StrictlyUpper>() = Hv.transpose();
+  const Eigen::Matrix<double, NC, 1> bv = bvf.template cast<double>();
+  H->template topLeftCorner<kGeomCols, kGeomCols>() +=
+      Hv.template topLeftCorner<kGeomCols, kGeomCols>();
+  H->template block<kGeomCols, kI>(0, gi) += Hv.template block<kGeomCols, kI>(0, kGeomCols);
+  H->template block<kI, kGeomCols>(gi, 0) += Hv.template block<kI, kGeomCols>(kGeomCols, 0);
+  H->template block<kI, kI>(gi, gi) += Hv.template block<kI, kI>(kGeomCols, kGeomCols);
+  b->template head<kGeomCols>() += bv.template head<kGeomCols>();
+  b->template segment<kI>(gi) += bv.template tail<kI>();
+}
 
 }  // namespace mother::tracker::detail

@@ -29,6 +29,7 @@ bool TrackOptions::check(std::string* why) const {
   if (!(param_prior >= 0)) return bad("param_prior must be >= 0");
   if (!(articulated_weight > 0 && articulated_weight <= 1))
     return bad("articulated_weight must be in (0, 1]");
+  if (!(facing_power >= 0 && facing_power <= 8)) return bad("facing_power must be in [0, 8]");
   if (!(stop_param > 0 && stop_rot_deg > 0 && stop_trans_mm > 0))
     return bad("stop thresholds must be > 0");
   if (!(seed_step_param > 0 && seed_step_rot_deg > 0 && seed_step_trans_mm > 0))

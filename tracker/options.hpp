@@ -60,6 +60,20 @@ struct TrackOptions {
   // joint cost, the old prior 0.5) 0.53°, 0.2 0.30°, 0.1 0.24°, 0.05 0.21°; on motion ×2: 0.76°,
   // 0.47°, 0.44°, 0.47°. A model without rigid points weighs every sample alike (as 1 does).
   double articulated_weight = 0.1;
+  // gn: samples weighed by how squarely they face their view, × max(0, n·d)^facing_power (n the
+  // mean mesh's surface normal, d the unit direction to the view's (virtual) camera), set at the
+  // synthesis and held with its colours (no per-iteration cost). ≥ 0, ≤ 8; 0: off. Why: the
+  // head rotation error grew with the head's yaw away from the pose the textures were captured
+  // at (free.yaml, fixture: per-frame roll error vs yaw correlation 0.9), and it is the
+  // grazing samples that carry it — their colours come from foreshortened, silhouette-adjacent
+  // texels and the mesh's depth error there shows as parallax once the head turns (see
+  // tracker/fitter.hpp). Rotation error 0 / 1 / 2 (calibrated rig): free.yaml 0.53 / 0.47 /
+  // 0.48°, motion ×2 0.44 / 0.41 / 0.39°, fixture 0.23 / 0.24 / 0.25°; points 0.53 / 0.55 /
+  // 0.60 mm on free.yaml (the lips' profile samples in the mirror view tell protrusion: 2
+  // costs the parameters more than it gains the pose). Weighing only the rigid samples: fixture
+  // 0.30°. The seed method's plain RMS ignores sample weights. Cost: bench CPU per frame 2.77 →
+  // 3.06 ms (0.91 → 1.09 syntheses per frame: the parameters move a little more).
+  double facing_power = 1;
   // Illumination per view, both methods and the reference errors evaluate() computes. On
   // free.yaml (a key light dimming while the head turns 8°) see tracker/fitter.hpp: the gain
   // gradient took its rotation error from 0.53° to 0.51° only, and gn synthesised 1.2 instead of
@@ -85,11 +99,16 @@ struct TrackOptions {
   double stop_trans_mm = 0.01;  // ... and translation step below this (mm)
 
   // --- dichotomic descent (method seed)
-  double seed_step_param = 0.5;    // initial step per parameter, SDs (> 0)
-  double seed_step_rot_deg = 1.0;  // initial rotation step, degrees (> 0)
-  double seed_step_trans_mm = 2;   // initial translation step, mm (> 0)
-  int seed_halvings = 6;           // how many times the steps halve before stopping, 1..20
-  int seed_max_evaluations = 400;  // cost evaluations per frame at most, ≥ 10
+  double seed_step_param = 0.5;     // initial step per parameter, SDs (> 0)
+  double seed_step_rot_deg = 1.0;   // initial rotation step, degrees (> 0)
+  double seed_step_trans_mm = 2;    // initial translation step, mm (> 0)
+  int seed_halvings = 6;            // how many times the steps halve before stopping, 1..20
+  int seed_max_evaluations = 1200;  // cost evaluations per frame at most, ≥ 10. 400 ran out at
+                                    // fast closures ([a]→[p] moves the jaw ~3 SD in a frame):
+                                    // noise4 stuck at rms 14.7 from its [p] on, points 4.2 mm;
+                                    // 1200: 1.05 mm, rms/oracle 1.43 → 1.14 on its first 40
+                                    // frames, 1.17 → 1.05 on the fixture (median frame cost
+                                    // +5–60 %: most frames converge before the cap)
   // Seed steps: each unknown's step scaled by the cost's curvature along it (from the same
   // central differences), halved until the cost decreases; false: a step along the normalised
   // gradient whose length only halves (drifted 10° on the motion ×2 variant; see

@@ -2,6 +2,9 @@
 // descent reach the oracle's error and the true posture/pose; the Jacobian matches numbers.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+
 #include "tests/tracker/tracker_fixture_util.hpp"
 #include "tracker/evaluation.hpp"
 #include "tracker/fitter.hpp"
@@ -81,11 +84,14 @@ TEST(Fit, SeedDescentImprovesFromNeutral) {
 
 namespace {
 // The analytic gradient (what Gauss–Newton's normal equations are built from) against central
-// differences of the cost, for every unknown.
-TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
+// differences of the cost, for every unknown, with an illumination model: its Jacobian has 14 +
+// its shading terms columns (tracker/fitter_batch.hpp), the terms it does not have are held (a
+// zero gradient, and the cost does not depend on them: the basis is 0).
+void check_gradient(Illumination illumination) {
   const auto& in = inputs();
   TrackOptions opt;
   opt.levels = 1;
+  opt.illumination = illumination;
   FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
   const int idx = 22;
   const model::TruthFrame& t = truth_frame(idx);
@@ -130,6 +136,15 @@ TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
     if (i >= 12) {
       EXPECT_NEAR(g[i], num, 0.02 * std::abs(num) + 0.01) << "unknown " << i;
     }
+    const int terms = illumination == Illumination::kNormals         ? 3
+                      : illumination == Illumination::kImageGradient ? 2
+                                                                     : 0;
+    if (i >= 12 && (i - 12) % 5 >= 2 + terms) {
+      EXPECT_EQ(g[i], 0.0) << "unknown " << i;  // a term the model does not have
+    }
+    if (i >= 12 && (i - 12) % 5 >= 2 && (i - 12) % 5 < 2 + terms) {
+      EXPECT_GT(std::abs(num), 1e-3) << "unknown " << i;  // the term is in the cost
+    }
   }
   // Rotations (about the fitter's pivot) and translations, each block as a direction (measured
   // 0.998 and 0.9999 on 13 Dec).
@@ -137,5 +152,41 @@ TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
     const Eigen::Vector3d ga = g.segment<3>(block), gn = numeric.segment<3>(block);
     EXPECT_GT(ga.dot(gn) / (ga.norm() * gn.norm()), 0.98) << "block " << block;
   }
+}
+TEST(Fit, AnalyticGradientMatchesFiniteDifferences) { check_gradient(Illumination::kGainOffset); }
+TEST(Fit, AnalyticGradientMatchesWithAGainGradient) {
+  check_gradient(Illumination::kImageGradient);
+}
+TEST(Fit, AnalyticGradientMatchesWithNormalShading) { check_gradient(Illumination::kNormals); }
+
+// Samples weighed by how squarely they face their view (TrackOptions::facing_power): the
+// weights change the robust cost (grazing samples count less), the options reject a negative
+// power, and the fit with the default power still meets the targets (the test above).
+TEST(Fit, FacingWeightsChangeTheCostAndAreChecked) {
+  const auto& in = inputs();
+  const int idx = 22;
+  const model::TruthFrame& t = truth_frame(idx);
+  const FitState s = perturbed(t);
+  double cost[3];
+  const double power[3] = {0, 1, 4};
+  for (int k = 0; k < 3; ++k) {
+    TrackOptions opt;
+    opt.levels = 1;
+    opt.facing_power = power[k];
+    std::string why;
+    ASSERT_TRUE(opt.check(&why)) << why;
+    FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
+    fit.set_frame(tracker_test::fixture_frames("apa-ipi-upu.mkv")[idx]);
+    cost[k] = fit.robust_cost(s, 0, nullptr);
+    std::printf("facing_power %.0f: robust cost %.4f\n", power[k], cost[k]);
+    EXPECT_TRUE(std::isfinite(cost[k]));
+  }
+  EXPECT_GT(std::abs(cost[1] - cost[0]), 1e-3 * cost[0]);
+  EXPECT_GT(std::abs(cost[2] - cost[1]), 1e-3 * cost[0]);
+  TrackOptions bad;
+  bad.facing_power = -1;
+  std::string why;
+  EXPECT_FALSE(bad.check(&why));
+  EXPECT_NE(why.find("facing_power"), std::string::npos);
 }
 }  // namespace
