@@ -1,6 +1,7 @@
 #include "tracker/frame_tracker.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -84,6 +85,7 @@ void FrameTracker::reinitialise(const cv::Mat& bgr) {
   const int level = fitter_.levels() - 1;
   FitState best;
   double best_cost = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<double, FitState>> ranked;
   for (const Eigen::Isometry3d& base : bases) {
     const Eigen::Vector3d up = base.linear().col(2), side = base.linear().col(1);
     for (double yaw : {0.0, -12.0, 12.0})
@@ -97,11 +99,16 @@ void FrameTracker::reinitialise(const cv::Mat& bgr) {
         c.camera_from_head.linear() = turn * base.linear();
         c.camera_from_head.translation() = a - c.camera_from_head.linear() * anchor_in_head_;
         const double cost = fitter_.coarse_cost(c, level);
+        if (std::isfinite(cost)) ranked.emplace_back(cost, c);
         if (cost < best_cost) best_cost = cost, best = c;
       }
   }
   if (!std::isfinite(best_cost)) best.camera_from_head = last_good_.camera_from_head;
   state_ = best;  // params neutral, gain 1, offset 0
+  std::sort(ranked.begin(), ranked.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  starts_.clear();
+  for (size_t i = 0; i < ranked.size() && i < 3; ++i) starts_.push_back(ranked[i].second);
 }
 
 void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
@@ -113,6 +120,14 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
   bool hold = was_lost && options_.illumination != Illumination::kGainOffset;
   FitStats st = options_.method == Method::kSeed ? fitter_.fit_seed(&state_, hold, was_lost)
                                                  : fitter_.fit_gn(&state_, hold);
+  if (was_lost && options_.method == Method::kSeed) {
+    // A local descent from one start: from the next-best candidates too, keep the lowest RMS.
+    for (size_t i = 1; i < starts_.size(); ++i) {
+      FitState s = starts_[i];
+      const FitStats t = fitter_.fit_seed(&s, hold, true);
+      if (t.rms < st.rms) st = t, state_ = s;
+    }
+  }
   if (was_lost && options_.method == Method::kGaussNewton) {
     // From a re-initialisation (the first frame, a recovery) the pose may be degrees off, more
     // than one pass covers (6.8° left on free.yaml's first frame): more passes until it settles,

@@ -51,6 +51,8 @@ class FrameTracker {
 
  private:
   void reinitialise(const cv::Mat& bgr);
+  // The re-initialisation's candidate poses, best coarse cost first (seed starts from several).
+  std::vector<FitState> starts_;
   bool is_bad(const FitStats& st) const;
 
   const model::FaceModel& model_;
