@@ -83,8 +83,6 @@ void FrameTracker::reinitialise(const cv::Mat& bgr) {
   }
   // Candidates: each base, turned a little about the head's vertical axis and nodded.
   const int level = fitter_.levels() - 1;
-  FitState best;
-  double best_cost = std::numeric_limits<double>::infinity();
   std::vector<std::pair<double, FitState>> ranked;
   for (const Eigen::Isometry3d& base : bases) {
     const Eigen::Vector3d up = base.linear().col(2), side = base.linear().col(1);
@@ -100,15 +98,18 @@ void FrameTracker::reinitialise(const cv::Mat& bgr) {
         c.camera_from_head.translation() = a - c.camera_from_head.linear() * anchor_in_head_;
         const double cost = fitter_.coarse_cost(c, level);
         if (std::isfinite(cost)) ranked.emplace_back(cost, c);
-        if (cost < best_cost) best_cost = cost, best = c;
       }
   }
-  if (!std::isfinite(best_cost)) best.camera_from_head = last_good_.camera_from_head;
-  state_ = best;  // params neutral, gain 1, offset 0
-  std::sort(ranked.begin(), ranked.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
+  // Best coarse cost first (stable: on a tie the earlier candidate, the unturned base).
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   starts_.clear();
   for (size_t i = 0; i < ranked.size() && i < 3; ++i) starts_.push_back(ranked[i].second);
+  if (starts_.empty()) {  // nothing projects: the last good pose
+    starts_.emplace_back();
+    starts_[0].camera_from_head = last_good_.camera_from_head;
+  }
+  state_ = starts_[0];  // params neutral, gain 1, offset 0
 }
 
 void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {

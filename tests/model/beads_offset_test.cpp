@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
-#include "capture/recording.hpp"
 #include "model/measure.hpp"
 #include "tests/model/fixture_util.hpp"
 #include "tests/model/synth_util.hpp"
@@ -46,21 +45,7 @@ TEST(BeadsOffset, MeasureRecordingSubtractsTheMirrorOffset) {
   const double dx = 0.6;
   const std::string path =
       (std::filesystem::temp_directory_path() / "mother_beads_offset_test.mkv").string();
-  {
-    capture::RecordingWriter w;
-    capture::SourceInfo info;
-    info.kind = "file";
-    info.fourcc = capture::kFourccBGR3;
-    info.width = 640, info.height = 480, info.stride = 640 * 3, info.fps = 25;
-    ASSERT_TRUE(w.open(path, info).ok());
-    const cv::Mat img = draw_shifted(rig, face, cfh, dx);
-    capture::Frame f;
-    f.fourcc = capture::kFourccBGR3;
-    f.width = 640, f.height = 480, f.stride = 640 * 3;
-    f.payload.assign(img.data, img.data + img.total() * 3);
-    ASSERT_TRUE(w.write(f).ok());
-    ASSERT_TRUE(w.close().ok());
-  }
+  ASSERT_TRUE(test::write_bgr_recording(path, {draw_shifted(rig, face, cfh, dx)}).ok());
   // The head's translation along the camera's x (the mirror's depth direction): the shifted
   // mirror discs move it; with the offset known it comes back.
   auto head_error_mm = [&](bool correct) {

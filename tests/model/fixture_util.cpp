@@ -10,6 +10,26 @@
 
 namespace mother::model::test {
 
+capture::Status write_bgr_recording(const std::string& path, const std::vector<cv::Mat>& frames) {
+  capture::RecordingWriter w;
+  capture::SourceInfo info;
+  info.kind = "file";
+  info.fourcc = capture::kFourccBGR3;
+  info.width = 640, info.height = 480, info.stride = 640 * 3, info.fps = 25;
+  capture::Status s = w.open(path, info);
+  for (size_t i = 0; s.ok() && i < frames.size(); ++i) {
+    const cv::Mat& img = frames[i];
+    CV_Assert(img.type() == CV_8UC3 && img.cols == 640 && img.rows == 480 && img.isContinuous());
+    capture::Frame f;
+    f.sequence = i, f.timestamp_us = 40000 * int64_t(i), f.fourcc = capture::kFourccBGR3;
+    f.width = 640, f.height = 480, f.stride = 640 * 3;
+    f.payload.assign(img.data, img.data + img.total() * 3);
+    s = w.write(f);
+  }
+  if (!s.ok()) return s;
+  return w.close();
+}
+
 calib::Rig synthetic_rig() {
   calib::Rig r;
   r.image_size = {640, 480};

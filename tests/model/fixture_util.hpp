@@ -13,8 +13,10 @@
 #include <functional>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "calib/rig.hpp"
+#include "capture/status.hpp"
 #include "model/measure.hpp"
 
 namespace mother::model::test {
@@ -28,5 +30,9 @@ calib::Rig synthetic_rig();
 // labelled segments; returns how many.
 int for_each_central_corpus_frame(
     const std::function<void(const cv::Mat& bgr, const TruthFrame& frame, const Truth& truth)>& fn);
+
+// Writes `frames` (640×480 BGR) as a BGR3 recording at `path`, 25 frames/s (frame i: sequence
+// i, timestamp 40 ms × i).
+capture::Status write_bgr_recording(const std::string& path, const std::vector<cv::Mat>& frames);
 
 }  // namespace mother::model::test

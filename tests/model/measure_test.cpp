@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
-#include "capture/recording.hpp"
 #include "tests/model/fixture_util.hpp"
 #include "tests/model/synth_util.hpp"
 
@@ -87,24 +86,12 @@ TEST(Measure, HeadPoseAndLabelsAcrossPosturesFromARecording) {
   const std::string path =
       (std::filesystem::temp_directory_path() / "mother_model_measure.mkv").string();
   std::vector<Eigen::Matrix4d> poses;
-  {
-    capture::RecordingWriter w;
-    capture::SourceInfo info;
-    info.kind = "file";
-    info.fourcc = capture::kFourccBGR3;
-    info.width = 640, info.height = 480, info.stride = 640 * 3, info.fps = 25;
-    ASSERT_TRUE(w.open(path, info).ok());
-    for (int i = 0; i < 4; ++i) {
-      poses.push_back(head_pose(3.0 * i - 4, Eigen::Vector3d(-118 + 3 * i, 28 - i, 470 + 4 * i)));
-      const cv::Mat img = draw(rig, synth::face(hs[i]), poses.back());
-      capture::Frame f;
-      f.sequence = i, f.timestamp_us = 40000 * i, f.fourcc = capture::kFourccBGR3;
-      f.width = 640, f.height = 480, f.stride = 640 * 3;
-      f.payload.assign(img.data, img.data + img.total() * 3);
-      ASSERT_TRUE(w.write(f).ok());
-    }
-    ASSERT_TRUE(w.close().ok());
+  std::vector<cv::Mat> images;
+  for (int i = 0; i < 4; ++i) {
+    poses.push_back(head_pose(3.0 * i - 4, Eigen::Vector3d(-118 + 3 * i, 28 - i, 470 + 4 * i)));
+    images.push_back(draw(rig, synth::face(hs[i]), poses.back()));
   }
+  ASSERT_TRUE(test::write_bgr_recording(path, images).ok());
   PointsFile pf;
   std::string log;
   capture::Status s = measure_recording(path, rig, ref, nullptr, {}, "", &pf, &log);
