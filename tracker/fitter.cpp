@@ -513,7 +513,10 @@ FitStats FrameFitter::fit_gn(FitState* s, bool hold_shading) {
     if (!std::isfinite(cur_->cost)) continue;
     double lambda = 1e-3;
     const int max_it = level == 0 ? options_.finest_iterations : options_.max_iterations;
-    for (int it = 0; it < max_it; ++it) {
+    // Coarse levels: past max_it, on while each accepted step still lowers the cost by at least
+    // extra_decrease (a frame still converging: fast articulations; see TrackOptions).
+    const int cap = level == 0 ? max_it : max_it + options_.extra_iterations;
+    for (int it = 0; it < cap; ++it) {
       Mat A = cur_->H;
       A.diagonal() += lambda * cur_->H.diagonal() + Vec::Constant(1e-9);
       const Vec delta = -A.ldlt().solve(cur_->b);
@@ -545,13 +548,14 @@ FitStats FrameFitter::fit_gn(FitState* s, bool hold_shading) {
         const bool small = delta.head<6>().cwiseAbs().maxCoeff() < options_.stop_param &&
                            delta.segment<3>(kOmega).norm() < stop_rot &&
                            delta.segment<3>(kV).norm() < options_.stop_trans_mm;
-        if (small || decrease < options_.stop_cost_rel) {
+        if (small || decrease < options_.stop_cost_rel ||
+            (it + 1 >= max_it && decrease < options_.extra_decrease)) {
           st.converged = level == 0;
           break;
         }
       } else {
         lambda *= 10;
-        if (lambda > 1e4) {
+        if (lambda > 1e4 || it + 1 >= max_it) {  // past max_it: a failed step ends the level
           st.converged = level == 0;
           break;
         }

@@ -66,7 +66,9 @@
 // JᵀJ by one matrix product per view, over the unknowns in the step only (14 columns with gain
 // and offset, 16 with the gradient, 17 with normals: tracker/fitter_batch.hpp). Levenberg–Marquardt
 // with Marquardt's diagonal damping, Huber weights, coarse-to-fine over `levels` (level L: image
-// pyrDown'ed L times, samples 2^L times sparser), early stop on small steps. Dichotomic descent
+// pyrDown'ed L times, samples 2^L times sparser), early stop on small steps; a coarse level goes
+// on past max_iterations (up to extra_iterations more) while its steps still lower the cost by
+// ≥ extra_decrease: a fast articulation needs more steps than a frame at rest. Dichotomic descent
 // (fit_seed, the paper's baseline, in tracker/fitter_seed.cpp): finite-difference gradient of the
 // plain RMS (with the optimal illumination per view in closed form, its gain held within 0.6–1.8)
 // over the 12 geometric unknowns, each unknown's step scaled by the curvature the same differences

@@ -25,7 +25,9 @@
 //   kMaxStep scaled units, then halved until the cost decreases. ε shrinks with the steps taken
 //   (never below kMinEps: the synthesised cost is rough at small scales, its samples' visibility
 //   flickers).
-// Both keep the parameters within ±kParamBound · max_abs_param.
+// Both keep the parameters within ±kParamBound · max_abs_param. A descent that ends well above
+// the previous frame's RMS (a fast closure's local minimum) is run again by FrameTracker from
+// the parameters halfway to neutral and from neutral (TrackOptions::seed_restart_ratio).
 #include <algorithm>
 #include <cmath>
 #include <limits>

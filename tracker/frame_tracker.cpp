@@ -49,12 +49,18 @@ FrameTracker::FrameTracker(const model::FaceModel& model, const render::FaceMesh
 }
 
 void FrameTracker::set_initial_pose(const Eigen::Isometry3d& camera_from_head) {
-  last_good_ = FitState();
-  last_good_.camera_from_head = camera_from_head;
-  state_ = last_good_;
+  FitState s;
+  s.camera_from_head = camera_from_head;
+  set_initial_state(s);
+}
+
+void FrameTracker::set_initial_state(const FitState& s) {
+  last_good_ = s;
+  state_ = s;
   lost_ = false;
   first_ = false;
   bad_run_ = 0;
+  last_rms_ = 0;
 }
 
 void FrameTracker::reset() {
@@ -129,6 +135,22 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
       if (t.rms < st.rms) st = t, state_ = s;
     }
   }
+  if (!was_lost && options_.method == Method::kSeed && options_.seed_restart_ratio > 0 &&
+      last_rms_ > 0 && st.rms > options_.seed_restart_ratio * last_rms_) {
+    // Left in a local minimum (see TrackOptions::seed_restart_ratio): descend again from the
+    // pose reached with the parameters halfway to neutral, and from neutral (frame 1's start);
+    // keep the lowest RMS.
+    const FitState reached = state_;
+    int iterations = st.iterations;
+    for (const double shrink : {0.5, 0.0}) {
+      FitState s = reached;
+      s.params *= shrink;
+      const FitStats t = fitter_.fit_seed(&s, hold, false);
+      iterations += t.iterations;
+      if (t.rms < st.rms) st = t, state_ = s;
+    }
+    st.iterations = iterations;
+  }
   if (was_lost && options_.method == Method::kGaussNewton) {
     // From a re-initialisation (the first frame, a recovery) the pose may be degrees off, more
     // than one pass covers (6.8° left on free.yaml's first frame): more passes until it settles,
@@ -151,6 +173,7 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
     }
   }
   const bool bad = is_bad(st);
+  last_rms_ = bad ? 0 : st.rms;
   bad_run_ = bad ? bad_run_ + 1 : 0;
   TrackStatus status = TrackStatus::kTracking;
   if (was_lost) {

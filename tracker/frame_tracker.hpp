@@ -39,6 +39,9 @@ class FrameTracker {
                const TrackOptions& options);
 
   void set_initial_pose(const Eigen::Isometry3d& camera_from_head);
+  // Or a whole state (parameters, pose, illumination), e.g. a previous session's last fit: the
+  // next frame starts from it as from a tracked frame's estimate.
+  void set_initial_state(const FitState& s);
   // Fits `bgr` (the full rig frame, CV_8UC3) and fills everything in *r but frame, sequence,
   // timestamp, latency and decode time.
   void track(const cv::Mat& bgr, TrackResult* r);
@@ -64,6 +67,7 @@ class FrameTracker {
   bool lost_ = true;  // the first frame is initialised like a recovery
   bool first_ = true;
   int bad_run_ = 0;
+  double last_rms_ = 0;  // the previous frame's RMS (seed's restart test), 0: none
   // Learned from good frames: the detector's face centre in the head frame, box width × depth.
   bool anchor_known_ = false;
   Eigen::Vector3d anchor_in_head_ = Eigen::Vector3d::Zero();

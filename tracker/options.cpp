@@ -35,7 +35,11 @@ bool TrackOptions::check(std::string* why) const {
   if (!(seed_step_param > 0 && seed_step_rot_deg > 0 && seed_step_trans_mm > 0))
     return bad("seed steps must be > 0");
   if (seed_halvings < 1 || seed_halvings > 20) return bad("seed_halvings must be 1..20");
+  if (extra_iterations < 0 || extra_iterations > 100) return bad("extra_iterations must be 0..100");
+  if (!(extra_decrease > 0 && extra_decrease < 1)) return bad("extra_decrease must be in (0, 1)");
   if (seed_max_evaluations < 10) return bad("seed_max_evaluations must be >= 10");
+  if (!(seed_restart_ratio == 0 || seed_restart_ratio > 1))
+    return bad("seed_restart_ratio must be 0 (off) or > 1");
   if (!(lost_rms > 0)) return bad("lost_rms must be > 0");
   if (lost_after < 1) return bad("lost_after must be >= 1");
   if (!(max_abs_param > 0)) return bad("max_abs_param must be > 0");

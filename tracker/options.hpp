@@ -84,6 +84,19 @@ struct TrackOptions {
   // seed method and the reference errors do) instead of the weighted step's: the reported RMS
   // is then the same measure for both methods. The fit itself does not change.
   bool final_illumination = true;
+  // Coarse levels: up to this many LM iterations past max_iterations while each accepted step
+  // still lowers the cost by ≥ extra_decrease (relative), 0..100. Why: on fast articulations
+  // (the [a] opening, the [p] closure: the jaw moves 1.3–2.3 SD in a frame) the coarse level had
+  // not converged after 6 iterations and the finest level's 2 could not finish it: per-frame
+  // RMS 9.6–15.3 against seed's 4.9–8.6 on seed32 / motion ×2 frames 18, 19, 26 (parameters
+  // left behind: lip closing −2.6 SD at the closure). 6 / 0.01 (first 40 frames, calibrated
+  // rig): rms seed32 7.09 → 6.68, motion ×2 8.28 → 7.98, free 7.62 → 7.55; points 0.59 → 0.47,
+  // 0.69 → 0.60, 0.60 → 0.56 mm; bench +0.35 iterations and ~0 syntheses per frame (frames at
+  // rest stop at max_iterations as before). A flat max_iterations 12 did as well for +40 %
+  // accumulations and 1.27 syntheses per frame.
+  int extra_iterations = 6;
+  double extra_decrease = 0.01;  // see extra_iterations, (0, 1)
+
   int finest_iterations = 2;    // LM iterations on the finest level, 1..100 (the costliest)
   double stop_cost_rel = 0;     // convergence: an accepted step lowering the cost by less than
                                 // this fraction ends the level (0: off; 1e-3 saves passes)
@@ -114,6 +127,17 @@ struct TrackOptions {
   // gradient whose length only halves (drifted 10° on the motion ×2 variant; see
   // tracker/fitter_seed.cpp).
   bool seed_scaled = true;
+  // A tracked frame whose descent ends with its RMS above this × the previous frame's is
+  // descended again from the pose it reached with the parameters halfway to neutral and from
+  // neutral (frame 1's start), and the lowest RMS is kept (> 1; 0: off). Why: a fast closure
+  // leaves the descent from the previous estimate in a local minimum of the plain RMS, where it
+  // converges (not the evaluation budget) and which it carries on: noise4's frames 26–27 at rms
+  // 19.1 with the jaw left open (2.4 SD, gn 0.6), then frames 31–39 at 9.2–9.7 with lip raising
+  // held at −3.2 SD while the lips reopen (gn 6.0; the fixture too, 9.1–9.6). One start each:
+  // neutral freed the fixture (7.35 → 6.56) but not noise4, halfway noise4 (8.09 → 6.66) but not
+  // the fixture. Both (first 40 frames): noise4 rms/oracle 1.14 → 0.94, points 1.05 → 0.53 mm;
+  // fixture 1.05 → 0.93, 0.73 → 0.52 mm; the other variants unchanged (no frame triggers).
+  double seed_restart_ratio = 1.15;
 
   // --- loss of track and recovery
   double lost_rms = 35;           // a frame is bad when its RMS is above this (grey levels)
