@@ -96,6 +96,7 @@ Status corner_errors_vs_truth(const std::string& truth_path, const std::vector<F
   if (!st.ok()) return st;
   {
     std::vector<double> err[2], tag_bias[2];
+    double ss_side[2][4] = {};
     double outward[2] = {0, 0};
     cv::Point2d mean[2];
     for (const FrameTags& ft : frames) {
@@ -121,10 +122,16 @@ Status corner_errors_vs_truth(const std::string& truth_path, const std::vector<F
           continue;
         }
         const cv::Point2d ctr = (truth[0] + truth[1] + truth[2] + truth[3]) / 4;
+        double side = 1e9;
+        for (int k = 0; k < 4; ++k) side = std::min(side, cv::norm(truth[(k + 1) % 4] - truth[k]));
+        int bin = 0;
+        while (bin < 3 && side >= CornerErrorStats::kSideBinsPx[bin + 1]) ++bin;
         cv::Point2d tag_mean(0, 0);
         for (int k = 0; k < 4; ++k) {
           const cv::Point2d e = d.corners[k] - truth[k];
           err[v].push_back(cv::norm(e));
+          ss_side[v][bin] += e.dot(e);
+          ++out->view[v].corners_by_side[bin];
           outward[v] += e.dot((truth[k] - ctr) / cv::norm(truth[k] - ctr));
           mean[v] += e;
           tag_mean += e / 4;
@@ -143,6 +150,9 @@ Status corner_errors_vs_truth(const std::string& truth_path, const std::vector<F
       s.tag_bias_rms_px = std::sqrt(tb / double(tag_bias[v].size()));
       s.outward_px = outward[v] / s.corners;
       s.mean_px = mean[v] / double(s.corners);
+      for (int b = 0; b < 4; ++b)
+        if (s.corners_by_side[b])
+          s.rms_by_side_px[b] = std::sqrt(ss_side[v][b] / s.corners_by_side[b]);
       std::sort(err[v].begin(), err[v].end());
       s.median_px = err[v][err[v].size() / 2];
       s.p95_px = err[v][std::min(err[v].size() - 1, err[v].size() * 95 / 100)];
@@ -162,6 +172,14 @@ std::string corner_errors_table(const CornerErrors& e) {
                   v ? "mirror" : "direct", c.corners, c.rms_px, c.median_px, c.p95_px,
                   c.tag_bias_rms_px, c.outward_px, c.mean_px.x, c.mean_px.y, c.outliers);
     s += line;
+    static const char* const kBin[4] = {"< 24", "24-36", "36-48", ">= 48"};
+    s += "    RMS by shortest side:";
+    for (int b = 0; b < 4; ++b) {
+      std::snprintf(line, sizeof line, "%s %s px %.3f (%d)", b ? "," : "", kBin[b],
+                    c.rms_by_side_px[b], c.corners_by_side[b]);
+      s += line;
+    }
+    s += "\n";
   }
   return s;
 }

@@ -35,6 +35,11 @@ struct CornerErrorStats {
   cv::Point2d mean_px{0, 0};   // mean error vector (a shift of every corner)
   double tag_bias_rms_px = 0;  // RMS over tags of each tag's mean corner error: the part
                                // of the error that moves a whole tag (pose-dependent)
+  // The same RMS by the tag's shortest side in the image: small and foreshortened tags are
+  // where the detector's error lives (bins kSideBinsPx[i] ≤ side < kSideBinsPx[i + 1]).
+  static constexpr double kSideBinsPx[5] = {0, 24, 36, 48, 1e9};
+  int corners_by_side[4] = {0, 0, 0, 0};
+  double rms_by_side_px[4] = {0, 0, 0, 0};
 };
 
 struct CornerErrors {

@@ -183,6 +183,13 @@ TEST(FixtureFigures, RefinedCornersAreCloserToTheTruthInBothViews) {
     EXPECT_LT(r.rms_px, a.rms_px) << "view " << v;
     EXPECT_LT(r.median_px, 0.9 * a.median_px) << "view " << v;  // 0.54× direct, 0.85× mirror
     EXPECT_LT(std::abs(r.outward_px), 0.05) << "view " << v;
+    // The size breakdown covers every corner; tags under 24 px carry the largest errors
+    // (direct 0.159 px vs 0.045 at 24-36 px on the fixture, refined).
+    int by_side = 0;
+    for (int b = 0; b < 4; ++b) by_side += r.corners_by_side[b];
+    EXPECT_EQ(by_side, r.corners) << "view " << v;
+    if (r.corners_by_side[0] >= 40 && r.corners_by_side[1] >= 40)
+      EXPECT_GT(r.rms_by_side_px[0], r.rms_by_side_px[1]) << "view " << v;
   }
 }
 
