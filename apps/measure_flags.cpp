@@ -20,12 +20,28 @@ void add_measure_flags(CLI::App* c, model::MeasureOptions* m) {
                 "Blobs smaller than this share of the view's median bead radius are dropped as "
                 "half hidden (0 keeps all)")
       ->capture_default_str();
+  c->add_option("--max-radius-ratio", m->max_radius_ratio,
+                "A named bead whose blob's free disc radius exceeds this share of the view's "
+                "median is a merged blob: left missing in that frame (0 keeps all)")
+      ->capture_default_str();
   c->add_option("--min-seen-share", m->min_seen_share,
                 "A bead named in fewer than this share of the posed frames is left missing in all")
       ->capture_default_str();
   c->add_flag("!--no-mirror-offset", m->mirror_offset,
               "Keep the mirror centres as fitted instead of subtracting the shading offset the "
               "calibration session measured");
+  c->add_flag("!--no-average-segment", m->average_segment,
+              "Labels given: keep each posture's central frame as measured instead of combining "
+              "the measurements of all its held frames");
+  c->add_flag("!--no-pose-from-pixels", m->pose_from_pixels,
+              "Head pose by a rigid fit of the rigid beads' triangulations instead of their "
+              "pixels in both views (mirror weighted by --mirror-weight)");
+  c->add_flag("!--no-rigid-from-reference", m->rigid_from_reference,
+              "A seen rigid bead's point is its triangulation in the frame instead of its "
+              "calibration reference position");
+  c->add_option("--chroma-guide-radius", m->chroma_guide_radius_px,
+                "Window radius of the luma-guided filter of the bead chromaticity, px (0 = off)")
+      ->capture_default_str();
   c->add_flag("!--no-disc-fit", m->disc_fit,
               "Bead centres by the weighted centroid instead of the disc fit (for comparison)");
 }

@@ -2,6 +2,7 @@
 // centroids), their direct/mirror matching through the rig, the head pose from the rigid beads
 // and the bead reference file (declared in model/measure.hpp).
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -158,6 +159,65 @@ Eigen::Vector3d triangulate_weighted(const calib::Rig& rig, cv::Point2d direct, 
     if (step.norm() < 1e-5) break;
   }
   return x;
+}
+
+// Gauss–Newton on the pixel residuals with a numeric Jacobian over a rotation vector and
+// translation (the mirror view is a second, reflected camera).
+Eigen::Matrix4d pose_from_pixels(const calib::Rig& rig, const Eigen::Matrix4d& init,
+                                 const std::vector<Eigen::Vector3d>& obj,
+                                 const std::vector<cv::Point2d>& img,
+                                 const std::vector<bool>& mirror, double mirror_weight) {
+  const double sw = std::sqrt(mirror_weight);
+  auto pose = [&](const Eigen::Matrix<double, 6, 1>& p) {
+    Eigen::Matrix4d T = init;
+    const double a = p.head<3>().norm();
+    if (a > 0)
+      T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(a, p.head<3>() / a) * init.topLeftCorner<3, 3>();
+    T.topRightCorner<3, 1>() += p.tail<3>();
+    return T;
+  };
+  const int n = int(obj.size());
+  auto residuals = [&](const Eigen::Matrix4d& T, Eigen::VectorXd* r) {
+    r->resize(2 * n);
+    for (int i = 0; i < n; ++i) {
+      const calib::Rig::Projection pr = rig.project(apply_transform(T, obj[i]));
+      const cv::Point2d q = mirror[i] ? pr.mirror : pr.direct;
+      const double w = mirror[i] ? sw : 1.0;
+      (*r)(2 * i) = w * (q.x - img[i].x), (*r)(2 * i + 1) = w * (q.y - img[i].y);
+    }
+  };
+  Eigen::Matrix<double, 6, 1> p = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::VectorXd r0, r1;
+  for (int it = 0; it < 8; ++it) {
+    residuals(pose(p), &r0);
+    Eigen::MatrixXd J(2 * n, 6);
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Matrix<double, 6, 1> q = p;
+      q(k) += k < 3 ? 1e-6 : 1e-4;
+      residuals(pose(q), &r1);
+      J.col(k) = (r1 - r0) / (k < 3 ? 1e-6 : 1e-4);
+    }
+    const Eigen::Matrix<double, 6, 1> step = (J.transpose() * J).ldlt().solve(-J.transpose() * r0);
+    p += step;
+    if (step.tail<3>().norm() < 1e-5 && step.head<3>().norm() < 1e-8) break;
+  }
+  return pose(p);
+}
+
+Eigen::Matrix4d head_pose_from_pixels(const calib::Rig& rig, const Eigen::Matrix4d& init,
+                                      const std::vector<Eigen::Vector3d>& x_in_head,
+                                      const std::vector<cv::Point2d>& direct,
+                                      const std::vector<cv::Point2d>& mirror,
+                                      double mirror_weight) {
+  std::vector<Eigen::Vector3d> obj;
+  std::vector<cv::Point2d> img;
+  std::vector<bool> in_mirror;
+  for (size_t i = 0; i < x_in_head.size(); ++i) {
+    obj.push_back(x_in_head[i]), img.push_back(direct[i]), in_mirror.push_back(false);
+    obj.push_back(x_in_head[i]), img.push_back(mirror[i]), in_mirror.push_back(true);
+  }
+  if (obj.size() < 6) return init;
+  return pose_from_pixels(rig, init, obj, img, in_mirror, mirror_weight);
 }
 
 Eigen::Matrix4d fit_rigid(const std::vector<Eigen::Vector3d>& a,

@@ -158,6 +158,30 @@ bool fit_disc_group(const cv::Mat& c, std::vector<cv::Point2d>* centres, double 
   return true;
 }
 
+// The chromaticity `c` filtered with the luma `luma` as the guide (He, Sun & Tang's guided
+// filter): in every (2ρ+1)² window c ≈ a·luma + b by least squares (ridge eps on a), the
+// coefficients averaged over the windows covering a pixel. Why: MJPEG codes chroma at half
+// resolution (4:2:0) and quantises it coarsely, so a mirror bead's 4–5 px chroma disc comes back
+// blurred and skewed by the block's coding; the luma is full resolution and finely quantised,
+// and the bead's edge is an edge there too (dark green on light skin), so the filter puts the
+// chroma edge back where the luma has it. Measured on the corpus fixture (MJPEG q85): mirror
+// centres 0.598 -> 0.555 px RMS (direct 0.236 -> 0.230); a radius of 2 or 3 is worse (0.64,
+// 0.97: the luma's shading of the sphere leaks in), eps 0.1..4 alike, 100 and up fades out;
+// the beads in 3D 0.365 -> 0.354 mm (noise across postures 0.28 -> 0.24, per-bead bias 0.24 ->
+// 0.26: some of the sphere's shading does leak in).
+cv::Mat guided_by_luma(const cv::Mat& c, const cv::Mat& luma, const MeasureOptions& o) {
+  const cv::Size k(2 * o.chroma_guide_radius_px + 1, 2 * o.chroma_guide_radius_px + 1);
+  auto box = [&](const cv::Mat& x) {
+    cv::Mat y;
+    cv::boxFilter(x, y, CV_32F, k);
+    return y;
+  };
+  const cv::Mat mi = box(luma), mc = box(c);
+  const cv::Mat cov = box(luma.mul(c)) - mi.mul(mc), var = box(luma.mul(luma)) - mi.mul(mi);
+  const cv::Mat a = cov / (var + o.chroma_guide_eps), b = mc - a.mul(mi);
+  return box(a).mul(luma) + box(b);
+}
+
 }  // namespace
 
 // The disc fit of every blob (in ROI pixels): a free radius first, then every centre again
@@ -171,6 +195,7 @@ void refine_blobs(const cv::Mat& bgr_roi, const MeasureOptions& o, std::vector<B
   ch[0].convertTo(b, CV_32F), ch[1].convertTo(g, CV_32F), ch[2].convertTo(r, CV_32F);
   cv::max(b, r, m);
   c = 255.0f * (g - m) / (b + g + r + 30.0f);
+  if (o.chroma_guide_radius_px > 0) c = guided_by_luma(c, 0.299f * r + 0.587f * g + 0.114f * b, o);
   std::vector<cv::Point2d> at;
   for (const Blob& bl : *blobs) at.push_back(bl.px);
   auto others = [&](size_t i) {

@@ -33,51 +33,19 @@ Eigen::Matrix4d inverse(const Eigen::Matrix4d& T) {
   return I;
 }
 
-// Refines camera_from_target on the tag corners of *both* views (the mirror view is a second,
-// reflected camera: a direct-view PnP alone leaves the depth ~1 mm uncertain at 0.5 m). Gauss–
-// Newton on the pixel residuals with a numeric Jacobian over a rotation vector and translation.
-Eigen::Matrix4d refine_target_pose(const calib::Rig& rig, const Eigen::Matrix4d& init,
-                                   const std::vector<Eigen::Vector3d>& obj,
-                                   const std::vector<cv::Point2d>& img,
-                                   const std::vector<bool>& mirror) {
-  auto pose = [&](const Eigen::Matrix<double, 6, 1>& p) {
-    Eigen::Matrix4d T = init;
-    const double a = p.head<3>().norm();
-    if (a > 0)
-      T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(a, p.head<3>() / a) * init.topLeftCorner<3, 3>();
-    T.topRightCorner<3, 1>() += p.tail<3>();
-    return T;
-  };
-  const int n = int(obj.size());
-  auto residuals = [&](const Eigen::Matrix4d& T, Eigen::VectorXd* r) {
-    r->resize(2 * n);
-    for (int i = 0; i < n; ++i) {
-      const calib::Rig::Projection pr = rig.project(apply_transform(T, obj[i]));
-      const cv::Point2d q = mirror[i] ? pr.mirror : pr.direct;
-      (*r)(2 * i) = q.x - img[i].x, (*r)(2 * i + 1) = q.y - img[i].y;
-    }
-  };
-  Eigen::Matrix<double, 6, 1> p = Eigen::Matrix<double, 6, 1>::Zero();
-  Eigen::VectorXd r0, r1;
-  for (int it = 0; it < 8; ++it) {
-    residuals(pose(p), &r0);
-    Eigen::MatrixXd J(2 * n, 6);
-    for (int k = 0; k < 6; ++k) {
-      Eigen::Matrix<double, 6, 1> q = p;
-      q(k) += k < 3 ? 1e-6 : 1e-4;
-      residuals(pose(q), &r1);
-      J.col(k) = (r1 - r0) / (k < 3 ? 1e-6 : 1e-4);
-    }
-    const Eigen::Matrix<double, 6, 1> step = (J.transpose() * J).ldlt().solve(-J.transpose() * r0);
-    p += step;
-    if (step.tail<3>().norm() < 1e-5 && step.head<3>().norm() < 1e-8) break;
-  }
-  return pose(p);
-}
-
 std::vector<Bead3> frame_beads(const cv::Mat& bgr, const calib::Rig& rig, const MeasureOptions& o) {
   return match_beads(detect_beads(bgr, rig.split.direct, o), detect_beads(bgr, rig.split.mirror, o),
                      rig, o);
+}
+
+// The median of a view's fitted free radii (huge when none was fitted: no refusal then).
+double median_radius(const std::vector<Blob>& blobs) {
+  std::vector<double> r;
+  for (const Blob& b : blobs)
+    if (b.radius_px > 0) r.push_back(b.radius_px);
+  if (r.empty()) return 1e9;  // nothing to compare with
+  std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+  return r[r.size() / 2];
 }
 
 // A posture is held over its segment's frames: each point of the central frame becomes the
@@ -142,6 +110,8 @@ bool MeasureOptions::check(std::string* why) const {
   if (!(disc_edge_blur_px > 0 && disc_max_shift_px > 0))
     return fail("need disc_edge_blur_px > 0, disc_max_shift_px > 0");
   if (!(max_residual_px > 0)) return fail("max_residual_px must be > 0");
+  if (!(max_radius_ratio == 0 || max_radius_ratio >= 1))
+    return fail("max_radius_ratio must be 0 (off) or ≥ 1");
   if (!(mirror_weight > 0 && mirror_weight <= 4)) return fail("mirror_weight must be in (0, 4]");
   if (min_rigid < 3) return fail("min_rigid must be ≥ 3");
   if (!(label_sigma_mm > 0 && bead_diameter_mm > 0 && merge_share >= 0))
@@ -149,6 +119,8 @@ bool MeasureOptions::check(std::string* why) const {
   if (!(label_gate_mm > 0 && label_ratio >= 1))
     return fail("need label_gate_mm > 0, label_ratio ≥ 1");
   if (!(average_gate_mm > 0)) return fail("average_gate_mm must be > 0");
+  if (chroma_guide_radius_px < 0 || chroma_guide_radius_px > 4 || !(chroma_guide_eps > 0))
+    return fail("need chroma_guide_radius_px in 0..4, chroma_guide_eps > 0");
   return true;
 }
 
@@ -208,7 +180,7 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
       continue;
     cv::solvePnPRefineLM(obj, img, cv::Mat(rig.K), cv::Mat(rig.dist), rv, tv);
     const Eigen::Matrix4d cft =  // camera_from_target
-        refine_target_pose(rig, calib::pose_from_rvec_tvec(rv, tv), all_obj, all_img, all_mirror);
+        pose_from_pixels(rig, calib::pose_from_rvec_tvec(rv, tv), all_obj, all_img, all_mirror, 1);
     const Eigen::Matrix4d head_from_camera = inverse(cft * layout.target_from_head);
     ++used;
     for (const Bead3& b : frame_beads(bgr, rig, o)) {
@@ -424,7 +396,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   // LT: per measured frame its chin prediction, and the teeth measurement where they show.
   std::vector<std::optional<Eigen::Vector3d>> lt_pred;
   std::vector<Eigen::Vector3d> pairs_pred, pairs_meas;
-  int lips_fitted = 0, posed = 0, named = 0;
+  int lips_fitted = 0, posed = 0, named = 0, refused_merged = 0;
   if (!draw_dir.empty()) std::filesystem::create_directories(draw_dir);
   PointsFile pf;
   pf.rigid = ref.rigid;
@@ -439,7 +411,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   while (k < obs.size() && (s = reader.read(&f)).ok()) {
     if (++index != obs[k].index) continue;
     const Obs& ob = obs[k];
-    const std::array<int, kBeads>& nm = cl.names[k];
+    std::array<int, kBeads> nm = cl.names[k];
     const std::vector<BeadCandidate>& cand = bf[k].candidates;
     ++k;
     MeasuredFrame mf;
@@ -456,8 +428,15 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       // Candidates back in the camera frame, the head pose refitted on the named rigid beads.
       std::array<Eigen::Vector3d, kBeads> xc;
       std::vector<Eigen::Vector3d> ra, pa;
+      const double rd = median_radius(ob.bd), rmir = median_radius(ob.bm);
       for (int b = 0; b < kBeads; ++b) {
         if (nm[b] < 0) continue;
+        if (o.max_radius_ratio > 0 &&
+            (ob.bd[cand[nm[b]].direct].radius_px > o.max_radius_ratio * rd ||
+             ob.bm[cand[nm[b]].mirror].radius_px > o.max_radius_ratio * rmir)) {
+          nm[b] = -1, ++refused_merged;
+          continue;
+        }
         xc[b] = apply_transform(*ob.cfh, cand[nm[b]].x_in_head);
         if (o.mirror_weight != 1 || mirror_shift != cv::Point2d(0, 0))
           xc[b] =
@@ -466,10 +445,26 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
         if (ref.rigid[b] && ref.valid[b]) ra.push_back(ref.x[b]), pa.push_back(xc[b]);
       }
       cfh = int(ra.size()) >= o.min_rigid ? fit_rigid(ra, pa) : *ob.cfh;
+      // The pose from the rigid beads' pixels, the mirror's weighed down: their triangulated
+      // depths carry each bead's own mirror error (MeasureOptions::pose_from_pixels).
+      if (o.pose_from_pixels && int(ra.size()) >= o.min_rigid) {
+        std::vector<Eigen::Vector3d> obj;
+        std::vector<cv::Point2d> dpx, mpx;
+        for (int b = 0; b < kBeads; ++b) {
+          if (nm[b] < 0 || !ref.rigid[b] || !ref.valid[b]) continue;
+          obj.push_back(ref.x[b]), dpx.push_back(cand[nm[b]].direct_px);
+          mpx.push_back(cand[nm[b]].mirror_px - mirror_shift);
+        }
+        cfh = head_pose_from_pixels(rig, cfh, obj, dpx, mpx, o.mirror_weight);
+      }
       mf.camera_from_head = cfh;
       const Eigen::Matrix4d hfc = inverse(cfh);
       for (int b = 0; b < kBeads; ++b)
-        if (nm[b] >= 0) mf.points.set(b, apply_transform(hfc, xc[b])), ++named;
+        if (nm[b] >= 0)
+          mf.points.set(b, o.rigid_from_reference && ref.rigid[b] && ref.valid[b]
+                               ? ref.x[b]
+                               : apply_transform(hfc, xc[b])),
+              ++named;
       // UT is rigid with the skull and the head frame's origin is defined at its edge by the
       // bite plate (target_from_head), so in the head frame it is known exactly.
       mf.points.set(kUT, Eigen::Vector3d::Zero());
@@ -536,7 +531,10 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   if (labels && o.average_segment) average_segments(*labels, o.average_gate_mm, &pf);
   if (log)
     *log += path + ": " + std::to_string(pf.frames.size()) + " frames measured, head pose in " +
-            std::to_string(posed) + ", " + std::to_string(named) + " beads named\n";
+            std::to_string(posed) + ", " + std::to_string(named) + " beads named" +
+            (refused_merged ? ", " + std::to_string(refused_merged) + " refused as merged blobs"
+                            : std::string()) +
+            "\n";
   *out = std::move(pf);
   return Status::Ok();
 }

@@ -31,8 +31,9 @@
 // through the most similar postures, growing-gate naming per frame); a bead named in fewer than
 // min_seen_share of the frames (at the edge of visibility) is left missing. Second pass: each
 // named bead re-triangulated with the views weighted by their precision (mirror_weight: the
-// mirror's profile centres are 3× noisier), the head pose refitted on the named rigid beads,
-// the points, lips and LT. A bead seen in one view
+// mirror's profile centres are 3× noisier), the head pose refitted on the named rigid beads'
+// pixels in both views (pose_from_pixels, the mirror weighted the same way), the points (a seen
+// rigid bead at its reference position: rigid_from_reference), lips and LT. A bead seen in one view
 // only, or not confidently named, is missing, never guessed. Labelled segments: a held
 // posture's frames are averaged into its central frame. UT: the head frame's origin is the
 // upper incisors' edge (the bite plate defines it), so UT is the origin in every posed frame.
@@ -90,8 +91,10 @@ struct MeasureOptions {
   // curve either way, but the one redundant coordinate (across the curve, ≈ image rows) was
   // split evenly between the views, so the mirror's per-bead vertical biases (up to 0.8 px)
   // moved the beads' height by half. Measured on the corpus, beads: 1 → 0.454 mm RMS, 0.25 →
-  // 0.426, 0.1 → 0.422, 0.03 → 0.421 (lips, incisors, LOO unchanged or better).
-  double mirror_weight = 0.1;
+  // 0.426, 0.1 → 0.422, 0.03 → 0.421 (lips, incisors, LOO unchanged or better). The same
+  // weight serves the head pose from pixels (pose_from_pixels): there 0.03 gives beads 0.354 mm
+  // but lips 0.587, 0.1 gives 0.376 / 0.562; 0.05 0.355 / 0.568.
+  double mirror_weight = 0.05;
   // The mirror view's centres are shifted by the lights' shading of the beads' spheres (the
   // profile view sees each bead lit from the side): ≈ (+0.16, −0.10) px on the corpus, 0.9 mm
   // of depth per px. Measured on renders with noise 0: the shift stays with key and fill both
@@ -105,6 +108,31 @@ struct MeasureOptions {
   // bead (SD 0.23 px across beads, from the MJPEG coding: 0.10 px on a YUYV render). Needs the
   // same lights in both sessions.
   bool mirror_offset = true;
+  // A named bead whose blob (either view) has a free-radius disc fit larger than this share of
+  // the view's median radius in its frame is two beads merged (or a bead with a neighbour's
+  // skirt): its centre is between them, so the bead is left missing there (0 keeps all).
+  // Measured on the corpus fixture: 1.3 refuses 8 % of the named beads, beads 0.423 -> 0.408 mm
+  // with the older pose and centres, but nothing on top of pose_from_pixels and the guided
+  // chroma (0.354 -> 0.353, lips 0.587 -> 0.600): off.
+  double max_radius_ratio = 0;
+  // The chromaticity is guided by the luma before the disc fit (model/beads_fit.cpp): window
+  // radius, px (0 = off; 1 measured best), and the guided filter's eps (grey levels², 0.1..10).
+  int chroma_guide_radius_px = 1;
+  double chroma_guide_eps = 4;
+  // Pass 2: the head pose refitted on the named rigid beads' *pixels* (reference beads projected
+  // into both views, the mirror's residuals weighted by mirror_weight) instead of a rigid fit
+  // of their triangulations. Why: a triangulated bead's depth is its mirror centre's, and the
+  // rigid beads, fixed in the image when the head holds still, keep their mirror errors (MJPEG,
+  // up to 0.8 px per bead) in every posture: the 3D fit turned the head by them (0.1–0.26 mm
+  // at the cheeks). Measured on the corpus fixture: beads 0.423 -> 0.406 mm, incisors 0.25 ->
+  // 0.21 (weight 0.01, direct view only, is worse: 0.455, depth and yaw ill-determined).
+  bool pose_from_pixels = true;
+  // A named rigid bead's point is the reference's (its calibration position, located over the
+  // whole session by its direct-view rays, 0.09 mm RMS from truth), not the frame's
+  // triangulation: it is rigid with the skull, so in the head frame its position *is* the
+  // reference; the frame only says it is seen (a rigid bead not seen stays missing). Measured:
+  // the rigid beads' error 0.16–0.38 -> 0.03–0.14 mm; beads 0.406 -> 0.375 on the fixture.
+  bool rigid_from_reference = true;
   double max_residual_px = 1.0;  // direct/mirror pair accepted below this RMS reprojection error
   double ambiguity_ratio = 2.5;  // ... unless a rival pair sharing a blob fits within this factor
   double rigid_gate_mm = 2.5;    // head pose: a rigid bead matches within this distance
@@ -115,12 +143,20 @@ struct MeasureOptions {
   double label_sigma_mm = 12;    // labelling: a named bead's motion carries its neighbours' within
                                  // about this distance (smaller = more local deformation)
   double bead_diameter_mm = 5;   // the beads' diameter (the user knows it), mm
-  double merge_share = 0.8;      // a named bead's blob closer than this share of a bead's image
-                                 // diameter to an unnamed bead's prediction is refused (merged)
+  // A named bead's blob closer than this share of a bead's image diameter to an unnamed bead's
+  // prediction is refused (merged). 1 = the two discs overlap. Measured on the corpus fixture:
+  // 0.8 let B12 be named in 11 postures off its merged blob (0.86 mm RMS); 1.0 refuses those
+  // (beads 0.355 -> 0.348 mm, seed 33 0.344 -> 0.331, 7 of 768 points fewer); 1.2 0.333 but
+  // refuses B16 in half the postures, 2.0 0.315 but 602 points and incisors 0.38.
+  double merge_share = 1.0;
   double min_seen_share = 0.25;  // a bead named in fewer than this share of the posed frames is
                                  // at the edge of visibility: left missing in all (0 keeps all)
-  bool average_segment = true;   // labels given: a held posture's frames are averaged into its
-                                 // central frame (points within average_gate_mm of the median)
+  // Labels given: a held posture's frames are averaged into its central frame (points within
+  // average_gate_mm of the central frame's). Measured on the corpus fixture: beads 0.364 ->
+  // 0.348 mm (noise across postures 0.257 -> 0.239, per-bead bias 0.258 -> 0.252), lips 0.609 ->
+  // 0.568. Less than 1/√3: the 3 frames are one scene (truth and head pose identical) and a
+  // frame's points spread by only 0.16 mm; the rest is the posture's own, fixed MJPEG coding.
+  bool average_segment = true;
   double average_gate_mm = 1.0;
   double rigid_above_z_mm = 26;  // rigid beads without a template: head-frame z above this
   double cluster_gate_mm = 2.0;  // calibration reference: same bead across frames within this
@@ -152,6 +188,23 @@ std::vector<Bead3> match_beads(const std::vector<Blob>& direct, const std::vecto
 // rig.triangulate's), minimising |direct residual|² + mirror_weight·|mirror residual|².
 Eigen::Vector3d triangulate_weighted(const calib::Rig& rig, cv::Point2d direct, cv::Point2d mirror,
                                      double mirror_weight, const Eigen::Vector3d& init);
+
+// The pose camera_from_object minimising Σ w·|projection of x_in_object[i] − px[i]|² (w = 1
+// in the direct view, mirror_weight where in_mirror[i]), Gauss–Newton from `init`. Used for
+// the calibration's target pose on the tag corners of *both* views (a direct-view PnP alone
+// leaves the depth ~1 mm uncertain at 0.5 m; weight 1) and for the head pose below.
+Eigen::Matrix4d pose_from_pixels(const calib::Rig& rig, const Eigen::Matrix4d& init,
+                                 const std::vector<Eigen::Vector3d>& x_in_object,
+                                 const std::vector<cv::Point2d>& px,
+                                 const std::vector<bool>& in_mirror, double mirror_weight);
+
+// The head pose from rigid beads' pixels: camera_from_head minimising Σ |direct residual|² +
+// mirror_weight·|mirror residual|² of x_in_head projected through the rig (Gauss–Newton from
+// `init`, e.g. a rigid fit of the triangulations). direct[i], mirror[i]: full-frame px.
+Eigen::Matrix4d head_pose_from_pixels(const calib::Rig& rig, const Eigen::Matrix4d& init,
+                                      const std::vector<Eigen::Vector3d>& x_in_head,
+                                      const std::vector<cv::Point2d>& direct,
+                                      const std::vector<cv::Point2d>& mirror, double mirror_weight);
 
 // Least-squares rigid transform b = T a (Kabsch/Umeyama without scale). Needs ≥ 3 points.
 Eigen::Matrix4d fit_rigid(const std::vector<Eigen::Vector3d>& a,

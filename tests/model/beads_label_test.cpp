@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "model/label.hpp"
@@ -53,7 +54,7 @@ TEST(BeadsLabel, FarPostureNamedWithoutSwaps) {
 
 // The corpus fixture, measured from its recording (true rig, bead reference from the
 // calibration recording, names from the calibration's chart): every posture has most of its
-// beads, none misnamed, and the bead points are within 0.7 mm RMS of the truth.
+// beads, none misnamed, and the bead points are within 0.4 mm RMS of the truth.
 TEST(BeadsLabel, CorpusFixtureNamesEveryPostureRight) {
   Truth truth, chart;
   ASSERT_TRUE(load_truth(kDir + "corpus.truth.json", &truth).ok());
@@ -86,7 +87,8 @@ TEST(BeadsLabel, CorpusFixtureNamesEveryPostureRight) {
   int n = 0;
   const double rms = rms_distance(meas, tru, PointGroup::kBead, &n);
   EXPECT_GT(n, 34 * 20);
-  EXPECT_LT(rms, 0.7);
+  std::printf("corpus fixture beads: %.3f mm RMS over %d points\n", rms, n);
+  EXPECT_LT(rms, 0.40);  // 0.336 measured (0.42 before the pixel pose and the guided chroma)
 }
 
 }  // namespace

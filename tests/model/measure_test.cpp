@@ -115,8 +115,10 @@ TEST(Measure, HeadPoseAndLabelsAcrossPosturesFromARecording) {
     // 16° of jaw from the reference in one step is beyond the per-frame gates for some chin
     // beads (a corpus walks there by small steps): they are left missing, never misnamed.
     // (With the disc fit, frame 2 of these 3 mm flat discs: 15 named, 0.44 mm; centroids: 16,
-    // 0.40 mm. The fixture's shaded 5 mm beads are what the fit is for: beads_disc_test.cpp.)
-    EXPECT_GE(labelled, 15) << "frame " << i;
+    // 0.40 mm. The fixture's shaded 5 mm beads are what the fit is for: beads_disc_test.cpp.
+    // merge_share 1.0, a blob refused where an unnamed bead's disc would overlap it, leaves one
+    // more of them missing: 14.)
+    EXPECT_GE(labelled, 14) << "frame " << i;
     EXPECT_LT(std::sqrt(s2 / std::max(1, labelled)), 0.45) << "frame " << i;
     EXPECT_TRUE(f.points.valid[kUT]);
   }
