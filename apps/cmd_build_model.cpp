@@ -141,6 +141,15 @@ int run(const Args& a) {
     capture::Status s = model::load_points(a.input, &pf);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     source = "points";
+    // The same chart as a recording's (the first posture of --names-from): it fills the points
+    // `mother measure` never measured, as build-model on the recording itself does.
+    if (!a.names_from.empty()) {
+      model::Truth names;
+      s = model::load_truth(a.names_from, &names);
+      if (!s.ok()) return apps::fail(2, cmd, s.message);
+      if (names.frames.empty()) return apps::fail(2, cmd, a.names_from + ": no frames");
+      chart = names.frames[0].points;
+    }
   }
   std::vector<model::Posture> postures;
   std::string why;

@@ -62,6 +62,29 @@ TEST(Cli, BuildModelFromPointsThenShow) {
   EXPECT_NE(out.find("total"), std::string::npos);
 }
 
+// A point `mother measure` never measured (B07: merged in the profile view) stops the guided
+// PCA, unless --names-from gives the chart that fills it, as build-model on a recording does.
+TEST(Cli, BuildModelFromPointsFillsNeverMeasuredPointsFromTheChart) {
+  const std::string d = tmpdir("chart");
+  PointsFile pf = synthetic_points(20);
+  for (MeasuredFrame& f : pf.frames) f.points.valid[6] = false;  // B07
+  ASSERT_TRUE(save_points(d + "/points.json", pf).ok());
+  std::string out;
+  EXPECT_EQ(sh("build-model " + d + "/points.json --out " + d + "/m.yaml", &out), 2);
+  EXPECT_NE(out.find("B07"), std::string::npos) << out;
+  const std::string chart = std::string(MOTHER_SOURCE_DIR) + "/fixtures/corpus.truth.json";
+  if (!fs::exists(chart)) GTEST_SKIP() << chart << " not rendered";
+  ASSERT_EQ(sh("build-model " + d + "/points.json --names-from " + chart + " --out " + d +
+                   "/m.yaml --report " + d + "/m.json",
+               &out),
+            0)
+      << out;
+  std::ifstream f(d + "/m.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  ASSERT_EQ(j["imputed_from_chart"].size(), 1u) << j["imputed_from_chart"];
+  EXPECT_EQ(j["imputed_from_chart"][0], "B07");
+}
+
 TEST(Cli, BadInputExitsTwoWithTheReason) {
   const std::string d = tmpdir("bad");
   std::string out;
