@@ -20,10 +20,6 @@ void add_measure_flags(CLI::App* c, model::MeasureOptions* m) {
                 "Blobs smaller than this share of the view's median bead radius are dropped as "
                 "half hidden (0 keeps all)")
       ->capture_default_str();
-  c->add_option("--max-radius-ratio", m->max_radius_ratio,
-                "A named bead whose blob's free disc radius exceeds this share of the view's "
-                "median is a merged blob: left missing in that frame (0 keeps all)")
-      ->capture_default_str();
   c->add_option("--min-seen-share", m->min_seen_share,
                 "A bead named in fewer than this share of the posed frames is left missing in all")
       ->capture_default_str();

@@ -38,16 +38,6 @@ std::vector<Bead3> frame_beads(const cv::Mat& bgr, const calib::Rig& rig, const 
                      rig, o);
 }
 
-// The median of a view's fitted free radii (huge when none was fitted: no refusal then).
-double median_radius(const std::vector<Blob>& blobs) {
-  std::vector<double> r;
-  for (const Blob& b : blobs)
-    if (b.radius_px > 0) r.push_back(b.radius_px);
-  if (r.empty()) return 1e9;  // nothing to compare with
-  std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
-  return r[r.size() / 2];
-}
-
 // A posture is held over its segment's frames: each point of the central frame becomes the
 // mean of its measurements over the segment that agree (within gate) with the central frame's
 // own — or, where the central frame lacks the point, with the measurement most others agree
@@ -110,8 +100,6 @@ bool MeasureOptions::check(std::string* why) const {
   if (!(disc_edge_blur_px > 0 && disc_max_shift_px > 0))
     return fail("need disc_edge_blur_px > 0, disc_max_shift_px > 0");
   if (!(max_residual_px > 0)) return fail("max_residual_px must be > 0");
-  if (!(max_radius_ratio == 0 || max_radius_ratio >= 1))
-    return fail("max_radius_ratio must be 0 (off) or ≥ 1");
   if (!(mirror_weight > 0 && mirror_weight <= 4)) return fail("mirror_weight must be in (0, 4]");
   if (min_rigid < 3) return fail("min_rigid must be ≥ 3");
   if (!(label_sigma_mm > 0 && bead_diameter_mm > 0 && merge_share >= 0))
@@ -396,7 +384,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   // LT: per measured frame its chin prediction, and the teeth measurement where they show.
   std::vector<std::optional<Eigen::Vector3d>> lt_pred;
   std::vector<Eigen::Vector3d> pairs_pred, pairs_meas;
-  int lips_fitted = 0, posed = 0, named = 0, refused_merged = 0;
+  int lips_fitted = 0, posed = 0, named = 0;
   if (!draw_dir.empty()) std::filesystem::create_directories(draw_dir);
   PointsFile pf;
   pf.rigid = ref.rigid;
@@ -411,7 +399,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   while (k < obs.size() && (s = reader.read(&f)).ok()) {
     if (++index != obs[k].index) continue;
     const Obs& ob = obs[k];
-    std::array<int, kBeads> nm = cl.names[k];
+    const std::array<int, kBeads>& nm = cl.names[k];
     const std::vector<BeadCandidate>& cand = bf[k].candidates;
     ++k;
     MeasuredFrame mf;
@@ -428,15 +416,8 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       // Candidates back in the camera frame, the head pose refitted on the named rigid beads.
       std::array<Eigen::Vector3d, kBeads> xc;
       std::vector<Eigen::Vector3d> ra, pa;
-      const double rd = median_radius(ob.bd), rmir = median_radius(ob.bm);
       for (int b = 0; b < kBeads; ++b) {
         if (nm[b] < 0) continue;
-        if (o.max_radius_ratio > 0 &&
-            (ob.bd[cand[nm[b]].direct].radius_px > o.max_radius_ratio * rd ||
-             ob.bm[cand[nm[b]].mirror].radius_px > o.max_radius_ratio * rmir)) {
-          nm[b] = -1, ++refused_merged;
-          continue;
-        }
         xc[b] = apply_transform(*ob.cfh, cand[nm[b]].x_in_head);
         if (o.mirror_weight != 1 || mirror_shift != cv::Point2d(0, 0))
           xc[b] =
@@ -531,10 +512,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   if (labels && o.average_segment) average_segments(*labels, o.average_gate_mm, &pf);
   if (log)
     *log += path + ": " + std::to_string(pf.frames.size()) + " frames measured, head pose in " +
-            std::to_string(posed) + ", " + std::to_string(named) + " beads named" +
-            (refused_merged ? ", " + std::to_string(refused_merged) + " refused as merged blobs"
-                            : std::string()) +
-            "\n";
+            std::to_string(posed) + ", " + std::to_string(named) + " beads named\n";
   *out = std::move(pf);
   return Status::Ok();
 }

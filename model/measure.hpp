@@ -108,13 +108,6 @@ struct MeasureOptions {
   // bead (SD 0.23 px across beads, from the MJPEG coding: 0.10 px on a YUYV render). Needs the
   // same lights in both sessions.
   bool mirror_offset = true;
-  // A named bead whose blob (either view) has a free-radius disc fit larger than this share of
-  // the view's median radius in its frame is two beads merged (or a bead with a neighbour's
-  // skirt): its centre is between them, so the bead is left missing there (0 keeps all).
-  // Measured on the corpus fixture: 1.3 refuses 8 % of the named beads, beads 0.423 -> 0.408 mm
-  // with the older pose and centres, but nothing on top of pose_from_pixels and the guided
-  // chroma (0.354 -> 0.353, lips 0.587 -> 0.600): off.
-  double max_radius_ratio = 0;
   // The chromaticity is guided by the luma before the disc fit (model/beads_fit.cpp): window
   // radius, px (0 = off; 1 measured best), and the guided filter's eps (grey levels², 0.1..10).
   int chroma_guide_radius_px = 1;
@@ -147,7 +140,9 @@ struct MeasureOptions {
   // prediction is refused (merged). 1 = the two discs overlap. Measured on the corpus fixture:
   // 0.8 let B12 be named in 11 postures off its merged blob (0.86 mm RMS); 1.0 refuses those
   // (beads 0.355 -> 0.348 mm, seed 33 0.344 -> 0.331, 7 of 768 points fewer); 1.2 0.333 but
-  // refuses B16 in half the postures, 2.0 0.315 but 602 points and incisors 0.38.
+  // refuses B16 in half the postures, 2.0 0.315 but 602 points and incisors 0.38. Refusing
+  // instead a named blob whose free disc radius is over 1.3× the view's median gained nothing
+  // on top of this (0.354 -> 0.353 mm, lips 0.587 -> 0.600): not kept.
   double merge_share = 1.0;
   double min_seen_share = 0.25;  // a bead named in fewer than this share of the posed frames is
                                  // at the edge of visibility: left missing in all (0 keeps all)
