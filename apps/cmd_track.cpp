@@ -38,6 +38,7 @@
 #include "render/gl_context.hpp"
 #include "render/inputs.hpp"
 #include "render/texture.hpp"
+#include "speech/track.hpp"
 #include "tracker/evaluation.hpp"
 #include "tracker/frame_tracker.hpp"
 #include "tracker/plot.hpp"
@@ -54,6 +55,7 @@ using namespace mother::tracker;
 struct TrackCmd {
   std::string source, rig, model, method = "gn", out, jsonl, plot, osc, truth, labels, report;
   std::string screenshot, training, training_truth, training_points, training_labels;
+  std::string seed_target;  // a track CSV: seed stops at its per-frame RMS (time to target)
   bool view = false, mirror = false, realtime = false, smooth = false, quiet = false;
   bool close_at_end = false;
   int max_frames = 0;
@@ -63,6 +65,10 @@ struct TrackCmd {
 
 struct Collected {
   std::vector<double> t, rms, oracle, neutral, jaw, pro, clo, fit_us, decode_us, pts, rot, trans;
+  // Fit times of frames tracked from the previous frame's estimate (not the first frame, nor
+  // a re-initialisation with its face detection and settling passes): the tracking rate.
+  std::vector<double> fit_tracking_cpu_us, fit_cpu_us, decode_cpu_us;
+  bool prev_tracking = false;
   std::vector<bool> lost;
 };
 
@@ -70,6 +76,8 @@ int run_track(TrackCmd o) {
   const char* cmd = "track";
   std::string why;
   if (!parse_method(o.method, &o.opt.method)) return fail(2, cmd, "--method: gn or seed");
+  if (!o.seed_target.empty() && o.opt.method != Method::kSeed)
+    return fail(2, cmd, "--seed-target needs --method seed");
   o.opt.smooth = o.smooth;
   if (!o.opt.check(&why)) return fail(2, cmd, why);
   if (!o.view && (!o.screenshot.empty() || o.close_at_end || o.view_frames))
@@ -175,6 +183,17 @@ int run_track(TrackCmd o) {
 
   Collected c;
   TrackerThread trk(&ft);
+  if (!o.seed_target.empty()) {
+    speech::Track tt;
+    if (s = speech::load_track_csv(o.seed_target, &tt); !s.ok())
+      return fail(2, cmd, "--seed-target: " + s.message);
+    std::map<uint64_t, double> targets;
+    for (const speech::TrackRow& r : tt.rows)
+      if (!r.lost() && r.rms > 0) targets[uint64_t(r.sequence)] = r.rms;
+    if (targets.empty())
+      return fail(2, cmd, "--seed-target " + o.seed_target + ": no tracked row with an RMS");
+    trk.set_seed_targets(std::move(targets));
+  }
   trk.set_on_exit([&] { feed.close(); });
   trk.set_consumer([&](const TrackResult& r, const cv::Mat& bgr) {
     csv.write(r);
@@ -207,6 +226,11 @@ int run_track(TrackCmd o) {
     c.clo.push_back(r.params[model::kLipClosing]);
     c.lost.push_back(r.status == TrackStatus::kLost);
     c.fit_us.push_back(r.fit_us);
+    c.fit_cpu_us.push_back(r.fit_cpu_us);
+    c.decode_cpu_us.push_back(r.decode_cpu_us);
+    if (c.prev_tracking && r.status == TrackStatus::kTracking)
+      c.fit_tracking_cpu_us.push_back(r.fit_cpu_us);
+    c.prev_tracking = r.status != TrackStatus::kLost;
     c.decode_us.push_back(r.decode_us);
     const model::TruthFrame* tf = have_truth ? truth.frame(int(r.sequence)) : nullptr;
     if (tf) {
@@ -286,6 +310,10 @@ int run_track(TrackCmd o) {
   rep["ms_per_frame"] = {{"median", fit.median / 1000}, {"p95", fit.p95 / 1000}};
   rep["fps"] = wall_s > 0 ? double(st.fitted) / wall_s : 0;
   rep["fit_fps"] = fit.mean > 0 ? 1e6 / fit.mean : 0;
+  // One core's rate on the tracked frames (see Collected), CPU clock.
+  const Summary fit_trk = summarise(c.fit_tracking_cpu_us), fit_cpu = summarise(c.fit_cpu_us);
+  const Summary dec_cpu = summarise(c.decode_cpu_us);
+  rep["fit_fps_tracking"] = fit_trk.mean > 0 ? 1e6 / fit_trk.mean : 0;
   rep["dropped"] = st.dropped;
   rep["decode_failed"] = st.decode_failed;
   rep["lost_frames"] = st.lost_frames;
@@ -294,6 +322,11 @@ int run_track(TrackCmd o) {
   rep["timings_us"] = {{"fit_median", fit.median},
                        {"fit_p95", fit.p95},
                        {"fit_mean", fit.mean},
+                       {"fit_cpu_median", fit_cpu.median},
+                       {"fit_cpu_mean", fit_cpu.mean},
+                       {"fit_cpu_tracking_mean", fit_trk.mean},
+                       {"fit_cpu_tracking_frames", double(fit_trk.count)},
+                       {"decode_cpu_median", dec_cpu.median},
                        {"decode_median", dec.median},
                        {"decode_mean", dec.mean}};
   if (have_truth) {
@@ -347,9 +380,14 @@ int run_track(TrackCmd o) {
   if (rep.contains("rms_training"))
     std::cout << "\n  training resynthesis rms " << rep["rms_training"].get<double>() << " over "
               << rep["training_frames"].get<int>() << " frames";
-  std::cout << "\n  fit " << fit.median / 1000 << " ms median (" << std::setprecision(0)
-            << (fit.mean > 0 ? 1e6 / fit.mean : 0) << " fps), decode " << std::setprecision(2)
-            << dec.median / 1000 << " ms\n";
+  std::cout << "\n  fit " << fit.median / 1000 << " ms median, " << fit.mean / 1000 << " ms mean ("
+            << std::setprecision(0) << rep["fit_fps"].get<double>() << " fps), decode "
+            << std::setprecision(2) << dec.median / 1000 << " ms\n  one core (CPU clock): fit "
+            << fit_cpu.median / 1000 << " ms median, tracked frames " << fit_trk.mean / 1000
+            << " ms mean (" << std::setprecision(0) << rep["fit_fps_tracking"].get<double>()
+            << " fps) = " << std::setprecision(2)
+            << (dec_cpu.median > 0 ? fit_trk.mean / dec_cpu.median : 0) << " x decode "
+            << dec_cpu.median / 1000 << " ms\n";
   if (!end.ok() && !end.is_end()) return end.exit_code();
   if (!view_error.empty()) return 2;  // the window could not open (no usable GL display)
   return 0;
@@ -393,6 +431,9 @@ void setup(CLI::App& root, Runner* run) {
   c->add_flag("--realtime", o->realtime, "Pace recordings like a camera (drops frames)");
   c->add_flag("--smooth", o->smooth, "Smooth the published results (off: raw fit)");
   c->add_option("--max-frames", o->max_frames, "Stop after N fitted frames (0: all)");
+  c->add_option("--seed-target", o->seed_target,
+                "seed: stop each frame as soon as its RMS reaches this track CSV's RMS for the "
+                "same frame (seed's time to reach another run's error)");
   c->add_option("--levels", o->opt.levels, "Gauss–Newton pyramid levels (1..5)");
   c->add_option("--articulated-weight", o->opt.articulated_weight,
                 "gn: weight of the moving face's samples against the rigid face's (0, 1]");
@@ -411,6 +452,12 @@ void setup(CLI::App& root, Runner* run) {
   c->add_option("--textures", o->opt.textures, "Textures blended (1..5)");
   c->add_option("--spacing", o->opt.sample_spacing_px, "Finest sample spacing, pixels");
   c->add_option("--iterations", o->opt.max_iterations, "Gauss–Newton iterations per level");
+  c->add_option("--finest-iterations", o->opt.finest_iterations,
+                "gn: iterations on the finest level (the costliest)");
+  c->add_option("--huber", o->opt.huber_delta,
+                "gn: Huber threshold on a residual, grey levels (large: plain least squares)");
+  c->add_option("--param-prior", o->opt.param_prior,
+                "gn: weight of the zero-mean prior on the six parameters (0: none)");
   c->add_flag("--quiet", o->quiet, "No progress on stderr");
   *run = [o, c] {
     TrackCmd a = *o;

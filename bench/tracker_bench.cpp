@@ -3,6 +3,8 @@
 // the tests make them (truth-derived model, true rig, textures at the true poses).
 // Counters: fps, x_decode (CPU per fitted frame / CPU per decode of the same frames, measured in
 // the same run: 3 = three decodes), decode_ms, iters, synth (syntheses per frame), rms.
+// gn against seed at equal error: BM_FitSeedToGnError's time (seed stopped at gn's RMS on each
+// frame) over BM_FitGaussNewton's.
 //   build-X/bin/mother_bench_tracker --benchmark_filter=.
 #include <benchmark/benchmark.h>
 #include <time.h>
@@ -105,12 +107,19 @@ const Inputs& inputs() {
 // frames of the fixture again and again (restarting from frame 0's oracle state).
 // Arguments (gn): finest sample spacing in tenths of a pixel, LM iterations per level, factor on
 // the convergence thresholds (0: the defaults).
+// to_gn (seed): each frame stops as soon as its RMS reaches what gn reaches from the same start
+// on the same frame (gn's fit untimed): seed's time at gn's error.
 void fit_bench(benchmark::State& state, tracker::Method method, bool args = false,
-               void (*tweak)(benchmark::State&, tracker::TrackOptions*) = nullptr) {
+               void (*tweak)(benchmark::State&, tracker::TrackOptions*) = nullptr,
+               bool to_gn = false) {
   const Inputs& in = inputs();
   tracker::TrackOptions opt;
   opt.method = method;
   if (tweak) tweak(state, &opt);
+  std::unique_ptr<tracker::FrameFitter> gn;
+  if (to_gn)
+    gn = std::make_unique<tracker::FrameFitter>(in.model, in.mesh, in.textures, in.rig,
+                                                tracker::TrackOptions{});
   if (args && state.range(0) > 0) opt.sample_spacing_px = 0.1 * double(state.range(0));
   if (args && state.range(1) > 0) opt.max_iterations = int(state.range(1));
   if (args && state.range(2) > 0) {
@@ -120,7 +129,7 @@ void fit_bench(benchmark::State& state, tracker::Method method, bool args = fals
   }
   tracker::FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
   size_t i = 0;
-  double rms = 0, iters = 0, samples = 0, syntheses = 0, cpu = 0;
+  double rms = 0, iters = 0, samples = 0, syntheses = 0, cpu = 0, gn_rms = 0;
   tracker::FitState s;
   for (auto _ : state) {
     const size_t k = 1 + (i++ % (in.bgr.size() - 1));
@@ -131,6 +140,15 @@ void fit_bench(benchmark::State& state, tracker::Method method, bool args = fals
       s = tracker::oracle_state(in.model, *in.truth.frame(0));
       fit.set_frame(in.bgr[0]);
       fit.evaluate(&s, true);
+      state.ResumeTiming();
+    }
+    if (gn) {
+      state.PauseTiming();
+      tracker::FitState g = s;
+      gn->set_frame(in.bgr[k]);
+      const double target = gn->fit_gn(&g).rms;
+      fit.set_seed_target(target);
+      gn_rms += target;
       state.ResumeTiming();
     }
     const double t0 = cpu_seconds();
@@ -145,6 +163,7 @@ void fit_bench(benchmark::State& state, tracker::Method method, bool args = fals
     benchmark::DoNotOptimize(s);
   }
   state.counters["rms"] = rms / double(state.iterations());
+  if (gn) state.counters["gn_rms"] = gn_rms / double(state.iterations());
   state.counters["iters"] = iters / double(state.iterations());
   state.counters["samples"] = samples / double(state.iterations());
   state.counters["synth"] = syntheses / double(state.iterations());
@@ -159,6 +178,9 @@ void fit_bench(benchmark::State& state, tracker::Method method, bool args = fals
 void BM_FitGaussNewton(benchmark::State& s) { fit_bench(s, tracker::Method::kGaussNewton); }
 void BM_FitGnOptions(benchmark::State& s) { fit_bench(s, tracker::Method::kGaussNewton, true); }
 void BM_FitSeed(benchmark::State& s) { fit_bench(s, tracker::Method::kSeed); }
+void BM_FitSeedToGnError(benchmark::State& s) {
+  fit_bench(s, tracker::Method::kSeed, false, nullptr, true);
+}
 // gn with facing_power = arg / 10 (0: every sample weighs alike; the default 10 = 1): the
 // grazing-sample weights cost one normalisation and a pow per sample and synthesis.
 void BM_FitGnFacing(benchmark::State& s) {
@@ -230,7 +252,8 @@ BENCHMARK(BM_FitGnOptions)
     ->Args({30, 4, 1});
 BENCHMARK(BM_FitGnFacing)->Unit(benchmark::kMillisecond)->ArgName("facing10")->Arg(0)->Arg(10);
 BENCHMARK(BM_FitGnIllumination)->Unit(benchmark::kMillisecond)->ArgName("illum")->DenseRange(0, 2);
-BENCHMARK(BM_FitSeed)->Unit(benchmark::kMillisecond)->Iterations(10);
+BENCHMARK(BM_FitSeed)->Unit(benchmark::kMillisecond)->Iterations(20);
+BENCHMARK(BM_FitSeedToGnError)->Unit(benchmark::kMillisecond)->Iterations(20);
 
 }  // namespace
 

@@ -7,7 +7,8 @@
 # 19.4), the ratio rms/oracle, the 3D points and head pose errors, lost frames and speed, each
 # figure marked against the issue's threshold (ok / MISS); then gn against seed on the same
 # frames: the fit-time ratio (>= 30) beside both methods' RMS, 3D points and head rotation errors
-# (the issue: ">= 30x faster than seed at equal or lower error").
+# (the issue: ">= 30x faster than seed at equal or lower error"), and seed stopped on each frame
+# as soon as it reaches gn's RMS there (--seed-target: the speed-up at equal error).
 # Usage: scripts/track-figures.sh [BUILD_DIR]   (default build-tview)
 #   OUT=DIR keeps everything there (default $TMPDIR/track-figures); REUSE=1 keeps renders,
 #   rig, model and track reports already there; RIG=truth tracks with each recording's true
@@ -78,7 +79,21 @@ for v in "${variants[@]}"; do
     # shellcheck disable=SC2086
     "$BIN" track --source "file:$rec" --rig "$(rig_of "$truth")" --model "$OUT/model.yaml" \
       --method gn --truth "$truth" --max-frames "$SEED_FRAMES" \
-      --report "$OUT/$name.gn_seedframes.json" --quiet ${TRACK_ARGS:-}
+      --out "$OUT/$name.gn_seedframes.csv" --report "$OUT/$name.gn_seedframes.json" \
+      --quiet ${TRACK_ARGS:-}
+  fi
+  # seed at gn's error: each frame stopped as soon as its RMS reaches gn's on that frame (the
+  # time seed needs to do what gn did: the speed-up at equal error).
+  gn_csv="$OUT/$name.gn.csv"
+  [ "${SEED_FRAMES:-0}" != 0 ] && gn_csv="$OUT/$name.gn_seedframes.csv"
+  if [[ " $METHODS " == *" gn "* ]] && [[ " $METHODS " == *" seed "* ]] &&
+     ! have "$OUT/$name.seed_at_gn.json"; then
+    echo "=== $name, seed stopped at gn's error ==="
+    # shellcheck disable=SC2086
+    "$BIN" track --source "file:$rec" --rig "$(rig_of "$truth")" --model "$OUT/model.yaml" \
+      --method seed --seed-target "$gn_csv" --truth "$truth" --max-frames "${SEED_FRAMES:-0}" \
+      --out "$OUT/$name.seed_at_gn.csv" --report "$OUT/$name.seed_at_gn.json" \
+      --quiet ${TRACK_ARGS:-}
   fi
   names+=("$name")
 done
@@ -91,7 +106,11 @@ cols = [("frames", "frames", None), ("rms", "rms", None), ("rms_oracle", "oracle
         ("rms_neutral", "neutral", None), ("rms_training", "train", None),
         ("rms_over_oracle", "ratio<=1.1", 1.1), ("points_rmse_mm", "pts<=0.8mm", 0.8),
         ("head_rot_err_deg", "rot<=0.5deg", 0.5), ("head_trans_err_mm", "trans<=1mm", 1.0),
-        ("lost_frames", "lost=0", 0), ("fps", "fps", None), ("fit_fps", "fit_fps", None)]
+        ("lost_frames", "lost=0", 0), ("fps", "fps", None), ("fit_fps", "fit_fps", None),
+        ("fit_fps_tracking", "fit_fps_trk", None)]
+def fit_us(r):  # median fit time per frame on the tracker thread's CPU clock (one core)
+    t = r["timings_us"]
+    return t.get("fit_cpu_median", t["fit_median"])
 def get(r, k):
     v = r.get(k)
     return v["mean"] if isinstance(v, dict) else v
@@ -118,8 +137,8 @@ for n in names:
                 line += "%15s" % ("%.2f%s" % (v, mark))
         print(line)
 if "gn" in methods and "seed" in methods:
-    print("=== gn vs seed on the same frames: fit time per frame (median: a mean over few frames "
-          "is the first frame's settling and face detection), speed-up (>= 30), rms, 3D points "
+    print("=== gn vs seed on the same frames: fit time per frame (median, CPU clock: a mean over "
+          "few frames is the first frame's settling and face detection), speed-up (>= 30), rms, 3D points "
           "and head rotation errors (gn equal or lower: ok) ===")
     print("%-8s %6s %9s %9s %9s %15s %15s %15s" % ("variant", "frames", "gn ms", "seed ms",
           "x faster", "rms gn/seed", "pts gn/seed", "rot gn/seed"))
@@ -131,7 +150,7 @@ if "gn" in methods and "seed" in methods:
         p = os.path.join(out, "%s.gn_seedframes.json" % n)
         if s["frames"] < g["frames"] and os.path.exists(p):
             g = json.load(open(p))
-        gm, sm = g["timings_us"]["fit_median"], s["timings_us"]["fit_median"]
+        gm, sm = fit_us(g), fit_us(s)
         def pair(k):
             a, b = get(g, k), get(s, k)
             if a is None or b is None:
@@ -141,7 +160,41 @@ if "gn" in methods and "seed" in methods:
         print("%-8s %6d %9.2f %9.2f %9s %15s %15s %15s" % (
             n, s["frames"], gm / 1e3, sm / 1e3, "%.1f %s" % (x, "ok" if x >= 30 else "MISS"),
             pair("rms"), pair("points_rmse_mm"), pair("head_rot_err_deg")))
-    print("(decode per frame: %s ms)" % ", ".join(
-        "%s %.2f" % (n, rows[(n, "gn")]["timings_us"]["decode_mean"] / 1e3)
-        for n in names if (n, "gn") in rows))
+    print("=== gn vs seed stopped at gn's error on each frame (time to target): seed's fit time "
+          "per frame, speed-up at equal error (>= 30), frames where seed reached gn's RMS (the "
+          "others ran to seed's convergence, their time counted), rms and truth errors ===")
+    print("%-8s %6s %9s %9s %9s %9s %15s %15s %15s" % ("variant", "frames", "gn ms", "seed ms",
+          "x faster", "reached", "rms gn/seed", "pts gn/seed", "rot gn/seed"))
+    import csv
+    for n in names:
+        g = rows.get((n, "gn"))
+        p = os.path.join(out, "%s.seed_at_gn.json" % n)
+        if not g or not os.path.exists(p):
+            continue
+        s = json.load(open(p))
+        gp = os.path.join(out, "%s.gn_seedframes.json" % n)
+        gc = os.path.join(out, "%s.gn.csv" % n)
+        if s["frames"] < g["frames"] and os.path.exists(gp):
+            g = json.load(open(gp))
+            gc = os.path.join(out, "%s.gn_seedframes.csv" % n)
+        def rms_by_seq(path):
+            return {r["sequence"]: float(r["rms"]) for r in csv.DictReader(open(path))}
+        grms, srms = rms_by_seq(gc), rms_by_seq(os.path.join(out, "%s.seed_at_gn.csv" % n))
+        reached = sum(1 for k, v in srms.items() if k in grms and v <= grms[k] + 1e-9)
+        gm, sm = fit_us(g), fit_us(s)
+        def pair(k):
+            a, b = get(g, k), get(s, k)
+            return "-" if a is None or b is None else "%.2f/%.2f" % (a, b)
+        x = sm / gm if gm else 0
+        print("%-8s %6d %9.2f %9.2f %9s %9s %15s %15s %15s" % (
+            n, s["frames"], gm / 1e3, sm / 1e3, "%.1f %s" % (x, "ok" if x >= 30 else "MISS"),
+            "%d/%d" % (reached, len(srms)), pair("rms"), pair("points_rmse_mm"),
+            pair("head_rot_err_deg")))
+    def dec_ms(r):
+        t = r["timings_us"]
+        return t.get("decode_cpu_median", t["decode_median"]) / 1e3
+    print("(MJPEG decode per frame, median CPU: %s ms; gn's fit / decode: %s)" % (
+        ", ".join("%s %.2f" % (n, dec_ms(rows[(n, "gn")])) for n in names if (n, "gn") in rows),
+        ", ".join("%s %.2f" % (n, fit_us(rows[(n, "gn")]) / 1e3 / dec_ms(rows[(n, "gn")]))
+                  for n in names if (n, "gn") in rows)))
 PY

@@ -23,7 +23,8 @@ constexpr int kOmega = 6, kV = 9, kGain = 12;
 using Vec = Eigen::Matrix<double, kN, 1>;
 using Mat = Eigen::Matrix<double, kN, kN>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Motion since the last synthesis beyond which fit_gn synthesises again (SDs, radians, mm):
+// Motion since the last synthesis beyond which fit_gn synthesises again (SDs as param_motion
+// measures them, radians, mm):
 // frame-to-frame tracking stays below them, a re-initialisation or a fast move does not.
 constexpr double kResynthParam = 1.0, kResynthRot = 1.0 * M_PI / 180, kResynthMm = 2.0;
 // The seed's closed-form gain is held within these (inside the loss detector's plausible 0.5–2):
@@ -93,6 +94,14 @@ FrameFitter::FrameFitter(const model::FaceModel& model, const render::FaceMesh& 
   for (int r = 0; r < rows; ++r) mean_[size_t(r)] = float(mesh.vertex_mean[r]);
   for (int r = 0; r < rows; ++r)
     for (int k = 0; k < 6; ++k) basis_[size_t(r) * 6 + k] = float(mesh.vertex_basis(r, k));
+  // How far each parameter moves the surface (largest vertex displacement per SD), relative to
+  // the parameter that moves it most: parameter changes are measured in those units.
+  for (int k = 0; k < 6; ++k)
+    for (int v = 0; v + 2 < rows; v += 3)
+      param_reach_[size_t(k)] =
+          std::max(param_reach_[size_t(k)], mesh.vertex_basis.block(v, k, 3, 1).norm());
+  const double reach_max = *std::max_element(param_reach_.begin(), param_reach_.end());
+  for (double& r : param_reach_) r = reach_max > 0 ? r / reach_max : 1.0;
   const int nlev = options.method == Method::kSeed ? 1 : options.levels;
   for (int l = 0; l < nlev; ++l) {
     auto L = std::make_unique<Level>();
@@ -108,6 +117,10 @@ FrameFitter::FrameFitter(const model::FaceModel& model, const render::FaceMesh& 
   so.zbuffer_scale = 0.5;
   held_->synth = std::make_unique<render::Synthesizer>(model, mesh, textures, rig, so);
   held_->geometry.resize(size_t(held_->synth->sample_count()));
+  // Batches sized for every sample visible at once: growing them when more come into view (the
+  // jaw opens) reallocated and page-faulted megabytes inside a frame, doubling its fit time.
+  for (auto& L : levels_)
+    for (Batch& bt : L->batch) bt.reserve(held_->synth->sample_count() / L->stride + 1);
   const int nv = mesh.vertex_count();
   for (int i = 0; i < nv; ++i) pivot_in_head_ += mesh.vertex_mean.segment<3>(3 * i);
   if (nv) pivot_in_head_ /= nv;
@@ -160,7 +173,7 @@ void FrameFitter::synthesise(const FitState& s) {
     const auto& samples = h.out.view[v].samples;
     for (auto& L : levels_) {
       Batch& bt = L->batch[size_t(v)];
-      bt.reserve(int(samples.size() / size_t(L->stride)) + 1);  // allocation-free once warm
+      bt.reserve(int(samples.size() / size_t(L->stride)) + 1);  // no-op: sized at construction
       bt.n = 0;
     }
     const Eigen::Matrix3f Rc = s.camera_from_head.linear().cast<float>();
@@ -460,6 +473,12 @@ double FrameFitter::robust_cost(const FitState& s, int level,
   return cand_->cost;
 }
 
+double FrameFitter::param_motion(const model::Params& dp) const {
+  double m = 0;
+  for (int k = 0; k < 6; ++k) m = std::max(m, std::abs(dp[k]) * param_reach_[size_t(k)]);
+  return m;
+}
+
 FitStats FrameFitter::fit_gn(FitState* s, bool hold_shading) {
   FitStats st;
   hold_shading_ = hold_shading;
@@ -482,7 +501,7 @@ FitStats FrameFitter::fit_gn(FitState* s, bool hold_shading) {
   };
   double moved_p = kInf, moved_rot = kInf, moved_mm = kInf;  // since the last synthesis
   if (h.valid) {
-    moved_p = (s->params - h.at.params).cwiseAbs().maxCoeff();
+    moved_p = param_motion(s->params - h.at.params);
     moved_rot =
         Eigen::AngleAxisd(s->camera_from_head.linear() * h.at.camera_from_head.linear().transpose())
             .angle();
@@ -495,7 +514,7 @@ FitStats FrameFitter::fit_gn(FitState* s, bool hold_shading) {
   }
   // Net distance from the synthesis' state (steps that come back do not count).
   auto far_from_synthesis = [&](const FitState& x) {
-    const double dp = (x.params - h.at.params).cwiseAbs().maxCoeff();
+    const double dp = param_motion(x.params - h.at.params);
     const double dr =
         Eigen::AngleAxisd(x.camera_from_head.linear() * h.at.camera_from_head.linear().transpose())
             .angle();

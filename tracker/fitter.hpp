@@ -132,6 +132,9 @@ class FrameFitter {
   // free_gain: seed's gain unbounded (a frame re-initialised from a face detection, whose gain is
   // unknown); otherwise it stays within [0.6, 1.8].
   FitStats fit_seed(FitState* s, bool hold_shading = false, bool free_gain = false);
+  // Time-to-target comparisons: fit_seed stops as soon as its RMS is at or below `rms` (e.g.
+  // what gn reached on the same frame), converged; 0 (the default): to its own convergence.
+  void set_seed_target(double rms) { seed_target_ = rms; }
   // The error of a given geometry on the finest level; solve_gain: gain/offset per view by
   // least squares first (written into *s), else *s's own.
   FitStats evaluate(FitState* s, bool solve_gain);
@@ -159,6 +162,10 @@ class FrameFitter {
   // *s unless null); returns that SSE. bounded: the gain within the seed's range (fitter.cpp).
   double solve_illumination(const Normal& n, int v, FitState* s, bool bounded = false) const;
   double seed_cost(FitState* s, int* evals);
+  // A parameter change as the largest |Δp_k| · param_reach_[k]: SDs of the parameter that moves
+  // the surface most. A weakly visible parameter (pharyngeal) swinging 1 SD between the coarse
+  // and the finest level changes little of what the synthesis holds.
+  double param_motion(const model::Params& dp) const;
 
   const model::FaceModel& model_;
   const render::FaceMesh& mesh_;
@@ -169,9 +176,11 @@ class FrameFitter {
   std::vector<std::unique_ptr<Level>> levels_;
   std::unique_ptr<Held> held_;  // the one synthesis (finest spacing) and its held samples
   std::unique_ptr<Normal> cur_, cand_;
-  bool hold_shading_ = false;   // fit_gn's argument: c out of the step
-  bool seed_free_gain_ = true;  // fit_seed's argument: its closed-form gain unbounded
-  std::vector<float> normals_;  // per mesh vertex, head frame, unit (3V)
+  bool hold_shading_ = false;            // fit_gn's argument: c out of the step
+  bool seed_free_gain_ = true;           // fit_seed's argument: its closed-form gain unbounded
+  double seed_target_ = 0;               // set_seed_target's RMS, 0: none
+  std::array<double, 6> param_reach_{};  // per parameter: largest vertex mm per SD / the most
+  std::vector<float> normals_;           // per mesh vertex, head frame, unit (3V)
   cv::Mat grey8_;
   Eigen::Vector3d pivot_in_head_ = Eigen::Vector3d::Zero();  // mean mesh vertex
 };

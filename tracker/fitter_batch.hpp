@@ -60,7 +60,11 @@ struct Batch {
   float* res() { return at(kFields + kCols); }
   void reserve(int want) {
     if (want <= cap) return;
+    // Fields cap floats apart: an odd number of 64-byte lines, so that the fields one sample
+    // touches (up to 60) fall in distinct L1 sets. A stride of a multiple of 4 KiB (6144
+    // samples) put them all in one set and made a synthesis' write-out 3× slower.
     cap = (want + 15) & ~15;
+    if ((cap / 16) % 2 == 0) cap += 16;
     f.assign(std::size_t(kFields + kCols + 1) * std::size_t(cap), 0.f);
   }
 };

@@ -70,12 +70,14 @@ FitStats FrameFitter::fit_seed(FitState* s, bool hold_shading, bool free_gain) {
   Vec12 z = Vec12::Zero(), g, curv;
   FitState best = start;
   double f = seed_cost(&best, &evals);
+  const double target = seed_target_;
+  auto reached = [&] { return target > 0 && f <= target; };
   const int budget = options_.seed_max_evaluations;
   bool converged = false;
   double alpha = 1;  // plain rule: the step length
   int halvings = 0;  // plain rule: halvings so far in this frame
   double eps = options_.seed_scaled ? kMaxEps : 0.5;
-  while (evals + 25 <= budget) {
+  while (evals + 25 <= budget && !reached()) {
     // Central differences; the probes' own costs are kept (one may beat the current state).
     if (!options_.seed_scaled) eps = 0.5 * alpha;
     Vec12 best_probe = z;
@@ -91,6 +93,10 @@ FitStats FrameFitter::fit_seed(FitState* s, bool hold_shading, bool free_gain) {
       curv[i] = ok ? (fp + fm - 2 * f) / (eps * eps) : 0;
       if (fp < f_probe) f_probe = fp, best_probe = zp, probe_state = a;
       if (fm < f_probe) f_probe = fm, best_probe = zm, probe_state = b;
+    }
+    if (target > 0 && f_probe <= target) {  // a probe reached the target: stop there
+      z = best_probe, f = f_probe, best = probe_state;
+      break;
     }
     const double gn = g.norm();
     if (!options_.seed_scaled && !(gn > 0)) {
@@ -165,7 +171,7 @@ FitStats FrameFitter::fit_seed(FitState* s, bool hold_shading, bool free_gain) {
   hold_shading_ = false;
   FitStats st = evaluate(s, false);
   st.iterations = evals + 1;
-  st.converged = converged;
+  st.converged = converged || reached();
   return st;
 }
 

@@ -1,5 +1,7 @@
 #include "tracker/frame_tracker.hpp"
 
+#include <time.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -120,6 +122,7 @@ void FrameTracker::reinitialise(const cv::Mat& bgr) {
 
 void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_us();
   fitter_.set_frame(bgr);
   const bool was_lost = lost_;
   if (lost_) reinitialise(bgr);
@@ -240,6 +243,13 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
   r->status = status;
   r->fit_us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  r->fit_cpu_us = thread_cpu_us() - cpu0;
+}
+
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e6 * double(ts.tv_sec) + 1e-3 * double(ts.tv_nsec);
 }
 
 }  // namespace mother::tracker

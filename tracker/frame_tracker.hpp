@@ -32,6 +32,9 @@ namespace mother::tracker {
 // than 6 vertices are seen in both views.
 bool texture_pose(const render::Texture& t, const calib::Rig& rig, Eigen::Isometry3d* pose);
 
+// This thread's CPU time, µs (CLOCK_THREAD_CPUTIME_ID): TrackResult's CPU timings.
+double thread_cpu_us();
+
 class FrameTracker {
  public:
   FrameTracker(const model::FaceModel& model, const render::FaceMesh& mesh,

@@ -102,7 +102,11 @@ struct TrackOptions {
                                 // this fraction ends the level (0: off; 1e-3 saves passes)
   double reuse_param = 1.0;     // a frame reuses the last synthesis (visible samples, colours)
   double reuse_rot_deg = 1.0;   // while its start is within these of the synthesis' state:
-  double reuse_trans_mm = 2.0;  // SDs, degrees, mm (≥ 0; 0: synthesise every frame). At
+  double reuse_trans_mm = 2.0;  // SDs, degrees, mm (≥ 0; 0: synthesise every frame). The
+                                // parameters' SDs are scaled by how far each moves the
+                                // surface (FrameFitter::param_motion): pharyngeal and jaw
+                                // advance (0.1 of the jaw's reach) swinging 1 SD between
+                                // levels resynthesised twice a frame (1.45× the fit time). At
                                 // 0.3/0.5/1 the fixture resynthesised on ~every frame for
                                 // the same errors (0.76 syntheses per frame now, 1.25× faster);
                                 // with param_prior 0.2 the parameters move more: 0.8 SD gave

@@ -36,7 +36,10 @@ struct TrackResult {
   TrackStatus status = TrackStatus::kTracking;
   int64_t latency_us = -1;  // host now − driver timestamp at publication, −1 when unknown
   double decode_us = 0;     // decoding the frame
-  double fit_us = 0;        // fitting it (including any recovery)
+  double fit_us = 0;        // fitting it (including any recovery), wall clock
+  // The same two on the tracker thread's CPU clock (one core's work: what another process or
+  // a preemption adds to the wall clock is not in it).
+  double decode_cpu_us = 0, fit_cpu_us = 0;
 
   // XYZ Euler angles of camera_from_head's rotation, degrees (R = Rx·Ry·Rz).
   Eigen::Vector3d rotation_deg() const;

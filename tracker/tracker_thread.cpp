@@ -20,6 +20,10 @@ void TrackerThread::set_consumer(Consumer c) { consumer_ = std::move(c); }
 
 void TrackerThread::set_on_exit(std::function<void()> f) { on_exit_ = std::move(f); }
 
+void TrackerThread::set_seed_targets(std::map<uint64_t, double> rms_by_sequence) {
+  seed_targets_ = std::move(rms_by_sequence);
+}
+
 void TrackerThread::start_live(capture::LatestSlot<capture::Frame>* slot, int latency_clock,
                                uint64_t max_frames) {
   thread_ = std::thread([=, this] {
@@ -57,9 +61,11 @@ thread_local capture::Decoder tl_decoder;
 
 void TrackerThread::handle(const capture::Frame& f, int latency_clock) {
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_us();
   const capture::Status d = tl_decoder.to_bgr(f, &bgr_);
   const double decode_us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  const double decode_cpu_us = thread_cpu_us() - cpu0;
   uint64_t gap = 0;
   if (have_last_ && f.sequence > last_sequence_ + 1) gap = f.sequence - last_sequence_ - 1;
   have_last_ = true;
@@ -70,10 +76,15 @@ void TrackerThread::handle(const capture::Frame& f, int latency_clock) {
     ++stats_.decode_failed;
     return;
   }
+  if (!seed_targets_.empty()) {
+    const auto it = seed_targets_.find(f.sequence);
+    tracker_->fitter().set_seed_target(it == seed_targets_.end() ? 0 : it->second);
+  }
   tracker_->track(bgr_, &result_);
   result_.sequence = f.sequence;
   result_.timestamp_us = f.timestamp_us;
   result_.decode_us = decode_us;
+  result_.decode_cpu_us = decode_cpu_us;
   result_.latency_us = -1;
   if (latency_clock >= 0) {
     timespec ts{};

@@ -24,6 +24,7 @@
 
 #include <atomic>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <thread>
@@ -57,6 +58,9 @@ class TrackerThread {
   // Before start: called on the tracker thread when it ends, whatever the reason (end of the
   // source, max_frames, stop(), an error) — e.g. to close a render::AvatarFeed.
   void set_on_exit(std::function<void()> f);
+  // Before start: per camera sequence, the RMS at which the seed method stops (FrameFitter::
+  // set_seed_target): seed's time to reach another run's error on the same frames.
+  void set_seed_targets(std::map<uint64_t, double> rms_by_sequence);
   // max_frames > 0: stop after that many fitted frames.
   void start_live(capture::LatestSlot<capture::Frame>* slot, int latency_clock,
                   uint64_t max_frames = 0);
@@ -76,6 +80,7 @@ class TrackerThread {
   Consumer consumer_;
   std::function<void()> on_exit_;
   std::thread thread_;
+  std::map<uint64_t, double> seed_targets_;
   std::atomic<bool> stop_{false};
   mutable std::mutex mu_;
   capture::Status status_;

@@ -119,6 +119,9 @@ void JsonlWriter::write(const TrackResult& r) {
   j["iterations"] = r.iterations;
   j["status"] = status_name(r.status);
   j["latency_us"] = r.latency_us;
+  j["fit_us"] = r.fit_us;
+  j["fit_cpu_us"] = r.fit_cpu_us;
+  j["decode_us"] = r.decode_us;
   const std::string line = j.dump() + "\n";
   if (std::fwrite(line.data(), 1, line.size(), f_) != line.size()) failed_ = true;
 }

@@ -80,6 +80,40 @@ TEST(Fit, SeedDescentImprovesFromNeutral) {
   EXPECT_LE(st.iterations, opt.seed_max_evaluations + 1);
 }
 
+// Time to target (`mother track --seed-target`): with gn's RMS as its target, seed stops as soon
+// as it gets there — at or below the target, in fewer evaluations than its own convergence —
+// and an unreachable target (0.5 grey levels) leaves the descent as it was.
+TEST(Fit, SeedStopsAtItsTargetRms) {
+  const auto& in = inputs();
+  TrackOptions opt;
+  opt.method = Method::kSeed;
+  FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
+  const int idx = 22;
+  const model::TruthFrame& t = truth_frame(idx);
+  fit.set_frame(tracker_test::fixture_frames("apa-ipi-upu.mkv")[idx]);
+  FitState g = perturbed(t);
+  g.params = oracle_state(in.model, truth_frame(idx - 1)).params;
+  const FitState start = g;
+  FrameFitter gn(in.model, in.mesh, in.textures, in.rig, TrackOptions{});
+  gn.set_frame(tracker_test::fixture_frames("apa-ipi-upu.mkv")[idx]);
+  const double target = gn.fit_gn(&g).rms;
+  FitState full = start, unreachable = start, stopped = start;
+  const FitStats f = fit.fit_seed(&full);
+  fit.set_seed_target(0.5);
+  const FitStats u = fit.fit_seed(&unreachable);
+  fit.set_seed_target(target);
+  const FitStats st = fit.fit_seed(&stopped);
+  fit.set_seed_target(0);
+  std::printf("seed to gn's rms %.3f: %.3f after %d evaluations (own convergence %.3f after %d)\n",
+              target, st.rms, st.iterations, f.rms, f.iterations);
+  ASSERT_LT(f.rms, target);  // else the target says nothing about stopping early
+  EXPECT_LE(st.rms, target + 1e-6);
+  EXPECT_TRUE(st.converged);
+  EXPECT_LT(st.iterations, f.iterations);
+  EXPECT_EQ(u.iterations, f.iterations);
+  EXPECT_DOUBLE_EQ(u.rms, f.rms);
+}
+
 }  // namespace
 
 namespace {

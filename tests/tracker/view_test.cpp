@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -265,6 +267,75 @@ TEST_F(TrackView, ReportHasTheTrainingResynthesisRms) {
   EXPECT_EQ(code, 2);
   run(track_cmd() + train + " --training-points " + dir_ + "/none.json", &code);
   EXPECT_EQ(code, 2);
+}
+
+}  // namespace
+
+namespace {
+
+// Seed's time to gn's error (`--seed-target`): seed stopped on each frame at gn's RMS for the
+// same frame reaches it (or runs to its own convergence) in fewer evaluations than untargeted;
+// the report's one-core timings are there; bad uses are refused.
+TEST_F(TrackView, SeedStopsAtGnsErrorFromItsCsv) {
+  const std::string gn_csv = dir_ + "/gn3.csv", seed_csv = dir_ + "/seed3.csv";
+  const std::string full_csv = dir_ + "/seedfull3.csv", rep = dir_ + "/gn3.json";
+  int code = 0;
+  std::string out =
+      run(track_cmd() + " --max-frames 3 --out " + gn_csv + " --report " + rep, &code);
+  ASSERT_EQ(code, 0) << out;
+  std::ifstream f(rep);
+  const nlohmann::json j = nlohmann::json::parse(f);
+  EXPECT_GT(j["timings_us"]["fit_cpu_median"].get<double>(), 0);
+  EXPECT_GT(j["timings_us"]["decode_cpu_median"].get<double>(), 0);
+  EXPECT_EQ(j["timings_us"]["fit_cpu_tracking_frames"].get<double>(), 2);  // not the first
+  EXPECT_GT(j["fit_fps_tracking"].get<double>(), 0);
+  out = run(
+      track_cmd() + " --max-frames 3 --method seed --seed-target " + gn_csv + " --out " + seed_csv,
+      &code);
+  ASSERT_EQ(code, 0) << out;
+  out = run(track_cmd() + " --max-frames 3 --method seed --out " + full_csv, &code);
+  ASSERT_EQ(code, 0) << out;
+  // sequence → (rms, iterations), columns found by name
+  auto read = [](const std::string& path) {
+    std::map<std::string, std::pair<double, int>> rows;
+    std::ifstream in(path);
+    std::string line;
+    std::vector<std::string> head;
+    auto split = [](const std::string& l) {
+      std::vector<std::string> v;
+      std::stringstream ss(l);
+      for (std::string c; std::getline(ss, c, ',');) v.push_back(c);
+      return v;
+    };
+    if (std::getline(in, line)) head = split(line);
+    auto col = [&](const char* n) {
+      return size_t(std::find(head.begin(), head.end(), n) - head.begin());
+    };
+    const size_t seq = col("sequence"), rms = col("rms"), it = col("iterations");
+    while (std::getline(in, line)) {
+      const auto v = split(line);
+      if (v.size() == head.size()) rows[v[seq]] = {std::stod(v[rms]), std::stoi(v[it])};
+    }
+    return rows;
+  };
+  const auto gn = read(gn_csv), seed = read(seed_csv), full = read(full_csv);
+  ASSERT_EQ(gn.size(), 3u);
+  ASSERT_EQ(seed.size(), 3u);
+  ASSERT_EQ(full.size(), 3u);
+  int reached = 0, evals = 0, evals_full = 0;
+  for (const auto& [sq, r] : seed) {
+    ASSERT_TRUE(gn.count(sq)) << sq;
+    reached += r.first <= gn.at(sq).first + 1e-3;  // the CSV's decimals
+    evals += r.second, evals_full += full.at(sq).second;
+  }
+  EXPECT_GE(reached, 2);
+  EXPECT_LT(evals, evals_full);
+  run(track_cmd() + " --max-frames 1 --seed-target " + gn_csv, &code);  // gn has no target
+  EXPECT_EQ(code, 2);
+  out =
+      run(track_cmd() + " --max-frames 1 --method seed --seed-target " + dir_ + "/none.csv", &code);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(out.find("--seed-target"), std::string::npos) << out;
 }
 
 }  // namespace
