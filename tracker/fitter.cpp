@@ -9,36 +9,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "render/raster.hpp"
-#include "tracker/fitter_batch.hpp"
+#include "tracker/fitter_internal.hpp"
 #include "tracker/illumination.hpp"
 #include "tracker/sample_weights.hpp"
 
 namespace mother::tracker {
-
-namespace {
-
-constexpr int kN = FrameFitter::kUnknowns;  // p(6) ω(3) v(3), per view g o c₀ c₁ c₂
-constexpr int kIllum = 5;                   // illumination unknowns per view
-constexpr int kOmega = 6, kV = 9, kGain = 12;
-using Vec = Eigen::Matrix<double, kN, 1>;
-using Mat = Eigen::Matrix<double, kN, kN>;
-constexpr double kInf = std::numeric_limits<double>::infinity();
-// Motion since the last synthesis beyond which fit_gn synthesises again (SDs as param_motion
-// measures them, radians, mm):
-// frame-to-frame tracking stays below them, a re-initialisation or a fast move does not.
-constexpr double kResynthParam = 1.0, kResynthRot = 1.0 * M_PI / 180, kResynthMm = 2.0;
-// The seed's closed-form gain is held within these (inside the loss detector's plausible 0.5–2):
-// where the synthesis is misaligned with the frame, the least-squares gain shrinks toward 0 (it
-// regresses on a poor predictor) and lowers the RMS by flattening the prediction, and the
-// descent followed that into a wrong minimum (free.yaml's [p] at frame 136: gain 0.26).
-constexpr double kSeedGainLo = 0.6, kSeedGainHi = 1.8;
-constexpr float kIllumUnitPx = 100;  // Illumination::kImageGradient's unit, full-frame pixels
-// Shading terms of the basis in use (the others are held at 0).
-int shade_terms(Illumination m) {
-  return m == Illumination::kNormals ? 3 : m == Illumination::kImageGradient ? 2 : 0;
-}
-
-}  // namespace
 
 Eigen::Isometry3d apply_twist(const Eigen::Vector3d& omega, const Eigen::Vector3d& v,
                               const Eigen::Isometry3d& T, const Eigen::Vector3d& pivot) {
@@ -50,39 +25,6 @@ Eigen::Isometry3d apply_twist(const Eigen::Vector3d& omega, const Eigen::Vector3
   out.translation() = pivot + dR * (T.translation() - pivot) + v;
   return out;
 }
-
-using namespace detail;  // the sample batches and kernels (tracker/fitter_batch.hpp)
-
-struct FrameFitter::Level {
-  cv::Mat grey, gx, gy;        // CV_32F
-  float scale = 1;             // level pixels per full-frame pixel
-  int stride = 1;              // every stride-th held sample (4^level: spacing · 2^level)
-  std::array<Batch, 2> batch;  // the held samples of this level, per view
-};
-
-struct FrameFitter::Normal {
-  Mat H = Mat::Zero();
-  Vec b = Vec::Zero();
-  double cost = kInf;  // robust mean + prior
-  std::array<int, 2> n{0, 0};
-  // Per view: Σs, Σs², ΣI, ΣsI, ΣI², Σr² (for closed-form gain/offset and plain RMS).
-  std::array<std::array<double, 6>, 2> sums{};
-  // Per view, with illum_sums: the Gram matrix of a = (s, 1, s·b₀, s·b₁, s·b₂) (upper triangle,
-  // row by row: 15) and Σ a·I (5), for the closed-form illumination.
-  std::array<std::array<double, 20>, 2> illum{};
-};
-
-struct FrameFitter::Held {
-  std::unique_ptr<render::Synthesizer> synth;
-  render::Synthesis out;                 // the last synthesis
-  bool valid = false;                    // out and the batches hold a synthesis ...
-  FitState at;                           // ... made at this state
-  std::vector<SampleGeometry> geometry;  // per surface sample (index), filled lazily
-  // Per view, the mean illumination basis of the visible samples: the batches hold b − mean, so
-  // that g is the gain at the face's centre (the loss detector's plausible range keeps its
-  // meaning) and barely correlates with the shading terms.
-  std::array<Eigen::Vector3f, 2> basis_mean{Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero()};
-};
 
 FrameFitter::FrameFitter(const model::FaceModel& model, const render::FaceMesh& mesh,
                          const render::TextureSet& textures, const calib::Rig& rig,
@@ -407,8 +349,8 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
   }
 }
 
-namespace {
-void fill_stats(const std::array<int, 2>& n, const std::array<double, 2>& sse, FitStats* st) {
+void fitter_detail::fill_stats(const std::array<int, 2>& n, const std::array<double, 2>& sse,
+                               FitStats* st) {
   for (int v = 0; v < 2; ++v) {
     st->samples[v] = n[v];
     st->rms_view[v] = n[v] ? std::sqrt(sse[v] / n[v]) : 0;
@@ -416,7 +358,6 @@ void fill_stats(const std::array<int, 2>& n, const std::array<double, 2>& sse, F
   const int total = n[0] + n[1];
   st->rms = total ? std::sqrt((sse[0] + sse[1]) / total) : 0;
 }
-}  // namespace
 
 double FrameFitter::solve_illumination(const Normal& n, int v, FitState* s, bool bounded) const {
   FitState scratch;
@@ -471,131 +412,6 @@ double FrameFitter::robust_cost(const FitState& s, int level,
   accumulate(std::clamp(level, 0, levels() - 1), s, cand_.get(), gradient != nullptr);
   if (gradient) *gradient = cand_->b;
   return cand_->cost;
-}
-
-double FrameFitter::param_motion(const model::Params& dp) const {
-  double m = 0;
-  for (int k = 0; k < 6; ++k) m = std::max(m, std::abs(dp[k]) * param_reach_[size_t(k)]);
-  return m;
-}
-
-FitStats FrameFitter::fit_gn(FitState* s, bool hold_shading) {
-  FitStats st;
-  hold_shading_ = hold_shading;
-  const double stop_rot = options_.stop_rot_deg * M_PI / 180.0;
-  // One synthesis serves every level (coarse levels take every 4^L-th of its samples), and the
-  // next frames too while their starting state stays near it (what is visible and its colours
-  // depend on the geometry only, not on the image); another once the state has moved far.
-  const Held& h = *held_;
-  // A new synthesis moves the basis' origin (Held::basis_mean): the gain at the new origin
-  // keeps every sample's predicted illumination as it was.
-  auto resynthesise = [&](FitState* x) {
-    const std::array<Eigen::Vector3f, 2> before = h.basis_mean;
-    const bool had = h.valid;
-    synthesise(*x);
-    ++st.syntheses;
-    for (int v = 0; v < 2 && had; ++v) {
-      const Eigen::Vector3f d = h.basis_mean[size_t(v)] - before[size_t(v)];
-      for (int k = 0; k < 3; ++k) x->gain[v] += x->shade[v][k] * d[k];
-    }
-  };
-  double moved_p = kInf, moved_rot = kInf, moved_mm = kInf;  // since the last synthesis
-  if (h.valid) {
-    moved_p = param_motion(s->params - h.at.params);
-    moved_rot =
-        Eigen::AngleAxisd(s->camera_from_head.linear() * h.at.camera_from_head.linear().transpose())
-            .angle();
-    moved_mm = (s->camera_from_head.translation() - h.at.camera_from_head.translation()).norm();
-  }
-  if (!(moved_p <= options_.reuse_param && moved_rot <= options_.reuse_rot_deg * M_PI / 180 &&
-        moved_mm <= options_.reuse_trans_mm)) {
-    resynthesise(s);
-    moved_p = moved_rot = moved_mm = 0;
-  }
-  // Net distance from the synthesis' state (steps that come back do not count).
-  auto far_from_synthesis = [&](const FitState& x) {
-    const double dp = param_motion(x.params - h.at.params);
-    const double dr =
-        Eigen::AngleAxisd(x.camera_from_head.linear() * h.at.camera_from_head.linear().transpose())
-            .angle();
-    const double dt =
-        (x.camera_from_head.translation() - h.at.camera_from_head.translation()).norm();
-    return dp > kResynthParam || dr > kResynthRot || dt > kResynthMm;
-  };
-  bool have_finest = false;
-  for (int level = levels() - 1; level >= 0; --level) {
-    // The finest level also gathers the closed-form illumination's sums (for the report).
-    const bool fine = level == 0 && options_.final_illumination;
-    accumulate(level, *s, cur_.get(), true, fine);
-    ++st.iterations;
-    have_finest = level == 0;
-    if (!std::isfinite(cur_->cost)) continue;
-    double lambda = 1e-3;
-    const int max_it = level == 0 ? options_.finest_iterations : options_.max_iterations;
-    // Coarse levels: past max_it, on while each accepted step still lowers the cost by at least
-    // extra_decrease (a frame still converging: fast articulations; see TrackOptions).
-    const int cap = level == 0 ? max_it : max_it + options_.extra_iterations;
-    for (int it = 0; it < cap; ++it) {
-      Mat A = cur_->H;
-      A.diagonal() += lambda * cur_->H.diagonal() + Vec::Constant(1e-9);
-      const Vec delta = -A.ldlt().solve(cur_->b);
-      if (!delta.allFinite()) break;
-      FitState c = *s;
-      c.params += delta.head<6>();
-      c.camera_from_head = apply_twist(delta.segment<3>(kOmega), delta.segment<3>(kV),
-                                       s->camera_from_head, s->camera_from_head * pivot_in_head_);
-      for (int v = 0; v < 2; ++v) {
-        const int gi = kGain + kIllum * v;
-        c.gain[v] += delta[gi];
-        c.offset[v] += delta[gi + 1];
-        for (int k = 0; k < 3; ++k) c.shade[v][k] += delta[gi + 2 + k];
-      }
-      accumulate(level, c, cand_.get(), true, fine);
-      ++st.iterations;
-      if (cand_->cost < cur_->cost) {
-        const double decrease = (cur_->cost - cand_->cost) / std::max(cur_->cost, 1e-12);
-        *s = c;
-        std::swap(cur_, cand_);
-        lambda = std::max(lambda * 0.3, 1e-7);
-        // Far from the last synthesis (a large step, or several), the held visibility and
-        // colours go stale (the mouth opens, blending weights move): synthesise again here.
-        if (far_from_synthesis(*s)) {
-          resynthesise(s);
-          accumulate(level, *s, cur_.get(), true, fine);
-          ++st.iterations;
-        }
-        const bool small = delta.head<6>().cwiseAbs().maxCoeff() < options_.stop_param &&
-                           delta.segment<3>(kOmega).norm() < stop_rot &&
-                           delta.segment<3>(kV).norm() < options_.stop_trans_mm;
-        if (small || decrease < options_.stop_cost_rel ||
-            (it + 1 >= max_it && decrease < options_.extra_decrease)) {
-          st.converged = level == 0;
-          break;
-        }
-      } else {
-        lambda *= 10;
-        if (lambda > 1e4 || it + 1 >= max_it) {  // past max_it: a failed step ends the level
-          st.converged = level == 0;
-          break;
-        }
-      }
-    }
-  }
-  // The reported error: the finest level's last accumulation, at the final state with the
-  // held visibility and colours (no extra synthesis; within a frame's small final steps they
-  // differ from a fresh synthesis' by a few hundredths of a grey level).
-  // With final_illumination, the illumination is then solved for the plain (unweighted) RMS at
-  // that geometry, as fit_seed and evaluate do at every evaluation: the step's illumination
-  // minimised the rigid-led weighted cost, which leaves the moving samples' RMS a little higher.
-  // Reported only: *s keeps the step's illumination (the next frame starts from it; written
-  // into *s, the next frame's steps moved more and synthesised 1.0 instead of 0.8 times a frame).
-  if (!have_finest) accumulate(0, *s, cur_.get(), false, options_.final_illumination);
-  std::array<double, 2> sse{cur_->sums[0][5], cur_->sums[1][5]};
-  if (options_.final_illumination)
-    for (int v = 0; v < 2; ++v) sse[size_t(v)] = solve_illumination(*cur_, v, nullptr);
-  hold_shading_ = false;
-  fill_stats(cur_->n, sse, &st);
-  return st;
 }
 
 double FrameFitter::seed_cost(FitState* s, int* evals) {
