@@ -159,6 +159,16 @@ int run_track(TrackCmd o) {
                     std::to_string(rig.image_size.width) + "x" +
                     std::to_string(rig.image_size.height));
 
+  std::map<uint64_t, double> seed_targets;  // --seed-target: per sequence, before any output
+  if (!o.seed_target.empty()) {
+    speech::Track tt;
+    if (s = speech::load_track_csv(o.seed_target, &tt); !s.ok())
+      return fail(2, cmd, "--seed-target: " + s.message);
+    for (const speech::TrackRow& r : tt.rows)
+      if (!r.lost() && r.rms > 0) seed_targets[uint64_t(r.sequence)] = r.rms;
+    if (seed_targets.empty())
+      return fail(2, cmd, "--seed-target " + o.seed_target + ": no tracked row with an RMS");
+  }
   FrameTracker ft(model, mesh, textures, rig, o.opt);
   CsvWriter csv;
   JsonlWriter jsonl;
@@ -183,17 +193,7 @@ int run_track(TrackCmd o) {
 
   Collected c;
   TrackerThread trk(&ft);
-  if (!o.seed_target.empty()) {
-    speech::Track tt;
-    if (s = speech::load_track_csv(o.seed_target, &tt); !s.ok())
-      return fail(2, cmd, "--seed-target: " + s.message);
-    std::map<uint64_t, double> targets;
-    for (const speech::TrackRow& r : tt.rows)
-      if (!r.lost() && r.rms > 0) targets[uint64_t(r.sequence)] = r.rms;
-    if (targets.empty())
-      return fail(2, cmd, "--seed-target " + o.seed_target + ": no tracked row with an RMS");
-    trk.set_seed_targets(std::move(targets));
-  }
+  if (!seed_targets.empty()) trk.set_seed_targets(std::move(seed_targets));
   trk.set_on_exit([&] { feed.close(); });
   trk.set_consumer([&](const TrackResult& r, const cv::Mat& bgr) {
     csv.write(r);

@@ -8,7 +8,8 @@
 // CSV columns (exactly): frame, sequence, timestamp_us, the six parameters by name
 // (model::parameter_names()), rx, ry, rz (deg, XYZ Euler of camera_from_head), tx, ty, tz (mm),
 // rms_direct, rms_mirror, rms, iterations, status, latency_us.
-// JSON lines: one object per frame with the same keys plus "params" as a name → value object.
+// JSON lines: one object per frame with the same keys plus "params" as a name → value object
+// and the frame's timings: fit_us, fit_cpu_us (the tracker thread's CPU clock), decode_us.
 // Pitfalls: write errors are sticky and reported by close(); numbers are printed with enough
 // digits to round-trip a fit (6 significant digits for grey levels, 0.0001 for parameters).
 #pragma once

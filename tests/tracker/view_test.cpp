@@ -332,10 +332,13 @@ TEST_F(TrackView, SeedStopsAtGnsErrorFromItsCsv) {
   EXPECT_LT(evals, evals_full);
   run(track_cmd() + " --max-frames 1 --seed-target " + gn_csv, &code);  // gn has no target
   EXPECT_EQ(code, 2);
-  out =
-      run(track_cmd() + " --max-frames 1 --method seed --seed-target " + dir_ + "/none.csv", &code);
+  const std::string never = dir_ + "/never.csv";
+  out = run(track_cmd() + " --max-frames 1 --method seed --seed-target " + dir_ +
+                "/none.csv --out " + never,
+            &code);
   EXPECT_EQ(code, 2);
   EXPECT_NE(out.find("--seed-target"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(never));  // refused before any output was started
 }
 
 }  // namespace
