@@ -5,7 +5,7 @@
 # variant, then a table: each figure, ours / baseline, and whether ours meets the issue's
 # threshold ("ok"/"MISS") and is at least as good as the baseline ("<=b"/">b").
 # The variants inherit the scene's 120 frames and 4×4 sensor supersampling.
-# Usage: scripts/calib-figures.sh [BUILD_DIR]   (default build-calib; ~1–3 min per variant on a
+# Usage: scripts/calib-figures.sh [BUILD_DIR]   (default build; ~1–3 min per variant on a
 #   busy 2-core machine)
 #   OUT=DIR keeps the renders there (default $TMPDIR/calib-figures); REUSE=1 keeps renders
 #   already there; CALIB_ARGS="--no-refine" (etc.) is passed to every `mother calibrate`.
@@ -15,7 +15,7 @@
 #   fixed intrinsics), so the table compares the two-session workflow.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BIN="${1:-build-calib}/bin/mother"
+BIN="${1:-build}/bin/mother"
 OUT="${OUT:-${TMPDIR:-/tmp}/calib-figures}"
 mkdir -p "$OUT"
 variants=(

@@ -9,7 +9,7 @@
 # frames: the fit-time ratio (>= 30) beside both methods' RMS, 3D points and head rotation errors
 # (the issue: ">= 30x faster than seed at equal or lower error"), and seed stopped on each frame
 # as soon as it reaches gn's RMS there (--seed-target: the speed-up at equal error).
-# Usage: scripts/track-figures.sh [BUILD_DIR]   (default build-tview)
+# Usage: scripts/track-figures.sh [BUILD_DIR]   (default build)
 #   OUT=DIR keeps everything there (default $TMPDIR/track-figures); REUSE=1 keeps renders,
 #   rig, model and track reports already there; RIG=truth tracks with each recording's true
 #   rig instead of the rig calibrated on fixtures/calib.mkv; METHODS="gn seed" (default);
@@ -18,7 +18,7 @@
 #   seed on every frame (2 shared cores), ~5 min with SEED_FRAMES=40.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BIN="${1:-build-tview}/bin/mother"
+BIN="${1:-build}/bin/mother"
 OUT="${OUT:-${TMPDIR:-/tmp}/track-figures}"
 METHODS="${METHODS:-gn seed}"
 mkdir -p "$OUT"
