@@ -11,6 +11,7 @@
 #include "render/raster.hpp"
 #include "tracker/fitter_internal.hpp"
 #include "tracker/illumination.hpp"
+#include "tracker/image_pyramid.hpp"
 #include "tracker/sample_weights.hpp"
 
 namespace mother::tracker {
@@ -90,6 +91,9 @@ FrameFitter::FrameFitter(const model::FaceModel& model, const render::FaceMesh& 
 FrameFitter::~FrameFitter() = default;
 
 void FrameFitter::set_frame(const cv::Mat& bgr) {
+  // Into the levels' own images, allocation-free once warm: cvtColor and convertTo reuse their
+  // destination; the pyramid and gradients are tracker/image_pyramid.hpp's (OpenCV's pyrDown
+  // and Sobel build their filters on every call).
   if (bgr.channels() == 3)
     cv::cvtColor(bgr, grey8_, cv::COLOR_BGR2GRAY);
   else
@@ -99,9 +103,8 @@ void FrameFitter::set_frame(const cv::Mat& bgr) {
     if (l == 0)
       grey8_.convertTo(L.grey, CV_32F);
     else
-      cv::pyrDown(levels_[l - 1]->grey, L.grey);
-    cv::Sobel(L.grey, L.gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
-    cv::Sobel(L.grey, L.gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
+      pyr_down(levels_[l - 1]->grey, &L.grey);
+    sobel_3x3(L.grey, &L.gx, &L.gy);
   }
 }
 

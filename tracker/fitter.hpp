@@ -181,7 +181,7 @@ class FrameFitter {
   double seed_target_ = 0;               // set_seed_target's RMS, 0: none
   std::array<double, 6> param_reach_{};  // per parameter: largest vertex mm per SD / the most
   std::vector<float> normals_;           // per mesh vertex, head frame, unit (3V)
-  cv::Mat grey8_;
+  cv::Mat grey8_;                        // the frame's grey (set_frame)
   Eigen::Vector3d pivot_in_head_ = Eigen::Vector3d::Zero();  // mean mesh vertex
 };
 
