@@ -6,27 +6,11 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include "render/blend.hpp"
 #include "render/parts.hpp"
 #include "render/raster.hpp"
+#include "tests/common/alloc_counter.hpp"
 #include "tests/render/render_util.hpp"
-
-namespace {
-std::atomic<long> g_allocs{0};
-thread_local bool g_count = false;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_count) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace mother::render {
 namespace {
@@ -188,11 +172,8 @@ TEST(Synthesizer, WarmRunAllocatesNothing) {
     model::Params p = c.model.postures[size_t(n)].params;
     synth.run(p, c.pose_of(n), &out);
     p[model::kJawOpening] += 1;
-    g_allocs = 0;
-    g_count = true;
-    synth.run(p, c.pose_of(n), &out);
-    g_count = false;
-    EXPECT_EQ(g_allocs.load(), 0) << "images " << images;
+    EXPECT_EQ(test_alloc::allocations_in([&] { synth.run(p, c.pose_of(n), &out); }), 0)
+        << "images " << images;
   }
 }
 

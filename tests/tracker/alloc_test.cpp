@@ -4,29 +4,15 @@
 // pyramid's kernels compute what OpenCV's pyrDown and Sobel do.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdio>
-#include <cstdlib>
-#include <new>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
+#include "tests/common/alloc_counter.hpp"
 #include "tests/tracker/tracker_fixture_util.hpp"
 #include "tracker/evaluation.hpp"
 #include "tracker/fitter.hpp"
 #include "tracker/image_pyramid.hpp"
-
-namespace {
-std::atomic<long> g_allocs{0};
-thread_local bool g_count = false;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_count) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -46,21 +32,17 @@ TEST(Alloc, WarmGaussNewtonFramesAllocateNothing) {
   long in_fit = 0, in_set_frame = 0;
   int syntheses = 0;
   for (int k = 31; k <= 90; ++k) {
-    g_allocs = 0;
-    g_count = true;
-    fit.set_frame(frames[size_t(k)]);
-    g_count = false;
-    in_set_frame += g_allocs.load();
-    g_allocs = 0;
-    g_count = true;
-    const FitStats st = fit.fit_gn(&s);
-    g_count = false;
-    in_fit += g_allocs.load();
+    in_set_frame += test_alloc::allocations_in([&] { fit.set_frame(frames[size_t(k)]); });
+    FitStats st;
+    in_fit += test_alloc::allocations_in([&] { st = fit.fit_gn(&s); });
     syntheses += st.syntheses;
   }
   std::printf("60 warm frames: %ld allocations in fit_gn (%d syntheses), %ld in set_frame\n",
               in_fit, syntheses, in_set_frame);
-  EXPECT_GT(syntheses, 0);  // the count covers resyntheses too
+  EXPECT_GT(syntheses, 0);           // the count covers resyntheses too
+  std::vector<int>* keep = nullptr;  // and the counter does count
+  EXPECT_GT(test_alloc::allocations_in([&] { keep = new std::vector<int>(8); }), 0);
+  delete keep;
   EXPECT_EQ(in_fit, 0);
   EXPECT_EQ(in_set_frame, 0);
 }

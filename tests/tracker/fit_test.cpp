@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "tests/tracker/tracker_fixture_util.hpp"
@@ -63,15 +64,21 @@ TEST(Fit, GaussNewtonReachesTheOracleOnAnOpenJawFrame) {
   EXPECT_NEAR(s.params[model::kJawOpening], oracle.params[model::kJawOpening], 0.6);
 }
 
-TEST(Fit, SeedDescentImprovesFromNeutral) {
+// A fitter (method as in opt) holding the fixture's frame idx.
+std::unique_ptr<FrameFitter> fitter_on(int idx, const TrackOptions& opt) {
   const auto& in = inputs();
+  auto fit = std::make_unique<FrameFitter>(in.model, in.mesh, in.textures, in.rig, opt);
+  fit->set_frame(tracker_test::fixture_frames("apa-ipi-upu.mkv")[size_t(idx)]);
+  return fit;
+}
+
+TEST(Fit, SeedDescentImprovesFromNeutral) {
   TrackOptions opt;
   opt.method = Method::kSeed;
-  FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
   const int idx = 22;
-  const model::TruthFrame& t = truth_frame(idx);
-  fit.set_frame(tracker_test::fixture_frames("apa-ipi-upu.mkv")[idx]);
-  FitState s = perturbed(t);
+  const auto seed_fit = fitter_on(idx, opt);
+  FrameFitter& fit = *seed_fit;
+  FitState s = perturbed(truth_frame(idx));
   FitState start = s;
   const double before = fit.evaluate(&start, true).rms;
   const FitStats st = fit.fit_seed(&s);
@@ -84,19 +91,15 @@ TEST(Fit, SeedDescentImprovesFromNeutral) {
 // as it gets there — at or below the target, in fewer evaluations than its own convergence —
 // and an unreachable target (0.5 grey levels) leaves the descent as it was.
 TEST(Fit, SeedStopsAtItsTargetRms) {
-  const auto& in = inputs();
   TrackOptions opt;
   opt.method = Method::kSeed;
-  FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
   const int idx = 22;
-  const model::TruthFrame& t = truth_frame(idx);
-  fit.set_frame(tracker_test::fixture_frames("apa-ipi-upu.mkv")[idx]);
-  FitState g = perturbed(t);
-  g.params = oracle_state(in.model, truth_frame(idx - 1)).params;
+  const auto seed_fit = fitter_on(idx, opt);
+  FrameFitter& fit = *seed_fit;
+  FitState g = perturbed(truth_frame(idx));
+  g.params = oracle_state(inputs().model, truth_frame(idx - 1)).params;
   const FitState start = g;
-  FrameFitter gn(in.model, in.mesh, in.textures, in.rig, TrackOptions{});
-  gn.set_frame(tracker_test::fixture_frames("apa-ipi-upu.mkv")[idx]);
-  const double target = gn.fit_gn(&g).rms;
+  const double target = fitter_on(idx, TrackOptions{})->fit_gn(&g).rms;
   FitState full = start, unreachable = start, stopped = start;
   const FitStats f = fit.fit_seed(&full);
   fit.set_seed_target(0.5);
