@@ -21,6 +21,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(apriltag REQUIRED)
+find_package(JPEG REQUIRED)  # libjpeg(-turbo): MJPEG coefficients (capture/jpeg_coefficients)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 pkg_check_modules(LIBCAMERA IMPORTED_TARGET libcamera)
 

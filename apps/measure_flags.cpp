@@ -38,6 +38,13 @@ void add_measure_flags(CLI::App* c, model::MeasureOptions* m) {
   c->add_option("--chroma-guide-radius", m->chroma_guide_radius_px,
                 "Window radius of the luma-guided filter of the bead chromaticity, px (0 = off)")
       ->capture_default_str();
+  c->add_option("--jpeg-restore", m->jpeg_restore.iterations,
+                "MJPEG frames: rounds of luma-guided chroma restoration within the stored "
+                "coefficients' quantisation intervals, 0..20 (0 = plain decode)")
+      ->capture_default_str();
+  c->add_option("--disc-edge-blur", m->disc_edge_blur_px,
+                "Edge blur sigma of the bead disc model, px (> 0)")
+      ->capture_default_str();
   c->add_flag("!--no-disc-fit", m->disc_fit,
               "Bead centres by the weighted centroid instead of the disc fit (for comparison)");
 }

@@ -324,11 +324,30 @@ std::vector<LoadingCheck> check_loadings(const Basis& B) {
     add(kJawAdvance, d.x() > 0 && std::abs(d.x()) > std::abs(d.z()),
         "LT d = (" + fmt(d.x()) + ", " + fmt(d.y()) + ", " + fmt(d.z()) + ") mm");
   }
-  {  // pharyngeal: the largest movers are skin beads, not the lips or the teeth
+  {  // pharyngeal ("labelled a posteriori", as the paper has it): not a lip gesture — the skin
+     // beads carry a larger share of its motion than of any lip parameter's. Why not "its
+     // largest mover is a bead": on the corpus truth its three largest movers are B13, L02, L01
+     // within 7 % (0.57, 0.55, 0.53 mm) and the lips carry 73 % of its squared motion, so a
+     // lip corner measured 3 % high took the top place; the beads' share (truth 27 %, the lip
+     // parameters 4–11 %) is what sets it apart.
+    auto bead_share = [&](int k) {
+      double beads = 0, all = 0;
+      for (int i = 0; i < kPoints; ++i) {
+        const double d2 = disp(B.col(k), i).squaredNorm();
+        all += d2;
+        if (point_group(i) == PointGroup::kBead) beads += d2;
+      }
+      return all > 0 ? beads / all : 0.0;
+    };
+    const double own = bead_share(kPharyngeal);
+    const double lips =
+        std::max({bead_share(kLipProtrusion), bead_share(kLipClosing), bead_share(kLipRaising)});
     const auto l = point_loadings(B, kPharyngeal);
     const int top = int(std::max_element(l.begin(), l.end()) - l.begin());
-    add(kPharyngeal, point_group(top) == PointGroup::kBead,
-        "largest mover " + point_names()[top] + " (" + fmt(l[top]) + " mm)");
+    add(kPharyngeal, own > lips,
+        "skin beads' share of its motion " + fmt(100 * own) + " % vs at most " + fmt(100 * lips) +
+            " % in the lip parameters; largest mover " + point_names()[top] + " (" + fmt(l[top]) +
+            " mm)");
   }
   return out;
 }

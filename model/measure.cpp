@@ -18,6 +18,7 @@
 #include "calib/detect.hpp"
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
+#include "model/chroma_restore.hpp"
 #include "model/label.hpp"
 
 namespace mother::model {
@@ -109,6 +110,8 @@ bool MeasureOptions::check(std::string* why) const {
   if (!(average_gate_mm > 0)) return fail("average_gate_mm must be > 0");
   if (chroma_guide_radius_px < 0 || chroma_guide_radius_px > 4 || !(chroma_guide_eps > 0))
     return fail("need chroma_guide_radius_px in 0..4, chroma_guide_eps > 0");
+  std::string jr;
+  if (!jpeg_restore.check(&jr)) return fail(jr.c_str());
   return true;
 }
 
@@ -143,7 +146,7 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
   int frames = 0, used = 0;
   while ((s = reader.read(&f)).ok()) {
     ++frames;
-    if (!dec.to_bgr(f, &bgr).ok()) continue;
+    if (!decode_restored(dec, f, o.jpeg_restore, &bgr).ok()) continue;
     cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
     std::vector<cv::Point3d> obj;
     std::vector<cv::Point2d> img;
@@ -325,7 +328,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     while ((s = reader.read(&f)).ok()) {
       ++index;
       if (labels && !wanted.count(index)) continue;
-      s = dec.to_bgr(f, &bgr);
+      s = decode_restored(dec, f, o.jpeg_restore, &bgr);
       if (!s.ok()) return bad(path + ": frame " + std::to_string(index) + ": " + s.message);
       Obs ob{index, detect_beads(bgr, rig.split.direct, o), detect_beads(bgr, rig.split.mirror, o),
              std::nullopt};
@@ -411,7 +414,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     Eigen::Matrix4d cfh = Eigen::Matrix4d::Identity();
     if (ob.cfh) {
       ++posed;
-      s = dec.to_bgr(f, &bgr);
+      s = decode_restored(dec, f, o.jpeg_restore, &bgr);
       if (!s.ok()) return bad(path + ": frame " + std::to_string(index) + ": " + s.message);
       // Candidates back in the camera frame, the head pose refitted on the named rigid beads.
       std::array<Eigen::Vector3d, kBeads> xc;

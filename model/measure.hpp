@@ -53,6 +53,7 @@
 #include "calib/layout.hpp"
 #include "calib/rig.hpp"
 #include "capture/status.hpp"
+#include "model/chroma_restore.hpp"
 #include "model/incisors.hpp"
 #include "model/lips.hpp"
 #include "model/points.hpp"
@@ -76,7 +77,10 @@ struct MeasureOptions {
   // a planar background (skin, lips, wall); the disc's radius is the view's median radius
   // (a first fit with a free radius per blob), pixels nearer another blob are left out.
   bool disc_fit = true;
-  double disc_edge_blur_px = 1.0;   // edge blur σ of the disc, px (anti-aliasing, 4:2:0 chroma)
+  double disc_edge_blur_px = 0.6;   // edge blur σ of the disc, px (anti-aliasing, chroma
+                                    // sharpness). Corpus fixture, beads: 1.0 → 0.6 takes 0.348
+                                    // → 0.306 mm on the plain decode, 0.329 → 0.260 on the
+                                    // restored one (mirror centres: 0.5, 0.6 best of 0.5..1.3)
   double disc_max_shift_px = 2.0;   // a fit moving the centre farther than this is refused
   double disc_merge_px = 1.5;       // fitted centres closer than this are one bead (keep one)
   double disc_min_radius_px = 2.2;  // a view whose median bead radius is below this keeps the
@@ -106,12 +110,20 @@ struct MeasureOptions {
   // mostly absorbed by the head pose (the rigid beads move with it), so the gain is small:
   // beads 0.422 → 0.417 mm, lips 0.573 → 0.561 (seed 33: 0.413 → 0.408). What is left is per
   // bead (SD 0.23 px across beads, from the MJPEG coding: 0.10 px on a YUYV render). Needs the
-  // same lights in both sessions.
+  // same lights in both sessions. With the restored chroma (jpeg_restore) most of the shift is
+  // gone — corpus (+0.006, +0.026) px, calibration session (+0.025, −0.022) — and the offset
+  // changes the beads by 0.001 mm (0.261 without): kept, it costs nothing and follows the lights.
   bool mirror_offset = true;
   // The chromaticity is guided by the luma before the disc fit (model/beads_fit.cpp): window
   // radius, px (0 = off; 1 measured best), and the guided filter's eps (grey levels², 0.1..10).
   int chroma_guide_radius_px = 1;
   double chroma_guide_eps = 4;
+  // MJPEG frames are decoded with their chroma restored (model/chroma_restore.hpp: sharp at the
+  // luma's edges, inside every stored coefficient's quantisation interval) before beads and lips
+  // are measured; iterations = 0 decodes them plainly. Why: what was left of the bead error was
+  // each posture's own MJPEG coding of the mirror view (per-bead mirror offsets spread up to
+  // 0.8 px at q85, 0.10 px on an uncompressed render), which averaging frames cannot remove.
+  ChromaRestoreOptions jpeg_restore;
   // Pass 2: the head pose refitted on the named rigid beads' *pixels* (reference beads projected
   // into both views, the mirror's residuals weighted by mirror_weight) instead of a rigid fit
   // of their triangulations. Why: a triangulated bead's depth is its mirror centre's, and the

@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 PKGS=(
   build-essential cmake pkg-config git ca-certificates
-  libopencv-dev opencv-data libeigen3-dev libapriltag-dev
+  libopencv-dev opencv-data libeigen3-dev libapriltag-dev libjpeg-dev
   libglfw3-dev libepoxy-dev libglm-dev libcamera-dev
   libv4l-dev v4l-utils
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev ffmpeg

@@ -135,7 +135,7 @@ Eigen::Vector2d corpus_mirror_offset(const Eigen::Vector2d& subtract, int* n_out
 // The calibration's rigid beads in the head frame, from their direct-view rays (the head
 // turns over the session): 0.15 mm RMS of truth, mean offset < 0.1 mm (the mean of their
 // direct/mirror triangulations was 0.33 mm RMS, 0.27 mm forward). And the mirror's shading
-// offset, measured there: (+0.163, −0.032) px.
+// offset, measured there.
 TEST(BeadsDisc, CalibrationReferenceFromDirectRays) {
   Truth names;
   ASSERT_TRUE(load_truth(kDir + "calib.truth.json", &names).ok());
@@ -159,11 +159,11 @@ TEST(BeadsDisc, CalibrationReferenceFromDirectRays) {
   EXPECT_LT((mean / n).norm(), 0.12);
   EXPECT_NE(log.find("located by their direct-view rays"), std::string::npos);
   // The same session measures the mirror view's shading offset without the truth
-  // (MeasureOptions::mirror_offset): it matches the corpus fixture's own, and subtracting it
-  // takes the mean horizontal (depth) error of the corpus's mirror centres away; the
-  // head-beads file keeps it.
+  // (MeasureOptions::mirror_offset), and it matches the corpus fixture's own, so subtracting it
+  // leaves the corpus's mirror centres without a mean horizontal (depth) error. On the plain
+  // MJPEG decode both were ≈ +0.16 px; the restored chroma (MeasureOptions::jpeg_restore) took
+  // most of it away: corpus (+0.006, +0.026) px, calibration session (+0.025, −0.022).
   ASSERT_GT(ref.mirror_offset_n, 200);
-  // The corpus fixture against its truth: (+0.163, −0.094) px before, (+0.000, −0.062) after.
   int sightings = 0;
   const Eigen::Vector2d before = corpus_mirror_offset(Eigen::Vector2d::Zero(), &sightings);
   ASSERT_GT(sightings, 200);
@@ -173,10 +173,9 @@ TEST(BeadsDisc, CalibrationReferenceFromDirectRays) {
       "(%+.3f, %+.3f) px\n",
       ref.mirror_offset_px.x(), ref.mirror_offset_px.y(), before.x(), before.y(), after.x(),
       after.y());
-  EXPECT_GT(before.x(), 0.1);                // the shading offset is there, forward (depth) ...
-  EXPECT_GT(ref.mirror_offset_px.x(), 0.1);  // ... and the calibration session sees it
-  EXPECT_LT(std::abs(after.x()), 0.05);      // the depth coordinate's offset is gone
-  EXPECT_LT(std::abs(after.y()), std::abs(before.y()) + 0.02);
+  EXPECT_NEAR(ref.mirror_offset_px.x(), before.x(), 0.05);  // the session sees the corpus's
+  EXPECT_LT(std::abs(after.x()), 0.05);                     // the depth coordinate's is gone
+  EXPECT_LT(std::abs(after.y()), std::abs(before.y()) + 0.04);
   // The head-beads file keeps it.
   const std::string path =
       (std::filesystem::temp_directory_path() / "mother_beads_offset_test.json").string();

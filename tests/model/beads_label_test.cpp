@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <random>
 
+#include "model/build.hpp"
 #include "model/label.hpp"
 #include "tests/model/synth_util.hpp"
 
@@ -54,7 +55,9 @@ TEST(BeadsLabel, FarPostureNamedWithoutSwaps) {
 
 // The corpus fixture, measured from its recording (true rig, bead reference from the
 // calibration recording, names from the calibration's chart): every posture has most of its
-// beads, none misnamed, and the bead points are within 0.4 mm RMS of the truth.
+// beads, none misnamed, the 64 points within issue 5's limits of the truth (beads 0.3 mm, lips
+// 0.6, incisors 0.5), and the model built on them explains ≥ 95 % with every parameter's
+// loadings where its label says and a held-out posture within 1 mm (leave-one-out).
 TEST(BeadsLabel, CorpusFixtureNamesEveryPostureRight) {
   Truth truth, chart;
   ASSERT_TRUE(load_truth(kDir + "corpus.truth.json", &truth).ok());
@@ -84,11 +87,34 @@ TEST(BeadsLabel, CorpusFixtureNamesEveryPostureRight) {
   }
   ASSERT_EQ(meas.size(), 34u);
   EXPECT_EQ(misnamed, 0);
-  int n = 0;
+  int n = 0, nl = 0, ni = 0;
   const double rms = rms_distance(meas, tru, PointGroup::kBead, &n);
+  const double lips = rms_distance(meas, tru, PointGroup::kLip, &nl);
+  const double incisors = rms_distance(meas, tru, PointGroup::kIncisor, &ni);
   EXPECT_GT(n, 34 * 20);
-  std::printf("corpus fixture beads: %.3f mm RMS over %d points\n", rms, n);
-  EXPECT_LT(rms, 0.40);  // 0.336 measured (0.42 before the pixel pose and the guided chroma)
+  EXPECT_EQ(nl, 34 * kLipPoints);
+  std::printf(
+      "corpus fixture (true rig): beads %.3f mm RMS over %d points, lips %.3f, incisors "
+      "%.3f\n",
+      rms, n, lips, incisors);
+  // 0.336 mm before the restored chroma and the sharper disc edge (0.42 before the pixel pose
+  // and the guided chroma).
+  EXPECT_LT(rms, 0.30);
+  EXPECT_LT(lips, 0.60);
+  EXPECT_LT(incisors, 0.50);
+
+  std::vector<Posture> ps;
+  std::string why;
+  ASSERT_TRUE(select_postures(pf, &labels, &ps, &why)) << why;
+  FaceModel m;
+  BuildReport r;
+  ASSERT_TRUE(build_model(ps, pf.rigid, {}, &m, &r, &why, &chart.frames[0].points)) << why;
+  std::printf("model on the measured points: variance %.2f %%, leave-one-out %.3f mm\n",
+              100 * r.variance_total, r.loo_rmse_mm);
+  EXPECT_GE(r.variance_total, 0.95);
+  for (const LoadingCheck& c : r.loadings) EXPECT_TRUE(c.ok) << c.name << ": " << c.detail;
+  EXPECT_GE(r.loo_rmse_mm, 0);
+  EXPECT_LT(r.loo_rmse_mm, 1.0);
 }
 
 }  // namespace

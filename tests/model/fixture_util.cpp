@@ -7,6 +7,7 @@
 
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
+#include "model/chroma_restore.hpp"
 
 namespace mother::model::test {
 
@@ -62,7 +63,7 @@ int for_each_central_corpus_frame(
   while (reader.read(&f).ok()) {
     if (!central.count(++index)) continue;
     const TruthFrame* tf = t.frame(index);
-    if (!dec.to_bgr(f, &bgr).ok() || !tf) {
+    if (!decode_restored(dec, f, MeasureOptions{}.jpeg_restore, &bgr).ok() || !tf) {
       ADD_FAILURE() << "corpus frame " << index << ": cannot decode it or no truth for it";
       return n;
     }

@@ -27,7 +27,8 @@ inline const std::string kFixtureDir = std::string(MOTHER_SOURCE_DIR) + "/fixtur
 calib::Rig synthetic_rig();
 
 // Calls fn(frame, its truth, the whole truth) for every central frame of fixtures/corpus.mkv's
-// labelled segments; returns how many.
+// labelled segments, decoded as `mother measure` decodes them (MeasureOptions' jpeg_restore);
+// returns how many.
 int for_each_central_corpus_frame(
     const std::function<void(const cv::Mat& bgr, const TruthFrame& frame, const Truth& truth)>& fn);
 

@@ -41,6 +41,29 @@ TEST(GuidedPca, ExplainsTheNonlinearFaceAndLabelsEachParameter) {
     EXPECT_TRUE(c.ok) << c.name << ": " << c.detail;
 }
 
+// The label checks can fail: a basis with two parameters swapped, or a lip gesture in the
+// pharyngeal slot, is refused by name.
+TEST(GuidedPca, LabelChecksRefuseASwappedOrLipOnlyBasis) {
+  const auto ps = synth::corpus(34, 3);
+  GuidedPca g;
+  std::string why;
+  ASSERT_TRUE(guided_pca(stack(ps), {}, &g, &why)) << why;
+  auto ok_of = [](const Basis& b, const std::string& name) {
+    for (const LoadingCheck& c : check_loadings(b))
+      if (c.name == name) return c.ok;
+    ADD_FAILURE() << "no check named " << name;
+    return false;
+  };
+  ASSERT_TRUE(ok_of(g.basis, "pharyngeal"));
+  Basis lip_only = g.basis;
+  lip_only.col(kPharyngeal) = g.basis.col(kLipClosing);  // the skin's share is the lips' own
+  EXPECT_FALSE(ok_of(lip_only, "pharyngeal"));
+  Basis swapped = g.basis;
+  swapped.col(kJawOpening).swap(swapped.col(kLipProtrusion));
+  EXPECT_FALSE(ok_of(swapped, "jaw_opening"));
+  EXPECT_FALSE(ok_of(swapped, "lip_protrusion"));
+}
+
 TEST(GuidedPca, JawOpeningFollowsTheHiddenJawRotation) {
   std::vector<synth::Hidden> hidden;
   const auto ps = synth::corpus(34, 5, 0.05, &hidden);

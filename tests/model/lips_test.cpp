@@ -13,7 +13,9 @@
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
 #include "model/build.hpp"
+#include "model/chroma_restore.hpp"
 #include "model/incisors.hpp"
+#include "model/measure.hpp"
 #include "synth_util.hpp"
 
 namespace mother::model {
@@ -41,7 +43,7 @@ Session load_session(const std::string& base, bool central_only) {
   for (int i = 0; r.read(&fr).ok(); ++i) {
     if (central_only && !s.names.count(i)) continue;
     cv::Mat bgr;
-    if (!dec.to_bgr(fr, &bgr).ok()) return s;
+    if (!decode_restored(dec, fr, MeasureOptions{}.jpeg_restore, &bgr).ok()) return s;
     s.bgr[i] = bgr;
   }
   s.ok = !s.bgr.empty();
