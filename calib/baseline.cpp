@@ -142,9 +142,19 @@ void from_pose(const Eigen::Matrix4d& T, double* p) {
 
 }  // namespace
 
-BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size image_size,
+BaselineResult run_baseline(const std::vector<BaselineFrame>& all_frames, cv::Size image_size,
                             const capture::SplitGeometry& split, const Rig& start,
                             bool fix_intrinsics) {
+  // Two free cameras are calibrated on the frames each one sees, paired frame by frame: a frame
+  // seen in one view only (a session calibrated with min_tags_mirror = 0) is left out, or
+  // calibrateCamera would get an empty view and the whole baseline fail. With no frame in both
+  // views the direct view's frames make the single-camera baseline below.
+  std::vector<BaselineFrame> frames;
+  for (const BaselineFrame& f : all_frames)
+    if (!f.obj[0].empty() && !f.obj[1].empty()) frames.push_back(f);
+  if (frames.empty())
+    for (const BaselineFrame& f : all_frames)
+      if (!f.obj[0].empty()) frames.push_back(f);
   BaselineResult b;
   b.mirror_roi = split.mirror;
   const double c2 = split.mirror.x + split.mirror.w - 1;

@@ -30,7 +30,8 @@ struct BaselineFrame {
 
 // fix_intrinsics: `start` holds known intrinsics (calibrate --intrinsics): both cameras keep them
 // (the mirror camera's flipped copy) and only the poses and camera2_from_camera1 are fitted, so
-// the comparison is on equal terms. With no mirror sightings at all (an intrinsics-only grid
+// the comparison is on equal terms. Frames seen in one view only are left out (each camera's
+// poses are paired frame by frame). With no frame in both views (an intrinsics-only grid
 // session) the baseline is cv::calibrateCamera on the direct view.
 BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size image_size,
                             const capture::SplitGeometry& split, const Rig& start,

@@ -3,6 +3,7 @@
 // calibrated on top of it with the baseline held to the same intrinsics.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -61,6 +62,37 @@ TEST(Precision, OptionsAcceptFramesSeenOnlyDirectly) {
   o.min_tags_mirror = -1;
   EXPECT_FALSE(o.check(&why));
   EXPECT_NE(why.find("min_tags_mirror"), std::string::npos) << why;
+}
+
+// A session with frames seen only directly (min_tags_mirror = 0): they join our refinement,
+// and the two-camera baseline leaves them out instead of failing (it gave NaN for every figure).
+TEST(Precision, BaselineLeavesOutFramesSeenInOneViewOnly) {
+  const Rig truth = synth::make_rig(45);
+  const TargetLayout layout = synth::make_layout();
+  synth::Scene scene = synth::make_scene(truth, layout, 24, 0.05, 7);
+  int both = 0;
+  for (size_t i = 0; i < scene.frames.size(); ++i) {
+    if (i % 3 == 0) {  // a third of the frames: the mirror view sees nothing
+      auto& tags = scene.frames[i].tags;
+      tags.erase(std::remove_if(tags.begin(), tags.end(),
+                                [](const TagDetection& t) { return t.view == TagView::kMirror; }),
+                 tags.end());
+    } else {
+      ++both;
+    }
+  }
+  CalibOptions o = synthetic_options();
+  o.min_tags_mirror = 0;
+  o.baseline = true;
+  CalibResult r;
+  ASSERT_TRUE(calibrate(scene.frames, layout, truth.image_size, truth.split, o, &r).ok());
+  EXPECT_EQ(r.frames.size(), 24u);  // ours uses them all
+  ASSERT_TRUE(r.baseline.ok) << r.baseline.why;
+  EXPECT_EQ(r.baseline.frames, both);
+  EXPECT_TRUE(std::isfinite(r.baseline.rms_px)) << r.baseline.rms_px;
+  EXPECT_LT(r.baseline.rms_px, 0.2);
+  EXPECT_TRUE(r.baseline.implied_normal.allFinite());
+  EXPECT_LT(synth::angle_deg(r.baseline.implied_normal, truth.mirror_normal), 1.0);
 }
 
 // A flat grid, and the bite-plane object whose mirror sightings become reflected
