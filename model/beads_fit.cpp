@@ -7,6 +7,8 @@
 #include <functional>
 #include <opencv2/imgproc.hpp>
 
+#include "model/chroma_restore.hpp"
+
 namespace mother::model {
 namespace {
 // Levenberg–Marquardt on a forward-difference Jacobian over the first `free` entries of *p (the
@@ -170,16 +172,7 @@ bool fit_disc_group(const cv::Mat& c, std::vector<cv::Point2d>* centres, double 
 // the beads in 3D 0.365 -> 0.354 mm (noise across postures 0.28 -> 0.24, per-bead bias 0.24 ->
 // 0.26: some of the sphere's shading does leak in).
 cv::Mat guided_by_luma(const cv::Mat& c, const cv::Mat& luma, const MeasureOptions& o) {
-  const cv::Size k(2 * o.chroma_guide_radius_px + 1, 2 * o.chroma_guide_radius_px + 1);
-  auto box = [&](const cv::Mat& x) {
-    cv::Mat y;
-    cv::boxFilter(x, y, CV_32F, k);
-    return y;
-  };
-  const cv::Mat mi = box(luma), mc = box(c);
-  const cv::Mat cov = box(luma.mul(c)) - mi.mul(mc), var = box(luma.mul(luma)) - mi.mul(mi);
-  const cv::Mat a = cov / (var + o.chroma_guide_eps), b = mc - a.mul(mi);
-  return box(a).mul(luma) + box(b);
+  return guided_filter(c, luma, o.chroma_guide_radius_px, o.chroma_guide_eps);
 }
 
 }  // namespace

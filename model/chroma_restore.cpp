@@ -8,21 +8,6 @@
 namespace mother::model {
 namespace {
 
-// He, Sun & Tang's guided filter of `x` by `guide`: in every (2ρ+1)² window x ≈ a·guide + b
-// (ridge eps on a), the coefficients averaged over the windows covering a pixel.
-cv::Mat guided(const cv::Mat& x, const cv::Mat& guide, int radius, double eps) {
-  const cv::Size k(2 * radius + 1, 2 * radius + 1);
-  auto box = [&](const cv::Mat& m) {
-    cv::Mat y;
-    cv::boxFilter(m, y, CV_32F, k, {-1, -1}, true, cv::BORDER_REPLICATE);
-    return y;
-  };
-  const cv::Mat mg = box(guide), mx = box(x);
-  const cv::Mat cov = box(guide.mul(x)) - mg.mul(mx), var = box(guide.mul(guide)) - mg.mul(mg);
-  const cv::Mat a = cov / (var + eps), b = mx - a.mul(mg);
-  return box(a).mul(guide) + box(b);
-}
-
 // Clamps every 8×8 block's DCT coefficients of `half` (samples, padded plane) to the
 // quantisation intervals of `c`.
 void project(const capture::JpegCoefficients::Component& c, cv::Mat* half) {
@@ -45,6 +30,19 @@ void project(const capture::JpegCoefficients::Component& c, cv::Mat* half) {
 }
 
 }  // namespace
+
+cv::Mat guided_filter(const cv::Mat& x, const cv::Mat& guide, int radius, double eps, int border) {
+  const cv::Size k(2 * radius + 1, 2 * radius + 1);
+  auto box = [&](const cv::Mat& m) {
+    cv::Mat y;
+    cv::boxFilter(m, y, CV_32F, k, {-1, -1}, true, border);
+    return y;
+  };
+  const cv::Mat mg = box(guide), mx = box(x);
+  const cv::Mat cov = box(guide.mul(x)) - mg.mul(mx), var = box(guide.mul(guide)) - mg.mul(mg);
+  const cv::Mat a = cov / (var + eps), b = mx - a.mul(mg);
+  return box(a).mul(guide) + box(b);
+}
 
 bool ChromaRestoreOptions::check(std::string* why) const {
   std::string e;
@@ -76,7 +74,7 @@ void restore_chroma(const capture::JpegCoefficients& jc, const ChromaRestoreOpti
     cv::copyMakeBorder(y_full(cv::Rect(0, 0, std::min(W, x.cols), std::min(H, x.rows))), guide, 0,
                        std::max(0, x.rows - H), 0, std::max(0, x.cols - W), cv::BORDER_REPLICATE);
     for (int it = 0; it < o.iterations; ++it) {
-      x = guided(x, guide, o.guide_radius_px, o.guide_eps);
+      x = guided_filter(x, guide, o.guide_radius_px, o.guide_eps, cv::BORDER_REPLICATE);
       cv::Mat down, fixed, up;
       if (fx == 1 && fy == 1) {
         down = x;

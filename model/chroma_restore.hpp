@@ -29,6 +29,7 @@
 // shading into the chroma (a sphere lit from above comes out ≈ 0.05 px low in the direct view).
 #pragma once
 
+#include <opencv2/core.hpp>
 #include <string>
 
 #include "capture/decode.hpp"
@@ -45,6 +46,12 @@ struct ChromaRestoreOptions {
 
   bool check(std::string* why) const;
 };
+
+// He, Sun & Tang's guided filter of `x` by `guide` (both CV_32F, same size): in every
+// (2·radius + 1)² window x ≈ a·guide + b (ridge eps on a), the coefficients averaged over the
+// windows covering a pixel. `border`: the box filters' cv::BorderTypes.
+cv::Mat guided_filter(const cv::Mat& x, const cv::Mat& guide, int radius, double eps,
+                      int border = cv::BORDER_REFLECT_101);
 
 // The frame as 8-bit BGR (JFIF YCbCr → RGB) with restored chroma.
 void restore_chroma(const capture::JpegCoefficients& jc, const ChromaRestoreOptions& options,
