@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <limits>
 #include <map>
 #include <opencv2/calib3d.hpp>
 
@@ -144,7 +145,7 @@ void from_pose(const Eigen::Matrix4d& T, double* p) {
 
 BaselineResult run_baseline(const std::vector<BaselineFrame>& all_frames, cv::Size image_size,
                             const capture::SplitGeometry& split, const Rig& start,
-                            bool fix_intrinsics) {
+                            bool fix_intrinsics, const Rig* also_from) {
   // Two free cameras are calibrated on the frames each one sees, paired frame by frame: a frame
   // seen in one view only (a session calibrated with min_tags_mirror = 0) is left out, or
   // calibrateCamera would get an empty view and the whole baseline fail. With no frame in both
@@ -239,71 +240,106 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& all_frames, cv::Si
     // imageSize only seeds and sanity-checks the principal point: the flipped camera's sits near
     // the split line, at the edge of its own view, so give it the whole frame.
     cv::calibrateCamera(o2, i2, image_size, K2, D2, rv2, tv2, flags);
-    if (os.size() >= 3) {
-      b.method = "cv::stereoCalibrate on the tags seen in both views";
-      b.frames = int(os.size());
-      cv::Mat R, T, E, F, per_view;
-      b.rms_px = cv::stereoCalibrate(os, s1, s2, K1, D1, K2, D2, image_size, R, T, E, F, per_view,
-                                     fix_intrinsics ? cv::CALIB_FIX_INTRINSIC : flags);
-      double e1 = 0, e2 = 0, n = 0;
-      for (int i = 0; i < per_view.rows; ++i) {
-        const double m = double(os[i].size());
-        e1 += per_view.at<double>(i, 0) * per_view.at<double>(i, 0) * m;
-        e2 += per_view.at<double>(i, 1) * per_view.at<double>(i, 1) * m;
-        n += m;
-      }
-      b.rms_direct_px = std::sqrt(e1 / n);
-      b.rms_mirror_px = std::sqrt(e2 / n);
-      b.R = cv::Matx33d(R);
-      b.T = cv::Vec3d(T);
-    } else {
-      // No tag is seen in both views (the usual bite-plane target: a front panel and a wing),
-      // so cv::stereoCalibrate cannot run. Its objective, generalised to points seen by one
-      // camera: both cameras' intrinsics, a free 6-DOF camera2_from_camera1 and every frame's
-      // pose, plain least squares (as stereoCalibrate), started from calibrateCamera per view
-      // and the median of the per-frame relative poses (stereoCalibrate's own start).
-      b.method =
-          "two free cameras: calibrateCamera per view, then stereoCalibrate's joint "
-          "least squares over all corners (no tag is seen in both views, which "
-          "cv::stereoCalibrate requires)";
-      b.frames = int(frames.size());
+    // stereoCalibrate's model and objective — both cameras' intrinsics, a free 6-DOF
+    // camera2_from_camera1 and every frame's pose, plain least squares — over all corners of
+    // both views (cv::stereoCalibrate itself takes only points seen by both cameras: the tags
+    // seen in both views, none or a few frames' worth on the bite-plane target).
+    // Its minimiser has local minima, so it runs from up to three starts and keeps the lowest:
+    // calibrateCamera per view with the median of the per-frame relative poses
+    // (stereoCalibrate's own start); cv::stereoCalibrate on the common tags when 3 frames have
+    // some; and `also_from` written as two cameras.
+    struct Start {
+      const char* name = "";
+      double in1[4], d1[5], in2[4], d2[5], extr[6];
+      std::vector<std::array<double, 6>> poses;
+    };
+    auto intr_mat = [](const cv::Mat& K, double* out) { intr_of(cv::Matx33d(K), out); };
+    std::vector<Start> starts;
+    {
+      Start st{"calibrateCamera per view", {}, {}, {}, {}, {}, {}};
       std::vector<double> rel[6];
-      std::vector<std::array<double, 6>> poses(frames.size());
+      st.poses.resize(frames.size());
       for (size_t f = 0; f < frames.size(); ++f) {
         Eigen::Matrix4d A = pose_from_rvec_tvec(cv::Vec3d(rv1[f]), cv::Vec3d(tv1[f]));
         Eigen::Matrix4d B = pose_from_rvec_tvec(cv::Vec3d(rv2[f]), cv::Vec3d(tv2[f]));
         double r[6];
         from_pose(B * A.inverse(), r);
         for (int i = 0; i < 6; ++i) rel[i].push_back(r[i]);
-        from_pose(A, poses[f].data());
+        from_pose(A, st.poses[f].data());
       }
-      double extr[6];
       for (int i = 0; i < 6; ++i) {
         std::nth_element(rel[i].begin(), rel[i].begin() + rel[i].size() / 2, rel[i].end());
-        extr[i] = rel[i][rel[i].size() / 2];
+        st.extr[i] = rel[i][rel[i].size() / 2];
       }
-      double in1[4] = {K1.at<double>(0, 0), K1.at<double>(1, 1), K1.at<double>(0, 2),
-                       K1.at<double>(1, 2)};
-      double in2[4] = {K2.at<double>(0, 0), K2.at<double>(1, 1), K2.at<double>(0, 2),
-                       K2.at<double>(1, 2)};
-      double d1[5], d2[5];
-      for (int i = 0; i < 5; ++i) d1[i] = D1.at<double>(i), d2[i] = D2.at<double>(i);
+      intr_mat(K1, st.in1);
+      intr_mat(K2, st.in2);
+      for (int i = 0; i < 5; ++i) st.d1[i] = D1.at<double>(i), st.d2[i] = D2.at<double>(i);
+      starts.push_back(st);
+    }
+    if (os.size() >= 3) {
+      Start st = starts[0];
+      st.name = "cv::stereoCalibrate on the tags seen in both views";
+      cv::Mat k1 = K1.clone(), e1 = D1.clone(), k2 = K2.clone(), e2 = D2.clone(), R, T, E, F;
+      try {  // a start only: if OpenCV refuses these few frames, the other starts remain
+        cv::stereoCalibrate(os, s1, s2, k1, e1, k2, e2, image_size, R, T, E, F,
+                            fix_intrinsics ? cv::CALIB_FIX_INTRINSIC : flags);
+        intr_mat(k1, st.in1);
+        intr_mat(k2, st.in2);
+        for (int i = 0; i < 5; ++i) st.d1[i] = e1.at<double>(i), st.d2[i] = e2.at<double>(i);
+        Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) X(r, c) = R.at<double>(r, c);
+          X(r, 3) = T.at<double>(r);
+        }
+        from_pose(X, st.extr);
+        starts.push_back(st);
+      } catch (const cv::Exception&) {
+      }
+    }
+    if (also_from) {
+      // Camera 2 is the flipped reflection: x₂ = F (I − 2nnᵀ) x₁ + F 2dn, F = diag(−1, 1, 1);
+      // its K the flipped K and p2 negated (as K2's start above); poses by PnP, direct view.
+      Start st{"our calibration", {}, {}, {}, {}, {}, {}};
+      intr_of(also_from->K, st.in1);
+      st.in2[0] = st.in1[0], st.in2[1] = st.in1[1];
+      st.in2[2] = c2 - st.in1[2], st.in2[3] = st.in1[3] - split.mirror.y;
+      for (int i = 0; i < 5; ++i) st.d1[i] = st.d2[i] = also_from->dist[i];
+      st.d2[3] = -st.d2[3];
+      const Eigen::Vector3d n = also_from->mirror_normal.normalized();
+      const Eigen::Matrix3d Fl = Eigen::Vector3d(-1, 1, 1).asDiagonal();
+      Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+      X.topLeftCorner<3, 3>() = Fl * (Eigen::Matrix3d::Identity() - 2 * n * n.transpose());
+      X.block<3, 1>(0, 3) = Fl * (2 * also_from->mirror_distance_mm * n);
+      from_pose(X, st.extr);
+      st.poses.resize(frames.size());
+      bool all = true;
+      for (size_t f = 0; f < frames.size() && all; ++f) {
+        cv::Vec3d rvec, tvec;
+        all = o1[f].size() >= 4 && cv::solvePnP(o1[f], i1[f], also_from->K, also_from->dist, rvec,
+                                                tvec, false, cv::SOLVEPNP_SQPNP);
+        if (all) from_pose(pose_from_rvec_tvec(rvec, tvec), st.poses[f].data());
+      }
+      if (all) starts.push_back(st);
+    }
+    double best_cost = std::numeric_limits<double>::infinity();
+    Start best;
+    for (Start& st : starts) {
       ceres::Problem problem;
       for (size_t f = 0; f < frames.size(); ++f) {
         for (size_t i = 0; i < o1[f].size(); ++i)
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TwoCameraCost, 2, 4, 5, 6>(
                                        new TwoCameraCost(i1[f][i], o1[f][i])),
-                                   nullptr, in1, d1, poses[f].data());
+                                   nullptr, st.in1, st.d1, st.poses[f].data());
         for (size_t i = 0; i < o2[f].size(); ++i)
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SecondCameraCost, 2, 4, 5, 6, 6>(
                                        new SecondCameraCost(i2[f][i], o2[f][i])),
-                                   nullptr, in2, d2, extr, poses[f].data());
+                                   nullptr, st.in2, st.d2, st.extr, st.poses[f].data());
       }
       if (fix_intrinsics) {
-        for (double* blk : {in1, d1, in2, d2}) problem.SetParameterBlockConstant(blk);
+        for (double* blk : {st.in1, st.d1, st.in2, st.d2}) problem.SetParameterBlockConstant(blk);
       } else {
-        problem.SetManifold(d1, new ceres::SubsetManifold(5, {4}));
-        problem.SetManifold(d2, new ceres::SubsetManifold(5, {4}));
+        problem.SetManifold(st.d1, new ceres::SubsetManifold(5, {4}));
+        problem.SetManifold(st.d2, new ceres::SubsetManifold(5, {4}));
       }
       ceres::Solver::Options so;
       so.linear_solver_type = ceres::DENSE_SCHUR;
@@ -313,34 +349,42 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& all_frames, cv::Si
       so.num_threads = 2;
       ceres::Solver::Summary sum;
       ceres::Solve(so, &problem, &sum);
-      K1 = (cv::Mat_<double>(3, 3) << in1[0], 0, in1[2], 0, in1[1], in1[3], 0, 0, 1);
-      K2 = (cv::Mat_<double>(3, 3) << in2[0], 0, in2[2], 0, in2[1], in2[3], 0, 0, 1);
-      for (int i = 0; i < 5; ++i) D1.at<double>(i) = d1[i], D2.at<double>(i) = d2[i];
-      Eigen::Matrix4d E = to_pose(extr);
-      for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) b.R(r, c) = E(r, c);
-        b.T[r] = E(r, 3);
-      }
-      double e[2] = {0, 0};
-      size_t n[2] = {0, 0};
-      for (size_t f = 0; f < frames.size(); ++f)
-        for (int v = 0; v < 2; ++v) {
-          const auto& obj = v == 0 ? o1[f] : o2[f];
-          const auto& img = v == 0 ? i1[f] : i2[f];
-          for (size_t i = 0; i < obj.size(); ++i) {
-            double r[2];
-            if (v == 0)
-              TwoCameraCost(img[i], obj[i])(in1, d1, poses[f].data(), r);
-            else
-              SecondCameraCost(img[i], obj[i])(in2, d2, extr, poses[f].data(), r);
-            e[v] += r[0] * r[0] + r[1] * r[1];
-            n[v] += 1;
-          }
-        }
-      b.rms_direct_px = std::sqrt(e[0] / (2.0 * std::max<size_t>(1, n[0])));
-      b.rms_mirror_px = std::sqrt(e[1] / (2.0 * std::max<size_t>(1, n[1])));
-      b.rms_px = std::sqrt((e[0] + e[1]) / (2.0 * std::max<size_t>(1, n[0] + n[1])));
+      if (sum.final_cost < best_cost) best_cost = sum.final_cost, best = st;
     }
+    b.method = std::string(
+                   "two free cameras: stereoCalibrate's objective over all corners, "
+                   "least squares from ") +
+               std::to_string(starts.size()) + " starts, the lowest from " + best.name;
+    b.frames = int(frames.size());
+    K1 = (cv::Mat_<double>(3, 3) << best.in1[0], 0, best.in1[2], 0, best.in1[1], best.in1[3], 0, 0,
+          1);
+    K2 = (cv::Mat_<double>(3, 3) << best.in2[0], 0, best.in2[2], 0, best.in2[1], best.in2[3], 0, 0,
+          1);
+    for (int i = 0; i < 5; ++i) D1.at<double>(i) = best.d1[i], D2.at<double>(i) = best.d2[i];
+    Eigen::Matrix4d E = to_pose(best.extr);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) b.R(r, c) = E(r, c);
+      b.T[r] = E(r, 3);
+    }
+    double e[2] = {0, 0};
+    size_t n[2] = {0, 0};
+    for (size_t f = 0; f < frames.size(); ++f)
+      for (int v = 0; v < 2; ++v) {
+        const auto& obj = v == 0 ? o1[f] : o2[f];
+        const auto& img = v == 0 ? i1[f] : i2[f];
+        for (size_t i = 0; i < obj.size(); ++i) {
+          double r[2];
+          if (v == 0)
+            TwoCameraCost(img[i], obj[i])(best.in1, best.d1, best.poses[f].data(), r);
+          else
+            SecondCameraCost(img[i], obj[i])(best.in2, best.d2, best.extr, best.poses[f].data(), r);
+          e[v] += r[0] * r[0] + r[1] * r[1];
+          n[v] += 1;
+        }
+      }
+    b.rms_direct_px = std::sqrt(e[0] / (2.0 * std::max<size_t>(1, n[0])));
+    b.rms_mirror_px = std::sqrt(e[1] / (2.0 * std::max<size_t>(1, n[1])));
+    b.rms_px = std::sqrt((e[0] + e[1]) / (2.0 * std::max<size_t>(1, n[0] + n[1])));
     b.K1 = cv::Matx33d(K1);
     b.K2 = cv::Matx33d(K2);
     for (int i = 0; i < 5; ++i) {

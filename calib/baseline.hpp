@@ -9,9 +9,16 @@
 // horizontally (u₂ = roi.x + roi.w − 1 − u, v₂ = v − roi.y): reflection + flip is a proper
 // camera that sees the real (unmirrored) target, with its own K₂ and distortion (p2 flips sign).
 // It ignores that both views share one lens and that the mirror leaves 3 DOF, not 6: 12 more
-// parameters to fit from the same corners. Only tags seen in *both* views of a frame enter
-// stereoCalibrate (it needs the same object points in both images); per-camera calibrateCamera
-// runs first on all tags of that view, started from the main calibration's closed-form start.
+// parameters to fit from the same corners. The fit is stereoCalibrate's model and objective
+// (plain least squares over both cameras' intrinsics, camera2_from_camera1 and every frame's
+// pose) over *all* corners of both views: cv::stereoCalibrate itself takes only points seen by
+// both cameras, i.e. the few tags seen in both views — on 7 of 10 re-rendered sessions, 3–10
+// frames' worth, and 0.8–19 mm of triangulation error. The objective has local minima, so it is
+// minimised from up to three starts and the lowest end is kept: calibrateCamera per view
+// (started from the main calibration's closed-form start) with the median relative pose;
+// cv::stereoCalibrate on the common tags when 3 frames have some; and `also_from`. Its model
+// contains ours, so (with `also_from`) its RMS is never above our unweighted RMS on the same
+// corners.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -33,8 +40,11 @@ struct BaselineFrame {
 // the comparison is on equal terms. Frames seen in one view only are left out (each camera's
 // poses are paired frame by frame). With no frame in both views (an intrinsics-only grid
 // session) the baseline is cv::calibrateCamera on the direct view.
+// also_from (optional; calibrate() passes our final rig): one more start, written as two
+// cameras (camera 2 the flipped reflection); the lowest end came from it on 9 of 17 rendered
+// sessions. The objective stays the baseline's; only a start is ours.
 BaselineResult run_baseline(const std::vector<BaselineFrame>& frames, cv::Size image_size,
                             const capture::SplitGeometry& split, const Rig& start,
-                            bool fix_intrinsics = false);
+                            bool fix_intrinsics = false, const Rig* also_from = nullptr);
 
 }  // namespace mother::calib

@@ -461,7 +461,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
       }
       bf.push_back(std::move(b));
     }
-    res.baseline = run_baseline(bf, image_size, split, res.start, fixed);
+    res.baseline = run_baseline(bf, image_size, split, res.start, fixed, &res.rig);
     say(res.baseline.ok ? "baseline (stereoCalibrate): RMS " + fmt(res.baseline.rms_px) +
                               " px on " + std::to_string(res.baseline.frames) + " frames"
                         : "baseline failed: " + res.baseline.why);

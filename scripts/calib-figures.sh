@@ -13,6 +13,9 @@
 #   held close, rendered with the variant's seed / mirror angle / noise), calibrated with
 #   --intrinsics-only; the bite-plane session then runs with --intrinsics (baseline: the same
 #   fixed intrinsics), so the table compares the two-session workflow.
+#   SEEDS="21 22 ..." adds a variant per scene seed (~1 min each): with the table's last rows
+#   (RMS over the variants, and how many variants ours wins per figure) that shows what to
+#   expect of one session, where a single variant shows one draw of the detector's noise.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN="${1:-build}/bin/mother"
@@ -27,6 +30,7 @@ variants=(
   "noise1:--noise 1"
   "noise4:--noise 4"
 )
+for s in ${SEEDS:-}; do variants+=("seed$s:--seed $s"); done
 names=()
 for v in "${variants[@]}"; do
   name="${v%%:*}"; args="${v#*:}"
@@ -74,5 +78,19 @@ for n in names:
         row += "%24s" % ("%.3f/%s %s %s" % (o[k], "-" if bv is None else "%.3f" % bv,
                                              "ok" if o[k] <= t else "MISS", cmp))
     print(row)
+rows = [json.load(open("%s/%s.json" % (out, n)))["vs_truth"] for n in names]
+rms = lambda v: (sum(x * x for x in v) / len(v)) ** 0.5
+row, wins = "%-8s" % "RMS", "%-8s" % "wins"
+for k, _, t in figs:
+    o = [r["ours"][k] for r in rows]
+    b = [r.get("baseline", {}).get(k) for r in rows]
+    if None in b:
+        row += "%24s" % ("%.3f/-" % rms(o))
+        wins += "%24s" % "-"
+        continue
+    row += "%24s" % ("%.3f/%.3f %s" % (rms(o), rms(b), "<=b" if rms(o) <= rms(b) else ">b"))
+    wins += "%24s" % ("%d/%d <=b" % (sum(x <= y for x, y in zip(o, b)), len(o)))
+print(row + "   (RMS over the %d variants)" % len(rows))
+print(wins + "   (variants where ours <= baseline)")
 print("(RMS is a fit residual: the baseline's two free cameras have more unknowns than ours)")
 PY

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include "calib/calibrate.hpp"
 #include "tests/calib/synth_util.hpp"
@@ -93,6 +94,51 @@ TEST(Precision, BaselineLeavesOutFramesSeenInOneViewOnly) {
   EXPECT_LT(r.baseline.rms_px, 0.2);
   EXPECT_TRUE(r.baseline.implied_normal.allFinite());
   EXPECT_LT(synth::angle_deg(r.baseline.implied_normal, truth.mirror_normal), 1.0);
+}
+
+// A session where only 3 frames see a tag in both views (the bevel tags are seen only directly
+// elsewhere): cv::stereoCalibrate alone would fit both cameras to those 3 frames' few tags
+// (on rendered sessions, 0.8–19 mm off). The baseline fits stereoCalibrate's objective to all
+// corners, and, its model containing ours, fits them at least as well as we do.
+TEST(Precision, BaselineFitsAllCornersNotOnlyTheTagsSeenInBothViews) {
+  const Rig truth = synth::make_rig(45);
+  const TargetLayout layout = synth::make_layout(/*bevel=*/true);
+  synth::Scene scene = synth::make_scene(truth, layout, 30, 0.05, 9);
+  int common_frames = 0;
+  for (size_t i = 0; i < scene.frames.size(); ++i) {
+    auto& tags = scene.frames[i].tags;
+    std::set<int> direct;
+    for (const TagDetection& t : tags)
+      if (t.view == TagView::kDirect) direct.insert(t.id);
+    bool common = false;
+    for (const TagDetection& t : tags) common |= t.view == TagView::kMirror && direct.count(t.id);
+    if (common && common_frames < 3) {
+      ++common_frames;
+      continue;
+    }
+    tags.erase(std::remove_if(tags.begin(), tags.end(),
+                              [&](const TagDetection& t) {
+                                return t.view == TagView::kMirror && direct.count(t.id);
+                              }),
+               tags.end());
+  }
+  ASSERT_EQ(common_frames, 3);
+  CalibOptions o = synthetic_options();
+  o.baseline = true;
+  CalibResult r;
+  ASSERT_TRUE(calibrate(scene.frames, layout, truth.image_size, truth.split, o, &r).ok());
+  ASSERT_TRUE(r.baseline.ok) << r.baseline.why;
+  std::printf(
+      "baseline (%s): %d frames, RMS %.4f px (ours %.4f), principal point %.2f px off, "
+      "mirror normal %.3f deg off\n",
+      r.baseline.method.c_str(), r.baseline.frames, r.baseline.rms_px, r.rig.rms_all_px,
+      std::hypot(r.baseline.K1(0, 2) - truth.K(0, 2), r.baseline.K1(1, 2) - truth.K(1, 2)),
+      synth::angle_deg(r.baseline.implied_normal, truth.mirror_normal));
+  EXPECT_EQ(r.baseline.frames, int(r.frames.size()));  // every frame, not the 3 with common tags
+  EXPECT_LE(r.baseline.rms_px, r.rig.rms_all_px + 1e-9);
+  EXPECT_NEAR(r.baseline.K1(0, 2), truth.K(0, 2), 3.0);
+  EXPECT_NEAR(r.baseline.K1(1, 2), truth.K(1, 2), 3.0);
+  EXPECT_LT(synth::angle_deg(r.baseline.implied_normal, truth.mirror_normal), 0.5);
 }
 
 // A flat grid, and the bite-plane object whose mirror sightings become reflected
