@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <opencv2/calib3d.hpp>
@@ -350,6 +351,10 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& all_frames, cv::Si
       ceres::Solver::Summary sum;
       ceres::Solve(so, &problem, &sum);
       if (sum.final_cost < best_cost) best_cost = sum.final_cost, best = st;
+    }
+    if (!std::isfinite(best_cost)) {
+      b.why = "the two-camera least squares diverged from every start";
+      return b;
     }
     b.method = std::string(
                    "two free cameras: stereoCalibrate's objective over all corners, "
