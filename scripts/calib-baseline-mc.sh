@@ -5,7 +5,7 @@
 # --truth-corners SIGMA, a fresh seed per run), calibrated N times with the baseline on the same
 # corners. Prints, per figure, the RMS over the runs of ours and of the baseline and in how many
 # runs ours was at least as good: what a single session's comparison can be expected to show.
-# Usage: scripts/calib-baseline-mc.sh [BUILD_DIR]   (default build; ~1.5 min per run)
+# Usage: scripts/calib-baseline-mc.sh [BUILD_DIR]   (default build; ~20 s per run)
 #   N=8 runs, SIGMA=0.04 px per coordinate, REC / TRUTH (default the fixture), OUT=DIR keeps the
 #   reports (default $TMPDIR/calib-baseline-mc), CALIB_ARGS="..." goes to every calibrate.
 set -euo pipefail
