@@ -254,7 +254,6 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& all_frames, cv::Si
       double in1[4], d1[5], in2[4], d2[5], extr[6];
       std::vector<std::array<double, 6>> poses;
     };
-    auto intr_mat = [](const cv::Mat& K, double* out) { intr_of(cv::Matx33d(K), out); };
     std::vector<Start> starts;
     {
       Start st{"calibrateCamera per view", {}, {}, {}, {}, {}, {}};
@@ -272,8 +271,8 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& all_frames, cv::Si
         std::nth_element(rel[i].begin(), rel[i].begin() + rel[i].size() / 2, rel[i].end());
         st.extr[i] = rel[i][rel[i].size() / 2];
       }
-      intr_mat(K1, st.in1);
-      intr_mat(K2, st.in2);
+      intr_of(cv::Matx33d(K1), st.in1);
+      intr_of(cv::Matx33d(K2), st.in2);
       for (int i = 0; i < 5; ++i) st.d1[i] = D1.at<double>(i), st.d2[i] = D2.at<double>(i);
       starts.push_back(st);
     }
@@ -284,8 +283,8 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& all_frames, cv::Si
       try {  // a start only: if OpenCV refuses these few frames, the other starts remain
         cv::stereoCalibrate(os, s1, s2, k1, e1, k2, e2, image_size, R, T, E, F,
                             fix_intrinsics ? cv::CALIB_FIX_INTRINSIC : flags);
-        intr_mat(k1, st.in1);
-        intr_mat(k2, st.in2);
+        intr_of(cv::Matx33d(k1), st.in1);
+        intr_of(cv::Matx33d(k2), st.in2);
         for (int i = 0; i < 5; ++i) st.d1[i] = e1.at<double>(i), st.d2[i] = e2.at<double>(i);
         Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
         for (int r = 0; r < 3; ++r) {
@@ -306,12 +305,8 @@ BaselineResult run_baseline(const std::vector<BaselineFrame>& all_frames, cv::Si
       st.in2[2] = c2 - st.in1[2], st.in2[3] = st.in1[3] - split.mirror.y;
       for (int i = 0; i < 5; ++i) st.d1[i] = st.d2[i] = also_from->dist[i];
       st.d2[3] = -st.d2[3];
-      const Eigen::Vector3d n = also_from->mirror_normal.normalized();
-      const Eigen::Matrix3d Fl = Eigen::Vector3d(-1, 1, 1).asDiagonal();
-      Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
-      X.topLeftCorner<3, 3>() = Fl * (Eigen::Matrix3d::Identity() - 2 * n * n.transpose());
-      X.block<3, 1>(0, 3) = Fl * (2 * also_from->mirror_distance_mm * n);
-      from_pose(X, st.extr);
+      const Eigen::Matrix4d flip = Eigen::Vector4d(-1, 1, 1, 1).asDiagonal();
+      from_pose(flip * also_from->reflection(), st.extr);
       st.poses.resize(frames.size());
       bool all = true;
       for (size_t f = 0; f < frames.size() && all; ++f) {
