@@ -30,6 +30,7 @@ struct CalibrateCmd {
   bool quiet = false;
   bool no_baseline = false;
   bool no_refine = false;
+  bool no_grid = false;
   bool single_pass = false;  // no second detection pass with the first pass's lens
   bool fix_tangential = false;
   double truth_corners_sigma = -1;  // ≥ 0: calibrate on the truth's corners plus this noise
@@ -60,6 +61,7 @@ int run_calibrate(const CalibrateCmd& o) {
   std::string why;
   DetectorOptions dopt = o.detector;
   dopt.refine_corners = !o.no_refine;
+  dopt.refine_grid = !o.no_grid;
   if (!dopt.check(&why)) return fail(2, cmd, "detector options: " + why);
   CalibOptions copt = o.calib;
   copt.baseline = !o.no_baseline;
@@ -229,6 +231,9 @@ void setup(CLI::App& root, Runner* run) {
                   "Linearise grey levels with this gamma before detection (1 = off)");
   cmd->add_flag("--no-refine", o->no_refine,
                 "Keep apriltag's corners (no edge-based corner refinement), for comparison");
+  cmd->add_flag("--no-grid", o->no_grid,
+                "Refine corners from the black border's edges only, not from every edge of the "
+                "tag (grid fit), for comparison");
   cmd->add_option("--refine-gamma", o->detector.refine_gamma,
                   "Grey-level response undone by the corner refinement: 0 = sRGB (default), "
                   "else a power law (1 = linear images)");

@@ -26,6 +26,7 @@ struct TagsCmd {
   std::string split;  // x,y,w,h:x,y,w,h
   DetectorOptions detector;
   bool no_refine = false;
+  bool no_grid = false;
 };
 
 int run_tags(const TagsCmd& o) {
@@ -33,6 +34,7 @@ int run_tags(const TagsCmd& o) {
   std::string why;
   DetectorOptions dopt = o.detector;
   dopt.refine_corners = !o.no_refine;
+  dopt.refine_grid = !o.no_grid;
   if (!dopt.check(&why)) return fail(2, cmd, why);
   cv::Mat gray;
   capture::Status s = load_gray(o.input, o.frame, &gray);
@@ -67,7 +69,8 @@ int run_tags(const TagsCmd& o) {
                      {"center", {t.center.x, t.center.y}},
                      {"decision_margin", t.decision_margin},
                      {"hamming", t.hamming},
-                     {"refined", t.refined}});
+                     {"refined", t.refined},
+                     {"grid_refined", t.grid_refined}});
     }
     j["tags"] = arr;
     std::cout << j.dump(2) << "\n";
@@ -127,6 +130,9 @@ void setup(CLI::App& root, Runner* run) {
   cmd->add_option("--min-margin", o->detector.min_decision_margin, "Minimum decision margin");
   cmd->add_flag("--no-refine", o->no_refine,
                 "Keep apriltag's corners (no edge-based corner refinement), for comparison");
+  cmd->add_flag("--no-grid", o->no_grid,
+                "Refine corners from the black border's edges only, not from every edge of the "
+                "tag (grid fit), for comparison");
   cmd->add_option("--gamma", o->detector.linearize_gamma,
                   "Linearise grey levels with this gamma before detection (1 = off)");
   *run = [o] { return run_tags(*o); };

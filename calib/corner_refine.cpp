@@ -38,10 +38,7 @@ cv::Mat linearize(const cv::Mat& gray8, double gamma) {
   return out;
 }
 
-namespace {
-
-// Bilinear sample at (x, y), pixel centres at integers; false outside the image.
-bool sample(const cv::Mat& im, double x, double y, double* v) {
+bool sample_bilinear(const cv::Mat& im, double x, double y, double* v) {
   if (!(x >= 0 && y >= 0 && x <= im.cols - 1 && y <= im.rows - 1)) return false;
   const int x0 = std::min(int(x), im.cols - 2), y0 = std::min(int(y), im.rows - 2);
   const double fx = x - x0, fy = y - y0;
@@ -50,6 +47,30 @@ bool sample(const cv::Mat& im, double x, double y, double* v) {
       (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
   return true;
 }
+
+bool edge_offset(const cv::Mat& linear, const cv::Point2d& p, const cv::Point2d& n, double w,
+                 double lo, double hi, double* offset) {
+  // Area under the normalised profile over [e − w, e + w], twice (re-centred once).
+  const double step = 0.1;
+  double e = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    double area = 0;
+    const int m = int(std::lround(2 * w / step));
+    for (int j = 0; j <= m; ++j) {
+      const double s = e - w + j * (2 * w / m);
+      double v = 0;
+      if (!sample_bilinear(linear, p.x + s * n.x, p.y + s * n.y, &v)) return false;
+      const double f = std::clamp((v - lo) / (hi - lo), -0.5, 1.5);
+      area += (j == 0 || j == m ? 0.5 : 1.0) * f * (2 * w / m);
+    }
+    e = e + w - area;
+    if (std::abs(e) > w) return false;  // no step inside the window
+  }
+  *offset = e;
+  return true;
+}
+
+namespace {
 
 double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -136,8 +157,8 @@ bool refine_tag_corners(const cv::Mat& linear, const EdgeRefineOptions& o,
       const double alpha = o.end_margin + (1 - 2 * o.end_margin) * (i + 0.5) / samples;
       const cv::Point2d p = a + alpha * (b - a);
       double vb = 0, vw = 0;
-      if (!sample(linear, p.x - 0.5 * cell * n.x, p.y - 0.5 * cell * n.y, &vb) ||
-          !sample(linear, p.x + 0.5 * cell * n.x, p.y + 0.5 * cell * n.y, &vw))
+      if (!sample_bilinear(linear, p.x - 0.5 * cell * n.x, p.y - 0.5 * cell * n.y, &vb) ||
+          !sample_bilinear(linear, p.x + 0.5 * cell * n.x, p.y + 0.5 * cell * n.y, &vw))
         continue;
       base.push_back(p);
       black.push_back(vb);
@@ -147,26 +168,11 @@ bool refine_tag_corners(const cv::Mat& linear, const EdgeRefineOptions& o,
     // Per-edge levels (the light changes across a tag; medians ignore noise and bits).
     const double lo = median(black), hi = median(white);
     if (hi - lo < o.min_contrast) return fail("edge contrast too low");
-    const double step = 0.1;
     std::vector<cv::Point2d> pts;
     for (const cv::Point2d& p : base) {
-      // Area under the normalised profile over [e − w, e + w], twice (re-centred once).
       double e = 0;
-      bool ok = true;
-      for (int pass = 0; pass < 2 && ok; ++pass) {
-        double area = 0;
-        const int m = int(std::lround(2 * w / step));
-        for (int j = 0; j <= m && ok; ++j) {
-          const double s = e - w + j * (2 * w / m);
-          double v = 0;
-          ok = sample(linear, p.x + s * n.x, p.y + s * n.y, &v);
-          const double f = std::clamp((v - lo) / (hi - lo), -0.5, 1.5);
-          area += (j == 0 || j == m ? 0.5 : 1.0) * f * (2 * w / m);
-        }
-        e = e + w - area;
-        if (std::abs(e) > w) ok = false;  // no step inside the window
-      }
-      if (ok) pts.push_back(lens ? lens->to_ideal(p + e * n) : p + e * n);
+      if (edge_offset(linear, p, n, w, lo, hi, &e))
+        pts.push_back(lens ? lens->to_ideal(p + e * n) : p + e * n);
     }
     if (pts.size() < 6) return fail("too few edge points");
     double rms = 0;

@@ -71,6 +71,16 @@ struct EdgeLens {
 // means the sRGB curve (webcams, the simulator).
 cv::Mat linearize(const cv::Mat& gray8, double gamma);
 
+// Bilinear sample of a CV_32F image at (x, y), pixel centres at integers; false outside.
+bool sample_bilinear(const cv::Mat& im, double x, double y, double* v);
+
+// Where a step edge crosses the line p + s·n (n unit, from the dark side to the bright side):
+// *offset = s of the step, by the area under the profile normalised to levels lo..hi over a
+// window of half-width w around it (re-centred once). False when no step lies in the window or
+// the window leaves the image.
+bool edge_offset(const cv::Mat& linear, const cv::Point2d& p, const cv::Point2d& n, double w,
+                 double lo, double hi, double* offset);
+
 // Refines `corners` (4 corners of one tag's black square, in order around it, pixel centres at
 // integers) on `linear` (CV_32F, from linearize). Returns false and leaves them unchanged when
 // the tag is too small, an edge is too weak or too short of points, or a corner would move

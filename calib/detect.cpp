@@ -42,6 +42,7 @@ bool DetectorOptions::check(std::string* why) const {
   if (!(refine_gamma == 0 || (refine_gamma >= 1 && refine_gamma <= 3)))
     return bad("refine_gamma must be 0 (sRGB) or in 1..3");
   if (!refine.check(why)) return false;
+  if (!grid.check(why)) return false;
   return true;
 }
 
@@ -124,7 +125,8 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     // AprilTag 3.3 reports pixel-edge coordinates (the top-left pixel's centre is (0.5, 0.5));
     // ours put pixel centres at integers. Measured on area-sampled renders: exactly +½ px.
     for (int k = 0; k < 4; ++k) c[k] = {float(det->p[k][0] - 0.5), float(det->p[k][1] - 0.5)};
-    bool refined = false;
+    bool refined = false, grid_refined = false;
+    const bool grid = options_.refine_grid && !det->family->reversed_border;
     if (options_.refine_corners) {
       if (linear.empty()) linear = linearize(raw, options_.refine_gamma);
       if (has_lens_) {
@@ -155,8 +157,13 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
           return map.to_view({uv[0], uv[1]});
         };
         refined = refine_tag_corners(linear, options_.refine, &c, nullptr, &lens);
+        if (refined && grid)
+          grid_refined = refine_tag_grid(linear, options_.grid, det->family->width_at_border, &c,
+                                         nullptr, &lens);
       } else {
         refined = refine_tag_corners(linear, options_.refine, &c);
+        if (refined && grid)
+          grid_refined = refine_tag_grid(linear, options_.grid, det->family->width_at_border, &c);
       }
     }
     if (options_.subpix_half_window > 0) {
@@ -180,6 +187,7 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     t.decision_margin = det->decision_margin;
     t.sharpness = tag_sharpness(gray, c);
     t.refined = refined;
+    t.grid_refined = grid_refined;
     for (int k = 0; k < 4; ++k) t.corners[k] = map.to_full({c[k].x, c[k].y});
     t.center = map.to_full({det->c[0] - 0.5, det->c[1] - 0.5});
     out.push_back(t);

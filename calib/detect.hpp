@@ -19,7 +19,9 @@
 //
 // AprilTag reports pixel-edge coordinates; they are shifted by −½ px to OpenCV's pixel-centre
 // convention here. Then (refine_corners) each corner is re-measured from the tag's outer edges on
-// the full-resolution view — the flipped mirror view too, before its corners are mapped back.
+// the full-resolution view — the flipped mirror view too, before its corners are mapped back —
+// and (refine_grid) from all its black/white edges as one homography, where its cells are wide
+// enough (grid_refine.hpp).
 //
 // Pitfalls: a detector is not thread-safe (one per thread; nthreads parallelises inside);
 // quad_decimate > 1 is faster but costs corner accuracy; tags need a white margin.
@@ -32,6 +34,7 @@
 #include <vector>
 
 #include "calib/corner_refine.hpp"
+#include "calib/grid_refine.hpp"
 #include "capture/split.hpp"
 
 namespace mother::calib {
@@ -64,6 +67,9 @@ struct DetectorOptions {
                                // (1: linear images). Wrong by ±0.5 of gamma moves edges ±0.1 px
                                // (squares grow or shrink); check a camera with a printed target
   EdgeRefineOptions refine;    // the refinement's settings
+  bool refine_grid = true;     // then fit the corners to every black/white boundary of the tag
+                               // as one homography (grid_refine.hpp; needs refine_corners)
+  GridRefineOptions grid;      // its settings
 
   bool check(std::string* why) const;
 };
@@ -80,6 +86,7 @@ struct TagDetection {
   int hamming = 0;                     // corrected bit errors
   double sharpness = 0;                // mean |Laplacian|² inside the tag (blur indicator)
   bool refined = false;                // corners re-measured from the edges (refine_corners)
+  bool grid_refined = false;           // ... and from all the tag's edges (refine_grid)
 };
 
 class TagDetector {

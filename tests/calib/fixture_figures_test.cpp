@@ -159,25 +159,27 @@ TEST(FixtureFigures, DetectionFindsTheVisibleTagsInBothViewsUnbiased) {
 }
 
 // The detected corners against the truth's projection of the layout, apriltag's alone
-// (`--no-refine`) and refined from the tag edges (the default), per view.
+// (`--no-refine`), refined from the black border's edges (`--no-grid`) and from every edge of
+// the tag (the default), per view.
 TEST(FixtureFigures, RefinedCornersAreCloserToTheTruthInBothViews) {
   if (!have_fixture()) GTEST_SKIP() << "fixtures/calib.mkv or calib.truth.json not rendered yet";
   TargetLayout layout;
   ASSERT_TRUE(TargetLayout::load(kLayout, &layout).ok());
-  CornerErrors e[2];  // [apriltag, refined]
-  for (int refine = 0; refine < 2; ++refine) {
+  CornerErrors e[3];  // [apriltag, border edges, whole tag]
+  const char* names[3] = {"apriltag (--no-refine)", "border edges (--no-grid)", "whole tag"};
+  for (int mode = 0; mode < 3; ++mode) {
     DetectorOptions opt;
-    opt.refine_corners = refine;
+    opt.refine_corners = mode >= 1;
+    opt.refine_grid = mode >= 2;
     TagDetector det(opt);
     std::vector<FrameTags> frames;
     cv::Size size;
     ASSERT_TRUE(detect_recording(kDir + "calib.mkv", &det, nullptr, 0, &frames, &size).ok());
-    ASSERT_TRUE(corner_errors_vs_truth(kDir + "calib.truth.json", frames, layout, &e[refine]).ok());
-    std::printf("%s:\n%s", refine ? "refined" : "apriltag (--no-refine)",
-                corner_errors_table(e[refine]).c_str());
+    ASSERT_TRUE(corner_errors_vs_truth(kDir + "calib.truth.json", frames, layout, &e[mode]).ok());
+    std::printf("%s:\n%s", names[mode], corner_errors_table(e[mode]).c_str());
   }
   for (int v = 0; v < 2; ++v) {
-    const CornerErrorStats &a = e[0].view[v], &r = e[1].view[v];
+    const CornerErrorStats &a = e[0].view[v], &r = e[1].view[v], &g = e[2].view[v];
     EXPECT_GT(r.corners, v ? 800 : 1300);
     EXPECT_GE(r.corners, a.corners * 95 / 100);  // refinement loses (almost) no tag
     EXPECT_LT(r.rms_px, a.rms_px) << "view " << v;
@@ -190,6 +192,11 @@ TEST(FixtureFigures, RefinedCornersAreCloserToTheTruthInBothViews) {
     EXPECT_EQ(by_side, r.corners) << "view " << v;
     if (r.corners_by_side[0] >= 40 && r.corners_by_side[1] >= 40)
       EXPECT_GT(r.rms_by_side_px[0], r.rms_by_side_px[1]) << "view " << v;
+    // The whole-tag fit: the same corners, less noisy where the cells are wide enough (the
+    // direct view: median 0.023 → 0.017 px), never worse, and no size bias.
+    EXPECT_EQ(g.corners, r.corners) << "view " << v;
+    EXPECT_LT(g.median_px, (v ? 1.02 : 0.85) * r.median_px) << "view " << v;
+    EXPECT_LT(std::abs(g.outward_px), 0.01) << "view " << v;
   }
 }
 

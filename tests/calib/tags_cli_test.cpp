@@ -41,7 +41,7 @@ TEST(TagsCommand, FindsEveryVisibleTagOfRenderedFramesInBothViews) {
   std::ifstream f(kFix + "calib.truth.json");
   const nlohmann::json t = nlohmann::json::parse(f);
   const Rig rig = testing_util::truth_rig(t);
-  int expected = 0, found = 0, views_seen[2] = {0, 0};
+  int expected = 0, found = 0, views_seen[2] = {0, 0}, grid_direct = 0;
   double worst = 0;
   for (int fi : kFrames) {
     int status = -1;
@@ -62,6 +62,8 @@ TEST(TagsCommand, FindsEveryVisibleTagOfRenderedFramesInBothViews) {
       for (const auto& d : j["tags"]) {
         if (d["view"] != view || d["id"].get<int>() != v.id) continue;
         hit = true;
+        EXPECT_TRUE(d["refined"].get<bool>()) << view << " tag " << v.id;
+        grid_direct += v.view == TagView::kDirect && d["grid_refined"].get<bool>();
         for (int k = 0; k < 4; ++k)
           worst = std::max(worst, cv::norm(cv::Point2d(d["corners"][k][0].get<double>(),
                                                        d["corners"][k][1].get<double>()) -
@@ -78,6 +80,9 @@ TEST(TagsCommand, FindsEveryVisibleTagOfRenderedFramesInBothViews) {
   EXPECT_GE(views_seen[0], 12);  // the frames really show tags in both views
   EXPECT_GE(views_seen[1], 8);
   EXPECT_LT(worst, 1.0);
+  // Most front tags are big enough for the whole-tag fit (grid_refine.hpp).
+  std::printf("direct tags fitted with all their edges: %d of %d\n", grid_direct, views_seen[0]);
+  EXPECT_GE(grid_direct, views_seen[0] / 2);
 }
 
 }  // namespace

@@ -1,0 +1,87 @@
+// Speed of AprilTag detection on both views of a calibration frame (fixtures/calib.mkv,
+// 640×480, ~16 tags a frame) beside the MJPEG decode of the same frames, one thread each, by
+// corner refinement: 0 apriltag's corners only, 1 + the border-edge refinement
+// (corner_refine.hpp), 2 + the whole-tag grid fit (grid_refine.hpp).
+// Counters: x_decode (CPU per detected frame / CPU per decode of the same frames, measured in the
+// same run), tags (per frame), decode_ms.
+//   build/bin/mother_bench_calib --benchmark_filter=.
+#include <benchmark/benchmark.h>
+#include <time.h>
+
+#include <memory>
+
+#include "calib/detect.hpp"
+#include "capture/decode.hpp"
+#include "capture/source.hpp"
+#include "capture/split.hpp"
+
+namespace {
+
+using namespace mother;
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+struct Inputs {
+  std::vector<capture::Frame> frames;  // MJPEG payloads
+  std::vector<cv::Mat> gray;
+  double decode_s = 0;  // CPU seconds per decode of one of these frames (the baseline)
+};
+
+const Inputs& inputs() {
+  static std::unique_ptr<Inputs> in = [] {
+    auto in = std::make_unique<Inputs>();
+    std::unique_ptr<capture::FrameSource> src;
+    const std::string path = std::string(MOTHER_SOURCE_DIR) + "/fixtures/calib.mkv";
+    if (!capture::open_source("file:" + path, {}, &src).ok() || !src->start().ok()) std::abort();
+    capture::Frame f;
+    capture::Decoder dec;
+    int index = 0;
+    while (src->next(&f, 1000).ok() && in->frames.size() < 12) {
+      if (index++ % 8 != 0) continue;  // spread over the session's poses
+      cv::Mat g;
+      if (!dec.to_gray(f, &g).ok()) std::abort();
+      in->frames.push_back(f);
+      in->gray.push_back(g.clone());
+    }
+    cv::Mat m;
+    const int reps = 10;
+    const double t0 = cpu_seconds();
+    for (int r = 0; r < reps; ++r)
+      for (const auto& fr : in->frames) dec.to_gray(fr, &m);
+    in->decode_s = (cpu_seconds() - t0) / double(reps * std::max<size_t>(in->frames.size(), 1));
+    return in;
+  }();
+  return *in;
+}
+
+void BM_DetectViews(benchmark::State& state) {
+  const Inputs& in = inputs();
+  calib::DetectorOptions o;
+  o.nthreads = 1;
+  o.refine_corners = state.range(0) >= 1;
+  o.refine_grid = state.range(0) >= 2;
+  calib::TagDetector det(o);
+  const capture::MirrorSplit split(
+      capture::SplitGeometry::halves(in.gray[0].cols, in.gray[0].rows));
+  size_t i = 0, tags = 0, frames = 0;
+  const double t0 = cpu_seconds();
+  for (auto _ : state) {
+    const auto found = det.detect_views(in.gray[i], split);
+    benchmark::DoNotOptimize(found.data());
+    tags += found.size(), ++frames;
+    i = (i + 1) % in.gray.size();
+  }
+  const double per_frame = (cpu_seconds() - t0) / double(std::max<size_t>(frames, 1));
+  state.counters["x_decode"] = per_frame / in.decode_s;
+  state.counters["tags"] = double(tags) / double(std::max<size_t>(frames, 1));
+  state.counters["decode_ms"] = 1e3 * in.decode_s;
+}
+BENCHMARK(BM_DetectViews)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

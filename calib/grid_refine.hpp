@@ -1,0 +1,78 @@
+// calib/grid_refine.hpp — a tag's four corners from *all* its edges: the black square's outer
+// border and every black/white boundary inside it (the border's inner side, the data bits'),
+// fitted as one homography.
+//
+//   cv::Mat linear = calib::linearize(gray_view, 0);
+//   std::array<cv::Point2f, 4> c = ...;             // refine_tag_corners' output (good to ~0.1 px)
+//   calib::GridRefineStats st;
+//   if (calib::refine_tag_grid(linear, {}, 8, &c, &st)) ...;   // c from ~4x more edge length
+//
+// Why: four independent edge lines are exactly a homography's 8 degrees of freedom, so the
+// outer border alone fixes the corners with no redundancy: each corner inherits the noise of
+// two lines. A tag36h11's interior boundaries add ~2x the border's edge length, on lines the
+// same homography maps. Here the cells are classified from the image (sampled through the
+// start homography, against black and white levels fitted as planes over the border and the
+// white ring), every boundary between a black and a white cell is measured along its normal
+// with the area method (corner_refine.hpp, same window rule), and the homography minimising
+// the points' image distances to their grid lines is found by Gauss–Newton, outliers dropped.
+// Measured: σ = 2 grey levels on exact renders, corner RMS 0.026 → 0.015 px (grid_refine_test);
+// the calibration fixture's direct view, median error vs the truth 0.023 → 0.017 px (`mother
+// calibrate --truth` prints it; `--no-grid` for the border fit alone).
+//
+// With an EdgeLens the edge points are taken to the undistorted image and the homography is
+// fitted there (a plane is a homography only through a pinhole), corners mapped back.
+//
+// Pitfalls: boundaries are measured only where both cells are clearly classified and the cells
+// across the normal are at least min_cell_px (narrower, the blur of both sides reaches a cell's
+// centre and the levels and edges drift; the rig's foreshortened mirror tags mostly keep the
+// border fit); the ends of each straight run of
+// boundary are left out (end_margin_px), where the blur mixes in the perpendicular edges; a
+// tag whose border cells do not read black or whose ring does not read white is refused.
+#pragma once
+
+#include <array>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "calib/corner_refine.hpp"
+
+namespace mother::calib {
+
+struct GridRefineOptions {
+  double min_cell_px = 3.5;     // 1.5..8: boundaries whose cells are narrower across them (px)
+                                // are not measured; if the border's are, the tag is refused.
+                                // Narrow cells' centres are lit by the blur of both sides, so
+                                // the levels and edges drift: at 2.5 the simulator's
+                                // foreshortened mirror tags grew by +0.02 px (vs 0.00) and
+                                // moved the principal point 0.2-0.3 px (measured)
+  double window_cells = 0.5;    // 0.2..0.5: half-width of the profile window, in cells (0.5
+                                // reaches both cells' centres, not the next boundary)
+  double max_window_px = 3;     // 1..6: cap on that half-width
+  double end_margin_px = 1.0;   // 0.5..4: left out at each end of a straight run of boundary
+  double point_spacing_px = 1;  // 0.25..3: one edge point per this much boundary length
+  double class_margin = 0.25;   // 0.05..0.45: a cell is black below 0.5 − margin of the way
+                                // from the black to the white level, white above 0.5 + margin
+  double outlier_px = 0.25;     // 0.05..2: points farther from their line after the first
+                                // fit are dropped
+  double max_shift_px = 0.5;    // 0.05..3: refuse if a corner moves more than this
+  int iterations = 6;           // 2..30 Gauss–Newton steps
+
+  bool check(std::string* why) const;
+};
+
+struct GridRefineStats {
+  int points_used = 0;      // edge points in the final fit
+  int border_points = 0;    // ... of them on the outer border
+  double rms_px = 0;        // their RMS distance to the fitted grid lines
+  double max_shift_px = 0;  // largest corner move from the input
+  std::string why_not;      // when refine_tag_grid() returned false
+};
+
+// `corners`: the black square's 4 corners in order around it (pixel centres at integers), each
+// within ~0.3 px; `cells`: cells across the black square (tag36h11: 8; a one-cell white ring
+// around it is assumed). Returns false, corners untouched, when the tag is refused.
+bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& options, int cells,
+                     std::array<cv::Point2f, 4>* corners, GridRefineStats* stats = nullptr,
+                     const EdgeLens* lens = nullptr);
+
+}  // namespace mother::calib

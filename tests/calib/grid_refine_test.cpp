@@ -1,0 +1,133 @@
+// Whole-tag corner fit (calib/grid_refine.hpp): exact on noise-free renders, less noisy than the
+// border-only refinement it starts from (the point of using the interior edges), unbiased, and
+// it refuses tags whose border or ring do not read as such, leaving the corners alone.
+#include "calib/grid_refine.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "calib/corner_refine.hpp"
+#include "tests/calib/tag_render_util.hpp"
+
+namespace mother::calib {
+namespace {
+
+std::array<cv::Point2d, 4> to_d(const std::array<cv::Point2f, 4>& q) {
+  std::array<cv::Point2d, 4> d;
+  for (int k = 0; k < 4; ++k) d[k] = q[k];
+  return d;
+}
+
+// Mean corner error along the tag centre → corner direction (> 0: square found too big).
+double outward(const std::array<cv::Point2d, 4>& got, const std::array<cv::Point2d, 4>& want) {
+  const cv::Point2d ctr = (want[0] + want[1] + want[2] + want[3]) / 4;
+  double o = 0;
+  for (int k = 0; k < 4; ++k)
+    o += (got[k] - want[k]).dot((want[k] - ctr) / cv::norm(want[k] - ctr));
+  return o / 4;
+}
+
+TEST(GridRefine, ExactOnNoiseFreeRendersUnderPerspective) {
+  const double rolls[] = {0.004, 0.37, -0.9}, sides[] = {44.2, 33.6}, keys[] = {0, 0.1};
+  double ss = 0, worst = 0;
+  int n = 0;
+  for (double roll : rolls)
+    for (double side : sides)
+      for (double key : keys) {
+        const auto c = synth::quad({160.41 + 9 * roll, 200.77 + 20 * key}, side, roll, key);
+        const cv::Mat lin = linearize(synth::render_tag(7, c, 320, 400, 1), 1);
+        std::array<cv::Point2f, 4> q;
+        for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(c[k]) + cv::Point2f(0.2f, -0.15f);
+        ASSERT_TRUE(refine_tag_corners(lin, {}, &q));
+        GridRefineStats st;
+        ASSERT_TRUE(refine_tag_grid(lin, {}, 8, &q, &st)) << st.why_not;
+        // The interior boundaries are measured too: more points than on the border alone.
+        EXPECT_GT(st.points_used, 1.3 * st.border_points) << roll << " " << side;
+        EXPECT_LT(st.rms_px, 0.04);
+        const synth::Err e = synth::corner_error(to_d(q), c);
+        ss += e.rms * e.rms, ++n, worst = std::max(worst, e.worst);
+      }
+  const double rms = std::sqrt(ss / n);
+  std::printf("noise-free grid fit: corner RMS %.4f px, worst %.4f px over %d tags\n", rms, worst,
+              n);
+  EXPECT_LT(rms, 0.012);
+  EXPECT_LT(worst, 0.03);
+}
+
+// Sensor noise (σ = 2 grey levels, as the simulator's default) on sRGB-encoded renders: the
+// whole-tag fit's corners scatter less than the border-only fit's, and neither is biased.
+TEST(GridRefine, LessNoisyThanTheBorderAloneAndUnbiased) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::normal_distribution<double> noise(0, 2.0);
+  double ss_border = 0, ss_grid = 0, out_border = 0, out_grid = 0;
+  int n = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const double side = 38 + 4 * u(rng);
+    const auto c = synth::quad({160 + 20 * u(rng), 200 + 20 * u(rng)}, side, 1.5 * u(rng),
+                               0.08 + 0.05 * u(rng));
+    cv::Mat img = synth::render_tag(trial % 20, c, 320, 400, 2.2), noisy;
+    img.convertTo(noisy, CV_32F);
+    for (int y = 0; y < noisy.rows; ++y)
+      for (int x = 0; x < noisy.cols; ++x) noisy.at<float>(y, x) += float(noise(rng));
+    noisy.convertTo(img, CV_8U);
+    const cv::Mat lin = linearize(img, 2.2);
+    std::array<cv::Point2f, 4> q;
+    for (int k = 0; k < 4; ++k)
+      q[k] = cv::Point2f(c[k]) + cv::Point2f(float(0.2 * u(rng)), float(0.2 * u(rng)));
+    ASSERT_TRUE(refine_tag_corners(lin, {}, &q)) << trial;
+    const auto border = to_d(q);
+    GridRefineStats st;
+    ASSERT_TRUE(refine_tag_grid(lin, {}, 8, &q, &st)) << trial << ": " << st.why_not;
+    const auto grid = to_d(q);
+    const synth::Err eb = synth::corner_error(border, c), eg = synth::corner_error(grid, c);
+    ss_border += eb.rms * eb.rms, ss_grid += eg.rms * eg.rms, ++n;
+    out_border += outward(border, c) / 40, out_grid += outward(grid, c) / 40;
+  }
+  const double rb = std::sqrt(ss_border / n), rg = std::sqrt(ss_grid / n);
+  std::printf(
+      "sigma 2: corner RMS border-only %.4f px, whole tag %.4f px (ratio %.2f); outward bias "
+      "%+.4f / %+.4f px\n",
+      rb, rg, rg / rb, out_border, out_grid);
+  EXPECT_LT(rg, 0.8 * rb);
+  EXPECT_LT(std::abs(out_grid), 0.01);
+}
+
+TEST(GridRefine, RefusesTagsThatDoNotReadAsATagLeavingCornersAlone) {
+  const auto c = synth::quad({160.3, 200.6}, 36, 0.25, 0.05);
+  cv::Mat img = synth::render_tag(9, c, 320, 400, 1);
+  std::array<cv::Point2f, 4> q;
+  for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(c[k]);
+  // The white ring painted over on one side and a half (a dark object touching the tag).
+  cv::Mat dark = img.clone();
+  cv::rectangle(dark, cv::Rect(100, 140, 55, 140), cv::Scalar(25), cv::FILLED);
+  const std::array<cv::Point2f, 4> before = q;
+  GridRefineStats st;
+  EXPECT_FALSE(refine_tag_grid(linearize(dark, 1), {}, 8, &q, &st));
+  EXPECT_FALSE(st.why_not.empty());
+  EXPECT_EQ(q, before);
+  // Too small: the border's cells are under min_cell_px across.
+  const auto t = synth::quad({100.2, 100.7}, 16, 0.1, 0);
+  std::array<cv::Point2f, 4> s;
+  for (int k = 0; k < 4; ++k) s[k] = cv::Point2f(t[k]);
+  EXPECT_FALSE(refine_tag_grid(linearize(synth::render_tag(9, t, 320, 400, 1), 1), {}, 8, &s, &st));
+  EXPECT_NE(st.why_not.find("narrow"), std::string::npos) << st.why_not;
+}
+
+TEST(GridRefine, OptionsCheck) {
+  GridRefineOptions o;
+  std::string why;
+  EXPECT_TRUE(o.check(&why));
+  o.window_cells = 0.8;  // would reach the next boundary
+  EXPECT_FALSE(o.check(&why));
+  EXPECT_NE(why.find("window_cells"), std::string::npos);
+  o = {};
+  o.iterations = 1;
+  EXPECT_FALSE(o.check(&why));
+}
+
+}  // namespace
+}  // namespace mother::calib
