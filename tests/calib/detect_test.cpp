@@ -103,6 +103,29 @@ TEST(Detect, WholeImagePhotoWithPerspectiveBlurAndNoise) {
   cv::perspectiveTransform(tl, out, H);
   EXPECT_NEAR(tags[0].corners[3].x, out[0].x, 1.0);
   EXPECT_NEAR(tags[0].corners[3].y, out[0].y, 1.0);
+  // All four corners (patch pixel edges 8 and 72 → paper 47.5 and 111.5, pixel centres), from
+  // the border's edges alone and from every edge of the tag: on this blurred, unevenly lit
+  // photo the whole-tag fit is used, and its black and white levels (planes over the tag)
+  // follow the light across an edge where the border fit's per-edge medians cannot (0.015 vs
+  // 0.122 px, measured).
+  std::vector<cv::Point2f> sq{{47.5f, 111.5f}, {111.5f, 111.5f}, {111.5f, 47.5f}, {47.5f, 47.5f}};
+  std::vector<cv::Point2f> want;
+  cv::perspectiveTransform(sq, want, H);
+  opt.refine_grid = false;
+  TagDetector border_only(opt);
+  const std::vector<TagDetection> b = border_only.detect_whole(photo);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_TRUE(tags[0].grid_refined);
+  EXPECT_FALSE(b[0].grid_refined);
+  double ss_grid = 0, ss_border = 0;
+  for (int k = 0; k < 4; ++k) {
+    ss_grid += std::pow(cv::norm(tags[0].corners[k] - cv::Point2d(want[k])), 2) / 4;
+    ss_border += std::pow(cv::norm(b[0].corners[k] - cv::Point2d(want[k])), 2) / 4;
+  }
+  std::printf("photo: corner RMS %.4f px whole tag, %.4f px border edges only\n",
+              std::sqrt(ss_grid), std::sqrt(ss_border));
+  EXPECT_LT(std::sqrt(ss_grid), 0.1);
+  EXPECT_LT(std::sqrt(ss_grid), 0.5 * std::sqrt(ss_border));
 }
 
 // A tag rendered as a camera would see it (area-sampled, slightly rotated, subpixel position):
