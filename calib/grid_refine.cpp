@@ -154,7 +154,7 @@ bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& o, int cell
   // Classes: 0 black, 1 white, −1 unclear (or outside the image).
   std::vector<int> cls(n * n, -1);
   auto cl = [&](int i, int j) -> int& { return cls[(j + 1) * n + (i + 1)]; };
-  int bad_frame = 0;
+  int misread = 0;
   for (int j = -1; j <= cells; ++j)
     for (int i = -1; i <= cells; ++i) {
       if (at(i, j) < 0) continue;
@@ -163,9 +163,9 @@ bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& o, int cell
       if (hi - lo < 0.02) continue;
       const double f = (at(i, j) - lo) / (hi - lo);
       cl(i, j) = f < 0.5 - o.class_margin ? 0 : f > 0.5 + o.class_margin ? 1 : -1;
-      if ((border(i, j) && cl(i, j) != 0) || (ring(i, j) && cl(i, j) != 1)) ++bad_frame;
+      if ((border(i, j) && cl(i, j) != 0) || (ring(i, j) && cl(i, j) != 1)) ++misread;
     }
-  if (bad_frame > 2) return fail("border not black or ring not white");
+  if (misread > 2) return fail("border not black or ring not white");
 
   // Edge points along every black/white boundary, line by line (axis 0: u = k, 1: w = k).
   std::vector<EdgePoint> pts;

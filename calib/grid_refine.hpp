@@ -5,19 +5,22 @@
 //   cv::Mat linear = calib::linearize(gray_view, 0);
 //   std::array<cv::Point2f, 4> c = ...;             // refine_tag_corners' output (good to ~0.1 px)
 //   calib::GridRefineStats st;
-//   if (calib::refine_tag_grid(linear, {}, 8, &c, &st)) ...;   // c from ~4x more edge length
+//   if (calib::refine_tag_grid(linear, {}, 8, &c, &st)) ...;   // else c is left as it was
 //
 // Why: four independent edge lines are exactly a homography's 8 degrees of freedom, so the
 // outer border alone fixes the corners with no redundancy: each corner inherits the noise of
-// two lines. A tag36h11's interior boundaries add ~2x the border's edge length, on lines the
-// same homography maps. Here the cells are classified from the image (sampled through the
-// start homography, against black and white levels fitted as planes over the border and the
-// white ring), every boundary between a black and a white cell is measured along its normal
-// with the area method (corner_refine.hpp, same window rule), and the homography minimising
-// the points' image distances to their grid lines is found by Gauss–Newton, outliers dropped.
+// two lines. A tag36h11's interior boundaries lie on lines the same homography maps; once the
+// ends of each run are left out they add 55–70 % more edge points on 34–44 px tags (measured).
+// Here the cells are classified from the image (sampled through the start homography, against
+// black and white levels fitted as planes over the border and the white ring, which also follow
+// a light gradient across the tag), every boundary between a black and a white cell is measured
+// along its normal with the area method (corner_refine.hpp, same window rule), and the
+// homography minimising the points' image distances to their grid lines is found by
+// Gauss–Newton, outliers dropped.
 // Measured: σ = 2 grey levels on exact renders, corner RMS 0.026 → 0.015 px (grid_refine_test);
-// the calibration fixture's direct view, median error vs the truth 0.023 → 0.017 px (`mother
-// calibrate --truth` prints it; `--no-grid` for the border fit alone).
+// a blurred, unevenly lit photo, 0.122 → 0.015 px (detect_test); the calibration fixture's
+// direct view, median error vs the truth 0.023 → 0.017 px (`mother calibrate --truth` prints
+// it; `--no-grid` for the border fit alone).
 //
 // With an EdgeLens the edge points are taken to the undistorted image and the homography is
 // fitted there (a plane is a homography only through a pinhole), corners mapped back.
@@ -25,9 +28,9 @@
 // Pitfalls: boundaries are measured only where both cells are clearly classified and the cells
 // across the normal are at least min_cell_px (narrower, the blur of both sides reaches a cell's
 // centre and the levels and edges drift; the rig's foreshortened mirror tags mostly keep the
-// border fit); the ends of each straight run of
-// boundary are left out (end_margin_px), where the blur mixes in the perpendicular edges; a
-// tag whose border cells do not read black or whose ring does not read white is refused.
+// border fit); the ends of each straight run of boundary are left out (end_margin_px), where
+// the blur mixes in the perpendicular edges; a tag whose border cells do not read black or
+// whose ring does not read white is refused.
 #pragma once
 
 #include <array>

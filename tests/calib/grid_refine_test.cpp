@@ -32,7 +32,7 @@ double outward(const std::array<cv::Point2d, 4>& got, const std::array<cv::Point
 
 TEST(GridRefine, ExactOnNoiseFreeRendersUnderPerspective) {
   const double rolls[] = {0.004, 0.37, -0.9}, sides[] = {44.2, 33.6}, keys[] = {0, 0.1};
-  double ss = 0, worst = 0;
+  double ss = 0, worst = 0, more_min = 1e9, more_max = 0;
   int n = 0;
   for (double roll : rolls)
     for (double side : sides)
@@ -47,12 +47,16 @@ TEST(GridRefine, ExactOnNoiseFreeRendersUnderPerspective) {
         // The interior boundaries are measured too: more points than on the border alone.
         EXPECT_GT(st.points_used, 1.3 * st.border_points) << roll << " " << side;
         EXPECT_LT(st.rms_px, 0.04);
+        const double more = double(st.points_used) / st.border_points - 1;
+        more_min = std::min(more_min, more), more_max = std::max(more_max, more);
         const synth::Err e = synth::corner_error(to_d(q), c);
         ss += e.rms * e.rms, ++n, worst = std::max(worst, e.worst);
       }
   const double rms = std::sqrt(ss / n);
-  std::printf("noise-free grid fit: corner RMS %.4f px, worst %.4f px over %d tags\n", rms, worst,
-              n);
+  std::printf(
+      "noise-free grid fit: corner RMS %.4f px, worst %.4f px over %d tags; interior edges add "
+      "%.0f-%.0f %% to the border's points\n",
+      rms, worst, n, 100 * more_min, 100 * more_max);
   EXPECT_LT(rms, 0.012);
   EXPECT_LT(worst, 0.03);
 }
