@@ -82,6 +82,23 @@ Status Decoder::to_bgr(const Frame& f, cv::Mat* bgr) {
   return Status::Ok();
 }
 
+namespace {
+
+// BT.601 limited-range luma (16..235, what YUYV and NV12 carry) → full-range grey (0..255), as
+// to_bgr's conversions and JPEG's luma are: the same scene must give the same grey levels
+// whatever the pixel format (calib/ undoes the sRGB curve on them).
+const cv::Mat& limited_to_full() {
+  static const cv::Mat lut = [] {
+    cv::Mat m(1, 256, CV_8U);
+    for (int v = 0; v < 256; ++v)
+      m.at<uint8_t>(v) = cv::saturate_cast<uint8_t>((v - 16) * 255.0 / 219.0);
+    return m;
+  }();
+  return lut;
+}
+
+}  // namespace
+
 Status Decoder::to_gray(const Frame& f, cv::Mat* gray) {
   int stride = 0;
   Status s = check_frame(f, &stride);
@@ -89,9 +106,12 @@ Status Decoder::to_gray(const Frame& f, cv::Mat* gray) {
   const int w = f.width, h = f.height;
   if (f.fourcc == kFourccMJPG) return decode_jpeg(f, cv::IMREAD_GRAYSCALE, gray);
   if (f.fourcc == kFourccYUYV) {
-    cv::cvtColor(plane(f, h, w, CV_8UC2, 0, stride), *gray, cv::COLOR_YUV2GRAY_YUYV);
-  } else if (f.fourcc == kFourccNV12 || f.fourcc == kFourccGREY) {
-    plane(f, h, w, CV_8UC1, 0, stride).copyTo(*gray);  // the Y plane is the gray image
+    cv::cvtColor(plane(f, h, w, CV_8UC2, 0, stride), scratch_, cv::COLOR_YUV2GRAY_YUYV);
+    cv::LUT(scratch_, limited_to_full(), *gray);
+  } else if (f.fourcc == kFourccNV12) {
+    cv::LUT(plane(f, h, w, CV_8UC1, 0, stride), limited_to_full(), *gray);  // the Y plane
+  } else if (f.fourcc == kFourccGREY) {
+    plane(f, h, w, CV_8UC1, 0, stride).copyTo(*gray);
   } else if (f.fourcc == kFourccBGR3) {
     cv::cvtColor(plane(f, h, w, CV_8UC3, 0, stride), *gray, cv::COLOR_BGR2GRAY);
   }

@@ -4,7 +4,9 @@
 //   Decoder dec;                       // keeps scratch buffers: reuse one per thread
 //   Status s = dec.to_bgr(frame, &bgr);
 //
-// Supported: MJPG (libjpeg via OpenCV), YUYV, NV12, BGR3, GREY. Pitfalls: corrupt frames and
+// Supported: MJPG (libjpeg via OpenCV), YUYV, NV12, BGR3, GREY. Grey is full range (0..255) in
+// every format: YUYV's and NV12's limited-range luma (16..235, BT.601) is expanded, as to_bgr's
+// conversions do and JPEG's luma already is. Pitfalls: corrupt frames and
 // truncated JPEGs give kBadInput, never a half-decoded image; the output Mat is reallocated only
 // when the size changes, so hold on to it between frames.
 #pragma once

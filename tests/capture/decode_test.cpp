@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -43,6 +45,27 @@ Frame with_stride(const Frame& f, int stride) {
   return g;
 }
 
+// YUYV and NV12 carry BT.601 limited-range luma (16..235); to_gray returns full-range grey, as
+// JPEG's luma and to_bgr's conversions are, so one scene gives the same grey levels in every
+// format (calib/ linearises them with the sRGB curve: limited-range grey read as full range had
+// shrunk the tags' black squares by 0.026 px on a YUYV render and moved the principal point).
+void expect_full_range_luma(const cv::Mat& y, const cv::Mat& gray, const cv::Mat& bgr) {
+  ASSERT_EQ(gray.size(), y.size());
+  ASSERT_EQ(gray.type(), CV_8UC1);
+  int worst = 0;
+  for (int r = 0; r < y.rows; ++r)
+    for (int c = 0; c < y.cols; ++c) {
+      const int want =
+          std::clamp(int(std::lround((y.at<uint8_t>(r, c) - 16) * 255.0 / 219.0)), 0, 255);
+      worst = std::max(worst, std::abs(int(gray.at<uint8_t>(r, c)) - want));
+    }
+  EXPECT_LE(worst, 1);
+  // ... and it agrees with the grey of the BGR decode (chroma and rounding aside).
+  cv::Mat bgr_gray;
+  cv::cvtColor(bgr, bgr_gray, cv::COLOR_BGR2GRAY);
+  EXPECT_LT(cv::norm(gray, bgr_gray, cv::NORM_L1) / double(gray.total()), 3.0);
+}
+
 TEST(Decoder, YuyvMatchesCvtColor) {
   Frame f = pattern_frame(kFourccYUYV);
   cv::Mat src(f.height, f.width, CV_8UC2, f.payload.data()), want, got, gray_want, gray;
@@ -52,7 +75,7 @@ TEST(Decoder, YuyvMatchesCvtColor) {
   ASSERT_TRUE(d.to_bgr(f, &got).ok());
   EXPECT_EQ(max_diff(got, want), 0);
   ASSERT_TRUE(d.to_gray(f, &gray).ok());
-  EXPECT_EQ(max_diff(gray, gray_want), 0);
+  expect_full_range_luma(gray_want, gray, got);
   // Padded rows decode to the same image.
   cv::Mat padded;
   ASSERT_TRUE(d.to_bgr(with_stride(f, f.width * 2 + 24), &padded).ok());
@@ -67,7 +90,7 @@ TEST(Decoder, Nv12MatchesCvtColor) {
   ASSERT_TRUE(d.to_bgr(f, &got).ok());
   EXPECT_EQ(max_diff(got, want), 0);
   ASSERT_TRUE(d.to_gray(f, &gray).ok());
-  EXPECT_EQ(max_diff(gray, src.rowRange(0, f.height)), 0);
+  expect_full_range_luma(src.rowRange(0, f.height), gray, got);
   cv::Mat padded;
   ASSERT_TRUE(d.to_bgr(with_stride(f, f.width + 16), &padded).ok());
   EXPECT_EQ(max_diff(padded, want), 0);
