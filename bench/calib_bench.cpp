@@ -6,10 +6,10 @@
 // same run), tags (per frame), decode_ms.
 //   build/bin/mother_bench_calib --benchmark_filter=.
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <memory>
 
+#include "bench/cpu_time.hpp"
 #include "calib/detect.hpp"
 #include "capture/decode.hpp"
 #include "capture/source.hpp"
@@ -18,12 +18,6 @@
 namespace {
 
 using namespace mother;
-
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
 
 struct Inputs {
   std::vector<capture::Frame> frames;  // MJPEG payloads
@@ -49,10 +43,11 @@ const Inputs& inputs() {
     }
     cv::Mat m;
     const int reps = 10;
-    const double t0 = cpu_seconds();
+    const double t0 = bench::thread_cpu_seconds();
     for (int r = 0; r < reps; ++r)
       for (const auto& fr : in->frames) dec.to_gray(fr, &m);
-    in->decode_s = (cpu_seconds() - t0) / double(reps * std::max<size_t>(in->frames.size(), 1));
+    in->decode_s =
+        (bench::thread_cpu_seconds() - t0) / double(reps * std::max<size_t>(in->frames.size(), 1));
     return in;
   }();
   return *in;
@@ -68,14 +63,14 @@ void BM_DetectViews(benchmark::State& state) {
   const capture::MirrorSplit split(
       capture::SplitGeometry::halves(in.gray[0].cols, in.gray[0].rows));
   size_t i = 0, tags = 0, frames = 0;
-  const double t0 = cpu_seconds();
+  const double t0 = bench::thread_cpu_seconds();
   for (auto _ : state) {
     const auto found = det.detect_views(in.gray[i], split);
     benchmark::DoNotOptimize(found.data());
     tags += found.size(), ++frames;
     i = (i + 1) % in.gray.size();
   }
-  const double per_frame = (cpu_seconds() - t0) / double(std::max<size_t>(frames, 1));
+  const double per_frame = (bench::thread_cpu_seconds() - t0) / double(std::max<size_t>(frames, 1));
   state.counters["x_decode"] = per_frame / in.decode_s;
   state.counters["tags"] = double(tags) / double(std::max<size_t>(frames, 1));
   state.counters["decode_ms"] = 1e3 * in.decode_s;

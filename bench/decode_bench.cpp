@@ -9,26 +9,18 @@
 // in two flavours: the flat test pattern, and the pattern with camera-like noise (sigma 6),
 // which is what real frames cost (libjpeg's time grows with the entropy-coded data).
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <cstring>
 #include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "bench/cpu_time.hpp"
 #include "capture/decode.hpp"
 #include "capture/test_pattern.hpp"
 
 namespace mother::capture {
 namespace {
-
-// Thread CPU time, not wall time: the machine is shared, and a busy neighbour must not skew the
-// ratio between a decode and its memcpy.
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + ts.tv_nsec * 1e-9;
-}
 
 Frame make_frame(uint32_t fourcc, int w, int h, bool noisy) {
   SourceOptions opt;
@@ -64,12 +56,12 @@ double memcpy_seconds(size_t n) {
   std::vector<uint8_t> a(n, 1), b(n);
   const int reps = int(std::max<size_t>(50, (200u << 20) / std::max<size_t>(n, 1)));
   for (int i = 0; i < 10; ++i) std::memcpy(b.data(), a.data(), n);
-  double t0 = cpu_seconds();
+  double t0 = bench::thread_cpu_seconds();
   for (int i = 0; i < reps; ++i) {
     std::memcpy(b.data(), a.data(), n);
     benchmark::ClobberMemory();
   }
-  double s = (cpu_seconds() - t0) / reps;
+  double s = (bench::thread_cpu_seconds() - t0) / reps;
   cache[n] = s;
   return s;
 }
@@ -82,7 +74,7 @@ void run(benchmark::State& state, uint32_t fourcc, Op op, bool noisy) {
   Decoder dec;
   cv::Mat out;
   std::vector<uint8_t> copy(f.payload.size());
-  double t0 = cpu_seconds();
+  double t0 = bench::thread_cpu_seconds();
   for (auto _ : state) {
     if (op == Op::kMemcpy) {
       std::memcpy(copy.data(), f.payload.data(), f.payload.size());
@@ -93,7 +85,7 @@ void run(benchmark::State& state, uint32_t fourcc, Op op, bool noisy) {
       benchmark::DoNotOptimize(out.data);
     }
   }
-  double per = (cpu_seconds() - t0) / double(state.iterations());
+  double per = (bench::thread_cpu_seconds() - t0) / double(state.iterations());
   state.counters["x_memcpy"] = per / memcpy_seconds(f.payload.size());
   // Against a memcpy of the raw YUYV frame (w*h*2 bytes): the cost of simply moving the pixels.
   state.counters["x_memcpy_yuyv"] = per / memcpy_seconds(size_t(w) * h * 2);

@@ -9,11 +9,11 @@
 // reports `syntheses_per_s` (per CPU second of this thread) and `x_decode`: its CPU time per
 // synthesis divided by one MJPEG decode of the corpus frame (so 0.5 = twice as fast as decoding).
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <cstdio>
 #include <cstdlib>
 
+#include "bench/cpu_time.hpp"
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
 #include "model/build.hpp"
@@ -23,12 +23,6 @@
 
 namespace mother::render {
 namespace {
-
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + ts.tv_nsec * 1e-9;
-}
 
 struct Setup {
   model::FaceModel model;
@@ -94,9 +88,9 @@ const Setup& setup() {
     cv::Mat img;
     dec.to_bgr(s->jpeg, &img);
     const int n = 30;
-    const double t0 = cpu_seconds();
+    const double t0 = bench::thread_cpu_seconds();
     for (int i = 0; i < n; ++i) dec.to_bgr(s->jpeg, &img);
-    s->decode_s = (cpu_seconds() - t0) / n;
+    s->decode_s = (bench::thread_cpu_seconds() - t0) / n;
     return s;
   }();
   return *s;
@@ -114,14 +108,14 @@ void run_synth(benchmark::State& state, bool images, int textures) {
       s.truth.frame(s.model.postures[size_t(s.neutral)].frame)->camera_from_head);
   synth.run(p, pose, &out);
   long n = 0;
-  const double t0 = cpu_seconds();
+  const double t0 = bench::thread_cpu_seconds();
   for (auto _ : state) {
     p[model::kJawOpening] += (n & 1) ? 0.01 : -0.01;
     synth.run(p, pose, &out);
     benchmark::DoNotOptimize(out.view[0].samples.data());
     ++n;
   }
-  const double per = (cpu_seconds() - t0) / double(std::max<long>(n, 1));
+  const double per = (bench::thread_cpu_seconds() - t0) / double(std::max<long>(n, 1));
   state.counters["syntheses_per_s"] = 1 / per;
   state.counters["x_decode"] = per / s.decode_s;
   state.counters["decode_ms"] = 1e3 * s.decode_s;

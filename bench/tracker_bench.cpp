@@ -7,11 +7,11 @@
 // frame) over BM_FitGaussNewton's.
 //   build-X/bin/mother_bench_tracker --benchmark_filter=.
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <iostream>
 #include <memory>
 
+#include "bench/cpu_time.hpp"
 #include "capture/decode.hpp"
 #include "capture/source.hpp"
 #include "model/build.hpp"
@@ -36,12 +36,6 @@ struct Inputs {
   std::vector<cv::Mat> bgr;
   double decode_s = 0;  // CPU seconds per MJPEG decode of these frames (the baseline)
 };
-
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
 
 const Inputs& inputs() {
   static std::unique_ptr<Inputs> in = [] {
@@ -94,10 +88,11 @@ const Inputs& inputs() {
     // The baseline every fit is reported against: decoding the same frames, same thread.
     cv::Mat m;
     const int reps = 10;
-    const double t0 = cpu_seconds();
+    const double t0 = bench::thread_cpu_seconds();
     for (int r = 0; r < reps; ++r)
       for (const auto& fr : in->frames) dec.to_bgr(fr, &m);
-    in->decode_s = (cpu_seconds() - t0) / double(reps * std::max<size_t>(in->frames.size(), 1));
+    in->decode_s =
+        (bench::thread_cpu_seconds() - t0) / double(reps * std::max<size_t>(in->frames.size(), 1));
     return in;
   }();
   return *in;
@@ -151,11 +146,11 @@ void fit_bench(benchmark::State& state, tracker::Method method, bool args = fals
       gn_rms += target;
       state.ResumeTiming();
     }
-    const double t0 = cpu_seconds();
+    const double t0 = bench::thread_cpu_seconds();
     fit.set_frame(in.bgr[k]);
     const tracker::FitStats st =
         method == tracker::Method::kSeed ? fit.fit_seed(&s) : fit.fit_gn(&s);
-    cpu += cpu_seconds() - t0;
+    cpu += bench::thread_cpu_seconds() - t0;
     rms += st.rms;
     iters += st.iterations;
     syntheses += st.syntheses;

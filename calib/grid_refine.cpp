@@ -235,13 +235,13 @@ bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& o, int cell
     }
   };
   Eigen::VectorXd r, r2;
+  Eigen::MatrixXd J(Eigen::Index(pts.size()), 8);  // numeric Jacobian, reused every step
   for (int it = 0; it < o.iterations; ++it) {
     residuals(x, &r);
     if (it == 1)  // after the first step: drop the points that do not fit, once
       for (size_t i = 0; i < pts.size(); ++i)
         if (std::abs(r(Eigen::Index(i))) > o.outlier_px)
           pts[i].used = false, r(Eigen::Index(i)) = 0;
-    Eigen::MatrixXd J(r.size(), 8);
     for (int p = 0; p < 8; ++p) {
       Eigen::Matrix<double, 8, 1> y = x;
       y(p) += 1e-4;

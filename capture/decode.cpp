@@ -1,6 +1,7 @@
 // Decoder: camera payloads to BGR / gray cv::Mat (see decode.hpp).
 #include "capture/decode.hpp"
 
+#include <array>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -86,15 +87,24 @@ namespace {
 
 // BT.601 limited-range luma (16..235, what YUYV and NV12 carry) → full-range grey (0..255), as
 // to_bgr's conversions and JPEG's luma are: the same scene must give the same grey levels
-// whatever the pixel format (calib/ undoes the sRGB curve on them).
-const cv::Mat& limited_to_full() {
-  static const cv::Mat lut = [] {
-    cv::Mat m(1, 256, CV_8U);
-    for (int v = 0; v < 256; ++v)
-      m.at<uint8_t>(v) = cv::saturate_cast<uint8_t>((v - 16) * 255.0 / 219.0);
-    return m;
+// whatever the pixel format (calib/ undoes the sRGB curve on them). `bytes_per_pixel`: 2 for
+// YUYV (Y every other byte, read in one pass, no intermediate image), 1 for NV12's Y plane.
+void expand_luma(const cv::Mat& y_rows, int bytes_per_pixel, cv::Mat* gray) {
+  static const std::array<uint8_t, 256> lut = [] {
+    std::array<uint8_t, 256> t{};
+    for (int v = 0; v < 256; ++v) t[v] = cv::saturate_cast<uint8_t>((v - 16) * 255.0 / 219.0);
+    return t;
   }();
-  return lut;
+  if (bytes_per_pixel == 1) {  // contiguous luma: OpenCV's vectorised table lookup
+    cv::LUT(y_rows, cv::Mat(1, 256, CV_8U, const_cast<uint8_t*>(lut.data())), *gray);
+    return;
+  }
+  gray->create(y_rows.rows, y_rows.cols, CV_8UC1);
+  for (int r = 0; r < y_rows.rows; ++r) {
+    const uint8_t* src = y_rows.ptr<uint8_t>(r);
+    uint8_t* dst = gray->ptr<uint8_t>(r);
+    for (int c = 0; c < y_rows.cols; ++c) dst[c] = lut[src[bytes_per_pixel * c]];
+  }
 }
 
 }  // namespace
@@ -106,10 +116,9 @@ Status Decoder::to_gray(const Frame& f, cv::Mat* gray) {
   const int w = f.width, h = f.height;
   if (f.fourcc == kFourccMJPG) return decode_jpeg(f, cv::IMREAD_GRAYSCALE, gray);
   if (f.fourcc == kFourccYUYV) {
-    cv::cvtColor(plane(f, h, w, CV_8UC2, 0, stride), scratch_, cv::COLOR_YUV2GRAY_YUYV);
-    cv::LUT(scratch_, limited_to_full(), *gray);
+    expand_luma(plane(f, h, w, CV_8UC2, 0, stride), 2, gray);
   } else if (f.fourcc == kFourccNV12) {
-    cv::LUT(plane(f, h, w, CV_8UC1, 0, stride), limited_to_full(), *gray);  // the Y plane
+    expand_luma(plane(f, h, w, CV_8UC1, 0, stride), 1, gray);  // the Y plane
   } else if (f.fourcc == kFourccGREY) {
     plane(f, h, w, CV_8UC1, 0, stride).copyTo(*gray);
   } else if (f.fourcc == kFourccBGR3) {

@@ -1,7 +1,7 @@
 // capture/decode.hpp — camera payloads to OpenCV images (BGR or gray).
 //
 //   cv::Mat bgr;
-//   Decoder dec;                       // keeps scratch buffers: reuse one per thread
+//   Decoder dec;                       // no state of its own: the output Mat is what to reuse
 //   Status s = dec.to_bgr(frame, &bgr);
 //
 // Supported: MJPG (libjpeg via OpenCV), YUYV, NV12, BGR3, GREY. Grey is full range (0..255) in
@@ -23,9 +23,6 @@ class Decoder {
  public:
   Status to_bgr(const Frame& frame, cv::Mat* bgr);
   Status to_gray(const Frame& frame, cv::Mat* gray);
-
- private:
-  cv::Mat scratch_;
 };
 
 }  // namespace mother::capture
