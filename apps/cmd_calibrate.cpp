@@ -31,6 +31,7 @@ struct CalibrateCmd {
   bool no_baseline = false;
   bool no_refine = false;
   bool no_grid = false;
+  bool no_occlusion = false;
   bool single_pass = false;  // no second detection pass with the first pass's lens
   bool fix_tangential = false;
   double truth_corners_sigma = -1;  // ≥ 0: calibrate on the truth's corners plus this noise
@@ -62,6 +63,7 @@ int run_calibrate(const CalibrateCmd& o) {
   DetectorOptions dopt = o.detector;
   dopt.refine_corners = !o.no_refine;
   dopt.refine_grid = !o.no_grid;
+  dopt.check_occlusion = !o.no_occlusion;
   if (!dopt.check(&why)) return fail(2, cmd, "detector options: " + why);
   CalibOptions copt = o.calib;
   copt.baseline = !o.no_baseline;
@@ -196,9 +198,10 @@ int run_calibrate(const CalibrateCmd& o) {
         << res.baseline.rms_px << "\n";
   else if (copt.baseline)
     out << "  baseline: not run (" << res.baseline.why << ")\n";
-  if (res.tags_at_border || res.tags_rejected || res.tags_oblique)
+  if (res.tags_at_border || res.tags_occluded || res.tags_rejected || res.tags_oblique)
     out << "  tag sightings left out: " << res.tags_at_border << " near a view's edge, "
-        << res.tags_oblique << " oblique, " << res.tags_rejected << " outliers\n";
+        << res.tags_occluded << " partly hidden, " << res.tags_oblique << " oblique, "
+        << res.tags_rejected << " outliers\n";
   for (const std::string& w : res.warnings) out << "  warning: " << w << "\n";
   for (const Rejection& j : res.rejected)
     out << "  rejected frame " << j.index << ": " << j.why << "\n";
@@ -231,6 +234,8 @@ void setup(CLI::App& root, Runner* run) {
                   "Linearise grey levels with this gamma before detection (1 = off)");
   cmd->add_flag("--no-refine", o->no_refine,
                 "Keep apriltag's corners (no edge-based corner refinement), for comparison");
+  cmd->add_flag("--no-occlusion-check", o->no_occlusion,
+                "Keep tags the detector flags as partly hidden (for comparison)");
   cmd->add_flag("--no-grid", o->no_grid,
                 "Refine corners from the black border's edges only, not from every edge of the "
                 "tag (grid fit), for comparison");

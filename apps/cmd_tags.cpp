@@ -27,6 +27,7 @@ struct TagsCmd {
   DetectorOptions detector;
   bool no_refine = false;
   bool no_grid = false;
+  bool no_occlusion = false;
 };
 
 int run_tags(const TagsCmd& o) {
@@ -35,6 +36,7 @@ int run_tags(const TagsCmd& o) {
   DetectorOptions dopt = o.detector;
   dopt.refine_corners = !o.no_refine;
   dopt.refine_grid = !o.no_grid;
+  dopt.check_occlusion = !o.no_occlusion;
   if (!dopt.check(&why)) return fail(2, cmd, why);
   cv::Mat gray;
   capture::Status s = load_gray(o.input, o.frame, &gray);
@@ -70,7 +72,9 @@ int run_tags(const TagsCmd& o) {
                      {"decision_margin", t.decision_margin},
                      {"hamming", t.hamming},
                      {"refined", t.refined},
-                     {"grid_refined", t.grid_refined}});
+                     {"grid_refined", t.grid_refined},
+                     {"occluded", t.occluded}});
+      if (t.occluded) arr.back()["occluded_why"] = t.occluded_why;
     }
     j["tags"] = arr;
     std::cout << j.dump(2) << "\n";
@@ -88,6 +92,7 @@ int run_tags(const TagsCmd& o) {
                 << " id " << std::setw(3) << t.id << "  margin " << std::setw(6)
                 << t.decision_margin << "  corners";
       for (const cv::Point2d& p : t.corners) std::cout << " (" << p.x << ", " << p.y << ")";
+      if (t.occluded) std::cout << "  PARTLY HIDDEN: " << t.occluded_why;
       std::cout << "\n";
     }
   }
@@ -99,8 +104,9 @@ int run_tags(const TagsCmd& o) {
       cv::rectangle(img, cv::Rect(g.mirror.x, g.mirror.y, g.mirror.w, g.mirror.h), {40, 140, 230});
     }
     for (const TagDetection& t : tags) {
-      const cv::Scalar col =
-          t.view == TagView::kMirror ? cv::Scalar(40, 140, 230) : cv::Scalar(40, 200, 40);
+      const cv::Scalar col = t.occluded                   ? cv::Scalar(200, 40, 200)  // magenta
+                             : t.view == TagView::kMirror ? cv::Scalar(40, 140, 230)
+                                                          : cv::Scalar(40, 200, 40);
       for (int k = 0; k < 4; ++k)
         cv::line(img, t.corners[k], t.corners[(k + 1) % 4], col, 1, cv::LINE_AA);
       cv::circle(img, t.corners[0], 3, {0, 0, 255}, 1, cv::LINE_AA);  // corner 0 (bottom-left)
@@ -130,6 +136,8 @@ void setup(CLI::App& root, Runner* run) {
   cmd->add_option("--min-margin", o->detector.min_decision_margin, "Minimum decision margin");
   cmd->add_flag("--no-refine", o->no_refine,
                 "Keep apriltag's corners (no edge-based corner refinement), for comparison");
+  cmd->add_flag("--no-occlusion-check", o->no_occlusion,
+                "Do not flag partly hidden tags (for comparison)");
   cmd->add_flag("--no-grid", o->no_grid,
                 "Refine corners from the black border's edges only, not from every edge of the "
                 "tag (grid fit), for comparison");

@@ -131,6 +131,10 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
         ++res.tags_at_border;
         continue;
       }
+      if (t.occluded) {  // partly hidden: its corners are tenths of a px off (detect.hpp)
+        ++res.tags_occluded;
+        continue;
+      }
       f.ids[v].push_back(t.id);
       for (int k = 0; k < 4; ++k) {
         const Eigen::Vector3d& X = g->corners_in_target[k];
@@ -383,6 +387,8 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
   if (res.tags_at_border)
     say(std::to_string(res.tags_at_border) + " tag sightings within " + fmt(opt.border_px, 1) +
         " px of a view's edge ignored");
+  if (res.tags_occluded)
+    say(std::to_string(res.tags_occluded) + " tag sightings partly hidden (detector) ignored");
 
   // 9. Results.
   res.rig = to_rig(p);

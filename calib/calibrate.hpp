@@ -16,10 +16,12 @@
 // the reflected target (reflection = R_m S Rᵀ, d = n·(t + t_m)/2). Then one joint robust (Huber)
 // Ceres refinement over all corners of both views, frames with large residuals rejected, repeat.
 //
-// Tags clipped by a view's edge are ignored, tags seen more obliquely than max_incidence_deg (at
-// the start poses) are left out, small tags' corners weigh less (full_weight_side_px), and after
-// each solve single outlier tags (half hidden) are dropped before whole frames are judged; a narrow
-// session (low coverage) is warned about (result.warnings).
+// Tags clipped by a view's edge or flagged partly hidden by the detector (TagDetection::occluded:
+// 9 such sightings among 1300 moved a session's principal point 0.5 px) are ignored, tags seen
+// more obliquely than max_incidence_deg (at the start poses) are left out, small tags' corners
+// weigh less (full_weight_side_px), and after each solve single outlier tags (half hidden) are
+// dropped before whole frames are judged; a narrow session (low coverage) is warned about
+// (result.warnings).
 //
 // Pitfalls: k3 is weakly observable over a small field and trades against k1/k2 (and focal): it
 // stays fixed at 0 unless estimate_k3; p1, p2 are estimated (estimate_tangential) since fixing
@@ -91,12 +93,11 @@ struct CalibOptions {
   int threads = 2;                     // Ceres threads
   bool baseline = true;                // also run cv::stereoCalibrate as the baseline
   bool precision = true;               // estimate the 1σ precision (CalibResult::uncertainty)
-  bool intrinsics_only = false;        // a grid session (mother target --grid): K and dist only, no
-                                       // mirror unknowns (mirror-view tags count as the reflected
-                                       // target seen directly); the rig file it writes serves as
-                                 // --intrinsics. Measured on rendered grid sessions: principal
-                                 // point 0.21 px (1 sigma), no better than the bite-plane
-                                 // session's 0.25 — its x trades against a yaw of the rig
+  // A grid session (mother target --grid): K and dist only, no mirror unknowns (mirror-view tags
+  // count as the reflected target seen directly); the rig file it writes serves as --intrinsics.
+  // Measured on rendered grid sessions: principal point 0.21 px (1 sigma), no better than the
+  // bite-plane session's 0.25 — its x trades against a yaw of the rig.
+  bool intrinsics_only = false;
 
   bool check(std::string* why) const;
 };
@@ -163,6 +164,7 @@ struct CalibResult {
   std::vector<cv::Point2d> corners_px[2];           // [direct, mirror] used corners, full frame
   std::vector<std::string> warnings;                // unknown ids, low coverage etc.
   int tags_at_border = 0;                           // tag sightings dropped near a view edge
+  int tags_occluded = 0;                            // ... flagged partly hidden by the detector
   int tags_rejected = 0;                            // tag sightings dropped as outliers
   int tags_oblique = 0;                             // ... seen beyond max_incidence_deg
   Uncertainty uncertainty;                          // precision of rig (see Uncertainty)

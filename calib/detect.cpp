@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 #include "calib/camera_model.hpp"
@@ -43,6 +44,7 @@ bool DetectorOptions::check(std::string* why) const {
     return bad("refine_gamma must be 0 (sRGB) or in 1..3");
   if (!refine.check(why)) return false;
   if (!grid.check(why)) return false;
+  if (!ring.check(why)) return false;
   return true;
 }
 
@@ -127,11 +129,11 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     for (int k = 0; k < 4; ++k) c[k] = {float(det->p[k][0] - 0.5), float(det->p[k][1] - 0.5)};
     bool refined = false, grid_refined = false;
     const bool grid = options_.refine_grid && !det->family->reversed_border;
-    if (options_.refine_corners) {
+    EdgeLens lens;
+    if (options_.refine_corners || options_.check_occlusion) {
       if (linear.empty()) linear = linearize(raw, options_.refine_gamma);
       if (has_lens_) {
         // View pixels → full frame → undistorted (same K), and back.
-        EdgeLens lens;
         lens.to_ideal = [&](const cv::Point2d& v) {
           const cv::Point2d f = map.to_full(v);
           const double xd = (f.x - intr_[2]) / intr_[0], yd = (f.y - intr_[3]) / intr_[1];
@@ -156,14 +158,29 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
           project_pinhole(intr_, dist_, X, uv);
           return map.to_view({uv[0], uv[1]});
         };
-        refined = refine_tag_corners(linear, options_.refine, &c, nullptr, &lens);
-        if (refined && grid)
-          grid_refined = refine_tag_grid(linear, options_.grid, det->family->width_at_border, &c,
-                                         nullptr, &lens);
-      } else {
-        refined = refine_tag_corners(linear, options_.refine, &c);
-        if (refined && grid)
-          grid_refined = refine_tag_grid(linear, options_.grid, det->family->width_at_border, &c);
+      }
+    }
+    const EdgeLens* lp = has_lens_ ? &lens : nullptr;
+    GridRefineStats gst;
+    GridRefineOptions gopt = options_.grid;
+    gopt.check_border = options_.check_occlusion;
+    if (options_.refine_corners) {
+      refined = refine_tag_corners(linear, options_.refine, &c, nullptr, lp);
+      if (refined && grid)
+        grid_refined = refine_tag_grid(linear, gopt, det->family->width_at_border, &c, &gst, lp);
+    }
+    std::string occluded_why;
+    if (options_.check_occlusion && !det->family->reversed_border) {
+      RingCheckStats ring;
+      char buf[96];
+      if (grid_refined && gst.border_checked &&
+          gst.border_offset_px > options_.grid.max_border_offset_px) {
+        std::snprintf(buf, sizeof buf, "border side %s is %.2f px off the tag's inner grid",
+                      gst.border_side.c_str(), gst.border_offset_px);
+        occluded_why = buf;
+      } else if (!white_ring_clear(linear, options_.ring, det->family->width_at_border, c, &ring,
+                                   lp)) {
+        occluded_why = ring.why;
       }
     }
     if (options_.subpix_half_window > 0) {
@@ -188,6 +205,8 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     t.sharpness = tag_sharpness(gray, c);
     t.refined = refined;
     t.grid_refined = grid_refined;
+    t.occluded = !occluded_why.empty();
+    t.occluded_why = occluded_why;
     for (int k = 0; k < 4; ++k) t.corners[k] = map.to_full({c[k].x, c[k].y});
     t.center = map.to_full({det->c[0] - 0.5, det->c[1] - 0.5});
     out.push_back(t);

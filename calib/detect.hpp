@@ -21,7 +21,10 @@
 // convention here. Then (refine_corners) each corner is re-measured from the tag's outer edges on
 // the full-resolution view — the flipped mirror view too, before its corners are mapped back —
 // and (refine_grid) from all its black/white edges as one homography, where its cells are wide
-// enough (grid_refine.hpp).
+// enough (grid_refine.hpp). Last (check_occlusion) a tag partly hidden by something in front of
+// it is flagged `occluded`, with the reason: it still decodes, but its corners are tenths of a
+// px off (on the simulator's sessions, the target's wing past the front panel: flagged corners
+// 0.3–1.0 px RMS from the truth, the rest 0.05; `mother calibrate --truth` prints both).
 //
 // Pitfalls: a detector is not thread-safe (one per thread; nthreads parallelises inside);
 // quad_decimate > 1 is faster but costs corner accuracy; tags need a white margin.
@@ -35,6 +38,7 @@
 
 #include "calib/corner_refine.hpp"
 #include "calib/grid_refine.hpp"
+#include "calib/ring_check.hpp"
 #include "capture/split.hpp"
 
 namespace mother::calib {
@@ -54,22 +58,29 @@ struct DetectorOptions {
                                     // side and black squares shrink: −0.15 px on the simulator's
                                     // renders at γ = 1 (off), −0.02 px at 1.5, +0.14 px at 2.2
                                     // (measured). Tune per camera with a printed target
-  int subpix_half_window = 0;       // 0 = off; else cornerSubPix half-window in px (capped to 1/10
-                                    // of the tag side). Off: on L-shaped tag corners cornerSubPix
-  // is biased ~0.2–0.4 px inward (measured), apriltag's edge fit
-  // is not
-  bool refine_corners = true;  // re-measure the four corners from the black border's edges on
-                               // the full-resolution, linearised view (corner_refine.hpp):
-                               // apriltag's own corners carry ~0.1 px pose-dependent errors.
-                               // Off (`--no-refine`) for comparison
-  double refine_gamma = 0;     // 0 or 1..3: grey-level response undone for that refinement:
-                               // 0 = the sRGB curve (webcams, the simulator), else a power law
-                               // (1: linear images). Wrong by ±0.5 of gamma moves edges ±0.1 px
-                               // (squares grow or shrink); check a camera with a printed target
-  EdgeRefineOptions refine;    // the refinement's settings
-  bool refine_grid = true;     // then fit the corners to every black/white boundary of the tag
-                               // as one homography (grid_refine.hpp; needs refine_corners)
-  GridRefineOptions grid;      // its settings
+  // 0 = off; else cornerSubPix half-window in px (capped to 1/10 of the tag side). Off: on
+  // L-shaped tag corners cornerSubPix is biased ~0.2–0.4 px inward (measured), apriltag's edge
+  // fit is not.
+  int subpix_half_window = 0;
+  bool refine_corners = true;   // re-measure the four corners from the black border's edges on
+                                // the full-resolution, linearised view (corner_refine.hpp):
+                                // apriltag's own corners carry ~0.1 px pose-dependent errors.
+                                // Off (`--no-refine`) for comparison
+  double refine_gamma = 0;      // 0 or 1..3: grey-level response undone for that refinement:
+                                // 0 = the sRGB curve (webcams, the simulator), else a power law
+                                // (1: linear images). Wrong by ±0.5 of gamma moves edges ±0.1 px
+                                // (squares grow or shrink); check a camera with a printed target
+  EdgeRefineOptions refine;     // the refinement's settings
+  bool refine_grid = true;      // then fit the corners to every black/white boundary of the tag
+                                // as one homography (grid_refine.hpp; needs refine_corners)
+  GridRefineOptions grid;       // its settings
+  bool check_occlusion = true;  // flag tags partly hidden by something in front of them
+                                // (TagDetection::occluded): a dark occluder over the white ring
+                                // (ring_check.hpp), or a border side off where the rest of the
+                                // tag puts it (grid refinement, max_border_offset_px); the tag
+                                // still decodes but its corners are 0.3-1.3 px off (measured).
+                                // Calibration leaves flagged sightings out
+  RingCheckOptions ring;        // the ring test's settings
 
   bool check(std::string* why) const;
 };
@@ -87,6 +98,8 @@ struct TagDetection {
   double sharpness = 0;                // mean |Laplacian|² inside the tag (blur indicator)
   bool refined = false;                // corners re-measured from the edges (refine_corners)
   bool grid_refined = false;           // ... and from all the tag's edges (refine_grid)
+  bool occluded = false;               // partly hidden (check_occlusion): corners unreliable
+  std::string occluded_why;            // which side and what showed it, when occluded
 };
 
 class TagDetector {

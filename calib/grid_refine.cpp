@@ -23,6 +23,8 @@ bool GridRefineOptions::check(std::string* why) const {
   if (!(outlier_px >= 0.05 && outlier_px <= 2)) return bad("outlier_px must be in 0.05..2");
   if (!(max_shift_px >= 0.05 && max_shift_px <= 3)) return bad("max_shift_px must be in 0.05..3");
   if (iterations < 2 || iterations > 30) return bad("iterations must be in 2..30");
+  if (!(max_border_offset_px >= 0.05 && max_border_offset_px <= 2))
+    return bad("max_border_offset_px must be in 0.05..2");
   return true;
 }
 
@@ -236,24 +238,59 @@ bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& o, int cell
   };
   Eigen::VectorXd r, r2;
   Eigen::MatrixXd J(Eigen::Index(pts.size()), 8);  // numeric Jacobian, reused every step
-  for (int it = 0; it < o.iterations; ++it) {
-    residuals(x, &r);
-    if (it == 1)  // after the first step: drop the points that do not fit, once
-      for (size_t i = 0; i < pts.size(); ++i)
-        if (std::abs(r(Eigen::Index(i))) > o.outlier_px)
-          pts[i].used = false, r(Eigen::Index(i)) = 0;
-    for (int p = 0; p < 8; ++p) {
-      Eigen::Matrix<double, 8, 1> y = x;
-      y(p) += 1e-4;
-      residuals(y, &r2);
-      J.col(p) = (r2 - r) / 1e-4;
+  // Gauss–Newton from x; `drop`: after the first step, leave out the points that do not fit.
+  auto solve = [&](Eigen::Matrix<double, 8, 1>* x, bool drop) {
+    for (int it = 0; it < o.iterations; ++it) {
+      residuals(*x, &r);
+      if (drop && it == 1)
+        for (size_t i = 0; i < pts.size(); ++i)
+          if (std::abs(r(Eigen::Index(i))) > o.outlier_px)
+            pts[i].used = false, r(Eigen::Index(i)) = 0;
+      for (int p = 0; p < 8; ++p) {
+        Eigen::Matrix<double, 8, 1> y = *x;
+        y(p) += 1e-4;
+        residuals(y, &r2);
+        J.col(p) = (r2 - r) / 1e-4;
+      }
+      const Eigen::Matrix<double, 8, 1> dx = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
+      if (!dx.allFinite()) return false;
+      *x += dx;
+      if (dx.norm() < 1e-7) break;
     }
-    const Eigen::Matrix<double, 8, 1> dx = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
-    if (!dx.allFinite()) return fail("grid fit singular");
-    x += dx;
-    if (dx.norm() < 1e-7) break;
-  }
+    return true;
+  };
+  if (!solve(&x, true)) return fail("grid fit singular");
   residuals(x, &r);
+  // Is each side of the outer border where the rest of the tag puts it? Each side in turn is
+  // left out and the homography refitted to the other three and the interior boundaries: an
+  // occluder covering part of the black border (or of the ring) moves that side's edge only.
+  if (o.check_border) {
+    auto side_of = [&](const EdgePoint& e) {
+      return !e.border ? -1 : e.axis == 1 ? (e.k == 0 ? 0 : 2) : (e.k == 0 ? 3 : 1);
+    };
+    std::vector<bool> was(pts.size());
+    int cnt[4] = {0, 0, 0, 0};
+    for (size_t i = 0; i < pts.size(); ++i) {
+      was[i] = pts[i].used;
+      if (side_of(pts[i]) >= 0) ++cnt[side_of(pts[i])];
+    }
+    static const char* kSide[4] = {"0-1", "1-2", "2-3", "3-0"};
+    for (int k = 0; k < 4; ++k) {
+      if (cnt[k] < 4) continue;
+      for (size_t i = 0; i < pts.size(); ++i) pts[i].used = was[i] && side_of(pts[i]) != k;
+      Eigen::Matrix<double, 8, 1> xk = x;
+      if (!solve(&xk, false)) continue;
+      for (size_t i = 0; i < pts.size(); ++i) pts[i].used = side_of(pts[i]) == k;
+      residuals(xk, &r2);
+      double sum = 0;
+      for (size_t i = 0; i < pts.size(); ++i) sum += r2(Eigen::Index(i));
+      const double off = std::abs(sum / cnt[k]);
+      if (off > st.border_offset_px) st.border_offset_px = off, st.border_side = kSide[k];
+      st.border_checked = true;
+    }
+    for (size_t i = 0; i < pts.size(); ++i) pts[i].used = was[i];
+    residuals(x, &r);
+  }
   int used = 0, used_border = 0;
   double ss = 0;
   for (size_t i = 0; i < pts.size(); ++i)

@@ -59,6 +59,13 @@ struct GridRefineOptions {
                                 // fit are dropped
   double max_shift_px = 0.5;    // 0.05..3: refuse if a corner moves more than this
   int iterations = 6;           // 2..30 Gauss–Newton steps
+  bool check_border = true;     // refit with each border side left out in turn (4 more
+                                // small fits) and report its offset (border_offset_px)
+  double max_border_offset_px = 0.2;  // 0.05..2: a side of the outer border farther than this
+                                      // from where the interior boundaries put it marks the tag
+                                      // occluded (detect.hpp). Clear tags: median 0.03, 99th
+                                      // percentile 0.09 px (9800 fits, 6 rendered sessions);
+                                      // partly hidden ones 0.23-0.67 (seed 38's)
 
   bool check(std::string* why) const;
 };
@@ -68,7 +75,14 @@ struct GridRefineStats {
   int border_points = 0;    // ... of them on the outer border
   double rms_px = 0;        // their RMS distance to the fitted grid lines
   double max_shift_px = 0;  // largest corner move from the input
-  std::string why_not;      // when refine_tag_grid() returned false
+  // Each side of the outer border against the homography fitted to the rest of the tag (the
+  // other three sides and the interior boundaries): the largest mean offset of one side's edge
+  // points (px), and which side ("1-2": between corners 1 and 2). Tenths of a px mean something
+  // covers part of that side (check_occlusion in detect.hpp).
+  bool border_checked = false;  // false: no side had enough points to tell
+  double border_offset_px = 0;
+  std::string border_side;
+  std::string why_not;  // when refine_tag_grid() returned false
 };
 
 // `corners`: the black square's 4 corners in order around it (pixel centres at integers), each

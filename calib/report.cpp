@@ -111,6 +111,7 @@ std::string report_json(const CalibResult& r, const ReportInputs& in, const Trut
   j["coverage"] = {{"direct", r.coverage_direct}, {"mirror", r.coverage_mirror}, {"grid", "10x10"}};
   j["warnings"] = r.warnings;
   j["tags_dropped"] = {{"near_view_edge", r.tags_at_border},
+                       {"partly_hidden", r.tags_occluded},
                        {"oblique", r.tags_oblique},
                        {"outliers", r.tags_rejected}};
   j["start"] = {

@@ -96,6 +96,7 @@ Status corner_errors_vs_truth(const std::string& truth_path, const std::vector<F
   if (!st.ok()) return st;
   {
     std::vector<double> err[2], tag_bias[2];
+    double ss_hidden[2] = {0, 0};
     double ss_side[2][4] = {};
     double outward[2] = {0, 0};
     cv::Point2d mean[2];
@@ -115,8 +116,16 @@ Status corner_errors_vs_truth(const std::string& truth_path, const std::vector<F
           truth[k] = v ? p.mirror : p.direct;
           valid = valid && (v ? p.mirror_valid : p.direct_valid);
         }
-        double worst = 0;
-        for (int k = 0; k < 4; ++k) worst = std::max(worst, cv::norm(d.corners[k] - truth[k]));
+        double worst = 0, ss = 0;
+        for (int k = 0; k < 4; ++k) {
+          worst = std::max(worst, cv::norm(d.corners[k] - truth[k]));
+          ss += std::pow(cv::norm(d.corners[k] - truth[k]), 2);
+        }
+        if (valid && d.occluded) {
+          ++out->view[v].hidden_tags;
+          ss_hidden[v] += ss;
+          continue;
+        }
         if (!valid || worst > outlier_px) {
           ++out->view[v].outliers;
           continue;
@@ -141,6 +150,7 @@ Status corner_errors_vs_truth(const std::string& truth_path, const std::vector<F
     }
     for (int v = 0; v < 2; ++v) {
       CornerErrorStats& s = out->view[v];
+      if (s.hidden_tags) s.hidden_rms_px = std::sqrt(ss_hidden[v] / (4.0 * s.hidden_tags));
       s.corners = int(err[v].size());
       if (!s.corners) continue;
       double ss = 0, tb = 0;
@@ -180,6 +190,13 @@ std::string corner_errors_table(const CornerErrors& e) {
       s += line;
     }
     s += "\n";
+    if (c.hidden_tags) {
+      std::snprintf(line, sizeof line,
+                    "    flagged partly hidden (left out of calibration): %d tags, corner RMS "
+                    "%.3f px\n",
+                    c.hidden_tags, c.hidden_rms_px);
+      s += line;
+    }
   }
   return s;
 }

@@ -40,6 +40,10 @@ struct CornerErrorStats {
   static constexpr double kSideBinsPx[5] = {0, 24, 36, 48, 1e9};
   int corners_by_side[4] = {0, 0, 0, 0};
   double rms_by_side_px[4] = {0, 0, 0, 0};
+  // Sightings the detector flagged partly hidden (TagDetection::occluded; calibration leaves
+  // them out), counted apart from the figures above: how many, and their corners' RMS error.
+  int hidden_tags = 0;
+  double hidden_rms_px = 0;
 };
 
 struct CornerErrors {

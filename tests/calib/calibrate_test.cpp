@@ -107,6 +107,31 @@ TEST(Calibrate, ExactCornersGiveTheExactRig) {
   EXPECT_NEAR(r.result.rig.K(0, 2), truth.K(0, 2), 1e-4);
 }
 
+// Sightings the detector flags as partly hidden (TagDetection::occluded) are left out and
+// counted: flagged tags with one side 0.6 px off do not touch the exact rig.
+TEST(Calibrate, TagsFlaggedPartlyHiddenAreLeftOut) {
+  Rig truth = synth::make_rig(45);
+  TargetLayout layout = synth::make_layout();
+  synth::Scene scene = synth::make_scene(truth, layout, 12, 0.0, 21);
+  int flagged = 0;
+  for (FrameTags& f : scene.frames)
+    for (TagDetection& t : f.tags)
+      if ((t.id + f.index) % 5 == 0) {
+        t.occluded = true;
+        t.occluded_why = "test";
+        t.corners[1].x -= 0.6, t.corners[2].x -= 0.6;
+        ++flagged;
+      }
+  ASSERT_GT(flagged, 10);
+  CalibOptions opt = full_model();
+  opt.baseline = false;
+  Outcome r = run(scene.frames, layout, truth, opt);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_EQ(r.result.tags_occluded, flagged);
+  EXPECT_LT(r.result.rig.rms_all_px, 1e-6);
+  EXPECT_NEAR(r.result.rig.K(0, 2), truth.K(0, 2), 1e-4);
+}
+
 TEST(Calibrate, FixedIntrinsicsStayFixed) {
   Rig truth = synth::make_rig(45);
   TargetLayout layout = synth::make_layout();

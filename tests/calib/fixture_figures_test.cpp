@@ -171,6 +171,7 @@ TEST(FixtureFigures, RefinedCornersAreCloserToTheTruthInBothViews) {
     DetectorOptions opt;
     opt.refine_corners = mode >= 1;
     opt.refine_grid = mode >= 2;
+    opt.check_occlusion = false;  // the same sightings in every mode (the flags use the grid fit)
     TagDetector det(opt);
     std::vector<FrameTags> frames;
     cv::Size size;
@@ -198,6 +199,31 @@ TEST(FixtureFigures, RefinedCornersAreCloserToTheTruthInBothViews) {
     EXPECT_LT(g.median_px, (v ? 1.02 : 0.85) * r.median_px) << "view " << v;
     EXPECT_LT(std::abs(g.outward_px), 0.01) << "view " << v;
   }
+}
+
+// On the fixture the target's wing, seen past the front panel when the head turns, hides part of
+// some front tags (the truth does not model it): the detector's partly-hidden flag must pick out
+// sightings far worse than the rest, and few of them.
+TEST(FixtureFigures, PartlyHiddenFlagsMarkTheSightingsFarFromTheTruth) {
+  if (!have_fixture()) GTEST_SKIP() << "fixtures/calib.mkv or calib.truth.json not rendered yet";
+  TargetLayout layout;
+  ASSERT_TRUE(TargetLayout::load(kLayout, &layout).ok());
+  TagDetector det;
+  std::vector<FrameTags> frames;
+  cv::Size size;
+  ASSERT_TRUE(detect_recording(kDir + "calib.mkv", &det, nullptr, 0, &frames, &size).ok());
+  int sightings = 0;
+  for (const FrameTags& f : frames) sightings += int(f.tags.size());
+  CornerErrors e;
+  ASSERT_TRUE(corner_errors_vs_truth(kDir + "calib.truth.json", frames, layout, &e).ok());
+  const CornerErrorStats& d = e.view[0];
+  std::printf(
+      "direct view: %d of %d sightings flagged partly hidden, corner RMS %.3f px (the "
+      "rest %.3f px)\n",
+      d.hidden_tags, sightings, d.hidden_rms_px, d.rms_px);
+  EXPECT_GT(d.hidden_tags, 5);
+  EXPECT_LT(d.hidden_tags + e.view[1].hidden_tags, sightings * 3 / 100);
+  EXPECT_GT(d.hidden_rms_px, 4 * d.rms_px);
 }
 
 // With known intrinsics (`mother calibrate --intrinsics`, e.g. from a grid session) the mirror,

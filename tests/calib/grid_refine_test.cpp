@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -47,6 +48,9 @@ TEST(GridRefine, ExactOnNoiseFreeRendersUnderPerspective) {
         // The interior boundaries are measured too: more points than on the border alone.
         EXPECT_GT(st.points_used, 1.3 * st.border_points) << roll << " " << side;
         EXPECT_LT(st.rms_px, 0.04);
+        // Every side of the border lies where the interior boundaries put it.
+        EXPECT_TRUE(st.border_checked);
+        EXPECT_LT(st.border_offset_px, 0.06) << st.border_side;  // measured up to 0.042
         const double more = double(st.points_used) / st.border_points - 1;
         more_min = std::min(more_min, more), more_max = std::max(more_max, more);
         const synth::Err e = synth::corner_error(to_d(q), c);
@@ -119,6 +123,36 @@ TEST(GridRefine, RefusesTagsThatDoNotReadAsATagLeavingCornersAlone) {
   for (int k = 0; k < 4; ++k) s[k] = cv::Point2f(t[k]);
   EXPECT_FALSE(refine_tag_grid(linearize(synth::render_tag(9, t, 320, 400, 1), 1), {}, 8, &s, &st));
   EXPECT_NE(st.why_not.find("narrow"), std::string::npos) << st.why_not;
+}
+
+// Something light (the target's own plastic wing seen past the front panel, in the simulator)
+// covering the outer part of one side of the black border: the tag still decodes and its ring
+// reads white, but that side's edge is measured too far in. The interior grid shows it.
+TEST(GridRefine, ABorderSidePartlyCoveredIsOffTheInnerGrid) {
+  const auto c = synth::quad({160.3, 200.6}, 40, 0.02, 0.05);  // corners BL, BR, TR, TL
+  cv::Mat img = synth::render_tag(9, c, 320, 400, 1), lit;
+  img.convertTo(lit, CV_32F);
+  // Exact area coverage of the half-plane x > x_cut (pixel centres at integers).
+  const double x_cut = std::min(c[1].x, c[2].x) - 0.4;
+  for (int y = 0; y < lit.rows; ++y)
+    for (int x = 0; x < lit.cols; ++x) {
+      const double cov = std::clamp(x + 0.5 - x_cut, 0.0, 1.0);
+      float& v = lit.at<float>(y, x);
+      v = float((1 - cov) * v + cov * 225);
+    }
+  lit.convertTo(img, CV_8U);
+  const cv::Mat lin = linearize(img, 1);
+  std::array<cv::Point2f, 4> q;
+  for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(c[k]);
+  ASSERT_TRUE(refine_tag_corners(lin, {}, &q));
+  GridRefineStats st;
+  ASSERT_TRUE(refine_tag_grid(lin, {}, 8, &q, &st)) << st.why_not;
+  ASSERT_TRUE(st.border_checked);
+  std::printf("border side %s covered by ~0.4-1.2 px: %.3f px off the inner grid (limit %.2f)\n",
+              st.border_side.c_str(), st.border_offset_px,
+              GridRefineOptions{}.max_border_offset_px);
+  EXPECT_EQ(st.border_side, "1-2");
+  EXPECT_GT(st.border_offset_px, GridRefineOptions{}.max_border_offset_px);
 }
 
 TEST(GridRefine, OptionsCheck) {

@@ -64,6 +64,9 @@ TEST(TagsCommand, FindsEveryVisibleTagOfRenderedFramesInBothViews) {
         hit = true;
         EXPECT_TRUE(d["refined"].get<bool>()) << view << " tag " << v.id;
         grid_direct += v.view == TagView::kDirect && d["grid_refined"].get<bool>();
+        // Nothing hides these tags: none may be flagged partly hidden.
+        EXPECT_FALSE(d["occluded"].get<bool>()) << "frame " << fi << ": " << view << " tag " << v.id
+                                                << ": " << d.value("occluded_why", "");
         for (int k = 0; k < 4; ++k)
           worst = std::max(worst, cv::norm(cv::Point2d(d["corners"][k][0].get<double>(),
                                                        d["corners"][k][1].get<double>()) -
@@ -83,6 +86,46 @@ TEST(TagsCommand, FindsEveryVisibleTagOfRenderedFramesInBothViews) {
   // Most front tags are big enough for the whole-tag fit (grid_refine.hpp).
   std::printf("direct tags fitted with all their edges: %d of %d\n", grid_direct, views_seen[0]);
   EXPECT_GE(grid_direct, views_seen[0] / 2);
+}
+
+// The fixture's target turned so that its wing, seen past the front panel, hides part of a front
+// tag: frames 19 and 50, the white ring above tag 11. Flagged with the side and the reason in both
+// outputs; nothing else in those frames is. (A side of the black border itself covered is caught
+// by the grid fit: grid_refine_test, and seed 38's session in scripts/calib-figures.sh.)
+TEST(TagsCommand, FlagsPartlyHiddenTagsWithTheReason) {
+  if (!std::filesystem::exists(kFix + "calib.mkv"))
+    GTEST_SKIP() << "fixtures/calib.mkv not rendered yet";
+  const struct {
+    int frame, id;
+    const char* why;
+  } cases[] = {{19, 11, "white ring hidden along the side of corners 2-3"},
+               {50, 11, "white ring hidden along the side of corners 2-3"}};
+  for (const auto& c : cases) {
+    int status = -1;
+    const std::string base =
+        std::string(MOTHER_BIN) + " tags " + kFix + "calib.mkv --frame " + std::to_string(c.frame);
+    const std::string text = run(base, &status);
+    ASSERT_EQ(status, 0) << text;
+    EXPECT_NE(text.find(std::string("PARTLY HIDDEN: ") + c.why), std::string::npos) << text;
+    const nlohmann::json j = nlohmann::json::parse(run(base + " --json", &status));
+    int clear = 0;
+    for (const auto& d : j["tags"]) {
+      const bool flagged = d["occluded"].get<bool>();
+      EXPECT_EQ(flagged, d["view"] == "direct" && d["id"].get<int>() == c.id)
+          << "frame " << c.frame << " " << d["view"] << " tag " << d["id"];
+      if (flagged) {
+        EXPECT_NE(d["occluded_why"].get<std::string>().find(c.why), std::string::npos);
+      } else {
+        EXPECT_FALSE(d.contains("occluded_why"));
+        ++clear;
+      }
+    }
+    EXPECT_GE(clear, 10) << "frame " << c.frame;
+    // Off for comparison: nothing flagged.
+    const nlohmann::json off =
+        nlohmann::json::parse(run(base + " --json --no-occlusion-check", &status));
+    for (const auto& d : off["tags"]) EXPECT_FALSE(d["occluded"].get<bool>());
+  }
 }
 
 }  // namespace
