@@ -175,7 +175,8 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
       char buf[96];
       if (grid_refined && gst.border_checked &&
           gst.border_offset_px > options_.grid.max_border_offset_px) {
-        std::snprintf(buf, sizeof buf, "border side %s is %.2f px off the tag's inner grid",
+        std::snprintf(buf, sizeof buf,
+                      "black border on the side of corners %s is %.2f px off the rest",
                       gst.border_side.c_str(), gst.border_offset_px);
         occluded_why = buf;
       } else if (!white_ring_clear(linear, options_.ring, det->family->width_at_border, c, &ring,

@@ -16,7 +16,8 @@
 // a light gradient across the tag), every boundary between a black and a white cell is measured
 // along its normal with the area method (corner_refine.hpp, same window rule), and the
 // homography minimising the points' image distances to their grid lines is found by
-// Gauss–Newton, outliers dropped.
+// Gauss–Newton, outliers dropped. Then (check_border) each side of the outer border is compared
+// with the fit to the rest of the tag: a side partly covered by something in front stands out.
 // Measured: σ = 2 grey levels on exact renders, corner RMS 0.026 → 0.015 px (grid_refine_test);
 // a blurred, unevenly lit photo, 0.122 → 0.015 px (detect_test); the calibration fixture's
 // direct view, median error vs the truth 0.023 → 0.017 px (`mother calibrate --truth` prints
@@ -62,7 +63,7 @@ struct GridRefineOptions {
   bool check_border = true;     // refit with each border side left out in turn (4 more
                                 // small fits) and report its offset (border_offset_px)
   double max_border_offset_px = 0.2;  // 0.05..2: a side of the outer border farther than this
-                                      // from where the interior boundaries put it marks the tag
+                                      // from where the rest of the tag puts it marks the tag
                                       // occluded (detect.hpp). Clear tags: median 0.03, 99th
                                       // percentile 0.09 px (9800 fits, 6 rendered sessions);
                                       // partly hidden ones 0.23-0.67 (seed 38's)

@@ -71,10 +71,12 @@ TEST(Detect, FindsTagsInBothViewsWithPhysicalCornerIdentity) {
   }
 }
 
-TEST(Detect, WholeImagePhotoWithPerspectiveBlurAndNoise) {
-  // A "photo" of a printed tag: perspective, uneven light, blur, sensor noise.
+// A "photo" of printed tag 42 (8 px cells on a 160 px sheet): perspective H, uneven light,
+// blur, sensor noise. `finger`: something dark over the outer part of the white ring's right side.
+cv::Mat tag_photo(bool finger, cv::Mat* H_out) {
   cv::Mat patch = tag_patch(42, 8), paper(160, 160, CV_8U, cv::Scalar(255));
   patch.copyTo(paper(cv::Rect(40, 40, 80, 80)));
+  if (finger) cv::rectangle(paper, cv::Rect(115, 62, 40, 18), cv::Scalar(60), cv::FILLED);
   std::vector<cv::Point2f> src{{0, 0}, {159, 0}, {159, 159}, {0, 159}};
   std::vector<cv::Point2f> dst{{210, 120}, {420, 150}, {400, 360}, {190, 330}};
   cv::Mat H = cv::getPerspectiveTransform(src, dst), photo(480, 640, CV_8U, cv::Scalar(90));
@@ -90,6 +92,13 @@ TEST(Detect, WholeImagePhotoWithPerspectiveBlurAndNoise) {
   cv::randn(noise, 0, 4);
   f += noise;
   f.convertTo(photo, CV_8U);
+  *H_out = H;
+  return photo;
+}
+
+TEST(Detect, WholeImagePhotoWithPerspectiveBlurAndNoise) {
+  cv::Mat H;
+  const cv::Mat photo = tag_photo(false, &H);
   DetectorOptions opt;
   opt.min_decision_margin = 20;
   opt.refine_gamma = 1;  // this "photo" is linear
@@ -98,6 +107,7 @@ TEST(Detect, WholeImagePhotoWithPerspectiveBlurAndNoise) {
   ASSERT_EQ(tags.size(), 1u);
   EXPECT_EQ(tags[0].id, 42);
   EXPECT_EQ(tags[0].view, TagView::kWhole);
+  EXPECT_FALSE(tags[0].occluded) << tags[0].occluded_why;
   // Corner 3 (top-left of the black square) lands where the homography sends it.
   std::vector<cv::Point2f> tl{{40 - 0.5f + 8, 40 - 0.5f + 8}}, out;
   cv::perspectiveTransform(tl, out, H);
@@ -126,6 +136,22 @@ TEST(Detect, WholeImagePhotoWithPerspectiveBlurAndNoise) {
               std::sqrt(ss_grid), std::sqrt(ss_border));
   EXPECT_LT(std::sqrt(ss_grid), 0.1);
   EXPECT_LT(std::sqrt(ss_grid), 0.5 * std::sqrt(ss_border));
+}
+
+// The same photo with a finger over part of the white ring: the tag still decodes, and is
+// flagged partly hidden, naming the side.
+TEST(Detect, PhotoOfATagPartlyCoveredIsFlagged) {
+  cv::Mat H;
+  DetectorOptions opt;
+  opt.min_decision_margin = 20;
+  opt.refine_gamma = 1;
+  TagDetector det(opt);
+  const std::vector<TagDetection> tags = det.detect_whole(tag_photo(true, &H));
+  ASSERT_EQ(tags.size(), 1u);
+  EXPECT_TRUE(tags[0].occluded);
+  EXPECT_NE(tags[0].occluded_why.find("white ring hidden along the side of corners 1-2"),
+            std::string::npos)
+      << tags[0].occluded_why;
 }
 
 // A tag rendered as a camera would see it (area-sampled, slightly rotated, subpixel position):

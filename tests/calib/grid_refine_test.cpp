@@ -1,6 +1,7 @@
 // Whole-tag corner fit (calib/grid_refine.hpp): exact on noise-free renders, less noisy than the
 // border-only refinement it starts from (the point of using the interior edges), unbiased, and
-// it refuses tags whose border or ring do not read as such, leaving the corners alone.
+// it refuses tags whose border or ring do not read as such, leaving the corners alone; a border
+// side partly covered is told apart from the rest of the tag.
 #include "calib/grid_refine.hpp"
 
 #include <gtest/gtest.h>
@@ -48,7 +49,7 @@ TEST(GridRefine, ExactOnNoiseFreeRendersUnderPerspective) {
         // The interior boundaries are measured too: more points than on the border alone.
         EXPECT_GT(st.points_used, 1.3 * st.border_points) << roll << " " << side;
         EXPECT_LT(st.rms_px, 0.04);
-        // Every side of the border lies where the interior boundaries put it.
+        // Every side of the border lies where the rest of the tag puts it.
         EXPECT_TRUE(st.border_checked);
         EXPECT_LT(st.border_offset_px, 0.06) << st.border_side;  // measured up to 0.042
         const double more = double(st.points_used) / st.border_points - 1;
@@ -127,8 +128,9 @@ TEST(GridRefine, RefusesTagsThatDoNotReadAsATagLeavingCornersAlone) {
 
 // Something light (the target's own plastic wing seen past the front panel, in the simulator)
 // covering the outer part of one side of the black border: the tag still decodes and its ring
-// reads white, but that side's edge is measured too far in. The interior grid shows it.
-TEST(GridRefine, ABorderSidePartlyCoveredIsOffTheInnerGrid) {
+// reads white, but that side's edge is measured too far in. The rest of the tag (its other sides
+// and interior boundaries) shows it.
+TEST(GridRefine, ABorderSidePartlyCoveredIsOffTheRestOfTheTag) {
   const auto c = synth::quad({160.3, 200.6}, 40, 0.02, 0.05);  // corners BL, BR, TR, TL
   cv::Mat img = synth::render_tag(9, c, 320, 400, 1), lit;
   img.convertTo(lit, CV_32F);
@@ -148,9 +150,9 @@ TEST(GridRefine, ABorderSidePartlyCoveredIsOffTheInnerGrid) {
   GridRefineStats st;
   ASSERT_TRUE(refine_tag_grid(lin, {}, 8, &q, &st)) << st.why_not;
   ASSERT_TRUE(st.border_checked);
-  std::printf("border side %s covered by ~0.4-1.2 px: %.3f px off the inner grid (limit %.2f)\n",
-              st.border_side.c_str(), st.border_offset_px,
-              GridRefineOptions{}.max_border_offset_px);
+  std::printf(
+      "border side %s covered by ~0.4-1.2 px: %.3f px off the rest of the tag (limit %.2f)\n",
+      st.border_side.c_str(), st.border_offset_px, GridRefineOptions{}.max_border_offset_px);
   EXPECT_EQ(st.border_side, "1-2");
   EXPECT_GT(st.border_offset_px, GridRefineOptions{}.max_border_offset_px);
 }
