@@ -211,9 +211,15 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
                                                   "): wrong layout file?");
   }
   if (frames.empty())
-    return Status::Error(Status::kBadInput, "no frame shows enough tags in both views (" +
-                                                res.rejected.front().why + " in frame " +
-                                                std::to_string(res.rejected.front().index) + ")");
+    return Status::Error(
+        Status::kBadInput,
+        "no frame shows enough tags in both views (" + res.rejected.front().why + " in frame " +
+            std::to_string(res.rejected.front().index) + ")" +
+            (res.tags_occluded ? "; " + std::to_string(res.tags_occluded) +
+                                     " tag sightings were flagged partly hidden (a white ring "
+                                     "darkened or a border side covered: is there a white margin "
+                                     "of one cell around every tag?)"
+                               : std::string()));
 
   // 2. Blur: tags much less sharp than the typical frame.
   if (opt.blur_ratio > 0 && frames.size() >= 3) {

@@ -196,6 +196,11 @@ TEST(Calibrate, BadInputIsRefusedWithAReason) {
   // A layout that knows none of the ids.
   TargetLayout other = TargetLayout::grid(2, 2, 12, 4, 100);
   expect_refused(scene.frames, "wrong layout", other);
+  // Every tag flagged partly hidden (a target printed without its white margin): said so.
+  std::vector<FrameTags> hidden = scene.frames;
+  for (auto& f : hidden)
+    for (auto& t : f.tags) t.occluded = true;
+  expect_refused(hidden, "flagged partly hidden", layout);
 }
 
 // Small and foreshortened tags weigh less (∝ side² below full_weight_side_px); tags seen more
