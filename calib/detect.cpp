@@ -118,6 +118,8 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
   image_u8_t im{gray.cols, gray.rows, int32_t(gray.step[0]), gray.data};
   zarray_t* found = apriltag_detector_detect(impl_->detector, &im);
   std::vector<TagDetection> out;
+  GridRefineOptions gopt = options_.grid;  // the border test is the grid fit's occlusion check
+  gopt.check_border = options_.check_occlusion;
   for (int i = 0; i < zarray_size(found); ++i) {
     apriltag_detection_t* det = nullptr;
     zarray_get(found, i, &det);
@@ -162,8 +164,6 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     }
     const EdgeLens* lp = has_lens_ ? &lens : nullptr;
     GridRefineStats gst;
-    GridRefineOptions gopt = options_.grid;
-    gopt.check_border = options_.check_occlusion;
     if (options_.refine_corners) {
       refined = refine_tag_corners(linear, options_.refine, &c, nullptr, lp);
       if (refined && grid)

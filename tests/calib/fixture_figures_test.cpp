@@ -36,6 +36,26 @@ nlohmann::json truth_json() {
   return nlohmann::json::parse(f);
 }
 
+// The fixture's detections with the default detector, made once for the tests that share them
+// (a pass over the recording costs seconds). `ok` false: the detection failed (message in why).
+struct FixtureDetections {
+  bool ok = false;
+  std::string why;
+  std::vector<FrameTags> frames;
+  cv::Size size;
+};
+const FixtureDetections& fixture_detections() {
+  static const FixtureDetections d = [] {
+    FixtureDetections r;
+    TagDetector det;
+    const capture::Status s =
+        detect_recording(kDir + "calib.mkv", &det, nullptr, 0, &r.frames, &r.size);
+    r.ok = s.ok(), r.why = s.message;
+    return r;
+  }();
+  return d;
+}
+
 // One line per figure: what we got, the issue's threshold, the baseline.
 void show(const char* what, double got, double threshold, double base) {
   std::printf("  %-34s got %8.4f  issue <= %6.3f %-4s  baseline %8.4f\n", what, got, threshold,
@@ -46,14 +66,13 @@ TEST(FixtureFigures, CalibrationMeetsTheIssueWhereItCanAndBeatsTheBaseline) {
   if (!have_fixture()) GTEST_SKIP() << "fixtures/calib.mkv or calib.truth.json not rendered yet";
   TargetLayout layout;
   ASSERT_TRUE(TargetLayout::load(kLayout, &layout).ok());
-  TagDetector det;
-  std::vector<FrameTags> frames;
-  cv::Size size;
-  capture::Status s = detect_recording(kDir + "calib.mkv", &det, nullptr, 0, &frames, &size);
-  ASSERT_TRUE(s.ok()) << s.message;
+  const FixtureDetections& d = fixture_detections();
+  ASSERT_TRUE(d.ok) << d.why;
+  const std::vector<FrameTags>& frames = d.frames;
+  const cv::Size size = d.size;
   CalibResult res;
-  s = calibrate(frames, layout, size, capture::SplitGeometry::halves(size.width, size.height), {},
-                &res);
+  capture::Status s = calibrate(frames, layout, size,
+                                capture::SplitGeometry::halves(size.width, size.height), {}, &res);
   ASSERT_TRUE(s.ok()) << s.message;
   TruthFigures ours, base;
   s = compare_with_truth(kDir + "calib.truth.json", res, layout, &ours, &base);
@@ -208,10 +227,9 @@ TEST(FixtureFigures, PartlyHiddenFlagsMarkTheSightingsFarFromTheTruth) {
   if (!have_fixture()) GTEST_SKIP() << "fixtures/calib.mkv or calib.truth.json not rendered yet";
   TargetLayout layout;
   ASSERT_TRUE(TargetLayout::load(kLayout, &layout).ok());
-  TagDetector det;
-  std::vector<FrameTags> frames;
-  cv::Size size;
-  ASSERT_TRUE(detect_recording(kDir + "calib.mkv", &det, nullptr, 0, &frames, &size).ok());
+  const FixtureDetections& fd = fixture_detections();
+  ASSERT_TRUE(fd.ok) << fd.why;
+  const std::vector<FrameTags>& frames = fd.frames;
   int sightings = 0;
   for (const FrameTags& f : frames) sightings += int(f.tags.size());
   CornerErrors e;
@@ -233,10 +251,10 @@ TEST(FixtureFigures, WithKnownIntrinsicsEveryThresholdIsMet) {
   TargetLayout layout;
   ASSERT_TRUE(TargetLayout::load(kLayout, &layout).ok());
   const Rig known = testing_util::truth_rig(truth_json());
-  TagDetector det;
-  std::vector<FrameTags> frames;
-  cv::Size size;
-  ASSERT_TRUE(detect_recording(kDir + "calib.mkv", &det, nullptr, 0, &frames, &size).ok());
+  const FixtureDetections& d = fixture_detections();
+  ASSERT_TRUE(d.ok) << d.why;
+  const std::vector<FrameTags>& frames = d.frames;
+  const cv::Size size = d.size;
   CalibOptions copt;
   copt.baseline = false;
   CalibResult res;
