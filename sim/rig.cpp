@@ -38,6 +38,8 @@ bool SensorOptions::check(std::string* why) const {
   if (jpeg_quality < 10 || jpeg_quality > 100)
     e << "jpeg quality " << jpeg_quality << " not in 10..100; ";
   if (supersample < 1 || supersample > 4) e << "supersample " << supersample << " not in 1..4; ";
+  if (!(optics_blur_px >= 0 && optics_blur_px <= 2))
+    e << "optics blur " << optics_blur_px << " px not in 0..2; ";
   return finish(e, why);
 }
 

@@ -63,14 +63,16 @@ struct Lighting {
 };
 
 struct SensorOptions {
-  double noise_sigma = 2.0;  // Gaussian noise, grey levels (0..20); deterministic per seed
-  int blur_subframes = 1;    // motion blur: average of N sub-frame renders over the exposure
-                             // (1 = off, 2..8)
-  double exposure = 1.0;     // linear gain before gamma, 0.2..4 (auto exposure is off)
-  double shutter = 0.5;      // exposure time as a fraction of the frame interval (for blur)
-  uint32_t fourcc = 0;       // capture::kFourccMJPG (0 means MJPG) or kFourccYUYV
-  int jpeg_quality = 85;     // MJPEG quality 10..100
-  int supersample = 2;       // anti-aliasing: s×s samples per pixel, 1..4 (cost ∝ s²)
+  double noise_sigma = 2.0;     // Gaussian noise, grey levels (0..20); deterministic per seed
+  int blur_subframes = 1;       // motion blur: average of N sub-frame renders over the exposure
+                                // (1 = off, 2..8)
+  double exposure = 1.0;        // linear gain before gamma, 0.2..4 (auto exposure is off)
+  double shutter = 0.5;         // exposure time as a fraction of the frame interval (for blur)
+  uint32_t fourcc = 0;          // capture::kFourccMJPG (0 means MJPG) or kFourccYUYV
+  int jpeg_quality = 85;        // MJPEG quality 10..100
+  int supersample = 2;          // anti-aliasing: s×s samples per pixel, 1..4 (cost ∝ s²)
+  double optics_blur_px = 0.3;  // the lens's blur before the pixels integrate: Gaussian σ, output
+                                // px, 0..2 (0 = a perfect lens; webcams ≈ 0.3..1)
 
   bool check(std::string* why) const;
 };

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 namespace mother::sim {
@@ -57,11 +58,13 @@ struct RigRenderer::Impl {
   std::vector<uint8_t> init_id;
   int mx0 = 0, mx1 = 0, my0 = 0, my1 = 0;       // mirror bounding box, supersampled pixels
   std::vector<float> back_albedo, side_albedo;  // per ideal (1x) pixel
-  std::vector<float> acc;                       // linear BGR accumulator, ideal 1x
-  std::vector<int32_t> map_idx;  // per output pixel: top-left tap (pixel index in ideal)
-  std::vector<uint8_t> map_w;    // per output pixel: wx, wy in 0..128
-  std::vector<uint16_t> lut;     // linear → 8.8 sRGB
-  std::vector<int32_t> noise;    // σ N(0,1) × 256
+  std::vector<float> acc;  // linear BGR accumulator, supersampled ideal image (ws × hs)
+  // Per output pixel: where its centre falls in the supersampled ideal image and the local
+  // Jacobian of that map (supersampled px per output px), so its s × s sensor sub-samples are
+  // placed *in the output pixel* and then mapped: {x, y, dx/du, dx/dv, dy/du, dy/dv}.
+  std::vector<float> map;
+  std::vector<uint16_t> lut;   // linear → 8.8 sRGB
+  std::vector<int32_t> noise;  // σ N(0,1) × 256
   RasterPass pass_d, pass_m;
   cv::Vec3f tint;  // BGR reflectance × tint
 };
@@ -141,23 +144,24 @@ RigRenderer::RigRenderer(const Rig& rig_in, int threads) : rig_(rig_in) {
             (1 + rig_.side_wall.texture * wall_noise(p.z() / 40, p.y() / 40));
       }
     }
-  // Distortion warp: output pixel → ideal 1x image, bilinear taps (weights /128).
+  // Sensor map: output pixel → supersampled ideal image. The Jacobian comes from central
+  // differences of undistort over ±½ px; the distortion's curvature within one pixel is < 1e-5
+  // px, so the sub-samples placed with it land where undistorting each would put them.
   const int W = cam.width, H = cam.height;
-  m.map_idx.resize(size_t(W) * H);
-  m.map_w.resize(size_t(W) * H * 2);
+  m.map.resize(size_t(W) * H * 6);
+  auto to_ss = [&](double u, double v) {
+    const Eigen::Vector2d xn = cam.undistort({u, v});
+    return Eigen::Vector2d(ss_ * (cam.fx * xn.x() + cam.cx - m.ox + 0.5) - 0.5,
+                           ss_ * (cam.fy * xn.y() + cam.cy - m.oy + 0.5) - 0.5);
+  };
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
-      Eigen::Vector2d xn = cam.undistort({double(u), double(v)});
-      const double ui = cam.fx * xn.x() + cam.cx - m.ox, vi = cam.fy * xn.y() + cam.cy - m.oy;
-      int xi = int(std::floor(ui)), yi = int(std::floor(vi));
-      int wx = int(std::lround((ui - xi) * 128)), wy = int(std::lround((vi - yi) * 128));
-      if (wx == 128) ++xi, wx = 0;
-      if (wy == 128) ++yi, wy = 0;
-      xi = std::clamp(xi, 0, iw_ - 2);
-      yi = std::clamp(yi, 0, ih_ - 2);
-      m.map_idx[size_t(v) * W + u] = yi * iw_ + xi;
-      m.map_w[2 * (size_t(v) * W + u)] = uint8_t(wx);
-      m.map_w[2 * (size_t(v) * W + u) + 1] = uint8_t(wy);
+      const Eigen::Vector2d c = to_ss(u, v);
+      const Eigen::Vector2d du = to_ss(u + 0.5, v) - to_ss(u - 0.5, v);
+      const Eigen::Vector2d dv = to_ss(u, v + 0.5) - to_ss(u, v - 0.5);
+      float* o = &m.map[6 * (size_t(v) * W + u)];
+      o[0] = float(c.x()), o[1] = float(c.y());
+      o[2] = float(du.x()), o[3] = float(dv.x()), o[4] = float(du.y()), o[5] = float(dv.y());
     }
   m.lut.resize(kLutSize + 1);
   for (int i = 0; i <= kLutSize; ++i)
@@ -179,7 +183,7 @@ RigRenderer::RigRenderer(const Rig& rig_in, int threads) : rig_(rig_in) {
     for (int i = 0; i < kNoiseTable; ++i)
       m.noise[i] = int32_t(std::lround(q[i] * rig_.sensor.noise_sigma * 256));
   }
-  m.acc.assign(size_t(iw_) * ih_ * 3, 0.f);
+  m.acc.assign(size_t(ws) * hs * 3, 0.f);
   const float refl = rig_.mirror.reflectance;
   m.tint =
       cv::Vec3f(refl * rig_.mirror.tint[2], refl * rig_.mirror.tint[1], refl * rig_.mirror.tint[0]);
@@ -219,7 +223,7 @@ void RigRenderer::accumulate(const std::vector<SceneObject>& objects, const Ligh
       m.pass_m.raster(&m.mirror, y0, y1);
     }
   });
-  // Composite + box downsample into the accumulator.
+  // Composite into the supersampled accumulator (the sensor integrates it in finish()).
   auto shade = [&](const Wall& w) {
     cv::Vec3f s(lights.ambient, lights.ambient, lights.ambient);
     for (const Light* l : {&lights.key, &lights.fill}) {
@@ -234,39 +238,27 @@ void RigRenderer::accumulate(const std::vector<SceneObject>& objects, const Ligh
   const cv::Vec3f sm = shade(rig_.side_wall).mul(m.tint) * weight;
   const cv::Vec3f tint_w = m.tint * weight;
   const int s = ss_;
-  const int rows_per = 16;
-  m.pool.run((ih_ + rows_per - 1) / rows_per, [&](int task) {
-    const int y0 = task * rows_per, y1 = std::min(ih_, y0 + rows_per);
+  m.pool.run(nd, [&](int task) {
+    const int y0 = task * kBand, y1 = std::min(hs, y0 + kBand);
     for (int y = y0; y < y1; ++y)
-      for (int x = 0; x < iw_; ++x) {
-        const size_t p = size_t(y) * iw_ + x;
-        float b = 0, g = 0, r = 0;
-        for (int j = 0; j < s; ++j) {
-          const size_t row = size_t(y * s + j) * ws + size_t(x) * s;
-          for (int i = 0; i < s; ++i) {
-            const size_t q = row + i;
-            const uint8_t id = m.direct.id[q];
-            if (id == kIdNothing) {
-              const float a = m.back_albedo[p];
-              b += a * sb[0], g += a * sb[1], r += a * sb[2];
-            } else if (id == kIdMirror) {
-              if (m.mirror.id[q] == kIdNothing) {
-                const float a = m.side_albedo[p];
-                b += a * sm[0], g += a * sm[1], r += a * sm[2];
-              } else {
-                const float* c = &m.mirror.color[3 * q];
-                b += c[0] * tint_w[0], g += c[1] * tint_w[1], r += c[2] * tint_w[2];
-              }
-            } else {
-              const float* c = &m.direct.color[3 * q];
-              b += c[0] * weight, g += c[1] * weight, r += c[2] * weight;
-            }
-          }
+      for (int x = 0; x < ws; ++x) {
+        const size_t q = size_t(y) * ws + x;
+        const size_t p = size_t(y / s) * iw_ + x / s;  // the wall albedo is per ideal pixel
+        float* o = &m.acc[3 * q];
+        const uint8_t id = m.direct.id[q];
+        if (id == kIdNothing) {
+          const float a = m.back_albedo[p];
+          o[0] += a * sb[0], o[1] += a * sb[1], o[2] += a * sb[2];
+        } else if (id != kIdMirror) {
+          const float* c = &m.direct.color[3 * q];
+          o[0] += c[0] * weight, o[1] += c[1] * weight, o[2] += c[2] * weight;
+        } else if (m.mirror.id[q] == kIdNothing) {
+          const float a = m.side_albedo[p];
+          o[0] += a * sm[0], o[1] += a * sm[1], o[2] += a * sm[2];
+        } else {
+          const float* c = &m.mirror.color[3 * q];
+          o[0] += c[0] * tint_w[0], o[1] += c[1] * tint_w[1], o[2] += c[2] * tint_w[2];
         }
-        float* o = &m.acc[3 * p];
-        o[0] += b / float(s * s);
-        o[1] += g / float(s * s);
-        o[2] += r / float(s * s);
       }
   });
 }
@@ -277,11 +269,24 @@ void RigRenderer::finish(uint64_t seed, uint64_t frame, cv::Mat* bgr) {
   // encodes it: optics blur light, not code values. Interpolating encoded values instead blurs
   // edges asymmetrically by an amount set by each pixel's sub-pixel phase, a pose-dependent
   // corner bias no real camera has (it cost calib/ ~1 px of principal point, measured).
-  const float gain = float(rig_.sensor.exposure) * kLutSize / (128.f * 128.f);
+  const int s = ss_, ws = m.view.width, hs = m.view.height;
+  const float gain = float(rig_.sensor.exposure) * kLutSize / float(s * s);
   const int W = rig_.camera.width, H = rig_.camera.height;
   bgr->create(H, W, CV_8UC3);
   const bool noisy = rig_.sensor.noise_sigma > 0;
   const int rows_per = 16;
+  // Sub-sample offsets within the output pixel, in output pixels: a box aperture over the whole
+  // pixel, as a sensor integrates (the lens maps the scene onto it; the pixel does not see a
+  // pixel-sized box of the undistorted image resampled, whose width and shape would change
+  // with each pixel's phase in the ideal grid).
+  if (rig_.sensor.optics_blur_px > 0) {
+    // The lens's blur, in the supersampled ideal image (the distortion changes its size by a
+    // few % across the view: left out).
+    cv::Mat a(hs, ws, CV_32FC3, m.acc.data());
+    cv::GaussianBlur(a, a, cv::Size(), s * rig_.sensor.optics_blur_px, 0, cv::BORDER_REPLICATE);
+  }
+  std::vector<float> off(s);
+  for (int i = 0; i < s; ++i) off[i] = (i + 0.5f) / s - 0.5f;
   m.pool.run((H + rows_per - 1) / rows_per, [&](int task) {
     const int v0 = task * rows_per, v1 = std::min(H, v0 + rows_per);
     for (int v = v0; v < v1; ++v) {
@@ -293,13 +298,25 @@ void RigRenderer::finish(uint64_t seed, uint64_t frame, cv::Mat* bgr) {
       uint8_t* out = bgr->ptr<uint8_t>(v);
       for (int u = 0; u < W; ++u) {
         const size_t p = size_t(v) * W + u;
-        const float* t = &m.acc[3 * size_t(m.map_idx[p])];
-        const float* tb = t + 3 * size_t(iw_);
-        const float wx = m.map_w[2 * p], wy = m.map_w[2 * p + 1];
+        const float* mp = &m.map[6 * p];
+        float sum[3] = {0.f, 0.f, 0.f};
+        for (int j = 0; j < s; ++j)
+          for (int i = 0; i < s; ++i) {
+            const float xs = mp[0] + mp[2] * off[i] + mp[3] * off[j];
+            const float ys = mp[1] + mp[4] * off[i] + mp[5] * off[j];
+            const int xi = std::clamp(int(std::floor(xs)), 0, ws - 2);
+            const int yi = std::clamp(int(std::floor(ys)), 0, hs - 2);
+            const float fx = std::clamp(xs - xi, 0.f, 1.f), fy = std::clamp(ys - yi, 0.f, 1.f);
+            const float* t = &m.acc[3 * (size_t(yi) * ws + xi)];
+            const float* tb = t + 3 * size_t(ws);
+            for (int c = 0; c < 3; ++c) {
+              const float top = t[c] + fx * (t[3 + c] - t[c]);
+              const float bot = tb[c] + fx * (tb[3 + c] - tb[c]);
+              sum[c] += top + fy * (bot - top);
+            }
+          }
         for (int c = 0; c < 3; ++c) {
-          const float top = t[c] * (128 - wx) + t[3 + c] * wx;
-          const float bot = tb[c] * (128 - wx) + tb[3 + c] * wx;
-          const float lin = (top * (128 - wy) + bot * wy) * gain;
+          const float lin = sum[c] * gain;
           const int k = lin <= 0 ? 0 : lin >= kLutSize ? kLutSize : int(lin + 0.5f);
           int32_t val = m.lut[k];  // 8.8 fixed-point sRGB
           if (noisy) {

@@ -11,11 +11,20 @@
 //   bool seen = r.visible_direct(x_in_camera, 1.0);     // against the last accumulate()
 //
 // How: both passes are rendered into an *ideal* (undistorted) supersampled pinhole image that
-// is slightly wider than the real field of view; after box-downsampling, each output pixel
-// samples the ideal image at undistort(pixel) (bilinear, precomputed fixed-point map) in linear
-// light, and only then is the sensor's sRGB response applied (interpolating encoded values would
-// blur each edge asymmetrically by its sub-pixel phase: a pose-dependent corner bias no camera
-// has). So a point projected with K and the distortion lands exactly where the image shows it.
+// is slightly wider than the real field of view, blurred there by the lens (a Gaussian of
+// sensor.optics_blur_px, default 0.3 px). The sensor then integrates each output pixel
+// over its own square: s × s sub-samples spread over the output pixel are each mapped through
+// undistort (a per-pixel centre and Jacobian, precomputed) into the supersampled ideal image and
+// read there bilinearly, in linear light; only then is the sensor's sRGB response applied
+// (interpolating encoded values would blur each edge asymmetrically by its sub-pixel phase: a
+// pose-dependent corner bias no camera has). So a point projected with K and the distortion
+// lands exactly where the image shows it. (Box-filtering in the ideal image first and then
+// resampling it bilinearly at undistort(pixel), as this did before, gave every pixel an
+// aperture whose shape followed its phase in the ideal grid: on a noise-free render of the
+// calibration scene the mirror view's tag corners were (+0.000, +0.009) px off on average, now
+// (+0.004, +0.001), the direct view's (−0.004, +0.004), now (−0.004, +0.003); `mother tags
+// --json` against the truth's projections. A shift of the whole mirror view is what the
+// calibration's one-camera mirror model cannot absorb.)
 // Composite: where the mirror rectangle is the nearest thing seen directly, the pixel shows the
 // mirror pass × reflectance × tint; elsewhere the direct pass; where nothing was drawn, a
 // lightly textured grey wall (back wall directly, side wall in the mirror).

@@ -273,13 +273,14 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
   if (top.has("sensor")) {
     Map m(top.node("sensor"), "sensor",
           {"noise_sigma", "format", "jpeg_quality", "blur_subframes", "shutter", "exposure",
-           "supersample"});
+           "supersample", "optics_blur_px"});
     m.get("noise_sigma", &s->rig.sensor.noise_sigma);
     m.get("jpeg_quality", &s->rig.sensor.jpeg_quality);
     m.get("blur_subframes", &s->rig.sensor.blur_subframes);
     m.get("shutter", &s->rig.sensor.shutter);
     m.get("exposure", &s->rig.sensor.exposure);
     m.get("supersample", &s->rig.sensor.supersample);
+    m.get("optics_blur_px", &s->rig.sensor.optics_blur_px);
     if (m.has("format")) {
       std::string f;
       m.get("format", &f);

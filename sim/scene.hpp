@@ -17,7 +17,7 @@
 //   lights: {ambient, shininess, key: {direction: [x,y,z], color: [r,g,b], intensity},
 //            fill: {...}, ramp: {key_intensity: I, first_frame, last_frame}}
 //   sensor: {noise_sigma, format: MJPG|YUYV, jpeg_quality, blur_subframes, shutter, exposure,
-//            supersample}
+//            supersample, optics_blur_px}
 //   head: {position_mm: [x,y,z], yaw_deg, pitch_deg, roll_deg}   (camera frame; the head
 //         faces the camera centre, then these rotations apply)
 //   head_motion: {scale, rotation_deg: [roll,pitch,yaw], translation_mm: [x,y,z], seed}

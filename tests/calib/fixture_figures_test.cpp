@@ -103,21 +103,22 @@ TEST(FixtureFigures, CalibrationMeetsTheIssueWhereItCanAndBeatsTheBaseline) {
   // Ours at least as good as the baseline in every accuracy figure.
   EXPECT_LE(ours.normal_deg, base.normal_deg);
   EXPECT_LE(ours.distance_mm, base.distance_mm);
-  // Focal length: both errors are far below the fit's own 1σ focal precision (0.01 % here), so
-  // they are compared up to that precision — a tie within it, not a loss (measured: ours
-  // 0.009 %, baseline 0.002 %, 1σ 0.008 %).
+  // Focal length: ours 0.008 %, the baseline 0.022 %, the fit's own 1σ 0.006 % (measured). Before
+  // the simulator's sensor integrated each pixel over its own square (sim/rig_render.hpp), the
+  // mirror view's corners were shifted 0.008 px and ours trailed the baseline within that 1σ.
   const double focal_sigma_pct = 100 * res.uncertainty.intr_std[0] / res.rig.K(0, 0);
   std::printf("  focal 1 sigma %.4f %%\n", focal_sigma_pct);
   EXPECT_GT(focal_sigma_pct, 0);
-  EXPECT_LE(ours.focal_pct, base.focal_pct + focal_sigma_pct);
+  EXPECT_LE(ours.focal_pct, base.focal_pct);
   EXPECT_LE(ours.principal_px, base.principal_px);
   EXPECT_LE(ours.points_rms_mm, base.points_rms_mm);
   EXPECT_LE(ours.head_rot_rms_deg, base.head_rot_rms_deg);
   EXPECT_LE(ours.head_t_rms_mm, base.head_t_rms_mm);
   // Met since the simulator warps its lens in linear light (encoded-value warping had left a
   // pose-dependent corner bias, 1.1 px of principal point), sightings beyond 55° of incidence
-  // are left out and small tags weigh less: points 0.05 mm, head 0.06 mm, principal point
-  // 0.06 px (measured; 0.88 mm, 0.86 mm, 1.11 px before).
+  // are left out and small tags weigh less: points 0.11 mm, head 0.11 mm, principal point
+  // 0.13 px with this one-pass detection (measured; 0.88 mm, 0.86 mm, 1.11 px before; `mother
+  // calibrate`'s two passes give 0.03 mm, 0.04 mm, 0.01 px).
   EXPECT_LE(ours.points_rms_mm, 0.3);
   EXPECT_LE(ours.head_t_rms_mm, 0.5);
   EXPECT_LE(ours.principal_px, 0.5);
@@ -217,6 +218,33 @@ TEST(FixtureFigures, RefinedCornersAreCloserToTheTruthInBothViews) {
     EXPECT_EQ(g.corners, r.corners) << "view " << v;
     EXPECT_LT(g.median_px, (v ? 1.02 : 0.85) * r.median_px) << "view " << v;
     EXPECT_LT(std::abs(g.outward_px), 0.01) << "view " << v;
+  }
+}
+
+// No shift of a whole view, with the edges straightened by the true lens (as calibration's
+// second pass straightens them by its own): the mirror's one camera cannot absorb such a shift
+// (the baseline's free mirror camera can). The simulator's sensor once box-filtered the ideal
+// image and then resampled it bilinearly, which left the mirror view's corners +0.008 px low and
+// fy +0.04 px off over 27 sessions.
+TEST(FixtureFigures, NeitherViewsCornersAreShiftedAsAWhole) {
+  if (!have_fixture()) GTEST_SKIP() << "fixtures/calib.mkv or calib.truth.json not rendered yet";
+  TargetLayout layout;
+  ASSERT_TRUE(TargetLayout::load(kLayout, &layout).ok());
+  const Rig rig = testing_util::truth_rig(truth_json());
+  TagDetector det;
+  det.set_lens(rig.K, rig.dist);
+  std::vector<FrameTags> frames;
+  cv::Size size;
+  ASSERT_TRUE(detect_recording(kDir + "calib.mkv", &det, nullptr, 0, &frames, &size).ok());
+  CornerErrors e;
+  ASSERT_TRUE(corner_errors_vs_truth(kDir + "calib.truth.json", frames, layout, &e).ok());
+  for (int v = 0; v < 2; ++v) {
+    const CornerErrorStats& g = e.view[v];
+    std::printf("%s view: %d corners, mean error (%+.4f, %+.4f) px\n", v ? "mirror" : "direct",
+                g.corners, g.mean_px.x, g.mean_px.y);
+    EXPECT_GT(g.corners, v ? 800 : 1300);
+    EXPECT_LT(std::abs(g.mean_px.x), 0.004) << "view " << v;
+    EXPECT_LT(std::abs(g.mean_px.y), 0.004) << "view " << v;
   }
 }
 

@@ -112,7 +112,10 @@ TEST(BeadsLabel, CorpusFixtureNamesEveryPostureRight) {
   std::printf("model on the measured points: variance %.2f %%, leave-one-out %.3f mm\n",
               100 * r.variance_total, r.loo_rmse_mm);
   EXPECT_GE(r.variance_total, 0.95);
-  for (const LoadingCheck& c : r.loadings) EXPECT_TRUE(c.ok) << c.name << ": " << c.detail;
+  for (const LoadingCheck& c : r.loadings) {
+    std::printf("  %-15s %s  %s\n", c.name.c_str(), c.ok ? "ok  " : "FAIL", c.detail.c_str());
+    EXPECT_TRUE(c.ok) << c.name << ": " << c.detail;
+  }
   EXPECT_GE(r.loo_rmse_mm, 0);
   EXPECT_LT(r.loo_rmse_mm, 1.0);
 }

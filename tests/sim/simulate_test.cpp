@@ -49,6 +49,7 @@ int run(const std::string& args, std::string* err) {
 
 TEST(Simulate, SameSeedSameBytesWhateverTheThreads) {
   Scene s = load("apa-ipi-upu.yaml");
+  s.head_motion.seed = 77;  // the head motion follows the scene seed unless pinned
   FrameSimulator a(s, 1), b(s, 2);
   cv::Mat ia, ib;
   TruthFrame ta, tb;
@@ -62,17 +63,18 @@ TEST(Simulate, SameSeedSameBytesWhateverTheThreads) {
   EXPECT_EQ(fa.payload, fb.payload);
   for (int i = 0; i < kPointCount; ++i)
     EXPECT_EQ(ta.direct[i].has_value(), tb.direct[i].has_value());
-  // Another seed: other noise, same picture underneath (σ = 2: mean |diff| ≈ 2.3 levels).
+  // Another seed: other noise, same picture underneath (σ = 2 per image, so the difference has
+  // σ 2√2 before rounding and JPEG: mean |diff| ≈ 2.3 levels).
   s.seed = 999;
   FrameSimulator c(s, 2);
   cv::Mat ic;
   c.render(40, &ic, nullptr);
   const double diff = cv::norm(ia, ic, cv::NORM_L1) / double(ia.total() * 3);
-  EXPECT_GT(diff, 1.0);
-  EXPECT_LT(diff, 4.0);
+  std::printf("mean |difference| of two noise draws: %.2f grey levels\n", diff);
+  EXPECT_GT(diff, 1.5);
+  EXPECT_LT(diff, 3.0);
   // Noise off: identical whatever the seed.
   s.rig.sensor.noise_sigma = 0;
-  s.head_motion.seed = 77;  // the head motion follows the scene seed unless pinned
   FrameSimulator d(s, 2);
   s.seed = 5;
   FrameSimulator e(s, 2);
@@ -80,6 +82,33 @@ TEST(Simulate, SameSeedSameBytesWhateverTheThreads) {
   d.render(3, &id, nullptr);
   e.render(3, &ie, nullptr);
   EXPECT_EQ(cv::norm(id, ie, cv::NORM_INF), 0);
+}
+
+// The lens blur (sensor.optics_blur_px) softens edges and keeps the light: the mean level stays,
+// the gradients drop.
+TEST(Simulate, OpticsBlurSoftensEdgesAndKeepsTheLight) {
+  Scene s = load("apa-ipi-upu.yaml");
+  s.rig.sensor.noise_sigma = 0;
+  auto render = [&](double blur, cv::Mat* gray) {
+    s.rig.sensor.optics_blur_px = blur;
+    FrameSimulator f(s, 2);
+    cv::Mat bgr;
+    f.render(40, &bgr, nullptr);
+    cv::cvtColor(bgr, *gray, cv::COLOR_BGR2GRAY);
+  };
+  auto sharpness = [](const cv::Mat& g) {
+    cv::Mat dx, dy;
+    cv::Sobel(g, dx, CV_32F, 1, 0);
+    cv::Sobel(g, dy, CV_32F, 0, 1);
+    return cv::mean(cv::abs(dx))[0] + cv::mean(cv::abs(dy))[0];
+  };
+  cv::Mat sharp, soft;
+  render(0, &sharp);
+  render(1, &soft);
+  const double a = sharpness(sharp), b = sharpness(soft);
+  std::printf("mean |gradient|: %.2f with a perfect lens, %.2f with 1 px of blur\n", a, b);
+  EXPECT_LT(b, 0.85 * a);
+  EXPECT_NEAR(cv::mean(soft)[0], cv::mean(sharp)[0], 0.3);
 }
 
 TEST(Simulate, YuyvMatchesOpenCvsDecoder) {
@@ -228,6 +257,9 @@ TEST(Simulate, BadSceneExitsTwoNamingFileAndKey) {
   std::ofstream(bad) << "name: x\nmotion: {utterance: apa}\nsensr: {noise_sigma: 3}\n";
   EXPECT_EQ(run("simulate " + bad + " --out " + (d / "x.mkv").string(), &err), 2);
   EXPECT_NE(err.find("sensr"), std::string::npos) << err;
+  std::ofstream(bad) << "name: x\nmotion: {utterance: apa}\nsensor: {optics_blur_px: 3}\n";
+  EXPECT_EQ(run("simulate " + bad + " --out " + (d / "x.mkv").string(), &err), 2);
+  EXPECT_NE(err.find("optics blur 3 px not in 0..2"), std::string::npos) << err;
   std::ofstream(bad) << "name: x\nmotion: {utterance: abc}\n";
   EXPECT_EQ(run("simulate " + bad + " --out " + (d / "x.mkv").string(), &err), 2);
   EXPECT_NE(err.find("motion.utterance"), std::string::npos) << err;
