@@ -275,16 +275,16 @@ void RigRenderer::finish(uint64_t seed, uint64_t frame, cv::Mat* bgr) {
   bgr->create(H, W, CV_8UC3);
   const bool noisy = rig_.sensor.noise_sigma > 0;
   const int rows_per = 16;
-  // Sub-sample offsets within the output pixel, in output pixels: a box aperture over the whole
-  // pixel, as a sensor integrates (the lens maps the scene onto it; the pixel does not see a
-  // pixel-sized box of the undistorted image resampled, whose width and shape would change
-  // with each pixel's phase in the ideal grid).
   if (rig_.sensor.optics_blur_px > 0) {
     // The lens's blur, in the supersampled ideal image (the distortion changes its size by a
     // few % across the view: left out).
     cv::Mat a(hs, ws, CV_32FC3, m.acc.data());
     cv::GaussianBlur(a, a, cv::Size(), s * rig_.sensor.optics_blur_px, 0, cv::BORDER_REPLICATE);
   }
+  // Sub-sample offsets within the output pixel, in output pixels: a box aperture over the whole
+  // pixel, as a sensor integrates (the lens maps the scene onto it; the pixel does not see a
+  // pixel-sized box of the undistorted image resampled, whose width and shape would change
+  // with each pixel's phase in the ideal grid).
   std::vector<float> off(s);
   for (int i = 0; i < s; ++i) off[i] = (i + 0.5f) / s - 0.5f;
   m.pool.run((H + rows_per - 1) / rows_per, [&](int task) {
