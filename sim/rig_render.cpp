@@ -285,7 +285,7 @@ void RigRenderer::finish(uint64_t seed, uint64_t frame, cv::Mat* bgr) {
   // pixel, as a sensor integrates (the lens maps the scene onto it; the pixel does not see a
   // pixel-sized box of the undistorted image resampled, whose width and shape would change
   // with each pixel's phase in the ideal grid).
-  std::vector<float> off(s);
+  float off[4];  // s ≤ 4 (SensorOptions::check)
   for (int i = 0; i < s; ++i) off[i] = (i + 0.5f) / s - 0.5f;
   m.pool.run((H + rows_per - 1) / rows_per, [&](int task) {
     const int v0 = task * rows_per, v1 = std::min(H, v0 + rows_per);
