@@ -17,7 +17,7 @@
 #include "calib/frames.hpp"
 #include "calib/layout.hpp"
 #include "calib/report.hpp"
-#include "calib/truth_corners.hpp"
+#include "calib/eval_corners.hpp"
 
 namespace mother::apps {
 namespace {

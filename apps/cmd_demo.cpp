@@ -33,6 +33,7 @@ struct DemoOptions {
   double live_seconds = 3;  // how long to capture from a live camera, when one is present
   bool live = true;         // try a live camera
   bool pipeline = true;     // run the processing chain after the capture replays
+  bool truth = true;        // evaluation: figures against the truth JSONs beside the fixtures
 };
 
 struct RunResult {
@@ -155,6 +156,7 @@ int run_demo(const DemoOptions& o) {
   PipelineOptions p;
   p.fixtures = o.fixtures;
   p.out_dir = o.out_dir;
+  p.truth = o.truth;
   std::string summary;
   int prc = run_pipeline(p, &summary);
   std::cout << "\n" << summary;
@@ -173,6 +175,9 @@ void setup(CLI::App& root, Runner* run) {
       ->check(CLI::Range(0.0, 600.0))
       ->capture_default_str();
   cmd->add_flag("!--no-live", o->live, "Do not try a live camera");
+  cmd->add_flag("!--no-truth", o->truth,
+                "Open no simulator truth file, not even for the figures (every output but the "
+                "reports is the same either way)");
   cmd->add_flag("!--no-pipeline", o->pipeline,
                 "Only the capture replays (skip calibrate, model, textures, track)");
   *run = [o] { return run_demo(*o); };

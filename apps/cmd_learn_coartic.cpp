@@ -1,8 +1,7 @@
 // `mother learn-coartic TRACKS… --labels LABELS… --out coartic.yaml [--plot DIR]`: learns
 // Öhman's coarticulation model (speech/coartic.hpp) from tracked VCV sequences.
-// TRACKS are `mother track` CSVs, or simulator truth JSONs (*.json) turned into "oracle"
-// tracks (model.fit() of the true points; needs --model) — for development before the tracker
-// exists; --write-tracks DIR saves those oracle tracks as tracker CSVs. Labels pair with tracks
+// TRACKS are `mother track` CSVs; --write-tracks DIR saves them again as tracker CSVs. Labels
+// pair with tracks
 // in order (one labels file may serve every track). Missing vowel targets are filled from the
 // model's postures when --model is given. --plot DIR writes Figure 8 per consonant
 // (DIR/fig8-<c>.png; S is written as "sh").
@@ -47,8 +46,7 @@ int run(const Args& a) {
     capture::Status s =
         speech::load_speech_labels(a.labels.size() == 1 ? a.labels[0] : a.labels[i], &lt.labels);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
-    s = speech::load_track_or_truth(a.tracks[i], have_model ? &m : nullptr, lt.labels.fps,
-                                    &lt.track);
+    s = speech::load_track_csv(a.tracks[i], &lt.track);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     std::printf("%s: %zu frames, %zu segments\n", a.tracks[i].c_str(), lt.track.rows.size(),
                 lt.labels.segments.size());
@@ -103,14 +101,14 @@ void setup(CLI::App& root, apps::Runner* run_fn) {
   auto* c = root.add_subcommand("learn-coartic",
                                 "Learn Öhman's coarticulation model from tracked VCV sequences");
   c->add_option("tracks", a->tracks,
-                "Tracks: `mother track` CSVs, or truth JSONs (oracle tracks, need --model)")
+                "Tracks: `mother track` CSVs")
       ->required();
   c->add_option("--labels", a->labels, "Labels YAML per track (phoneme segments), or one for all")
       ->required();
   c->add_option("--out", a->out, "coartic.yaml to write")->required();
   c->add_option("--plot", a->plot, "Directory for Figure 8 per consonant (fig8-<c>.png)");
   c->add_option("--model", a->model,
-                "model.yaml: for truth-JSON inputs and to fill missing vowel targets");
+                "model.yaml: to fill missing vowel targets");
   c->add_option("--write-tracks", a->write_tracks, "Save the (oracle) tracks as CSVs in this dir");
   c->add_option("--window", a->window_s, "Emergence window around the maximum, s")
       ->check(CLI::Range(0.05, 2.0));

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "apps/command.hpp"
+#include "apps/eval_build_model.hpp"
 #include "apps/measure_flags.hpp"
 #include "model/measure.hpp"
 
@@ -14,21 +15,15 @@ namespace {
 using namespace mother;
 
 struct Args {
-  std::string rec, rig, labels, out, draw, calib_rec, layout, head_beads, write_head_beads,
-      names_from, truth;
+  std::string rec, rig, labels, out, draw, calib_rec, layout, head_beads, write_head_beads, truth;
   model::MeasureOptions measure;  // bead detection, matching and triangulation
 };
 
 int run(const Args& a) {
   const std::string cmd = "measure";
   calib::Rig rig;
-  // Development only: a simulator truth JSON's true rig stands in for a calibrated rig.yaml.
-  const bool truth_rig = a.rig.size() > 5 && a.rig.substr(a.rig.size() - 5) == ".json";
-  model::Truth rig_truth;
-  capture::Status s =
-      truth_rig ? model::load_truth(a.rig, &rig_truth) : calib::Rig::load(a.rig, &rig);
+  capture::Status s = calib::Rig::load(a.rig, &rig);
   if (!s.ok()) return apps::fail(2, cmd, s.message);
-  if (truth_rig) rig = rig_truth.rig, rig_truth.frames.clear();
   model::Labels labels;
   if (!a.labels.empty()) {
     s = model::load_labels(a.labels, &labels);
@@ -44,13 +39,7 @@ int run(const Args& a) {
     calib::TargetLayout layout;
     s = calib::TargetLayout::load(a.layout, &layout);
     if (!s.ok()) return apps::fail(2, cmd, s.message);
-    model::Truth names;
-    if (!a.names_from.empty()) {
-      s = model::load_truth(a.names_from, &names);
-      if (!s.ok()) return apps::fail(2, cmd, s.message);
-    }
-    s = model::head_beads_from_calibration(a.calib_rec, rig, layout, a.measure,
-                                           a.names_from.empty() ? nullptr : &names, &ref, &log);
+    s = model::head_beads_from_calibration(a.calib_rec, rig, layout, a.measure, &ref, &log);
   } else {
     return apps::fail(2, cmd,
                       "give --calib-rec REC --layout FILE or --head-beads FILE (bead reference)");
@@ -67,27 +56,9 @@ int run(const Args& a) {
   std::cerr << log;
   s = model::save_points(a.out, pf);
   if (!s.ok()) return apps::fail(1, cmd, s.message);
-  if (!a.truth.empty()) {  // RMS of the measured points against the simulator's truth
-    model::Truth t;
-    s = model::load_truth(a.truth, &t);
-    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
-    std::vector<model::PointSet> meas, tru;
-    for (const model::MeasuredFrame& f : pf.frames)
-      if (const model::TruthFrame* tf = t.frame(f.index))
-        meas.push_back(f.points), tru.push_back(tf->points);
-    const char* names[3] = {"beads", "lips", "incisors"};
-    std::printf("measured vs truth over %zu frames:", meas.size());
-    for (int g = 0; g < 3; ++g) {
-      int n = 0;
-      const double v = model::rms_distance(meas, tru, model::PointGroup(g), &n);
-      if (n)
-        std::printf("  %s %.3f mm (%d points)", names[g], v, n);
-      else
-        std::printf("  %s none measured", names[g]);
-    }
-    int misnamed = 0;
-    for (size_t k = 0; k < meas.size(); ++k) misnamed += model::count_misnamed(meas[k], tru[k]);
-    std::printf("\nmisnamed beads (> 2.5 mm from truth): %d\n", misnamed);
+  if (!a.truth.empty()) {  // evaluation only: the measured points against the simulator's truth
+    std::string err;
+    if (!apps::eval_measure(a.truth, pf, &err)) return apps::fail(2, cmd, err);
   }
   return 0;
 }
@@ -104,10 +75,9 @@ void setup(CLI::App& root, apps::Runner* run_out) {
   c->add_option("--layout", a->layout, "Target layout YAML (with --calib-rec)");
   c->add_option("--head-beads", a->head_beads, "Bead reference file (instead of --calib-rec)");
   c->add_option("--write-head-beads", a->write_head_beads, "Save the bead reference found");
-  c->add_option("--names-from", a->names_from,
-                "Truth JSON whose first posture names the beads and is the chart: generic lip "
-                "shape, chin beads for LT, fill for points never measured");
-  c->add_option("--truth", a->truth, "Truth JSON: print the RMS error of the measured points");
+  c->add_option("--truth", a->truth,
+                "Evaluation only: the simulator's truth JSON; prints the measured points' errors "
+                "(our bead names matched to the truth's) and misnamed beads");
   mother::apps::add_measure_flags(c, &a->measure);
   *run_out = [a] { return run(*a); };
 }

@@ -1,5 +1,5 @@
 // `mother resynth REC.mkv --model model.yaml --rig rig.yaml --labels LABELS
-//  (--points P | --truth T) [--textures 1|5] [--report FILE.json] [--out DIR]`: checks a model
+//  [--points P] [--textures 1|5] [--report FILE.json] [--out DIR]`: checks a model
 // with its textures (paper Fig. 3): each labelled frame is synthesised at its measured posture
 // (the model's fit of the frame's points) and head pose, and compared with the frame — the
 // photometric RMS in 0–255 grey levels over the synthesis' face mask (both views), per frame
@@ -20,6 +20,7 @@
 
 #include "apps/command.hpp"
 #include "model/face_model.hpp"
+#include "model/measure.hpp"
 #include "render/face_mesh.hpp"
 #include "render/inputs.hpp"
 #include "render/parts.hpp"
@@ -32,7 +33,7 @@ namespace {
 using namespace mother;
 
 struct Args {
-  std::string rec, model, rig, labels, points, truth, report, out;
+  std::string rec, model, rig, labels, points, report, out;
   int textures = 5;
 };
 
@@ -122,14 +123,31 @@ int run(const Args& a) {
                           std::to_string(set.textures.size()) + " textures, --textures " +
                           std::to_string(a.textures) + " asked");
   calib::Rig rig;
-  s = render::load_rig_any(a.rig, &rig);
+  s = calib::Rig::load(a.rig, &rig);
   if (!s.ok()) return apps::fail(2, cmd, s.message);
   model::Labels labels;
   s = model::load_labels(a.labels, &labels);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   std::map<int, render::FramePoints> pts;
-  s = render::load_frame_points(a.points, a.truth, &pts);
-  if (!s.ok()) return apps::fail(2, cmd, s.message);
+  if (!a.points.empty()) {
+    s = render::load_frame_points(a.points, &pts);
+    if (!s.ok()) return apps::fail(2, cmd, s.message);
+  } else {
+    // No points given: this recording's own, measured with the model's bead reference (the
+    // names, rigid beads, lip and jaw charts of its corpus), so held-out postures can be
+    // resynthesised at what the camera saw.
+    model::HeadBeads ref;
+    s = model::HeadBeads::load(model::beads_path_of(a.model), &ref);
+    if (!s.ok())
+      return apps::fail(2, cmd,
+                        s.message + " (give --points, or a model from `mother build-model`)");
+    model::PointsFile pf;
+    std::string log;
+    s = model::measure_recording(a.rec, rig, ref, &labels, model::MeasureOptions{}, "", &pf, &log);
+    std::fputs(log.c_str(), stderr);
+    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+    pts = render::frame_points(pf);
+  }
   std::vector<int> frames;
   std::vector<std::string> names;
   for (const model::Segment& seg : labels.segments) {
@@ -287,19 +305,15 @@ void setup(CLI::App& root, apps::Runner* run_out) {
   auto a = std::make_shared<Args>();
   c->add_option("recording", a->rec, "Recording (.mkv)")->required();
   c->add_option("--model", a->model, "model.yaml with its <model>.textures/")->required();
-  c->add_option("--rig", a->rig, "rig.yaml, or a truth JSON (its true rig)")->required();
+  c->add_option("--rig", a->rig, "rig.yaml from `mother calibrate`")->required();
   c->add_option("--labels", a->labels, "Labels YAML: the frames to resynthesise")->required();
-  auto* p = c->add_option("--points", a->points, "points.json from `mother measure`");
-  auto* t = c->add_option("--truth", a->truth, "Simulator truth JSON (points and poses)");
-  p->excludes(t);
+  c->add_option("--points", a->points,
+                "points.json of the recording (default: measured here with the model's bead "
+                "reference, <model>.beads.json)");
   c->add_option("--textures", a->textures, "1 (neutral texture) or 5 (blended, default)");
   c->add_option("--report", a->report, "JSON report: rms per frame and mean");
   c->add_option("--out", a->out, "Directory for frame | synthesis | difference PNGs");
-  *run_out = [a] {
-    if (a->points.empty() && a->truth.empty())
-      return apps::fail(2, "resynth", "give --points or --truth");
-    return run(*a);
-  };
+  *run_out = [a] { return run(*a); };
 }
 MOTHER_COMMAND(65, setup);
 

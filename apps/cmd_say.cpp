@@ -3,7 +3,7 @@
 //  [--report say.json] [--view [--view-frames N --view-screenshot PNG]]`:
 // text → espeak-ng (audio + phoneme events) → Öhman trajectories (speech/generate.hpp) → a 25-fps
 // video with the voice muxed in, the parameters as a tracker CSV, the paper's Figure 9, and with
-// --compare the figures against a track (a `mother track` CSV or a truth JSON's oracle track)
+// --compare the figures against a track (a `mother track` CSV)
 // aligned on the phoneme events (speech/evaluate.hpp).
 // The video is the textured talking head (render/offscreen.hpp: OpenGL with a display, e.g.
 // `xvfb-run -a`, else the CPU synthesis) when the model has textures (`mother textures`), else
@@ -173,8 +173,7 @@ int run(const Args& a) {
       if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     }
     speech::Track ref;
-    s = speech::load_track_or_truth(a.compare, &m, a.compare_labels.empty() ? a.fps : labels.fps,
-                                    &ref);
+    s = speech::load_track_csv(a.compare, &ref);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     if (a.compare_labels.empty()) {
       std::fprintf(stderr, "say: no --compare-labels: plotting %s unaligned\n", a.compare.c_str());
@@ -290,7 +289,7 @@ void setup(CLI::App& root, apps::Runner* run_fn) {
   c->add_option("--wav", a->wav, "Audio to write (16-bit mono WAV)");
   c->add_option("--params", a->params, "Parameters to write (tracker CSV columns)");
   c->add_option("--plot", a->plot, "Figure 9 PNG (vocalic, final and, with --compare, tracked)");
-  c->add_option("--compare", a->compare, "Track to compare with: CSV, or truth JSON (oracle)");
+  c->add_option("--compare", a->compare, "Track to compare with: a `mother track` CSV");
   c->add_option("--compare-labels", a->compare_labels, "Its labels YAML: align on phoneme events");
   c->add_option("--report", a->report, "JSON with the checks and comparison figures");
   c->add_option("--voice", a->voice, "espeak-ng voice");

@@ -1,5 +1,7 @@
 // `mother simulate SCENE.yaml --out FILE.mkv --truth FILE.json ...`: renders a simulated
 // recording of the virtual speaker in the virtual rig, with its ground truth (sim/).
+// `--speaker N` and `--beads K` override the scene's speaker.id and speaker.beads_count.
+#include <climits>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -15,6 +17,8 @@ struct SimulateArgs {
   int64_t seed = -1;
   double fps = 0, noise = -1, mirror_angle = 0, head_motion = -1;
   int frames = 0, snapshot_frame = -1, threads = 2;
+  int64_t speaker = INT64_MIN;  // unset
+  int beads = INT_MIN;          // unset
   bool quiet = false;
 };
 
@@ -56,6 +60,20 @@ int run_simulate(const SimulateArgs& a) {
       return apps::fail(2, cmd, "--format '" + a.format + "': expected MJPG or YUYV");
   }
   if (a.frames > 0) scene.frames = a.frames;
+  if (a.speaker != INT64_MIN) {
+    if (a.speaker < 0)
+      return apps::fail(2, cmd,
+                        "--speaker " + std::to_string(a.speaker) + ": must be >= 0 (speaker.id)");
+    scene.speaker.id = a.speaker;
+  }
+  if (a.beads != INT_MIN) {
+    if (a.beads < sim::kMinBeads || a.beads > sim::kMaxBeads)
+      return apps::fail(2, cmd,
+                        "--beads " + std::to_string(a.beads) + ": not in " +
+                            std::to_string(sim::kMinBeads) + ".." + std::to_string(sim::kMaxBeads) +
+                            " (speaker.beads_count)");
+    scene.speaker.beads_count = a.beads;
+  }
   if (!scene.check(&why)) return apps::fail(2, cmd, a.scene + " (with options): " + why);
   sim::SimulateOptions o;
   o.out = a.out;
@@ -91,6 +109,9 @@ void setup(CLI::App& root, mother::apps::Runner* run) {
   cmd->add_option("--head-motion", a->head_motion, "Head motion amplitude scale (0 = still)");
   cmd->add_option("--format", a->format, "MJPG or YUYV");
   cmd->add_option("--frames", a->frames, "Number of frames (default: the script's length)");
+  cmd->add_option("--speaker", a->speaker,
+                  "Speaker id: 0 the base speaker, N > 0 another person (overrides speaker.id)");
+  cmd->add_option("--beads", a->beads, "Number of beads, 20..40 (overrides speaker.beads_count)");
   cmd->add_option("--threads", a->threads, "Render threads (output does not depend on it)")
       ->check(CLI::Range(1, 16));
   cmd->add_option("--write-layout", a->write_layout,

@@ -2,6 +2,10 @@
 // (tag36h11) of one picture — direct view and flipped mirror view, corners in full-frame pixels
 // (calib/detect.hpp) — or, with --whole, of the unsplit image (a phone photo of a printed target).
 // Exit 2 when the input cannot be read; finding no tags is not an error (it prints none).
+// Defaults (--help shows them; calib/detect.hpp explains them): quads searched at full
+// resolution and again at apriltag's decimation 2 on the plain grey levels (--gamma 1), decodes
+// accepted as apriltag accepts them (--hamming 2, --min-margin 0) — every tag apriltag's own
+// defaults find is found — and corners refined in linear light (--refine-gamma 0: sRGB).
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -132,8 +136,22 @@ void setup(CLI::App& root, Runner* run) {
   cmd->add_flag("--json", o->json, "Machine-readable output");
   cmd->add_option("--draw", o->draw, "Write an overlay picture (PNG)");
   cmd->add_option("--split", o->split, "Views as x,y,w,h:x,y,w,h (direct:mirror); default halves");
-  cmd->add_option("--decimate", o->detector.quad_decimate, "AprilTag quad_decimate (1..4)");
-  cmd->add_option("--min-margin", o->detector.min_decision_margin, "Minimum decision margin");
+  // The detector's defaults (calib/detect.hpp), shown by --help: apriltag's own quad search at
+  // full resolution plus a second one at its default decimation 2 (together they find every
+  // tag apriltag's defaults find), on the plain grey levels (γ 1), corners then refined in
+  // linear light.
+  cmd->add_option("--decimate", o->detector.quad_decimate,
+                  "AprilTag quad_decimate of the first quad search (1..4)")
+      ->capture_default_str();
+  cmd->add_option("--second-decimate", o->detector.second_pass_decimate,
+                  "quad_decimate of the second quad search, whose extra tags are added "
+                  "(0 = off, else 1..4)")
+      ->capture_default_str();
+  cmd->add_option("--hamming", o->detector.max_hamming, "Accepted bit errors (0..2)")
+      ->capture_default_str();
+  cmd->add_option("--min-margin", o->detector.min_decision_margin,
+                  "Minimum decision margin (0..255; apriltag applies none)")
+      ->capture_default_str();
   cmd->add_flag("--no-refine", o->no_refine,
                 "Keep apriltag's corners (no edge-based corner refinement), for comparison");
   cmd->add_flag("--no-occlusion-check", o->no_occlusion,
@@ -142,7 +160,12 @@ void setup(CLI::App& root, Runner* run) {
                 "Refine corners from the black border's edges only, not from every edge of the "
                 "tag (grid fit), for comparison");
   cmd->add_option("--gamma", o->detector.linearize_gamma,
-                  "Linearise grey levels with this gamma before detection (1 = off)");
+                  "Map grey levels v -> 255 (v/255)^gamma before the first quad search and "
+                  "decoding (1 = off; above 1 loses small and shadowed tags on photos)")
+      ->capture_default_str();
+  cmd->add_option("--refine-gamma", o->detector.refine_gamma,
+                  "Response curve undone for the corner refinement: 0 = sRGB, else a power law")
+      ->capture_default_str();
   *run = [o] { return run_tags(*o); };
 }
 MOTHER_COMMAND(38, setup);

@@ -1,8 +1,8 @@
 // `mother track --source SPEC --rig rig.yaml --model model.yaml [--method gn|seed] [--out
 // track.csv] [--jsonl FILE] [--plot track.png] [--osc [HOST:PORT]] [--mirror] [--truth FILE.json]
 // [--labels FILE.yaml] [--report FILE.json] [--realtime] [--smooth] [--max-frames N]
-// [--view [--screenshot PNG] [--close-at-end]] [--training REC --training-truth T|--training-points
-// P [--training-labels L]]`:
+// [--view [--screenshot PNG] [--close-at-end]] [--training REC [--training-points
+// P] [--training-labels L]]`:
 // analysis-by-synthesis tracking (tracker/) of a live camera, a recording or the fake device.
 // Recordings are replayed as fast as the fit goes, every frame fitted; --realtime paces them like
 // a camera (capture thread + latest-wins slot: the tracker drops what it cannot keep up with).
@@ -30,6 +30,7 @@
 
 #if defined(HAVE_MOTHER_TRACKER)
 #include "capture/capture_thread.hpp"
+#include "model/eval_truth.hpp"
 #include "model/points.hpp"
 #include "render/avatar_feed.hpp"
 #include "render/avatar_mesh_overlay.hpp"
@@ -54,7 +55,7 @@ using namespace mother::tracker;
 
 struct TrackCmd {
   std::string source, rig, model, method = "gn", out, jsonl, plot, osc, truth, labels, report;
-  std::string screenshot, training, training_truth, training_points, training_labels;
+  std::string screenshot, training, training_points, training_labels;
   std::string seed_target;  // a track CSV: seed stops at its per-frame RMS (time to target)
   bool view = false, mirror = false, realtime = false, smooth = false, quiet = false;
   bool close_at_end = false;
@@ -85,22 +86,11 @@ int run_track(TrackCmd o) {
   if (o.view_frames < 0) return fail(2, cmd, "--view-frames must be >= 0");
   if (o.view && !render::display_available(&why))
     return fail(2, cmd, "--view: " + why + " (or track without --view)");
-  if (o.training.empty() != (o.training_truth.empty() && o.training_points.empty()) ||
-      (!o.training_truth.empty() && !o.training_points.empty()) ||
-      (o.training.empty() && !o.training_labels.empty()))
-    return fail(2, cmd,
-                "--training REC needs exactly one of --training-truth and --training-points "
-                "(and they need --training)");
+  if (o.training.empty() && (!o.training_labels.empty() || !o.training_points.empty()))
+    return fail(2, cmd, "--training-points and --training-labels need --training REC");
   calib::Rig rig;
   capture::Status s;
-  if (o.rig.size() > 5 && o.rig.substr(o.rig.size() - 5) == ".json") {
-    // Development only: a simulator truth JSON's true rig stands in for a calibrated rig.yaml.
-    model::Truth rt;
-    if (!(s = model::load_truth(o.rig, &rt)).ok()) return fail(2, cmd, s.message);
-    rig = rt.rig;
-  } else if (!(s = calib::Rig::load(o.rig, &rig)).ok()) {
-    return fail(2, cmd, s.message);
-  }
+  if (!(s = calib::Rig::load(o.rig, &rig)).ok()) return fail(2, cmd, s.message);
   model::FaceModel model;
   if (s = model::FaceModel::load(o.model, &model); !s.ok()) return fail(2, cmd, s.message);
   render::TextureSet textures;
@@ -120,8 +110,9 @@ int run_track(TrackCmd o) {
   std::vector<cv::Mat> train_bgr;
   if (!o.training.empty()) {
     std::map<int, render::FramePoints> all;
-    if (!(s = render::load_frame_points(o.training_points, o.training_truth, &all)).ok())
-      return fail(2, cmd, s.message);
+    const std::string tp =
+        o.training_points.empty() ? model::points_path_of(o.model) : o.training_points;
+    if (!(s = render::load_frame_points(tp, &all)).ok()) return fail(2, cmd, s.message);
     std::vector<int> frames;
     if (!o.training_labels.empty()) {
       model::Labels tl;
@@ -398,8 +389,7 @@ void setup(CLI::App& root, Runner* run) {
   auto o = std::make_shared<TrackCmd>();
   c->add_option("--source", o->source, "SPEC: /dev/videoN, file:REC.mkv, fake:REC.mkv?faults=…")
       ->required();
-  c->add_option("--rig", o->rig, "rig.yaml (mother calibrate), or a truth JSON (its true rig)")
-      ->required();
+  c->add_option("--rig", o->rig, "rig.yaml (mother calibrate)")->required();
   c->add_option("--model", o->model, "model.yaml (mother build-model) with its textures")
       ->required();
   c->add_option("--method", o->method, "gn (Gauss–Newton, default) or seed (the paper's)");
@@ -416,16 +406,17 @@ void setup(CLI::App& root, Runner* run) {
                 "--view: close the window after N frames, as if q were pressed (tests)");
   c->add_option("--training", o->training,
                 "The model's training recording (.mkv): rms_training in the report");
-  c->add_option("--training-truth", o->training_truth,
-                "Its simulator truth JSON (points and poses of the training frames)");
-  c->add_option("--training-points", o->training_points, "Or its points.json (mother measure)");
+  c->add_option("--training-points", o->training_points,
+                "Its points.json (default: the model's own, <model>.points.json)");
   c->add_option("--training-labels", o->training_labels,
                 "Its labels YAML: the segments' central frames (default: the model's postures)");
   c->add_option("--osc", o->osc, "VMC over OSC to HOST:PORT")
       ->expected(0, 1)
       ->default_str("127.0.0.1:39539");
   c->add_flag("--mirror", o->mirror, "VMC: the avatar mirrors the speaker");
-  c->add_option("--truth", o->truth, "Simulator truth JSON: errors and reference errors");
+  c->add_option("--truth", o->truth,
+                "Evaluation only: the simulator's truth JSON; adds errors against it and "
+                "reference errors to the report (the track itself does not change)");
   c->add_option("--labels", o->labels, "Labels YAML: phoneme segments on the plot");
   c->add_option("--report", o->report, "Report JSON");
   c->add_flag("--realtime", o->realtime, "Pace recordings like a camera (drops frames)");

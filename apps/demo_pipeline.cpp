@@ -85,25 +85,23 @@ int run_pipeline(const PipelineOptions& o, std::string* table) {
   std::vector<Step> steps = {
       {"calibrate",
        {"calibrate", F("calib.mkv"), "--layout", F("target.yaml"), "--out", O("rig.yaml"),
-        "--report", O("calib.json"), "--plot", O("calib.png"), "--truth", F("calib.truth.json")}},
-      // The model from the corpus's 64 points as the simulator measured them (the paper's points
-      // were measured by hand-checked tools too): image measurement of the lips is not finished
-      // (issue 5), so the chain does not depend on it yet.
+        "--report", O("calib.json"), "--plot", O("calib.png")}},
+      // The model from the camera alone: the corpus measured with the calibration session's
+      // bead reference (names, rigid beads, lip and jaw charts from the data), its points and
+      // textures written beside it. The truth only adds figures to model.json.
       {"build model",
-       {"build-model", F("corpus.truth.json"), "--labels", F("corpus.labels.yaml"), "--out",
-        O("model.yaml"), "--report", O("model.json")}},
-      {"textures",
-       {"textures", F("corpus.mkv"), "--model", O("model.yaml"), "--rig", O("rig.yaml"), "--labels",
-        F("corpus.labels.yaml"), "--truth", F("corpus.truth.json"), "--count", "5"}},
+       {"build-model", F("corpus.mkv"), "--rig", O("rig.yaml"), "--labels", F("corpus.labels.yaml"),
+        "--calib-rec", F("calib.mkv"), "--layout", F("target.yaml"), "--out", O("model.yaml"),
+        "--report", O("model.json")}},
       {"resynthesis",
        {"resynth", F("corpus.mkv"), "--model", O("model.yaml"), "--rig", O("rig.yaml"), "--labels",
-        F("corpus.labels.yaml"), "--truth", F("corpus.truth.json"), "--textures", "5", "--report",
+        F("corpus.labels.yaml"), "--points", O("model.points.json"), "--textures", "5", "--report",
         O("resynth.json"), "--out", O("resynth")}},
       {"model show", {"model", "show", O("model.yaml"), "--out", O("model")}},
       {"track",
        {"track", "--source", F("apa-ipi-upu.mkv"), "--rig", O("rig.yaml"), "--model",
         O("model.yaml"), "--out", O("track.csv"), "--plot", O("track.png"), "--report",
-        O("track.json"), "--truth", F("apa-ipi-upu.truth.json")}},
+        O("track.json")}},
       // Coarticulation from the 24 VCVs of fixtures/scenes/vcv.yaml as `mother track` tracked
       // them (tests/speech/data: the rendered VCV recording itself is too big to bundle).
       {"learn coarticulation",
@@ -115,6 +113,15 @@ int run_pipeline(const PipelineOptions& o, std::string* table) {
         O("say.png"), "--compare", O("track.csv"), "--compare-labels",
         F("apa-ipi-upu.labels.yaml")}},
   };
+  // Evaluation only: where the simulator's truth of a recording lies beside it, the step's
+  // report gains figures against it. Nothing a step writes but its report depends on it.
+  const std::pair<const char*, const char*> truths[] = {{"calibrate", "calib.truth.json"},
+                                                        {"build-model", "corpus.truth.json"},
+                                                        {"track", "apa-ipi-upu.truth.json"}};
+  for (Step& st : steps)
+    for (const auto& [command, truth] : truths)
+      if (st.args[0] == command && fs::exists(F(truth)) && o.truth)
+        st.args.push_back("--truth"), st.args.push_back(F(truth));
   int rc = 0;
   std::ostringstream log;
   for (size_t i = 0; i < steps.size(); ++i) {
@@ -149,6 +156,10 @@ int run_pipeline(const PipelineOptions& o, std::string* table) {
       "<= 0.5");
   row("triangulated truth points, RMS (mm)", figure(calib, "/vs_truth/ours/points_rms_mm", 3),
       "<= 0.3");
+  row("measured beads vs truth, RMS (mm)", figure(model, "/errors_mm/beads", 3), "<= 0.3");
+  row("measured lips vs truth, RMS (mm)", figure(model, "/errors_mm/lips", 3), "<= 0.6");
+  row("measured incisors vs truth, RMS (mm)", figure(model, "/errors_mm/incisors", 3), "<= 0.5");
+  row("misnamed beads (all postures)", figure(model, "/misnamed", 0), "0");
   row("variance explained by 6 parameters (%)", figure(model, "/variance/total", 1, 100),
       "paper 97.7");
   row("resynthesis RMS, 34 training frames (grey)", figure(out / "resynth.json", "/mean", 2),

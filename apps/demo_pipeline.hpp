@@ -17,8 +17,11 @@
 namespace mother::apps {
 
 struct PipelineOptions {
-  std::string fixtures;  // directory holding calib.mkv, corpus.mkv, apa-ipi-upu.mkv, labels, truths
+  std::string fixtures;  // directory holding calib.mkv, corpus.mkv, apa-ipi-upu.mkv, labels,
+                         // target.yaml (and, for figures only, the simulator's truth JSONs)
   std::string out_dir;   // where rig.yaml, model.yaml, track.csv, plots and reports go
+  bool truth = true;     // evaluation: add figures against truth JSONs found beside the fixtures
+                         // (no output but the reports changes; false: none is opened)
 };
 
 // Runs the chain; fills `table` with the summary (also written to out_dir/summary.txt).

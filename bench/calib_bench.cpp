@@ -2,7 +2,9 @@
 // 640×480, ~16 tags a frame) beside the MJPEG decode of the same frames, one thread each, by
 // corner refinement: 0 apriltag's corners only, 1 + the border-edge refinement
 // (corner_refine.hpp), 2 + the whole-tag grid fit (grid_refine.hpp), 3 + the partly-hidden
-// checks (ring_check.hpp and the grid fit's border-vs-interior test; the default).
+// checks (ring_check.hpp and the grid fit's border-vs-interior test; the default), 4 the default
+// without the second quad search at decimation 2 (DetectorOptions::second_pass_decimate: its
+// cost is 3 − 4).
 // Counters: x_decode (CPU per detected frame / CPU per decode of the same frames, measured in the
 // same run), tags (per frame), decode_ms.
 //   build/bin/mother_bench_calib --benchmark_filter=.
@@ -61,6 +63,7 @@ void BM_DetectViews(benchmark::State& state) {
   o.refine_corners = state.range(0) >= 1;
   o.refine_grid = state.range(0) >= 2;
   o.check_occlusion = state.range(0) >= 3;
+  if (state.range(0) == 4) o.second_pass_decimate = 0;
   calib::TagDetector det(o);
   const capture::MirrorSplit split(
       capture::SplitGeometry::halves(in.gray[0].cols, in.gray[0].rows));
@@ -77,7 +80,7 @@ void BM_DetectViews(benchmark::State& state) {
   state.counters["tags"] = double(tags) / double(std::max<size_t>(frames, 1));
   state.counters["decode_ms"] = 1e3 * in.decode_s;
 }
-BENCHMARK(BM_DetectViews)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectViews)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -16,6 +16,7 @@
 #include "bench/cpu_time.hpp"
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
+#include "model/eval_truth.hpp"
 #include "model/build.hpp"
 #include "render/blend.hpp"
 #include "render/synth.hpp"

@@ -82,6 +82,32 @@ void BM_CalibFrameWithTarget(benchmark::State& state) {
 }
 BENCHMARK(BM_CalibFrameWithTarget)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The webcam presets' path (sim/webcam.hpp: room, highlights, sensor noise, sharpening, MJPEG
+// q 75 encoding included): arg 0 the corpus (still head, held postures: one render per frame),
+// arg 1 apa-ipi-upu (speech and head motion: sub-frame renders for the motion blur).
+void BM_RenderWebcam(benchmark::State& state) {
+  Scene s;
+  std::string why;
+  const char* name = state.range(0) == 0 ? "corpus" : "apa-ipi-upu";
+  if (!load_scene(std::string(MOTHER_SOURCE_DIR) + "/fixtures/scenes/" + name + ".yaml", &s, &why))
+    std::abort();
+  WebcamOptions::preset_options("webcam", &s.rig.webcam);
+  s.rig.room.enabled = s.rig.gloss.enabled = s.rig.paper.enabled = true;
+  FrameSimulator sim(s, 2);
+  cv::Mat bgr;
+  TruthFrame t;
+  mother::capture::Frame f;
+  int i = 0;
+  const int n = s.frame_count();
+  for (auto _ : state) {
+    sim.render(i++ % n, &bgr, &t);
+    encode_frame(bgr, mother::capture::kFourccMJPG, s.rig.webcam.jpeg_quality, &f);
+  }
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderWebcam)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_ImencodeBaseline(benchmark::State& state) {
   Scene s = bench_scene();
   FrameSimulator sim(s, 2);

@@ -14,6 +14,7 @@
 #include "bench/cpu_time.hpp"
 #include "capture/decode.hpp"
 #include "capture/source.hpp"
+#include "model/eval_truth.hpp"
 #include "model/build.hpp"
 #include "render/blend.hpp"
 #include "render/texture.hpp"

@@ -36,6 +36,8 @@ bool DetectorOptions::check(std::string* why) const {
   if (max_hamming < 0 || max_hamming > 2) return bad("max_hamming must be in 0..2");
   if (!(min_decision_margin >= 0 && min_decision_margin <= 255))
     return bad("min_decision_margin must be in 0..255");
+  if (!(second_pass_decimate == 0 || (second_pass_decimate >= 1 && second_pass_decimate <= 4)))
+    return bad("second_pass_decimate must be 0 (off) or in 1..4");
   if (!(linearize_gamma >= 1 && linearize_gamma <= 3))
     return bad("linearize_gamma must be in 1..3");
   if (subpix_half_window < 0 || subpix_half_window > 10)
@@ -50,26 +52,40 @@ bool DetectorOptions::check(std::string* why) const {
 
 // RAII over the detector and its family (the family must outlive the detector).
 struct TagDetector::Impl {
-  cv::Mat lut;  // gamma linearisation (empty when off)
+  cv::Mat lut;  // gamma mapping before quad detection (empty when off)
   cv::Mat linear;
   apriltag_family_t* family = nullptr;
   apriltag_detector_t* detector = nullptr;
+  apriltag_detector_t* second = nullptr;  // the second quad search (second_pass_decimate)
   ~Impl() {
     if (detector) apriltag_detector_destroy(detector);
+    if (second) apriltag_detector_destroy(second);
     if (family) tag36h11_destroy(family);
   }
 };
 
+namespace {
+
+apriltag_detector_t* make_detector(apriltag_family_t* family, const DetectorOptions& o,
+                                   double decimate) {
+  apriltag_detector_t* d = apriltag_detector_create();
+  apriltag_detector_add_family_bits(d, family, o.max_hamming);
+  d->quad_decimate = float(decimate);
+  d->quad_sigma = float(o.quad_sigma);
+  d->refine_edges = o.refine_edges;
+  d->decode_sharpening = o.decode_sharpening;
+  d->nthreads = o.nthreads;
+  return d;
+}
+
+}  // namespace
+
 TagDetector::TagDetector(const DetectorOptions& options)
     : impl_(std::make_unique<Impl>()), options_(options) {
   impl_->family = tag36h11_create();
-  impl_->detector = apriltag_detector_create();
-  apriltag_detector_add_family_bits(impl_->detector, impl_->family, options.max_hamming);
-  impl_->detector->quad_decimate = float(options.quad_decimate);
-  impl_->detector->quad_sigma = float(options.quad_sigma);
-  impl_->detector->refine_edges = options.refine_edges;
-  impl_->detector->decode_sharpening = options.decode_sharpening;
-  impl_->detector->nthreads = options.nthreads;
+  impl_->detector = make_detector(impl_->family, options, options.quad_decimate);
+  if (options.second_pass_decimate > 0 && options.second_pass_decimate != options.quad_decimate)
+    impl_->second = make_detector(impl_->family, options, options.second_pass_decimate);
   if (options.linearize_gamma > 1) {
     impl_->lut.create(1, 256, CV_8U);
     for (int v = 0; v < 256; ++v)
@@ -117,14 +133,37 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
   }
   image_u8_t im{gray.cols, gray.rows, int32_t(gray.step[0]), gray.data};
   zarray_t* found = apriltag_detector_detect(impl_->detector, &im);
+  // The second pass sees the raw grey levels, as apriltag alone would.
+  image_u8_t im_raw{raw.cols, raw.rows, int32_t(raw.step[0]), raw.data};
+  zarray_t* found2 = impl_->second ? apriltag_detector_detect(impl_->second, &im_raw) : nullptr;
+  std::vector<apriltag_detection_t*> dets;
+  auto accept = [&](apriltag_detection_t* d) {
+    return d->hamming <= options_.max_hamming && d->decision_margin >= options_.min_decision_margin;
+  };
+  for (int i = 0; i < zarray_size(found); ++i) {
+    apriltag_detection_t* d = nullptr;
+    zarray_get(found, i, &d);
+    if (accept(d)) dets.push_back(d);
+  }
+  // The second pass adds the tags the first did not find: same id within half a side of a tag
+  // already found is the same tag (the first pass's corners are kept: finer quads).
+  const size_t first = dets.size();
+  for (int i = 0; found2 && i < zarray_size(found2); ++i) {
+    apriltag_detection_t* d = nullptr;
+    zarray_get(found2, i, &d);
+    if (!accept(d)) continue;
+    bool seen = false;
+    for (size_t j = 0; j < first && !seen; ++j) {
+      const apriltag_detection_t* e = dets[j];
+      const double side = std::hypot(e->p[0][0] - e->p[1][0], e->p[0][1] - e->p[1][1]);
+      seen = e->id == d->id && std::hypot(e->c[0] - d->c[0], e->c[1] - d->c[1]) < 0.5 * side;
+    }
+    if (!seen) dets.push_back(d);
+  }
   std::vector<TagDetection> out;
   GridRefineOptions gopt = options_.grid;  // the border test is the grid fit's occlusion check
   gopt.check_border = options_.check_occlusion;
-  for (int i = 0; i < zarray_size(found); ++i) {
-    apriltag_detection_t* det = nullptr;
-    zarray_get(found, i, &det);
-    if (det->hamming > options_.max_hamming || det->decision_margin < options_.min_decision_margin)
-      continue;
+  for (apriltag_detection_t* det : dets) {
     std::array<cv::Point2f, 4> c;
     // AprilTag 3.3 reports pixel-edge coordinates (the top-left pixel's centre is (0.5, 0.5));
     // ours put pixel centres at integers. Measured on area-sampled renders: exactly +½ px.
@@ -213,6 +252,7 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     out.push_back(t);
   }
   apriltag_detections_destroy(found);
+  if (found2) apriltag_detections_destroy(found2);
   std::sort(out.begin(), out.end(),
             [](const TagDetection& a, const TagDetection& b) { return a.id < b.id; });
   return out;

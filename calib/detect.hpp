@@ -17,6 +17,16 @@
 // reversed relative to the direct view (clockwise instead of counter-clockwise). Layouts must
 // list corners in this identity order.
 //
+// What is found: apriltag's quad search at full resolution (quad_decimate 1: small tags) and a
+// second one at apriltag's default decimation 2 on the same raw grey levels (it finds some
+// blurred, noisy or large tags the first fragments); the second adds the tags the first missed.
+// Decodes are accepted as apriltag accepts them (≤ 2 corrected bits, no margin threshold), so
+// with the defaults every tag apriltag's own defaults find is found, and more
+// (tests/calib/tag_differential_test.cpp: fixture renders, photo-like pictures, real photos).
+// Quads are searched on the plain grey levels: the camera's gamma is undone only where it
+// matters, in the corner refinement below (refine_gamma); mapping the image before the search
+// (linearize_gamma) loses tags on real photos.
+//
 // AprilTag reports pixel-edge coordinates; they are shifted by −½ px to OpenCV's pixel-centre
 // convention here. Then (refine_corners) each corner is re-measured from the tag's outer edges on
 // the full-resolution view — the flipped mirror view too, before its corners are mapped back —
@@ -46,18 +56,26 @@ namespace mother::calib {
 struct DetectorOptions {
   double quad_decimate = 1.0;       // 1..4: detect quads on a decimated image; 2 ≈ 2.7× faster,
                                     // less accurate and misses small tags
+  double second_pass_decimate = 2;  // 0 = off, else 1..4: a second quad search at this
+                                    // decimation (apriltag's default), adding the tags the first
+                                    // missed: decimation smooths, and finds some blurred, noisy or
+                                    // large tags full resolution fragments. With it the detector
+                                    // finds every tag apriltag's defaults find (differential
+                                    // test); costs ~+30 % of the detection
   double quad_sigma = 0.0;          // 0..2 px: Gaussian blur before quad detection (noisy images)
   bool refine_edges = true;         // snap quad edges to strong gradients (keep on)
   double decode_sharpening = 0.25;  // 0..1: sharpen the decoded bits (helps blurry small tags)
   int nthreads = 2;                 // 1..64 worker threads inside the detector
-  int max_hamming = 1;              // 0..2: accepted bit errors; 2 raises false positives
-  double min_decision_margin = 25;  // 0..255: reject weak decodes (photos: ~20, renders: ~40+)
-  double linearize_gamma = 1.5;     // 1..3, 1 = off; grey levels are mapped v ↦ 255 (v/255)^γ
-                                    // before detection. Cameras (and the simulator) encode light
-                                    // with a gamma, so a blurred edge's midpoint moves to the dark
-                                    // side and black squares shrink: −0.15 px on the simulator's
-                                    // renders at γ = 1 (off), −0.02 px at 1.5, +0.14 px at 2.2
-                                    // (measured). Tune per camera with a printed target
+  int max_hamming = 2;              // 0..2: accepted bit errors (apriltag's default, 2; tag36h11
+                                    // codes are ≥ 11 bits apart)
+  double min_decision_margin = 0;   // 0..255: reject weaker decodes. apriltag applies none;
+                                    // true tags decode at 13–30 on blurred, dim photos, renders
+                                    // at 40+; no false decode in the differential test at 0
+  double linearize_gamma = 1.0;     // 1..3, 1 = off; grey levels mapped v ↦ 255 (v/255)^γ before
+                                    // quad detection and decoding only (the corner refinement
+                                    // works in linear light anyway, refine_gamma). Above 1 it
+                                    // loses small and shadowed tags on photos (differential test,
+                                    // docs/notes/calib.md)
   // 0 = off; else cornerSubPix half-window in px (capped to 1/10 of the tag side). Off: on
   // L-shaped tag corners cornerSubPix is biased ~0.2–0.4 px inward (measured), apriltag's edge
   // fit is not.

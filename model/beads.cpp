@@ -316,6 +316,7 @@ Status HeadBeads::save(const std::string& path) const {
   j["format"] = "mother-head-beads-1";
   j["frames_used"] = frames_used;
   j["rigid"] = rigid;
+  j["rigid_known"] = rigid_known;
   nlohmann::json pts = nlohmann::json::array();
   for (int b = 0; b < kBeads; ++b)
     pts.push_back(valid[b] ? nlohmann::json::array({x[b].x(), x[b].y(), x[b].z()})
@@ -347,6 +348,7 @@ Status HeadBeads::load(const std::string& path, HeadBeads* out) {
     const nlohmann::json j = nlohmann::json::parse(f);
     h.frames_used = j.value("frames_used", 0);
     h.rigid = j.at("rigid").get<std::vector<bool>>();
+    h.rigid_known = j.value("rigid_known", true);
     const auto& p = j.at("beads_in_head");
     if (h.rigid.size() != kPoints || p.size() != kBeads)
       return bad(path + ": need 64 rigid flags, 32 beads");

@@ -115,6 +115,19 @@ bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& 
     for (Posture& p : ps) p.points.set(q, chart->x[q]);
     from_chart.push_back(point_names()[q]);
   }
+  // A bead slot no posture measured and no chart knows (a name the reference never gave, or a
+  // bead hidden in every frame) is not part of the model: held at the origin (no variance) and
+  // left out of the mesh.
+  std::vector<bool> unused(kPoints, false);
+  std::vector<std::string> unused_names;
+  for (int q = 0; q < kBeads; ++q) {
+    bool seen = false;
+    for (const Posture& p : ps) seen = seen || p.points.valid[q];
+    if (seen) continue;
+    unused[q] = true;
+    unused_names.push_back(point_names()[q]);
+    for (Posture& p : ps) p.points.set(q, Eigen::Vector3d::Zero());
+  }
   GuidedPca g;
   if (!guided_pca(stack(ps), options.pca, &g, why)) return false;
   FaceModel m;
@@ -127,7 +140,10 @@ bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& 
   if (rigid.size() == kPoints) m.rigid = rigid;
   for (int i = 0; i < int(ps.size()); ++i)
     m.postures.push_back({ps[i].name, ps[i].frame, g.params.row(i).transpose()});
-  m.topology = build_topology(PointSet::from_flat(g.mean));
+  PointSet mean_points = PointSet::from_flat(g.mean);
+  for (int q = 0; q < kBeads; ++q)
+    if (unused[q]) mean_points.valid[q] = false;
+  m.topology = build_topology(mean_points);
   std::vector<Eigen::Vector3d> lt;
   for (int i = 0; i < int(ps.size()); ++i)
     lt.push_back(g.completed.row(i).segment<3>(3 * kLT).transpose());
@@ -140,6 +156,7 @@ bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& 
   r.loadings = check_loadings(g.basis);
   r.lip_rank = g.lip_rank;
   r.imputed_from_chart = from_chart;
+  r.unused_beads = unused_names;
   if (options.leave_one_out) r.loo_rmse_mm = leave_one_out(ps, options.pca, &r.loo_per_posture_mm);
   *model = std::move(m);
   if (report) *report = std::move(r);

@@ -39,6 +39,7 @@ struct BuildReport {
   std::array<double, kParams> variance{};
   double variance_total = 0;
   int imputed_values = 0, em_iterations = 0;
+  std::vector<std::string> unused_beads;  // bead slots measured in no posture: not in the model
   double loo_rmse_mm = -1;                 // -1: not computed
   std::vector<double> loo_per_posture_mm;  // same order as the postures
   std::vector<LoadingCheck> loadings;

@@ -116,15 +116,9 @@ bool predict_lt_from_chin(const JawChart& c, const PointSet& f, Eigen::Vector3d*
   return true;
 }
 
-bool measure_lt(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
-                const LipMeasurement& lips, const Eigen::Vector3d& pred, const IncisorOptions& o,
-                Eigen::Vector3d* lt) {
-  if (!o.measure_teeth || !lips.open) return false;
-  // The midline column: where the predicted LT projects, between the inner contours.
-  const calib::Rig::Projection pr =
-      rig.project(cfh.topLeftCorner<3, 3>() * pred + cfh.topRightCorner<3, 1>());
-  if (!pr.direct_valid) return false;
-  const double u = pr.direct.x;
+bool teeth_edge_px(const cv::Mat& bgr, double u, const LipMeasurement& lips,
+                   const IncisorOptions& o, cv::Point2d* px) {
+  if (!lips.open) return false;
   const int c = int(std::lround(u));
   const int lo = int(std::floor(lips.lower_inner_mid_px.y)),
             hi = int(std::ceil(lips.upper_inner_mid_px.y));
@@ -149,7 +143,20 @@ bool measure_lt(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d
   };
   const double a = br(top - 1), b = br(top);
   const double f = b > a ? std::clamp((o.min_brightness - a) / (b - a), 0.0, 1.0) : 1.0;
-  const cv::Point2d px(u, top - 1 + f);
+  *px = cv::Point2d(u, top - 1 + f);
+  return true;
+}
+
+bool measure_lt(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
+                const LipMeasurement& lips, const Eigen::Vector3d& pred, const IncisorOptions& o,
+                Eigen::Vector3d* lt) {
+  if (!o.measure_teeth) return false;
+  // The midline column: where the predicted LT projects, between the inner contours.
+  const calib::Rig::Projection pr =
+      rig.project(cfh.topLeftCorner<3, 3>() * pred + cfh.topRightCorner<3, 1>());
+  if (!pr.direct_valid) return false;
+  cv::Point2d px;
+  if (!teeth_edge_px(bgr, pr.direct.x, lips, o, &px)) return false;
   Eigen::Vector3d org, dir;
   ray_in_head(rig, cfh, px, &org, &dir);
   if (std::abs(dir.x()) < 1e-6) return false;

@@ -34,16 +34,19 @@
 namespace mother::model {
 
 struct IncisorOptions {
-  double chin_below_mm = 8;     // chin beads: chart z below LT's z minus this, mm
-  double chin_gate_mm = 1.0;    // jaw fit: a chin bead within this of the motion is an inlier.
-                                // The skin near the lips slides with them (rounding drags it
-                                // 1–2 mm): a tight gate keeps the beads that follow the bone
-                                // (corpus fixture, true beads: LT 0.19 mm RMS at 1.0, 0.49 at
-                                // 1.2, 0.97 with all beads); a misnamed bead is several mm off.
-  double min_brightness = 150;  // teeth pixels: min(b, g, r) at least this, 0..255
-  double max_chroma = 60;       // ... and max − min at most this (white, not skin or lips)
-  int min_run_px = 2;           // visible teeth: a bright run of at least this many rows
-  int max_gap_px = 3;           // ... starting within this of the lower lip's inner contour
+  double chin_below_mm = 8;      // chin beads: chart z below LT's z minus this, mm (a chart
+                                 // given with the reference)
+  double chin_below_lip_mm = 0;  // chin beads, charts from the corpus: below the lowest point of
+                                 // the lower outer lip contour by this, mm (model/jaw_chart.hpp)
+  double chin_gate_mm = 1.0;     // jaw fit: a chin bead within this of the motion is an inlier.
+                                 // The skin near the lips slides with them (rounding drags it
+                                 // 1–2 mm): a tight gate keeps the beads that follow the bone
+                                 // (corpus fixture, true beads: LT 0.19 mm RMS at 1.0, 0.49 at
+                                 // 1.2, 0.97 with all beads); a misnamed bead is several mm off.
+  double min_brightness = 150;   // teeth pixels: min(b, g, r) at least this, 0..255
+  double max_chroma = 60;        // ... and max − min at most this (white, not skin or lips)
+  int min_run_px = 2;            // visible teeth: a bright run of at least this many rows
+  int max_gap_px = 3;            // ... starting within this of the lower lip's inner contour
   // Off by default: on the corpus fixture the teeth run found above the lower lip raised LT's
   // error (2.20 mm RMS against 1.89 for the chin prediction alone): see the header.
   bool measure_teeth = false;  // false: LT from the chin prediction only (no image measurement)
@@ -67,6 +70,11 @@ bool jaw_chart_from(const PointSet& chart, const std::vector<bool>& rigid,
 bool jaw_from_chin(const JawChart& chart, const PointSet& frame, Eigen::Matrix4d* frame_from_chart);
 // LT carried by the chin beads' rigid motion; false with fewer than 3 chin beads measured.
 bool predict_lt_from_chin(const JawChart& chart, const PointSet& frame, Eigen::Vector3d* lt);
+
+// The lower teeth's top edge on direct-view column u (px), above the lower lip's inner contour
+// at the midline (false: lips closed, or no bright run there).
+bool teeth_edge_px(const cv::Mat& bgr, double u, const LipMeasurement& lips,
+                   const IncisorOptions& options, cv::Point2d* px);
 
 // LT measured in the direct view (false: the teeth do not show).
 bool measure_lt(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& camera_from_head,

@@ -19,7 +19,11 @@
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
 #include "model/chroma_restore.hpp"
+#include "model/corpus_chart.hpp"
+#include "model/jaw_chart.hpp"
 #include "model/label.hpp"
+#include "model/lip_shape.hpp"
+#include "model/reference.hpp"
 
 namespace mother::model {
 namespace {
@@ -117,7 +121,7 @@ bool MeasureOptions::check(std::string* why) const {
 
 Status head_beads_from_calibration(const std::string& path, const calib::Rig& rig,
                                    const calib::TargetLayout& layout, const MeasureOptions& o,
-                                   const Truth* names_from, HeadBeads* out, std::string* log) {
+                                   HeadBeads* out, std::string* log) {
   capture::RecordingReader reader;
   Status s = reader.open(path);
   if (!s.ok()) return s;
@@ -201,11 +205,13 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
   // reference 0.27 mm forward in the head frame, and with it every measured point; the direct
   // view's centres are unbiased to 0.05 px.
   std::vector<Eigen::Vector3d> beads;
+  std::vector<int> bead_sightings;
   std::vector<std::optional<Eigen::Vector3d>> by_rays(cl.size());
   int from_rays = 0;
   for (size_t ci = 0; ci < cl.size(); ++ci) {
     const Cluster& c = cl[ci];
     if (c.n < std::max(3, int(0.15 * used))) continue;
+    bead_sightings.push_back(c.n);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c.A);
     const double s = std::sin(o.min_ray_spread_deg * M_PI / 180);
     const bool crossed = o.reference_from_rays && es.eigenvalues()(0) >= c.n * s * s;
@@ -252,39 +258,11 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
       }
     }
   }
-  if (names_from && !names_from->frames.empty()) {
-    const PointSet& tp = names_from->frames[0].points;
-    struct Cand {
-      double d;
-      int j, b;
-    };
-    std::vector<Cand> c;
-    for (int j = 0; j < int(beads.size()); ++j)
-      for (int b = 0; b < kBeads; ++b) c.push_back({(beads[j] - tp.x[b]).norm(), j, b});
-    std::sort(c.begin(), c.end(), [](const Cand& a, const Cand& b) { return a.d < b.d; });
-    std::vector<bool> uj(beads.size());
-    for (const Cand& k : c)
-      if (!uj[k.j] && !h.valid[k.b] && k.d < 5)
-        uj[k.j] = true, h.valid[k.b] = true, h.x[k.b] = beads[k.j];
-    h.rigid = names_from->rigid;
-    h.chart = tp, h.has_chart = true;
-    // The moving beads' prior for labelling is the chart's posture, all of them (one posture:
-    // a smooth drift maps it onto any other). The calibration session bites the target, a
-    // posture of its own, and turns the head, so it sees some moving beads only: mixing its
-    // positions with the chart's would make an incoherent prior. Rigid beads come from the
-    // calibration (they give the head pose); the chart never stands in for a measurement.
-    int charted = 0;
-    for (int b = 0; b < kBeads; ++b)
-      if (!h.rigid[b]) h.x[b] = tp.x[b], h.valid[b] = true, ++charted;
-    if (log) *log += path + ": " + std::to_string(charted) + " moving beads named by the chart\n";
-  } else {
-    std::sort(beads.begin(), beads.end(),
-              [](const auto& a, const auto& b) { return a.z() > b.z(); });
-    for (int b = 0; b < kBeads && b < int(beads.size()); ++b) {
-      h.x[b] = beads[b], h.valid[b] = true;
-      h.rigid[b] = beads[b].z() > o.rigid_above_z_mm;
-    }
-  }
+  // Names by the convention (model/reference.hpp): height in the head frame, highest first.
+  // Rigid flags are left unknown: the corpus tells them (measure_recording).
+  std::vector<RefBead> named;
+  for (size_t i = 0; i < beads.size(); ++i) named.push_back({beads[i], bead_sightings[i]});
+  name_reference(named, &h, log);
   int nv = 0;
   for (bool v : h.valid) nv += v;
   if (log)
@@ -295,14 +273,15 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
   return Status::Ok();
 }
 
-Status measure_recording(const std::string& path, const calib::Rig& rig, const HeadBeads& ref,
+Status measure_recording(const std::string& path, const calib::Rig& rig, const HeadBeads& reference,
                          const Labels* labels, const MeasureOptions& o, const std::string& draw_dir,
                          PointsFile* out, std::string* log, const LipOptions& lo,
-                         const IncisorOptions& io) {
+                         const IncisorOptions& io, HeadBeads* reference_used) {
   std::string why;
   if (!o.check(&why)) return bad("measure options: " + why);
   if (!lo.check(&why)) return bad("lip options: " + why);
   if (!io.check(&why)) return bad("incisor options: " + why);
+  HeadBeads ref = reference;  // rigid flags and charts may be found here
   std::map<int, std::string> wanted;
   if (labels)
     for (const Segment& g : labels->segments)
@@ -315,12 +294,13 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     std::optional<Eigen::Matrix4d> cfh;  // first estimate (greedy pairs)
   };
   std::vector<Obs> obs;
+  std::vector<std::vector<Bead3>> matched;  // per frame: direct/mirror pairs, camera frame
   std::vector<BeadFrame> bf;
+  std::optional<Eigen::Matrix4d> prev;
   {
     capture::RecordingReader reader;
     Status s = reader.open(path);
     if (!s.ok()) return s;
-    std::optional<Eigen::Matrix4d> prev;
     capture::Decoder dec;
     capture::Frame f;
     cv::Mat bgr;
@@ -332,22 +312,46 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       if (!s.ok()) return bad(path + ": frame " + std::to_string(index) + ": " + s.message);
       Obs ob{index, detect_beads(bgr, rig.split.direct, o), detect_beads(bgr, rig.split.mirror, o),
              std::nullopt};
-      std::vector<Eigen::Vector3d> P;
-      for (const Bead3& b : match_beads(ob.bd, ob.bm, rig, o)) P.push_back(b.x_in_camera);
-      Eigen::Matrix4d cfh;
-      BeadFrame fr;
-      if (find_head_pose(ref, P, prev ? &*prev : nullptr, o, &cfh, nullptr)) {
-        ob.cfh = prev = cfh;
-        fr.candidates = bead_candidates(ob.bd, ob.bm, rig, inverse(cfh), o);
-        fr.camera_from_head = cfh;
-      }
+      matched.push_back(match_beads(ob.bd, ob.bm, rig, o));
       obs.push_back(std::move(ob));
-      bf.push_back(std::move(fr));
     }
     if (!s.is_end()) return s;
   }
-  // The names, over the whole corpus at once.
+  // A calibration reference does not know which beads are rigid: the corpus tells.
+  if (!ref.rigid_known) {
+    RigidReport rr;
+    Status s = find_rigid_beads(matched, rig, o, RigidOptions{}, &ref, &rr);
+    if (log) *log += path + ": " + rr.table();
+    if (!s.ok()) return bad(path + ": " + s.message);
+  }
+  for (size_t k = 0; k < obs.size(); ++k) {
+    Obs& ob = obs[k];
+    Eigen::Matrix4d cfh;
+    BeadFrame fr;
+    std::vector<Eigen::Vector3d> P;
+    for (const Bead3& b : matched[k]) P.push_back(b.x_in_camera);
+    if (find_head_pose(ref, P, prev ? &*prev : nullptr, o, &cfh, nullptr)) {
+      ob.cfh = prev = cfh;
+      fr.candidates = bead_candidates(ob.bd, ob.bm, rig, inverse(cfh), o);
+      fr.camera_from_head = cfh;
+    }
+    bf.push_back(std::move(fr));
+  }
+  // The names, over the whole corpus at once. Without a chart given with the reference, the
+  // prior is re-based on the corpus's own chart posture k0 and the corpus named again
+  // (model/corpus_chart.hpp).
   CorpusLabels cl = label_corpus(bf, ref, o, &rig);
+  const bool own_charts = !ref.has_chart;
+  int k0 = -1;
+  std::array<bool, kBeads> from_corpus{};  // beads named at k0, not in the calibration
+  if (own_charts) {
+    const std::array<bool, kBeads> before = ref.valid;
+    std::string clog;
+    k0 = rebase_prior(bf, cl, &ref, o.ambiguity_ratio, 2 * o.cluster_gate_mm, &clog);
+    if (log) *log += path + ": " + clog;
+    if (k0 >= 0) cl = label_corpus(bf, ref, o, &rig);
+    for (int b = 0; b < kBeads; ++b) from_corpus[b] = ref.valid[b] && !before[b];
+  }
   // A bead named in only a few of the posed frames sits at the edge of visibility (grazing at
   // the cheek's side in the direct view, merged with its neighbours in the mirror's profile):
   // its few measurements are partial or merged discs, 1–4 mm off, and such beads were the only
@@ -361,8 +365,11 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       for (int b = 0; b < kBeads; ++b) seen[b] += cl.names[k][b] >= 0;
     }
     std::string dropped;
+    // A bead the calibration never saw must be named in most of the corpus: a ghost pair (the
+    // direct blob of one bead, the mirror blob of another) shows only where neither is named.
     for (int b = 0; b < kBeads; ++b)
-      if (seen[b] > 0 && seen[b] < o.min_seen_share * posed_frames) {
+      if (seen[b] > 0 &&
+          seen[b] < (from_corpus[b] ? o.min_seen_share_new : o.min_seen_share) * posed_frames) {
         for (auto& nm : cl.names) nm[b] = -1;
         dropped += " " + point_names()[b] + " (" + std::to_string(seen[b]) + ")";
       }
@@ -380,10 +387,34 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
           : cv::Point2d(0, 0);
   LipChart lip_chart;
   JawChart jaw_chart;
-  const bool lips_on = ref.has_chart && lip_chart_from(ref.chart, &lip_chart);
-  const bool jaw_on = ref.has_chart && jaw_chart_from(ref.chart, ref.rigid, io, &jaw_chart);
-  if (log && !lips_on) *log += path + ": no lip chart in the bead reference: lips not measured\n";
-  if (log && !jaw_on) *log += path + ": no jaw chart in the bead reference: LT not measured\n";
+  // Without a chart given with the reference (the normal case), both charts come from this
+  // corpus: the lips' at its first posed frame (the generic shape placed on what the images
+  // show), the jaw's chin beads there too, and LT from the lower teeth's rays at the end.
+  bool lips_on = !own_charts && lip_chart_from(ref.chart, &lip_chart);
+  // A chart given with the reference: its chin beads by the same rule as a corpus's own chart.
+  bool jaw_on = !own_charts && lips_on && ref.chart.valid[kLT] &&
+                jaw_chart_from_lips(ref.chart, ref.rigid, lip_chart, io.chin_below_lip_mm,
+                                    io.chin_gate_mm, &jaw_chart);
+  if (jaw_on) jaw_chart.lt = ref.chart.x[kLT];
+  PointSet chart_points;  // own charts: the chart frame's beads, lips and (at the end) LT
+  if (own_charts && k0 >= 0) {
+    cv::Mat bgr0;
+    Status s = read_restored(path, obs[size_t(k0)].index, o.jpeg_restore, &bgr0);
+    if (!s.ok()) return s;
+    CorpusCharts cc;
+    std::string clog;
+    corpus_charts(bgr0, rig, bf[size_t(k0)], cl.names[size_t(k0)], ref, lo, io, &cc, &clog);
+    if (log) *log += path + ": frame " + std::to_string(obs[size_t(k0)].index) + ": " + clog;
+    lips_on = cc.lips_on, jaw_on = cc.jaw_on;
+    lip_chart = cc.lips, jaw_chart = cc.jaw, chart_points = cc.points;
+  }
+  if (log && !own_charts && !lips_on)
+    *log += path + ": no lip chart in the bead reference: lips not measured\n";
+  if (log && !own_charts && !jaw_on)
+    *log += path + ": no jaw chart in the bead reference: LT not measured\n";
+  std::vector<TeethSighting> teeth;
+  std::vector<Eigen::Vector4d> lt_generic;  // per frame: the generic LT in the chart's jaw frame
+  std::vector<std::optional<Eigen::Matrix4d>> jaw_of_frame;  // own charts: per measured frame
   // LT: per measured frame its chin prediction, and the teeth measurement where they show.
   std::vector<std::optional<Eigen::Vector3d>> lt_pred;
   std::vector<Eigen::Vector3d> pairs_pred, pairs_meas;
@@ -408,6 +439,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     MeasuredFrame mf;
     mf.index = index;
     if (labels) mf.label = wanted[index];
+    jaw_of_frame.emplace_back();
     std::optional<Eigen::Vector3d> lt_pred_here;
     std::array<cv::Point2d, kLipPoints> lip_px;
     bool have_lip_px = false;
@@ -457,7 +489,9 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       // (from the chin beads) before the fit, so its shape turns with the mandible.
       LipChart chart_here = lip_chart;
       Eigen::Matrix4d jaw;
-      if (jaw_on && jaw_from_chin(jaw_chart, mf.points, &jaw))
+      const bool jaw_here = jaw_on && jaw_from_chin(jaw_chart, mf.points, &jaw);
+      if (own_charts && jaw_here) jaw_of_frame.back() = jaw;
+      if (jaw_here)
         for (int i = 0; i < kLipPoints; ++i)
           if (lip_is_lower(i))
             chart_here[i] = jaw.topLeftCorner<3, 3>() * lip_chart[i] + jaw.topRightCorner<3, 1>();
@@ -466,14 +500,29 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
         for (int i = 0; i < kLipPoints; ++i) mf.points.set(kFirstLip + i, lm.x[i]);
         lip_px = lm.direct_px, have_lip_px = true;
         Eigen::Vector3d pred, seen;
-        if (jaw_on && predict_lt_from_chin(jaw_chart, mf.points, &pred)) {
+        if (own_charts && jaw_here) {
+          // The generic lip shape's LT for this frame's lips, carried back to the chart posture:
+          // the fallback when the teeth show too rarely (the median over the frames).
+          LipChart here;
+          for (int i = 0; i < kLipPoints; ++i) here[i] = lm.x[i];
+          lt_generic.push_back(inverse(jaw) * LipShape::generic().lt_from(here).homogeneous());
+          // The lower teeth's edge on the midline column, as a ray for LT's chart position.
+          const Eigen::Vector3d mid(lm.features.p_lo, 0, lm.features.z_slit);
+          const calib::Rig::Projection pr = rig.project(apply_transform(cfh, mid));
+          cv::Point2d px;
+          if (pr.direct_valid && teeth_edge_px(bgr, pr.direct.x, lm, io, &px)) {
+            TeethSighting t{jaw, {}, {}};
+            ray_in_head(rig, cfh, px, &t.origin, &t.direction);
+            teeth.push_back(t);
+          }
+        } else if (jaw_on && predict_lt_from_chin(jaw_chart, mf.points, &pred)) {
           lt_pred_here = pred;
           if (measure_lt(bgr, rig, cfh, lm, pred, io, &seen)) {
             mf.points.set(kLT, seen);
             pairs_pred.push_back(pred), pairs_meas.push_back(seen);
           }
         }
-      } else if (jaw_on) {
+      } else if (jaw_on && !own_charts) {
         Eigen::Vector3d pred;
         if (predict_lt_from_chin(jaw_chart, mf.points, &pred)) lt_pred_here = pred;
       }
@@ -504,6 +553,19 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   if (k != obs.size()) return bad(path + ": recording changed between the two passes");
   // LT where the teeth did not show: the chin prediction through the predictor learned where
   // they did (measured ≈ A·predicted + b).
+  if (own_charts && jaw_on) {
+    std::string llog;
+    Eigen::Vector3d lt;
+    if (corpus_lt(teeth, lt_generic, lips_on ? &lip_chart : nullptr, &lt, &llog)) {
+      chart_points.set(kLT, lt);
+      int carried = 0;
+      for (size_t i = 0; i < pf.frames.size(); ++i)
+        if (jaw_of_frame[i])
+          pf.frames[i].points.set(kLT, apply_transform(*jaw_of_frame[i], lt)), ++carried;
+      llog += ", carried by the chin beads into " + std::to_string(carried) + " frames";
+    }
+    if (log) *log += path + ": " + llog + "\n";
+  }
   const LtCorrection corr = fit_lt_correction(pairs_pred, pairs_meas);
   int lt_predicted = 0;
   for (size_t i = 0; i < pf.frames.size(); ++i)
@@ -517,6 +579,11 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     *log += path + ": " + std::to_string(pf.frames.size()) + " frames measured, head pose in " +
             std::to_string(posed) + ", " + std::to_string(named) + " beads named\n";
   *out = std::move(pf);
+  if (reference_used) {
+    *reference_used = ref;
+    if (own_charts && k0 >= 0)
+      reference_used->chart = chart_points, reference_used->has_chart = true;
+  }
   return Status::Ok();
 }
 

@@ -156,8 +156,10 @@ struct MeasureOptions {
   // instead a named blob whose free disc radius is over 1.3× the view's median gained nothing
   // on top of this (0.354 -> 0.353 mm, lips 0.587 -> 0.600): not kept.
   double merge_share = 1.0;
-  double min_seen_share = 0.25;  // a bead named in fewer than this share of the posed frames is
-                                 // at the edge of visibility: left missing in all (0 keeps all)
+  double min_seen_share = 0.25;     // a bead named in fewer than this share of the posed frames is
+                                    // at the edge of visibility: left missing in all (0 keeps all)
+  double min_seen_share_new = 0.7;  // ... a bead the calibration did not see (named in the
+                                    // corpus's chart posture): most of the corpus, or a ghost
   // Labels given: a held posture's frames are averaged into its central frame (points within
   // average_gate_mm of the central frame's). Measured on the corpus fixture: beads 0.364 ->
   // 0.348 mm (noise across postures 0.257 -> 0.239, per-bead bias 0.258 -> 0.252), lips 0.609 ->
@@ -221,13 +223,18 @@ struct HeadBeads {
   std::array<Eigen::Vector3d, kBeads> x;  // head frame, mm
   std::array<bool, kBeads> valid{};
   std::vector<bool> rigid = std::vector<bool>(kPoints, false);
+  // false: the rigid flags are not known yet (a calibration reference: measure_recording finds
+  // them from the corpus, model/reference.hpp).
+  bool rigid_known = false;
   int frames_used = 0;
   // The mirror view's shading offset (MeasureOptions::mirror_offset), px, and how many
   // sightings measured it (0: not measured, no correction).
   Eigen::Vector2d mirror_offset_px = Eigen::Vector2d::Zero();
   int mirror_offset_n = 0;
-  // The chart posture (names_from): the generic lip shape and the jaw chart for LT. Without
-  // it lips and LT are not measured.
+  // A chart posture given with the reference (a head-beads file a user made): the lip shape and
+  // the jaw chart for LT. Without it (the normal case) measure_recording makes both from the
+  // corpus itself: the lips from the generic lip shape (model/lip_shape.hpp) at its first posed
+  // frame, the jaw from the chin beads and the lower teeth (model/jaw_chart.hpp).
   PointSet chart;
   bool has_chart = false;
   capture::Status save(const std::string& path) const;  // JSON
@@ -242,16 +249,20 @@ bool find_head_pose(const HeadBeads& ref, const std::vector<Eigen::Vector3d>& x_
 
 capture::Status head_beads_from_calibration(const std::string& recording, const calib::Rig& rig,
                                             const calib::TargetLayout& layout,
-                                            const MeasureOptions& options, const Truth* names_from,
-                                            HeadBeads* out, std::string* log);
+                                            const MeasureOptions& options, HeadBeads* out,
+                                            std::string* log);
 
 // Measures every frame (labels null) or the frames of each labelled segment. draw_dir non-empty:
-// one overlay PNG per measured frame.
+// one overlay PNG per measured frame. reference_used (may be null) receives the reference as it
+// was used: rigid flags found from the corpus and, when the reference had no chart, the charts
+// made from it (the first posed frame's beads, its lips, LT) — save it (HeadBeads::save) to
+// measure other recordings of the same session with the same names, lips and jaw.
 capture::Status measure_recording(const std::string& recording, const calib::Rig& rig,
                                   const HeadBeads& ref, const Labels* labels,
                                   const MeasureOptions& options, const std::string& draw_dir,
                                   PointsFile* out, std::string* log,
                                   const LipOptions& lip_options = {},
-                                  const IncisorOptions& incisor_options = {});
+                                  const IncisorOptions& incisor_options = {},
+                                  HeadBeads* reference_used = nullptr);
 
 }  // namespace mother::model

@@ -99,8 +99,9 @@ Topology build_topology(const PointSet& ref) {
   Eigen::Vector3d centre3 = Eigen::Vector3d::Zero();
   for (int v : loop) centre3 += V[v];
   centre3 /= double(loop.size());
-  std::vector<int> beads(kBeads);
-  std::iota(beads.begin(), beads.end(), 0);
+  std::vector<int> beads;
+  for (int b = 0; b < kBeads; ++b)
+    if (ref.valid[b]) beads.push_back(b);
   std::sort(beads.begin(), beads.end(), [&](int a, int b) {
     return (V[a] - centre3).squaredNorm() < (V[b] - centre3).squaredNorm();
   });
@@ -145,15 +146,16 @@ Topology build_topology(const PointSet& ref) {
     const Eigen::Vector2d u = unwrap(V[v]);
     ring_poly.push_back(cv::Point2f(float(u.x()), float(u.y())));
   }
-  std::vector<cv::Point2f> pts;
+  std::vector<cv::Point2f> pts, used_pts;  // pts per bead slot; an unused slot far away
   for (int b = 0; b < kBeads; ++b) {
     const Eigen::Vector2d u = unwrap(V[b]);
-    pts.push_back(cv::Point2f(float(u.x()), float(u.y())));
+    pts.push_back(ref.valid[b] ? cv::Point2f(float(u.x()), float(u.y())) : cv::Point2f(1e9f, 1e9f));
+    if (ref.valid[b]) used_pts.push_back(pts.back());
   }
-  cv::Rect2f box = cv::boundingRect(pts);
+  cv::Rect2f box = cv::boundingRect(used_pts);
   cv::Subdiv2D sd(
       cv::Rect(int(box.x) - 10, int(box.y) - 10, int(box.width) + 20, int(box.height) + 20));
-  for (const auto& p : pts) sd.insert(p);
+  for (const auto& p : used_pts) sd.insert(p);
   std::vector<cv::Vec6f> tris;
   sd.getTriangleList(tris);
   auto nearest = [&](float x, float y) {

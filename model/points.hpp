@@ -8,8 +8,6 @@
 //   capture::Status s = model::load_points("points.json", &pf);     // written by `mother measure`
 //   Eigen::VectorXd x = pf.frames[0].points.flat();                 // 192 values, NaN = missing
 //
-//   model::Truth truth;                                             // the simulator's truth JSON
-//   s = model::load_truth("fixtures/corpus.truth.json", &truth);
 //   model::Labels labels;                                           // its labels YAML
 //   s = model::load_labels("fixtures/corpus.labels.yaml", &labels);
 //
@@ -74,26 +72,11 @@ struct PointsFile {
 };
 
 capture::Status save_points(const std::string& path, const PointsFile& pf);
+// Files `mother build-model` writes beside model.yaml: "<dir>/<stem>.points.json" (its measured
+// points) and "<dir>/<stem>.beads.json" (the bead reference it measured with, model/measure.hpp).
+std::string points_path_of(const std::string& model_path);
+std::string beads_path_of(const std::string& model_path);
 capture::Status load_points(const std::string& path, PointsFile* pf);
-
-// The simulator's truth JSON, the parts model/ compares against.
-struct TruthFrame {
-  int index = 0;
-  std::string phoneme;  // "" when null
-  Eigen::Matrix4d camera_from_head = Eigen::Matrix4d::Identity();
-  std::optional<Eigen::Matrix4d> camera_from_target;
-  PointSet points;  // all valid
-  std::array<std::optional<Eigen::Vector2d>, kPoints> direct_px, mirror_px;
-};
-struct Truth {
-  calib::Rig rig;  // the true rig (development only: real figures use the calibrated one)
-  std::vector<std::string> point_names;
-  std::vector<bool> rigid;
-  std::optional<Eigen::Matrix4d> target_from_head;
-  std::vector<TruthFrame> frames;
-  const TruthFrame* frame(int index) const;  // by `index`, nullptr if absent
-};
-capture::Status load_truth(const std::string& path, Truth* truth);
 
 // Labels YAML (simulator's layout, also written by `mother record-corpus`): segments are
 // postures with inclusive frame ranges and an optional labelled central frame.

@@ -32,7 +32,7 @@ for v in fixture seed33; do
   # shellcheck disable=SC2086
   "$BIN" build-model "$P.mkv" --rig "$OUT/rig.yaml" --labels "$P.labels.yaml" \
     --calib-rec fixtures/calib.mkv --layout fixtures/target.yaml \
-    --names-from fixtures/calib.truth.json --truth "$P.truth.json" ${MODEL_ARGS:-} \
+    --truth "$P.truth.json" ${MODEL_ARGS:-} \
     --out "$OUT/$v.model.yaml" --report "$OUT/$v.json" > "$OUT/$v.log" 2>&1 ||
     { echo "model-figures: build-model $v failed, see $OUT/$v.log" >&2; exit 1; }
 done

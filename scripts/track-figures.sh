@@ -30,15 +30,14 @@ if [ "${RIG:-calib}" != truth ]; then
     "$BIN" calibrate fixtures/calib.mkv --layout fixtures/target.yaml --out "$OUT/rig.yaml" -q \
       >"$OUT/calibrate.log"
 fi
-rig_of() { if [ "${RIG:-calib}" = truth ]; then echo "$1"; else echo "$OUT/rig.yaml"; fi; }
+rig_of() { echo "$OUT/rig.yaml"; }
 
-# The model: from the corpus truth, textures captured on the corpus frames at their true poses.
+# The model from the camera alone: the corpus measured with the calibration's bead reference;
+# its points, bead reference and textures beside it.
 if ! have "$OUT/model.yaml"; then
-  "$BIN" build-model fixtures/corpus.truth.json --labels fixtures/corpus.labels.yaml \
-    --out "$OUT/model.yaml" >"$OUT/model.log"
-  "$BIN" textures fixtures/corpus.mkv --model "$OUT/model.yaml" \
-    --rig "$(rig_of fixtures/corpus.truth.json)" --labels fixtures/corpus.labels.yaml \
-    --truth fixtures/corpus.truth.json >>"$OUT/model.log"
+  "$BIN" build-model fixtures/corpus.mkv --rig "$OUT/rig.yaml" --labels fixtures/corpus.labels.yaml \
+    --calib-rec fixtures/calib.mkv --layout fixtures/target.yaml \
+    --out "$OUT/model.yaml" >"$OUT/model.log" 2>&1
 fi
 
 variants=(
@@ -69,7 +68,7 @@ for v in "${variants[@]}"; do
     # shellcheck disable=SC2086
     "$BIN" track --source "file:$rec" --rig "$(rig_of "$truth")" --model "$OUT/model.yaml" \
       --method "$m" --truth "$truth" --labels "$labels" --max-frames "$max" \
-      --training fixtures/corpus.mkv --training-truth fixtures/corpus.truth.json \
+      --training fixtures/corpus.mkv \
       --out "$OUT/$name.$m.csv" --plot "$OUT/$name.$m.png" --report "$OUT/$name.$m.json" \
       --quiet ${TRACK_ARGS:-}
   done

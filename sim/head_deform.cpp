@@ -55,9 +55,9 @@ Eigen::Vector3f apply_jaw(const Eigen::Vector3f& p, float w, const JawPose& jaw)
   if (w <= 0.f) return p;
   const float th = w * jaw.angle_rad, c = std::cos(th), s = std::sin(th);
   // Opening rotates about +y: a point in front of the condyle goes down.
-  const float dx = p.x() - kCondyleX, dz = p.z() - kCondyleZ;
-  return Eigen::Vector3f(kCondyleX + c * dx + s * dz + w * jaw.forward_mm, p.y(),
-                         kCondyleZ - s * dx + c * dz);
+  const float dx = p.x() - jaw.condyle_x, dz = p.z() - jaw.condyle_z;
+  return Eigen::Vector3f(jaw.condyle_x + c * dx + s * dz + w * jaw.forward_mm, p.y(),
+                         jaw.condyle_z - s * dx + c * dz);
 }
 
 }  // namespace mother::sim::head

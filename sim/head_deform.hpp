@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "sim/head_shape.hpp"
 #include "sim/speaker.hpp"
 
 namespace mother::sim::head {
@@ -34,13 +35,15 @@ FaceWeights skin_face_weights(const Eigen::Vector3f& rest);
 struct JawPose {
   float angle_rad = 0;
   float forward_mm = 0;
+  float condyle_x = kCondyleX;  // the speaker's condyle axis (base head: kCondyleX, kCondyleZ)
+  float condyle_z = kCondyleZ;
 };
 
 // Mouth field (protrusion, spreading/rounding along the arch, corner raise, asymmetry, lip
 // raising), before the jaw.
 Eigen::Vector3f apply_mouth(const Eigen::Vector3f& p, const FaceWeights& w, const Articulators& a);
 
-// Rotates p about the condyle axis by w·angle and translates it by w·forward along x.
+// Rotates p about the jaw's condyle axis by w·angle and translates it by w·forward along x.
 Eigen::Vector3f apply_jaw(const Eigen::Vector3f& p, float w, const JawPose& jaw);
 
 }  // namespace mother::sim::head

@@ -157,7 +157,7 @@ Mesh make_tongue() {
   return m;
 }
 
-Mesh make_eye(const Eigen::Vector3f& centre) {
+Mesh make_eye(const Eigen::Vector3f& centre, const Eigen::Vector3f& iris) {
   const float deg = kPi / 180.f, r = 12.f;
   std::vector<float> rings = {0.f,  6.f,  12.5f, 13.5f, 22.f,  29.f,  31.f,
                               45.f, 60.f, 80.f,  100.f, 125.f, 150.f, 180.f};
@@ -175,7 +175,7 @@ Mesh make_eye(const Eigen::Vector3f& centre) {
     if (ang < 13.f)
       m.colors[v] = Eigen::Vector3f(0.02f, 0.02f, 0.02f);
     else if (ang < 30.f)
-      m.colors[v] = Eigen::Vector3f(0.22f, 0.14f, 0.07f);
+      m.colors[v] = iris;
   }
   return m;
 }

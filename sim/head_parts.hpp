@@ -25,8 +25,9 @@ Mesh make_mouth_cavity();
 Mesh make_teeth(bool upper);
 // Pinkish-red tongue body whose tip rests behind the lower incisors.
 Mesh make_tongue();
-// One eyeball (sclera, iris, pupil) looking along +x.
-Mesh make_eye(const Eigen::Vector3f& centre);
+// One eyeball (sclera, iris, pupil) looking along +x; `iris` is linear RGB (brown by default).
+Mesh make_eye(const Eigen::Vector3f& centre,
+              const Eigen::Vector3f& iris = Eigen::Vector3f(0.22f, 0.14f, 0.07f));
 // A sphere of `radius` centred at the origin (a bead; posed by translation).
 Mesh make_sphere(float radius, const Eigen::Vector3f& color, int rings, int segments);
 

@@ -108,7 +108,7 @@ float skin_jaw_weight(const Eigen::Vector3f& p) {
   return w;
 }
 
-Skin build_skin(const SpeakerOptions& options) {
+Skin build_skin(const SpeakerOptions& options, const SpeakerParams& sp) {
   Skin skin;
   skin.cols = kCols;
   skin.rows = kRows;
@@ -191,17 +191,22 @@ Skin build_skin(const SpeakerOptions& options) {
     const float front = smoothstep(0.05f, 0.35f, c);
     float d = 0.f;
     const float nw = kNoseWidth(z);
-    d += kNoseHeight(z) * bump(sq(y / nw));
-    d += 6.5f * bump(sq((ay - 14.5f) / 7.f) + sq((z - 24.f) / 6.f));             // nose wings
-    d -= 1.5f * bump(sq((ay - 6.5f) / 3.5f) + sq((z - 20.5f) / 2.5f));           // nostrils
-    d += 4.f * bump(sq((z - 83.f) / 9.f)) * (1.f - smoothstep(38.f, 58.f, ay));  // brow ridge
-    d -= 8.f * bump(sq((ay - kEyeY) / 17.f) + sq((z - kEyeZ) / 14.f));           // eye sockets
-    d += 5.f * bump(sq((ay - 46.f) / 19.f) + sq((z - 33.f) / 15.f));             // cheekbones
-    d += 4.f * bump(sq(y / 17.f) + sq((z + 30.f) / 11.f));                       // chin
-    d -= 3.f * bump(sq(y / (kMouthHalfWidth + 4.f)) + sq(z / 9.f));              // behind the lips
-    d -= 0.7f * bump(sq(y / 4.f) + sq((z - 14.f) / 6.f));                        // philtrum
-    d += 4.f * bump(sq(y / 12.f) + sq((z + 64.f) / 12.f));  // larynx prominence
+    // Speaker gains multiply (exact for the base speaker's 1).
+    const float ns = sp.nose_size, nws = sp.nose_width;
+    d += ns * kNoseHeight(z) * bump(sq(y / (nws * nw)));
+    d += ns * 6.5f * bump(sq((ay - nws * 14.5f) / (nws * 7.f)) + sq((z - 24.f) / 6.f));  // wings
+    d -= 1.5f * bump(sq((ay - nws * 6.5f) / (nws * 3.5f)) + sq((z - 20.5f) / 2.5f));     // nostrils
+    d += sp.brow_ridge * 4.f * bump(sq((z - 83.f) / 9.f)) *
+         (1.f - smoothstep(38.f, 58.f, ay));                                          // brow ridge
+    d -= 8.f * bump(sq((ay - kEyeY) / 17.f) + sq((z - kEyeZ) / 14.f));                // eye sockets
+    d += sp.cheekbones * 5.f * bump(sq((ay - 46.f) / 19.f) + sq((z - 33.f) / 15.f));  // cheekbones
+    d += sp.chin_fullness * 4.f * bump(sq(y / 17.f) + sq((z + 30.f) / 11.f));         // chin
+    d -= 3.f * bump(sq(y / (kMouthHalfWidth + 4.f)) + sq(z / 9.f));  // behind the lips
+    d -= 0.7f * bump(sq(y / 4.f) + sq((z - 14.f) / 6.f));            // philtrum
+    d += 4.f * bump(sq(y / 12.f) + sq((z + 64.f) / 12.f));           // larynx prominence
     d -= 0.5f * bump(sq(wrinkle_distance(y, z) / 3.5f)) * smoothstep(0.3f, 0.6f, c);  // fold
+    if (sp.cheek_fullness_mm != 0.f)  // soft cheeks (buccal fat), below the cheekbones
+      d += sp.cheek_fullness_mm * bump(sq((ay - 42.f) / 20.f) + sq((z + 2.f) / 20.f));
     d *= front;
     const float side = smoothstep(0.8f, 0.95f, std::fabs(sin_theta[v]));
     // Ears: the auricle (a rim standing out) with the concha hollow in front of its centre.
@@ -276,7 +281,7 @@ Skin build_skin(const SpeakerOptions& options) {
 
   // Base colours (multiplied by the albedo texture): hair, brows, nostrils, lash line.
   m.colors.assign(n, Eigen::Vector3f::Ones());
-  const Eigen::Vector3f brow(0.30f, 0.22f, 0.18f);
+  const Eigen::Vector3f brow = sp.brow_rgb;
   for (int v = 0; v < n; ++v) {
     const Eigen::Vector3f& p = base[v];
     const float y = p.y(), z = p.z(), ay = std::fabs(y), c = skin.cos_theta[v];
@@ -286,12 +291,14 @@ Skin build_skin(const SpeakerOptions& options) {
       float zb = 80.f + 3.f * std::sin(kPi * std::clamp((ay - 12.f) / 38.f, 0.f, 1.f));
       float b = bump(sq((z - zb) / 3.2f)) * bump(sq((ay - 31.f) / 20.f));
       col = col + (brow - col) * std::min(1.f, 1.6f * std::sqrt(b));
-      float nos = bump(sq((ay - 6.5f) / 3.8f) + sq((z - 20.5f) / 2.8f));
+      float nos =
+          bump(sq((ay - sp.nose_width * 6.5f) / (sp.nose_width * 3.8f)) + sq((z - 20.5f) / 2.8f));
       col *= 1.f - 0.85f * nos;
       // Rosier cheeks.
       float rosy = bump(sq((ay - 46.f) / 18.f) + sq((z - 28.f) / 14.f));
-      col = col.cwiseProduct(
-          Eigen::Vector3f(1.f + 0.05f * rosy, 1.f - 0.05f * rosy, 1.f - 0.05f * rosy));
+      col = col.cwiseProduct(Eigen::Vector3f(1.f + 0.05f * sp.rosiness * rosy,
+                                             1.f - 0.05f * sp.rosiness * rosy,
+                                             1.f - 0.05f * sp.rosiness * rosy));
       // Lash line along the upper lid, and the dark inside of the mouth slit.
       float ady = std::fabs(ay - kEyeY), dz = z - kEyeZ;
       float f = 1.f - sq(ady / (kEyeHalfWidth + 1.5f));
@@ -305,29 +312,27 @@ Skin build_skin(const SpeakerOptions& options) {
   return skin;
 }
 
-namespace {
-// Hairline height by the cosine of the column angle: forehead, temples, above the ears, nape.
 float hairline(float c) {
   return c >= 0 ? 122.f - 50.f * smoothstep(0.6f, 0.0f, c)
                 : 72.f - 70.f * smoothstep(0.f, -0.6f, c);
 }
-}  // namespace
 
-cv::Mat skin_texture(const Skin& skin, int size, uint64_t seed) {
+cv::Mat skin_texture(const Skin& skin, int size, uint64_t seed, const SpeakerParams& sp) {
   cv::RNG rng(seed * 0x9E3779B97F4A7C15ull + 12345);
-  // Skin tone (linear RGB 0.60, 0.40, 0.31), stored BGR.
-  cv::Mat tex(size, size, CV_32FC3, cv::Scalar(0.31, 0.40, 0.60));
+  // The speaker's skin tone (base: linear RGB 0.60, 0.40, 0.31), stored BGR.
+  cv::Mat tex(size, size, CV_32FC3, cv::Scalar(sp.skin_rgb.z(), sp.skin_rgb.y(), sp.skin_rgb.x()));
   auto layer = [&](int rows, int cols, double sigma) {
     cv::Mat small(rows, cols, CV_32FC1), big;
     rng.fill(small, cv::RNG::NORMAL, 0.0, sigma);
     cv::resize(small, big, cv::Size(size, size), 0, 0, cv::INTER_CUBIC);
     return big;
   };
-  cv::Mat low = layer(12, 12, 0.07), mid = layer(96, 96, 0.035), red = layer(20, 20, 0.05);
+  cv::Mat low = layer(12, 12, 0.07 * sp.blotches), mid = layer(96, 96, 0.035 * sp.blotches),
+          red = layer(20, 20, 0.05 * sp.redness);
   cv::Mat strands = layer(24, 384, 0.25);  // hair: stretched along v (strands run down)
   cv::Mat fine(size, size, CV_32FC1);
-  rng.fill(fine, cv::RNG::NORMAL, 0.0, 0.025);
-  const cv::Vec3f hair(0.05f, 0.075f, 0.11f);  // dark brown, BGR
+  rng.fill(fine, cv::RNG::NORMAL, 0.0, 0.025 * sp.grain);
+  const cv::Vec3f hair(sp.hair_rgb.z(), sp.hair_rgb.y(), sp.hair_rgb.x());  // BGR
   const Mesh& m = skin.mesh;
   for (int r = 0; r < size; ++r) {
     auto* px = tex.ptr<cv::Vec3f>(r);
@@ -350,7 +355,7 @@ cv::Mat skin_texture(const Skin& skin, int size, uint64_t seed) {
                       fr * ((1 - fc) * m.positions[at(r0 + 1, c0)].z() +
                             fc * m.positions[at(r0 + 1, c0 + 1)].z());
       const float cs = (1 - fc) * skin.cos_theta[at(r0, c0)] + fc * skin.cos_theta[at(r0, c0 + 1)];
-      const float hz = hairline(cs) + 1.5f * st[c];
+      const float hz = hairline(cs) + sp.hairline_mm + 1.5f * st[c];
       const float hmask = smoothstep(hz - 1.5f, hz + 1.5f, z);
       const cv::Vec3f hair_px = hair * (1.f + st[c] + 2.f * fn[c]);
       px[c] = skin_px * (1.f - hmask) + hair_px * hmask;

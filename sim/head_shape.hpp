@@ -1,15 +1,17 @@
 // sim/head_shape.hpp — internal to the virtual speaker: the rest shape of the skin and the
 // anatomical constants every part of the head agrees on (head frame, mm; see sim/speaker.hpp).
 //
-//   head::Skin skin = head::build_skin(options);   // grid mesh, rest positions, uv, colours
-//   cv::Mat albedo = head::skin_texture(skin, 1024, 7);  // CV_32FC3, BGR linear
+//   head::Skin skin = head::build_skin(options, params);   // grid mesh, rest positions, uv,
+//   colours cv::Mat albedo = head::skin_texture(skin, 1024, 7, params);  // CV_32FC3, BGR linear
 //
 // The skin is one (column, row) grid: columns go round the head (angle θ, seam at the back,
 // duplicated so uv stays continuous), rows go from the crown down to the neck by arc length,
 // denser on the face. Face features are smooth compact bumps along the base surface normal, so
 // a region outside a bump's support is *exactly* untouched (the rigid beads rely on this).
 // The mouth (between the lips) and the eye openings are holes in the grid: the lip tubes, the
-// inner mouth and the eyeballs fill them.
+// inner mouth and the eyeballs fill them. This is the *base* head: another speaker changes the
+// features' gains here (SpeakerParams) and the proportions by a warp (sim/speaker_params.hpp),
+// so the constants below stay in base-head coordinates.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,6 +21,7 @@
 
 #include "sim/mesh.hpp"
 #include "sim/speaker.hpp"
+#include "sim/speaker_params.hpp"
 
 namespace mother::sim::head {
 
@@ -59,10 +62,16 @@ struct Skin {
   Eigen::Vector3f eye_centre[2];  // right (-y), left (+y) eyeball centres
 };
 
-Skin build_skin(const SpeakerOptions& options);
+// Base-head hairline height (z, mm) by the cosine of the column angle: forehead, temples, above
+// the ears, nape. A speaker's own hairline is this + SpeakerParams::hairline_mm.
+float hairline(float cos_theta);
+
+// The rest skin of speaker `p` (feature gains; the warp comes later, when posing).
+Skin build_skin(const SpeakerOptions& options, const SpeakerParams& p = {});
 
 // Skin albedo for `skin`'s uv: a skin tone with low-frequency blotches and fine grain, and the
-// hair (whose boundary needs more resolution than the grid has), seeded.
-cv::Mat skin_texture(const Skin& skin, int size, uint64_t seed);
+// hair (whose boundary needs more resolution than the grid has), seeded; tone, amplitudes, hair
+// colour and hairline from `p`.
+cv::Mat skin_texture(const Skin& skin, int size, uint64_t seed, const SpeakerParams& p = {});
 
 }  // namespace mother::sim::head

@@ -37,11 +37,11 @@ Eigen::Vector2f catmull_rom(const Eigen::Vector2f& p0, const Eigen::Vector2f& p1
 
 }  // namespace
 
-Lips build_lips(bool makeup) {
+Lips build_lips(bool makeup, const SpeakerParams& sp) {
   Lips lips;
   Mesh& m = lips.mesh;
-  const Eigen::Vector3f blue(0.05f, 0.12f, 0.55f), natural(0.55f, 0.22f, 0.22f),
-      mucosa(0.45f, 0.13f, 0.15f);
+  const Eigen::Vector3f blue = sp.lip_rgb, natural(0.55f, 0.22f, 0.22f),
+                        mucosa(0.45f, 0.13f, 0.15f);
   for (int lower = 0; lower < 2; ++lower) {
     const auto& cps = lower ? kLower : kUpper;
     for (int col = 0; col < kLipCols; ++col) {
@@ -52,7 +52,8 @@ Lips build_lips(bool makeup) {
       Eigen::Vector2f p[kCp];
       for (int i = 0; i < kCp; ++i) {
         Eigen::Vector2f d(cps[i][0] - kLipContactX, cps[i][1]);
-        if (!lower && i == 0) d.y() += 1.3f * bump(((as - 0.17f) / 0.14f) * ((as - 0.17f) / 0.14f));
+        if (!lower && i == 0)  // cupid's bow
+          d.y() += sp.cupid_bow * 1.3f * bump(((as - 0.17f) / 0.14f) * ((as - 0.17f) / 0.14f));
         p[i] = centre + Eigen::Vector2f(d.x() * tx, d.y() * tz);
       }
       for (int k = 0; k < kLipRing; ++k) {

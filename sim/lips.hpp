@@ -1,7 +1,7 @@
 // sim/lips.hpp — internal to the virtual speaker: the lips as two closed tubes swept from
 // corner to corner along the dental arch, with a vermilion border, meeting at the corners.
 //
-//   head::Lips lips = head::build_lips(/*makeup=*/true);
+//   head::Lips lips = head::build_lips(/*makeup=*/true, params);  // shade and bow from params
 //   head::pose_lips(lips, a, jaw, positions);   // writes lips.mesh.vertex_count() positions
 //
 // Each tube has kLipCols columns (s = -1 at the speaker's right corner .. +1 at the left one,
@@ -17,6 +17,7 @@
 
 #include "sim/head_deform.hpp"
 #include "sim/mesh.hpp"
+#include "sim/speaker_params.hpp"
 
 namespace mother::sim::head {
 
@@ -36,7 +37,8 @@ struct Lips {
   static float column_s(int col) { return -1.f + 2.f * col / (kLipCols - 1); }
 };
 
-Lips build_lips(bool makeup);
+// The lips of speaker `p` (make-up shade, cupid's bow; width and thickness come from the warp).
+Lips build_lips(bool makeup, const SpeakerParams& p = {});
 
 // Writes the posed lip vertices (lips.mesh.vertex_count() of them) to `out`.
 void pose_lips(const Lips& lips, const Articulators& a, const JawPose& jaw, Eigen::Vector3f* out);

@@ -116,6 +116,15 @@ void RasterPass::begin(const RasterView& view, const Eigen::Matrix4d& view_from_
   lights_ = lights;
   pool_ = pool;
   tris_.clear();
+  gloss_ = false;
+}
+
+void RasterPass::set_gloss(float sheen, float wet, float power) {
+  gloss_ = sheen > 0 || wet > 0;
+  sheen_ = sheen;
+  wet_ = wet;
+  wet_power_ = power;
+  spec_total_ = std::max(1e-3f, lights_.key.intensity + lights_.fill.intensity);
 }
 
 RasterPass::Vert RasterPass::project(const ViewVert& v) const {
@@ -319,6 +328,16 @@ void RasterPass::raster(FrameBuffer* fb, int y0, int y1) const {
         o[0] = at[0] * tc[0] + t.spec * at[3];
         o[1] = at[1] * tc[1] + t.spec * at[4];
         o[2] = at[2] * tc[2] + t.spec * at[5];
+        if (gloss_) {
+          if (t.spec < 0.3f) {
+            const float k = sheen_ * t.spec;
+            o[0] += k * at[3], o[1] += k * at[4], o[2] += k * at[5];
+          } else if (wet_ > 0) {
+            const float inv = 1.f / spec_total_;
+            for (int c = 0; c < 3; ++c)
+              o[c] += wet_ * spec_total_ * std::pow(std::max(0.f, at[3 + c] * inv), wet_power_);
+          }
+        }
         depth[p] = iz;
         ids[p] = t.id;
       }

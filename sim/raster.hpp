@@ -82,6 +82,10 @@ class RasterPass {
   // Starts a pass; `eye_in_world` is where the (real or virtual) eye sits, for specular.
   void begin(const RasterView& view, const Eigen::Matrix4d& view_from_world, bool mirrored,
              const Eigen::Vector3d& eye_in_world, const Lighting& lights, WorkerPool* pool);
+  // Extra highlights for this pass (rig.hpp GlossOptions; begin() turns them off): skin
+  // (specular < 0.3) gets sheen × its specular term more; wet surfaces (≥ 0.3) get
+  // wet · S · (s/S)^power per channel, s the interpolated specular term, S the lights' total.
+  void set_gloss(float sheen, float wet, float power);
   // Transforms, lights and sets up the triangles of `mesh` (drawn in the order added).
   void add(const Mesh& mesh, const Eigen::Matrix4d& world_from_mesh, uint8_t id);
   // Rasterises every added triangle into rows [y0, y1) of fb (fb sized to the view).
@@ -114,6 +118,8 @@ class RasterPass {
   bool mirrored_ = false;
   Eigen::Vector3f eye_;
   Lighting lights_;
+  bool gloss_ = false;
+  float sheen_ = 0, wet_ = 0, wet_power_ = 1, spec_total_ = 1;
   WorkerPool* pool_ = nullptr;
   std::vector<ViewVert> verts_;
   std::vector<Tri> scratch_;  // 2 slots per source triangle (near-plane split)

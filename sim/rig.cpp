@@ -43,9 +43,38 @@ bool SensorOptions::check(std::string* why) const {
   return finish(e, why);
 }
 
+bool GlossOptions::check(std::string* why) const {
+  std::ostringstream e;
+  if (!(skin_sheen >= 0 && skin_sheen <= 10))
+    e << "gloss.skin_sheen " << skin_sheen << " not in 0..10; ";
+  if (!(wet_gloss >= 0 && wet_gloss <= 3)) e << "gloss.wet_gloss " << wet_gloss << " not in 0..3; ";
+  if (!(wet_power >= 1 && wet_power <= 16))
+    e << "gloss.wet_power " << wet_power << " not in 1..16; ";
+  return finish(e, why);
+}
+
+bool PaperOptions::check(std::string* why) const {
+  std::ostringstream e;
+  if (!(texture >= 0 && texture <= 0.2f)) e << "paper.texture " << texture << " not in 0..0.2; ";
+  if (!(gloss >= 0 && gloss <= 1)) e << "paper.gloss " << gloss << " not in 0..1; ";
+  if (!(printer_blur_mm >= 0 && printer_blur_mm <= 0.5f))
+    e << "paper.printer_blur_mm " << printer_blur_mm << " not in 0..0.5; ";
+  if (!(bend_mm >= 0 && bend_mm <= 3)) e << "paper.bend_mm " << bend_mm << " not in 0..3; ";
+  return finish(e, why);
+}
+
 bool Rig::check(std::string* why) const {
   std::ostringstream e;
   std::string sub;
+  if (webcam.enabled && !webcam.check(&sub)) e << sub << "; ";
+  if (webcam.enabled && webcam.exposure_ms > 1000 / fps)
+    e << "camera.exposure_ms " << webcam.exposure_ms << " longer than a frame (" << 1000 / fps
+      << " ms); ";
+  if (webcam.enabled && webcam.rolling_shutter_ms > 1000 / fps)
+    e << "camera.rolling_shutter_ms " << webcam.rolling_shutter_ms << " longer than a frame; ";
+  if (room.enabled && !room.check(&sub)) e << sub << "; ";
+  if (gloss.enabled && !gloss.check(&sub)) e << sub << "; ";
+  if (paper.enabled && !paper.check(&sub)) e << sub << "; ";
   if (!camera.check(&sub)) e << "camera: " << sub << "; ";
   if (!sensor.check(&sub)) e << "sensor: " << sub << "; ";
   if (!(fps >= 1 && fps <= 240)) e << "fps " << fps << " not in 1..240; ";

@@ -28,6 +28,8 @@
 #include <string>
 
 #include "sim/camera.hpp"
+#include "sim/room.hpp"
+#include "sim/webcam.hpp"
 
 namespace mother::sim {
 
@@ -77,6 +79,31 @@ struct SensorOptions {
   bool check(std::string* why) const;
 };
 
+// Highlights beyond the per-vertex Blinn-Phong lobe (webcam presets; clean: off). Applied per
+// pixel to the interpolated specular term s (the lobe of lights.shininess): skin gets
+// skin_sheen · s more (oily skin: nose, forehead, cheeks), wet surfaces (triangles with specular
+// ≥ 0.3: lips, tongue, teeth, eyes; also the beads' plastic) get wet_gloss · S · (s/S)^wet_power,
+// S the lights' total intensity: a sharper, brighter highlight (wet_power 4 ≈ shininess × 4).
+// Pitfall: a highlight on the blue lips is white, so it lowers their blueness
+// (b − max(r,g))/(r+g+b) where it falls: what real wet lips do to a colour threshold.
+struct GlossOptions {
+  bool enabled = true;
+  float skin_sheen = 1.5f;  // extra skin specular, × the base lobe, 0..10
+  float wet_gloss = 0.6f;   // wet highlight strength, 0..3 (0.6: peak ≈ +60 % of the light)
+  float wet_power = 4.f;    // sharpness, 1..16
+  bool check(std::string* why) const;
+};
+
+// The printed target's paper (webcam presets; clean: a perfect flat print).
+struct PaperOptions {
+  bool enabled = true;
+  float texture = 0.035f;         // paper fibre albedo variation, relative, 0..0.2
+  float gloss = 0.18f;            // specular strength of the print, 0..1 (0.05: matte)
+  float printer_blur_mm = 0.08f;  // toner spread σ, mm, 0..0.5 (laser ≈ 0.05..0.1)
+  float bend_mm = 0.2f;           // bow of each label (cylindrical sag at its centre), 0..3
+  bool check(std::string* why) const;
+};
+
 struct Wall {
   std::array<double, 3> normal{0, 0, -1};  // unit, camera frame, facing the scene
   double offset_mm = -1400;                // plane n·x = offset
@@ -93,6 +120,12 @@ struct Rig {
   SensorOptions sensor;
   Wall back_wall;                                 // seen directly behind the head
   Wall side_wall{{1, 0, 0}, -900, 0.42f, 0.07f};  // left of the head: behind it in the mirror
+  // The `camera:` block and the scene's realism (sim/webcam.hpp, sim/room.hpp); the struct
+  // defaults are the webcam's; the clean preset turns all four off.
+  WebcamOptions webcam;
+  RoomOptions room;
+  GlossOptions gloss;
+  PaperOptions paper;
 
   bool check(std::string* why) const;
   // Derives the mirror plane and rectangle and the default split. Idempotent.

@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "sim/rig_render_impl.hpp"
+
 namespace mother::sim {
 namespace {
 
@@ -47,27 +49,6 @@ float wall_noise(double x, double y) {
 double srgb(double l) { return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055; }
 
 }  // namespace
-
-struct RigRenderer::Impl {
-  WorkerPool pool;
-  explicit Impl(int threads) : pool(threads) {}
-  RasterView view;        // supersampled ideal pinhole
-  double ox = 0, oy = 0;  // ideal image origin in real-camera pixel units
-  FrameBuffer direct, mirror;
-  std::vector<float> init_iz;  // direct pass initial depth: the mirror where it is seen
-  std::vector<uint8_t> init_id;
-  int mx0 = 0, mx1 = 0, my0 = 0, my1 = 0;       // mirror bounding box, supersampled pixels
-  std::vector<float> back_albedo, side_albedo;  // per ideal (1x) pixel
-  std::vector<float> acc;  // linear BGR accumulator, supersampled ideal image (ws × hs)
-  // Per output pixel: where its centre falls in the supersampled ideal image and the local
-  // Jacobian of that map (supersampled px per output px), so its s × s sensor sub-samples are
-  // placed *in the output pixel* and then mapped: {x, y, dx/du, dx/dv, dy/du, dy/dv}.
-  std::vector<float> map;
-  std::vector<uint16_t> lut;   // linear → 8.8 sRGB
-  std::vector<int32_t> noise;  // σ N(0,1) × 256
-  RasterPass pass_d, pass_m;
-  cv::Vec3f tint;  // BGR reflectance × tint
-};
 
 RigRenderer::RigRenderer(const Rig& rig_in, int threads) : rig_(rig_in) {
   rig_.update();
@@ -187,6 +168,8 @@ RigRenderer::RigRenderer(const Rig& rig_in, int threads) : rig_(rig_in) {
   const float refl = rig_.mirror.reflectance;
   m.tint =
       cv::Vec3f(refl * rig_.mirror.tint[2], refl * rig_.mirror.tint[1], refl * rig_.mirror.tint[0]);
+  if (rig_.room.enabled) init_room();
+  if (rig_.webcam.enabled) init_webcam();
 }
 
 RigRenderer::~RigRenderer() = default;
@@ -203,6 +186,11 @@ void RigRenderer::accumulate(const std::vector<SceneObject>& objects, const Ligh
   mv.clip_x0 = m.mx0;
   mv.clip_x1 = m.mx1;
   m.pass_m.begin(mv, refl, true, rig_.virtual_camera_center(), lights, &m.pool);
+  if (rig_.gloss.enabled) {
+    const GlossOptions& g = rig_.gloss;
+    m.pass_d.set_gloss(g.skin_sheen, g.wet_gloss, g.wet_power);
+    m.pass_m.set_gloss(g.skin_sheen, g.wet_gloss, g.wet_power);
+  }
   for (const SceneObject& o : objects) {
     m.pass_d.add(*o.mesh, o.camera_from_mesh, o.id);
     if (m.mx1 > m.mx0) m.pass_m.add(*o.mesh, o.camera_from_mesh, o.id);
@@ -234,25 +222,43 @@ void RigRenderer::accumulate(const std::vector<SceneObject>& objects, const Ligh
     }
     return s;
   };
-  const cv::Vec3f sb = shade(rig_.back_wall) * weight;
-  const cv::Vec3f sm = shade(rig_.side_wall).mul(m.tint) * weight;
-  const cv::Vec3f tint_w = m.tint * weight;
+  const cv::Vec3f sb1 = shade(rig_.back_wall), sm1 = shade(rig_.side_wall).mul(m.tint);
+  const cv::Vec3f sb0 = sb1 * weight, sm0 = sm1 * weight, tint_w0 = m.tint * weight;
   const int s = ss_;
+  const bool room = !m.room_back.empty();
   m.pool.run(nd, [&](int task) {
     const int y0 = task * kBand, y1 = std::min(hs, y0 + kBand);
-    for (int y = y0; y < y1; ++y)
+    for (int y = y0; y < y1; ++y) {
+      // Per-row weights (rolling shutter): the same products as the uniform ones.
+      const bool rows = !m.row_weight.empty();
+      const float weight_y = rows ? m.row_weight[y] : weight;
+      const cv::Vec3f sb = rows ? sb1 * weight_y : sb0, sm = rows ? sm1 * weight_y : sm0;
+      const cv::Vec3f tint_w = rows ? m.tint * weight_y : tint_w0;
+      if (weight_y == 0.f) continue;
       for (int x = 0; x < ws; ++x) {
         const size_t q = size_t(y) * ws + x;
         const size_t p = size_t(y / s) * iw_ + x / s;  // the wall albedo is per ideal pixel
         float* o = &m.acc[3 * q];
         const uint8_t id = m.direct.id[q];
         if (id == kIdNothing) {
+          if (room) {
+            const float* a = &m.room_back[3 * p];
+            const float* e = &m.room_back_emit[3 * p];
+            for (int k = 0; k < 3; ++k) o[k] += a[k] * sb[k] + e[k] * weight_y;
+            continue;
+          }
           const float a = m.back_albedo[p];
           o[0] += a * sb[0], o[1] += a * sb[1], o[2] += a * sb[2];
         } else if (id != kIdMirror) {
           const float* c = &m.direct.color[3 * q];
-          o[0] += c[0] * weight, o[1] += c[1] * weight, o[2] += c[2] * weight;
+          o[0] += c[0] * weight_y, o[1] += c[1] * weight_y, o[2] += c[2] * weight_y;
         } else if (m.mirror.id[q] == kIdNothing) {
+          if (room) {
+            const float* a = &m.room_side[3 * p];
+            const float* e = &m.room_side_emit[3 * p];
+            for (int k = 0; k < 3; ++k) o[k] += a[k] * sm[k] + e[k] * tint_w[k];
+            continue;
+          }
           const float a = m.side_albedo[p];
           o[0] += a * sm[0], o[1] += a * sm[1], o[2] += a * sm[2];
         } else {
@@ -260,10 +266,12 @@ void RigRenderer::accumulate(const std::vector<SceneObject>& objects, const Ligh
           o[0] += c[0] * tint_w[0], o[1] += c[1] * tint_w[1], o[2] += c[2] * tint_w[2];
         }
       }
+    }
   });
 }
 
 void RigRenderer::finish(uint64_t seed, uint64_t frame, cv::Mat* bgr) {
+  if (rig_.webcam.enabled) return finish_webcam(seed, frame, bgr);
   Impl& m = *impl_;
   // The lens warp resamples the ideal image in linear light, then the sensor's response (sRGB)
   // encodes it: optics blur light, not code values. Interpolating encoded values instead blurs

@@ -29,6 +29,13 @@
 // mirror pass × reflectance × tint; elsewhere the direct pass; where nothing was drawn, a
 // lightly textured grey wall (back wall directly, side wall in the mirror).
 //
+// Camera and room: with rig.webcam.enabled (every preset but `clean`) finish() hands the linear
+// image to sim::WebcamSensor (noise, fixed pattern, exposure drift, flicker, white balance,
+// vignetting, sharpening) after a lens blur of σ = √(optics_blur_px² + defocus_px²); with
+// rig.room.enabled the walls are sim::Room's (door, shelf, window) instead of flat grey; with
+// rig.gloss.enabled the raster passes add skin sheen and wet highlights. With all off (clean)
+// the code path and bytes are exactly today's.
+//
 // Pitfalls: output is deterministic for a given (seed, frame) whatever the thread count: work is
 // split by rows and every row is computed from scratch. The renderer keeps pointers to nothing
 // after accumulate() returns, except the depth buffers used by visible_*().
@@ -36,6 +43,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -50,6 +58,7 @@ inline constexpr uint8_t kIdNothing = 0;
 inline constexpr uint8_t kIdMirror = 1;
 inline constexpr uint8_t kIdHead = 2;
 inline constexpr uint8_t kIdTarget = 3;
+inline constexpr uint8_t kIdHand = 4;  // the occluder (sim/occluder.hpp)
 
 struct SceneObject {
   const Mesh* mesh = nullptr;
@@ -65,6 +74,11 @@ class RigRenderer {
   void begin_frame();
   // Renders the objects and adds weight × the linear composite to the frame accumulator.
   void accumulate(const std::vector<SceneObject>& objects, const Lighting& lights, float weight);
+  // The same with a weight per output row (a rolling shutter: rows see different instants);
+  // row_weight(v) for v in [0, H) (fractional rows: the ideal image's rows mapped without the
+  // distortion, which moves rows by < 2 px at the corners).
+  void accumulate_rows(const std::vector<SceneObject>& objects, const Lighting& lights,
+                       const std::function<float(double)>& row_weight);
   // Gamma, distortion warp and noise (σ = rig.sensor.noise_sigma, from (seed, frame)).
   void finish(uint64_t seed, uint64_t frame, cv::Mat* bgr);
 
@@ -74,6 +88,10 @@ class RigRenderer {
   // which itself must not be hidden by something in front of it.
   bool visible_direct(const Eigen::Vector3d& x_in_camera, double tol_mm) const;
   bool visible_mirror(const Eigen::Vector3d& x_in_camera, double tol_mm) const;
+  // True when, at the point's pixel in that view, the nearest surface is object `id` and it lies
+  // in front of the point (by more than tol_mm): the point is hidden by that object.
+  bool covered_by(const Eigen::Vector3d& x_in_camera, uint8_t id, bool mirror_view,
+                  double tol_mm) const;
 
   const Rig& rig() const { return rig_; }
   int ideal_width() const { return iw_; }
@@ -82,6 +100,9 @@ class RigRenderer {
 
  private:
   struct Impl;
+  void init_room();    // sim/rig_render_webcam.cpp
+  void init_webcam();  // sim/rig_render_webcam.cpp
+  void finish_webcam(uint64_t seed, uint64_t frame, cv::Mat* bgr);
   Rig rig_;
   int ss_ = 2, iw_ = 0, ih_ = 0;
   std::unique_ptr<Impl> impl_;

@@ -10,6 +10,8 @@
 #include <stdexcept>
 
 #include "capture/frame.hpp"
+#include "sim/webcam_yaml.hpp"
+#include "sim/speaker_params.hpp"
 
 namespace mother::sim {
 namespace {
@@ -240,7 +242,12 @@ void parse_script(const Map& top, Scene* s) {
 void parse(const YAML::Node& root, const std::string& path, Scene* s) {
   Map top(root, "",
           {"name", "seed", "frames", "start_us", "rig", "speaker", "lights", "sensor", "head",
-           "head_motion", "target", "motion"});
+           "head_motion", "target", "motion", "camera", "room", "gloss", "paper", "occluder"});
+  {
+    // The camera preset first: explicit sensor keys below override its defaults.
+    std::string key, what;
+    if (!apply_camera_preset(root, &s->rig, &key, &what)) throw KeyError(key, what);
+  }
   top.get("name", &s->name);
   top.get("seed", &s->seed);
   top.get("frames", &s->frames);
@@ -248,7 +255,14 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
   parse_rig(top, &s->rig);
   if (top.has("speaker")) {
     Map m(top.node("speaker"), "speaker",
-          {"seed", "bead_diameter_mm", "beads", "lip_makeup", "texture_size", "wrinkle_strength"});
+          {"id", "beads_count", "seed", "bead_diameter_mm", "beads", "lip_makeup", "texture_size",
+           "wrinkle_strength"});
+    m.get("id", &s->speaker.id);
+    m.get("beads_count", &s->speaker.beads_count);
+    if (s->speaker.id < 0) throw KeyError("speaker.id", "must be >= 0");
+    if (s->speaker.beads_count < kMinBeads || s->speaker.beads_count > kMaxBeads)
+      throw KeyError("speaker.beads_count", "not in " + std::to_string(kMinBeads) + ".." +
+                                                std::to_string(kMaxBeads));
     m.get("seed", &s->speaker.seed);
     m.get("bead_diameter_mm", &s->speaker.bead_diameter_mm);
     m.get("beads", &s->speaker.beads);
@@ -333,6 +347,10 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
       }
     }
   }
+  {
+    std::string key, what;
+    if (!parse_camera_blocks(root, &s->rig, &s->occluder, &key, &what)) throw KeyError(key, what);
+  }
   parse_script(top, s);
 }
 
@@ -369,6 +387,7 @@ bool Scene::check(std::string* why) const {
   if (!(head_position_mm.z() > 150 && head_position_mm.z() < 3000))
     e << "head.position_mm: z " << head_position_mm.z() << " not in 150..3000; ";
   if (!(head_motion.scale >= 0 && head_motion.scale <= 10)) e << "head_motion.scale not in 0..10; ";
+  if (occluder.enabled && !occluder.check(&sub)) e << sub << "; ";
   if (ramp.enabled && (ramp.first_frame < 0 || ramp.last_frame < ramp.first_frame ||
                        ramp.key_intensity < 0 || ramp.key_intensity > 4))
     e << "lights.ramp: needs 0 <= first_frame <= last_frame and key_intensity in 0..4; ";
@@ -413,6 +432,9 @@ ScriptFrame Scene::script_at(double index) const {
     if (!ph.empty()) f.phoneme = ph;
   }
   if (target) f.articulators = target_articulators;
+  // This speaker's habits (how far it moves for what it is asked); none for the base speaker.
+  if (speaker.id != 0 && !target)
+    f.articulators = apply_habits(SpeakerParams::draw(speaker.id), f.articulators);
   return f;
 }
 

@@ -13,7 +13,9 @@
 //   rig: {size: [W, H], fps, K: [[fx,0,cx],[0,fy,cy],[0,0,1]], dist: [k1,k2,p1,p2,k3],
 //         mirror: {angle_deg, distance_mm, width_mm, height_mm, inner_edge_u, reflectance,
 //                  tint: [r,g,b]}, split: {direct: [x,y,w,h], mirror: [x,y,w,h]}}
-//   speaker: {seed, bead_diameter_mm, beads, lip_makeup, texture_size, wrinkle_strength}
+//   speaker: {id, beads_count, seed, bead_diameter_mm, beads, lip_makeup, texture_size,
+//             wrinkle_strength}   (id: 0 the base speaker, N > 0 another person, see
+//             sim/speaker.hpp; beads_count 20..40; the speaker's habits scale the script)
 //   lights: {ambient, shininess, key: {direction: [x,y,z], color: [r,g,b], intensity},
 //            fill: {...}, ramp: {key_intensity: I, first_frame, last_frame}}
 //   sensor: {noise_sigma, format: MJPG|YUYV, jpeg_quality, blur_subframes, shutter, exposure,
@@ -22,6 +24,35 @@
 //         faces the camera centre, then these rotations apply)
 //   head_motion: {scale, rotation_deg: [roll,pitch,yaw], translation_mm: [x,y,z], seed}
 //   target: {layout: PATH (relative to the scene file), articulators: {...}}
+//   camera: the webcam (sim/webcam.hpp: model, presets; no block = preset webcam)
+//     preset: clean | webcam | low_light | motion — clean = today's renders bit for bit (no
+//             webcam stage; room, gloss, paper off); other keys override the preset
+//     seed (1..2^63, default 1: the fixed pattern of one physical camera across scenes)
+//     light_scale (0.02..4, 1: scene light vs the clean render; < 1 darker, noisier)
+//     exposure_ms (0.1..1000/fps, 20: brightness ∝ it; longer = more motion blur)
+//     gain (1..16, 1: analog gain; brightens, noise with it)
+//     ae_drift (0..0.3, 0.04: auto-exposure wander, relative), ae_period_s (1..120 s, 7)
+//     flicker_hz (0 | 50 | 60, 0: mains; light at 2× it), flicker_depth (0..1, 0.15)
+//     electrons_at_white (100..100000, 2500: fewer = noisier), read_noise_e (0..50 e, 6)
+//     prnu (0..0.1, 0.008: per-pixel gain σ), dsnu_e (0..50 e, 2.5: per-pixel offset σ)
+//     wb_gain ([r,g,b] 0.5..2, [1.05,1,0.94]: white-balance error)
+//     vignetting (0..0.8, 0.28: share of light lost in the corners)
+//     defocus_px (0..4 px, 0.55: Gaussian σ, in quadrature with sensor.optics_blur_px)
+//     sharpen (0..2, 0.35: ISP unsharp mask; halos, sharpened noise)
+//     motion_step_px (0.2..5 px, 0.75: one sub-frame render per this much motion; smaller =
+//             smoother blur, slower), max_subframes (1..15, 7; 1 = no motion blur)
+//     rolling_shutter_ms (0..1000/fps, 0: readout time, top row first; > 0 costs ≥ 3 renders)
+//     jpeg_quality (50..95, 75: overrides sensor.jpeg_quality), format (MJPG | YUYV)
+//     sensor.noise_sigma and sensor.blur_subframes/shutter only act with the clean preset.
+//   room: {enabled, seed, door, shelf, window (bools), window_light (0..3, 0.6), paint: [r,g,b]
+//          0..1} — the procedural room behind the speaker (sim/room.hpp); on with webcam presets
+//   gloss: {enabled, skin_sheen (0..10, 1.5), wet_gloss (0..3, 0.6), wet_power (1..16, 4)} —
+//          highlights on skin and wet lips/teeth/eyes/beads (sim/rig.hpp GlossOptions)
+//   paper: {enabled, texture (0..0.2, 0.035), gloss (0..1, 0.18), printer_blur_mm (0..0.5,
+//          0.08), bend_mm (0..3, 0.2)} — the printed target's labels (sim/target.hpp)
+//   occluder: {first_frame (≥ 0), frames (1..10000, 12), distance_mm (10..200, 40), skin:
+//          [r,g,b], enabled} — a hand sweeping across the mouth; truth frames list the points
+//          it hides (`hidden`) (sim/occluder.hpp)
 //   motion: exactly one of
 //     utterance: "_ apa ipi upu _"   (+ tempo)           — sim::parse_utterance
 //     phonemes: [[a, 0.2], [p, 0.1], ...]               — explicit durations, seconds
@@ -38,6 +69,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/occluder.hpp"
 #include "sim/phonetics.hpp"
 #include "sim/rig.hpp"
 #include "sim/speaker.hpp"
@@ -85,6 +117,7 @@ struct Scene {
   Eigen::Vector3d head_position_mm{-118, 28, 470};  // head-frame origin, camera frame
   double head_yaw_deg = 0, head_pitch_deg = -4, head_roll_deg = 0;
   HeadMotion head_motion;
+  OccluderOptions occluder;  // `occluder:` (sim/occluder.hpp); off unless given
   bool target = false;
   std::string target_layout;  // resolved path
   TargetLayout layout;

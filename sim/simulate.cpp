@@ -9,14 +9,16 @@
 #include <thread>
 
 #include "capture/recording.hpp"
+#include "sim/occluder.hpp"
 
 namespace mother::sim {
 
 FrameSimulator::FrameSimulator(const Scene& scene, int threads) : scene_(scene) {
   speaker_ = std::make_unique<Speaker>(scene_.speaker);
   renderer_ = std::make_unique<RigRenderer>(scene_.rig, threads);
+  if (scene_.occluder.enabled) hand_ = build_hand_mesh(scene_.occluder);
   if (scene_.target) {
-    target_ = build_target_mesh(scene_.layout);
+    target_ = build_target_mesh(scene_.layout, 16, &scene_.rig.paper);
     head_from_target_ = scene_.layout.target_from_head.inverse();
   }
 }
@@ -32,7 +34,9 @@ void FrameSimulator::render(int index, cv::Mat* bgr, TruthFrame* t) {
   std::vector<SceneObject> objs;
   // Sub-frames: the exposure spans `shutter` of the frame interval, centred on the frame time;
   // the last one is at the centre so the truth (and its depth buffers) belong to time i/fps.
-  for (int k = 0; k < sub; ++k) {
+  // The webcam presets plan their own exposure (motion blur, rolling shutter).
+  if (rig.webcam.enabled) expose_webcam(index, lights);
+  for (int k = 0; k < sub && !rig.webcam.enabled; ++k) {
     const double off = sub == 1 ? 0 : rig.sensor.shutter * ((k + 1.0) / sub - 0.5 - 0.5 / sub);
     const double fi = index + (k == sub - 1 ? 0.0 : off - rig.sensor.shutter * 0.5 / sub);
     const ScriptFrame sf = s.script_at(fi);
@@ -41,6 +45,8 @@ void FrameSimulator::render(int index, cv::Mat* bgr, TruthFrame* t) {
     objs.clear();
     objs.push_back({&head_, cfh, kIdHead});
     if (s.target) objs.push_back({&target_, cfh * head_from_target_, kIdTarget});
+    Eigen::Matrix4d hfh;
+    if (hand_pose(s.occluder, fi, &hfh)) objs.push_back({&hand_, cfh * hfh, kIdHand});
     renderer_->accumulate(objs, lights, 1.f / sub);
   }
   renderer_->finish(s.seed, uint64_t(index), bgr);
@@ -55,10 +61,13 @@ void FrameSimulator::render(int index, cv::Mat* bgr, TruthFrame* t) {
   if (s.target) t->camera_from_target = t->camera_from_head * head_from_target_;
   t->points_in_head = points_;
   const double bead_tol = 1.0 + s.speaker.bead_diameter_mm;
-  for (int i = 0; i < kPointCount; ++i) {
+  const int points = int(points_.size()), beads = speaker_->bead_count();
+  t->direct.resize(points);
+  t->mirror.resize(points);
+  for (int i = 0; i < points; ++i) {
     const Eigen::Vector3d x =
         (t->camera_from_head * points_[i].cast<double>().homogeneous()).head<3>();
-    const double tol = i < 32 ? bead_tol : 1.0;
+    const double tol = i < beads ? bead_tol : 1.0;
     Eigen::Vector2d px;
     t->direct[i].reset();
     t->mirror[i].reset();
@@ -68,6 +77,22 @@ void FrameSimulator::render(int index, cv::Mat* bgr, TruthFrame* t) {
     if (rig.camera.project(rig.reflect(x), &px) && rig.mirror_view.contains(px.x(), px.y()) &&
         renderer_->visible_mirror(x, tol))
       t->mirror[i] = px;
+  }
+  if (s.occluder.enabled) {
+    // The points the hand hides: not seen, and the hand is what their pixel shows in front.
+    t->hidden.emplace();
+    for (size_t i = 0; i < t->points_in_head.size(); ++i) {
+      const Eigen::Vector3d x =
+          (t->camera_from_head * t->points_in_head[i].cast<double>().homogeneous()).head<3>();
+      Eigen::Vector2d px;
+      const bool d = !t->direct[i] && rig.camera.project(x, &px) &&
+                     rig.direct.contains(px.x(), px.y()) &&
+                     renderer_->covered_by(x, kIdHand, false, 1.0);
+      const bool m = !t->mirror[i] && rig.camera.project(rig.reflect(x), &px) &&
+                     rig.mirror_view.contains(px.x(), px.y()) &&
+                     renderer_->covered_by(x, kIdHand, true, 1.0);
+      if (d || m) t->hidden->push_back(int(i));
+    }
   }
 }
 
@@ -208,6 +233,7 @@ bool simulate(const Scene& scene, const SimulateOptions& o, SimulateStats* stats
   std::optional<Eigen::Matrix4d> tfh;
   if (scene.target) tfh = scene.layout.target_from_head;
   TruthWriter truth(rig, scene.name, scene.seed, tfh);
+  truth.set_speaker(sim.speaker());
   const int snap = o.snapshot_frame >= 0 ? std::min(o.snapshot_frame, n - 1) : n / 2;
   cv::Mat bgr;
   capture::Frame frame;

@@ -56,12 +56,16 @@ class FrameSimulator {
   const Scene& scene() const { return scene_; }
   const Rig& rig() const { return renderer_->rig(); }
   const Mesh& head_mesh() const { return head_; }
+  const Speaker& speaker() const { return *speaker_; }
 
  private:
   Scene scene_;
   std::unique_ptr<Speaker> speaker_;
   std::unique_ptr<RigRenderer> renderer_;
   Mesh head_, target_;
+  Mesh hand_, scratch_;  // the occluder (sim/occluder.hpp); a pose for motion estimates
+  // The webcam's exposure: sub-frame renders planned from the motion (sim/webcam_frame.cpp).
+  void expose_webcam(int index, const Lighting& lights);
   PointArray points_;
   Eigen::Matrix4d head_from_target_ = Eigen::Matrix4d::Identity();
 };

@@ -7,8 +7,11 @@
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
+
+#include "sim/rig.hpp"
 
 extern "C" {
 #include <apriltag/apriltag.h>
@@ -252,7 +255,62 @@ bool load_layout(const std::string& path, TargetLayout* out, std::string* why) {
   }
 }
 
-Mesh build_target_mesh(const TargetLayout& L, int tpc) {
+namespace {
+
+// A printed label: the quad as an n × n grid bowed along its right axis by `sag` (mm, along
+// `out` at the centre, 0 at the left and right edges).
+void add_bowed_quad(Mesh* m, const Eigen::Vector3d& c, const Eigen::Vector3d& r,
+                    const Eigen::Vector3d& d, double half, double sag, int16_t tex, float spec) {
+  constexpr int n = 8;
+  const Eigen::Vector3d out = d.cross(r);
+  const int base = int(m->positions.size());
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double a = 2.0 * i / n - 1, b = 2.0 * j / n - 1;
+      const Eigen::Vector3d p = c + half * (a * r + b * d) + sag * (1 - a * a) * out;
+      // Normal of the bow: tilted toward ±r away from the centre.
+      const Eigen::Vector3d nrm = (out + (2 * sag * a / half) * r).normalized();
+      m->positions.push_back(p.cast<float>());
+      m->normals.push_back(nrm.cast<float>());
+      m->colors.push_back(Eigen::Vector3f::Ones());
+      m->uv.emplace_back(float(i) / n, float(j) / n);
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = base + j * (n + 1) + i, b = a + 1, cc = a + n + 1, dd = cc + 1;
+      // Same winding as add_quad: (TL, BR, TR) and (TL, BL, BR) seen from outside.
+      m->triangles.push_back({a, dd, b});
+      m->triangles.push_back({a, cc, dd});
+      for (int k = 0; k < 2; ++k) {
+        m->texture.push_back(tex);
+        m->specular.push_back(spec);
+      }
+    }
+}
+
+// Paper fibres (small-scale albedo noise on the white) and the toner's spread.
+void print_on_paper(cv::Mat* tex, const PaperOptions& p, double texels_per_mm, int id) {
+  if (p.printer_blur_mm > 0)
+    cv::GaussianBlur(*tex, *tex, cv::Size(), p.printer_blur_mm * texels_per_mm, 0,
+                     cv::BORDER_REPLICATE);
+  uint64_t st = 0x51ED270B27ull + uint64_t(id) * 0x9E3779B97F4A7C15ull;
+  for (int y = 0; y < tex->rows; ++y)
+    for (int x = 0; x < tex->cols; ++x) {
+      st += 0x9E3779B97F4A7C15ull;
+      uint64_t z = st;
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      z ^= z >> 31;
+      const float u = float(z >> 40) / float(1 << 24) * 2 - 1;
+      cv::Vec3f& v = tex->at<cv::Vec3f>(y, x);
+      v *= 1 + p.texture * u * std::min(1.f, v[0] / 0.5f);  // fibres show on paper, not toner
+    }
+}
+
+}  // namespace
+
+Mesh build_target_mesh(const TargetLayout& L, int tpc, const PaperOptions* paper) {
+  if (paper && !paper->enabled) paper = nullptr;
   Mesh m;
   const Eigen::Vector3f plastic(0.80f, 0.80f, 0.78f);
   for (const TargetBox& b : L.plate) {
@@ -288,6 +346,13 @@ Mesh build_target_mesh(const TargetLayout& L, int tpc) {
     const Eigen::Vector3d d = (t.corners[0] - t.corners[3]).normalized();
     const Eigen::Vector3d out = d.cross(r);
     const double half = L.tag_size_mm / 2 * double(cells) / (cells - 2);
+    if (paper) {
+      print_on_paper(&tex, *paper, tex.cols / (2 * half), t.id);
+      m.textures.push_back(tex);
+      add_bowed_quad(&m, c, r, d, half, paper->bend_mm, int16_t(m.textures.size() - 1),
+                     paper->gloss);
+      continue;
+    }
     m.textures.push_back(tex);
     add_quad(&m, quad(c, r, d, half, half), Eigen::Vector3f::Ones(), int16_t(m.textures.size() - 1),
              0.05f);

@@ -63,7 +63,13 @@ bool save_layout(const std::string& path, const TargetLayout& layout, std::strin
 bool load_layout(const std::string& path, TargetLayout* layout, std::string* why);
 
 // The renderable plate (boxes) and tag quads (apriltag_to_image textures, sharp at
-// `texels_per_cell`), in the target frame.
-Mesh build_target_mesh(const TargetLayout& layout, int texels_per_cell = 16);
+// `texels_per_cell`), in the target frame. With `paper` (the webcam presets; rig.hpp
+// PaperOptions) the labels are real prints: fibre texture on the white, toner spread by the
+// printer (a Gaussian of printer_blur_mm), a semi-gloss specular, and each label bowed
+// (cylindrical, about its vertical axis, sag bend_mm at its centre: its corners then stand
+// ~0.35 × bend_mm off the layout's plane, which calibration does not model — on purpose).
+struct PaperOptions;
+Mesh build_target_mesh(const TargetLayout& layout, int texels_per_cell = 16,
+                       const PaperOptions* paper = nullptr);
 
 }  // namespace mother::sim

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "sim/speaker_params.hpp"
+
 namespace mother::sim {
 namespace {
 
@@ -25,7 +27,7 @@ json matrix(const Eigen::Matrix4d& m) {
   return a;
 }
 
-json pixels(const std::array<std::optional<Eigen::Vector2d>, kPointCount>& px) {
+json pixels(const std::vector<std::optional<Eigen::Vector2d>>& px) {
   json a = json::array();
   for (const auto& p : px)
     a.push_back(p ? json::array({round_to(p->x(), 1e4), round_to(p->y(), 1e4)}) : json(nullptr));
@@ -38,6 +40,16 @@ TruthWriter::TruthWriter(const Rig& rig, const std::string& scene, uint64_t seed
                          std::optional<Eigen::Matrix4d> target_from_head)
     : rig_(rig), scene_(scene), seed_(seed), target_from_head_(target_from_head) {
   rig_.update();
+}
+
+void TruthWriter::set_speaker(const Speaker& s) {
+  names_ = s.names();
+  rigid_ = s.rigid();
+  described_ = s.described();
+  speaker_id_ = s.options().id;
+  beads_count_ = s.bead_count();
+  bead_diameter_mm_ = s.options().bead_diameter_mm;
+  speaker_fields_ = s.params().fields();
 }
 
 void TruthWriter::add(const TruthFrame& f) { frames_.push_back(f); }
@@ -66,8 +78,22 @@ std::string TruthWriter::to_json() const {
       {"size_mm", {rig_.mirror.width_mm, rig_.mirror.height_mm}}};
   rig["fps"] = rig_.fps;
   j["rig"] = rig;
-  j["point_names"] = Speaker::point_names();
-  j["rigid"] = Speaker::rigid_points();
+  j["point_names"] = names_;
+  j["rigid"] = rigid_;
+  if (described_) {
+    json sp;
+    sp["id"] = speaker_id_;
+    sp["beads_count"] = beads_count_;
+    sp["bead_diameter_mm"] = round_to(bead_diameter_mm_, 1e4);
+    for (const auto& [key, value] : speaker_fields_) {  // "group.sub.name" → nested objects
+      json* at = &sp;
+      size_t from = 0;
+      for (size_t dot; (dot = key.find('.', from)) != std::string::npos; from = dot + 1)
+        at = &(*at)[key.substr(from, dot - from)];
+      (*at)[key.substr(from)] = round_to(value, 1e5);
+    }
+    j["speaker"] = sp;
+  }
   j["articulator_names"] = Articulators::names();
   if (target_from_head_) j["target_from_head"] = matrix(*target_from_head_);
   json frames = json::array();
@@ -89,6 +115,11 @@ std::string TruthWriter::to_json() const {
       pts.push_back({round_to(p.x(), 1e4), round_to(p.y(), 1e4), round_to(p.z(), 1e4)});
     fr["points_in_head"] = pts;
     fr["points_px"] = {{"direct", pixels(f.direct)}, {"mirror", pixels(f.mirror)}};
+    if (f.hidden) {
+      json h = json::array();
+      for (int i : *f.hidden) h.push_back(names_[size_t(i)]);
+      fr["hidden"] = h;
+    }
     frames.push_back(fr);
   }
   j["frames"] = frames;

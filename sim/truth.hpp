@@ -1,18 +1,24 @@
 // sim/truth.hpp — what the simulator knows about each frame it renders, written as JSON (truth)
 // and YAML (labels) for every later test to compare against.
 //
-//   sim::TruthWriter truth(scene.rig, "calib", /*has_target=*/true, target_from_head);
+//   sim::TruthWriter truth(scene.rig, "calib", seed, target_from_head);
+//   truth.set_speaker(speaker);           // its point names, rigid flags and parameters
 //   truth.add(frame);                     // one sim::TruthFrame per rendered frame
 //   std::string why;
 //   if (!truth.write("fixtures/calib.truth.json", &why)) ...
 //
 // Truth JSON (mm, pixels in the full frame, transforms b_from_a as 4x4 row-major arrays):
 //   {"scene", "seed", "fps", "head_frame": "...", "rig": {image_size, K, dist, split, mirror},
-//    "point_names": [64], "rigid": [64 bools], "articulator_names": [...],
+//    "point_names": [P], "rigid": [P bools], "articulator_names": [...],
 //    "target_from_head" (calibration scenes),
+//    "speaker": {id, beads_count, bead_diameter_mm, shape: {...}, lips: {...}, jaw: {...},
+//                articulation: {gain: {...}, offset: {...}}, look: {...}}  (absent for the
+//                base speaker with 32 beads, whose truth is unchanged),
 //    "frames": [{index, sequence, timestamp_us, phoneme | null, articulators {name: value},
-//                camera_from_head, camera_from_target?, points_in_head [64x3],
-//                points_px {direct: [64 x [u,v] | null], mirror: [...]}}]}
+//                camera_from_head, camera_from_target?, points_in_head [P x 3],
+//                points_px {direct: [P x [u,v] | null], mirror: [...]}}]}
+// P = beads + 32: 64 with the default 32 beads (B01..B32 L01..L30 UT LT, what model/ reads);
+// with K beads the names are B01..BK, L01..L30, UT, LT.
 // A point's mirror pixel is camera.project(reflect(camera_from_head · x)); null when hidden
 // (outside the view's split rectangle, behind the camera, occluded, or outside the mirror).
 // Numbers keep 4 decimals (pixels, mm) and 8 for rotations: far below any error we measure.
@@ -46,14 +52,20 @@ struct TruthFrame {
   Articulators articulators;
   Eigen::Matrix4d camera_from_head = Eigen::Matrix4d::Identity();
   std::optional<Eigen::Matrix4d> camera_from_target;
+  // Occluder scenes only: indices of the points the occluder hides in either view, written as
+  // the frame's "hidden": [names] (absent otherwise, so other truths are unchanged).
+  std::optional<std::vector<int>> hidden;
   PointArray points_in_head;
-  std::array<std::optional<Eigen::Vector2d>, kPointCount> direct, mirror;
+  std::vector<std::optional<Eigen::Vector2d>> direct, mirror;  // points_in_head.size() each
 };
 
 class TruthWriter {
  public:
   TruthWriter(const Rig& rig, const std::string& scene, uint64_t seed,
               std::optional<Eigen::Matrix4d> target_from_head);
+  // The speaker whose points the frames carry (default: the base speaker's 64 names and flags,
+  // no `speaker` object).
+  void set_speaker(const Speaker& speaker);
   void add(const TruthFrame& f);
   size_t frames() const { return frames_.size(); }
   std::string to_json() const;
@@ -64,6 +76,13 @@ class TruthWriter {
   std::string scene_;
   uint64_t seed_;
   std::optional<Eigen::Matrix4d> target_from_head_;
+  std::vector<std::string> names_ = Speaker::point_names();
+  std::vector<bool> rigid_ = Speaker::rigid_points();
+  bool described_ = false;  // write the `speaker` object
+  int64_t speaker_id_ = 0;
+  int beads_count_ = kDefaultBeads;
+  double bead_diameter_mm_ = 0;
+  std::vector<std::pair<std::string, double>> speaker_fields_;
   std::vector<TruthFrame> frames_;
 };
 

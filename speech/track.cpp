@@ -147,38 +147,6 @@ capture::Status save_track_csv(const std::string& path, const Track& track) {
   return capture::Status::Ok();
 }
 
-Track oracle_track(const model::FaceModel& model, const model::Truth& truth, double fps) {
-  Track t;
-  t.fps = fps;
-  t.rows.reserve(truth.frames.size());
-  for (const model::TruthFrame& tf : truth.frames) {
-    TrackRow r;
-    r.frame = r.sequence = tf.index;
-    r.timestamp_us = int64_t(std::llround(tf.index * 1e6 / fps));
-    r.params = model.fit(tf.points);
-    euler_xyz_deg(tf.camera_from_head.topLeftCorner<3, 3>(), r.rot_deg);
-    for (int i = 0; i < 3; ++i) r.t_mm[i] = tf.camera_from_head(i, 3);
-    t.rows.push_back(r);
-  }
-  return t;
-}
-
-capture::Status load_track_or_truth(const std::string& path, const model::FaceModel* model,
-                                    double fps, Track* track) {
-  const bool json = path.size() > 5 && path.compare(path.size() - 5, 5, ".json") == 0;
-  if (!json) return load_track_csv(path, track);
-  if (!model)
-    return capture::Status::Error(capture::Status::kBadInput,
-                                  path +
-                                      ": a truth JSON needs --model (oracle track = fit of its "
-                                      "points)");
-  model::Truth truth;
-  capture::Status s = model::load_truth(path, &truth);
-  if (!s.ok()) return s;
-  *track = oracle_track(*model, truth, fps);
-  return capture::Status::Ok();
-}
-
 capture::Status load_speech_labels(const std::string& path, model::Labels* out) {
   return model::load_labels(path, out, /*unique_names=*/false);
 }

@@ -1,11 +1,9 @@
 // speech/track.hpp — articulatory trajectories as the tracker writes them (its CSV), read back
-// for learning, and "oracle" tracks made from the simulator's truth for development and tests.
+// for learning.
 //
 //   speech::Track t;
 //   capture::Status s = speech::load_track_csv("vcv.track.csv", &t);   // `mother track` output
-//   model::Truth truth;  model::load_truth("vcv.truth.json", &truth);
-//   speech::Track oracle = speech::oracle_track(model, truth, 25);     // fit() of truth points
-//   s = speech::save_track_csv("vcv.oracle.csv", oracle);              // same CSV as the tracker
+//   s = speech::save_track_csv("copy.csv", t);                         // the same CSV
 //
 // CSV (tracker/writers.hpp): frame, sequence, timestamp_us, the six parameters by name
 // (model::parameter_names()), rx, ry, rz (deg, XYZ Euler of camera_from_head), tx, ty, tz (mm),
@@ -50,14 +48,6 @@ struct Track {
 
 capture::Status load_track_csv(const std::string& path, Track* track);
 capture::Status save_track_csv(const std::string& path, const Track& track);
-
-// Perfect-tracker trajectories: model.fit() of every truth frame's points_in_head.
-Track oracle_track(const model::FaceModel& model, const model::Truth& truth, double fps);
-
-// A track from a tracker CSV, or — for a path ending in ".json" — the oracle track of a
-// simulator truth (needs the model; fps from the caller, the labels' rate).
-capture::Status load_track_or_truth(const std::string& path, const model::FaceModel* model,
-                                    double fps, Track* track);
 
 // The labels YAML of a speech recording (sim/truth.hpp's layout: {scene, fps, frames,
 // segments: [{name, first_frame, last_frame, center?}]}): model::load_labels() with repeated

@@ -1,3 +1,4 @@
+#include "model/eval_truth.hpp"
 #include "tracker/evaluation.hpp"
 
 #include <algorithm>

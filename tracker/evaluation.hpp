@@ -17,6 +17,7 @@
 
 #include <vector>
 
+#include "model/eval_truth.hpp"
 #include "model/face_model.hpp"
 #include "model/points.hpp"
 #include "render/inputs.hpp"

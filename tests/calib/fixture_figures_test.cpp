@@ -14,7 +14,7 @@
 #include "calib/calibrate.hpp"
 #include "calib/frames.hpp"
 #include "calib/report.hpp"
-#include "calib/truth_corners.hpp"
+#include "calib/eval_corners.hpp"
 #include "tests/calib/fixture_util.hpp"
 
 namespace mother::calib {

@@ -1,15 +1,19 @@
 // `mother tags` on rendered frames of the calibration fixture: every tag the truth puts fully
 // inside a view (3 px margin), facing its camera (cos ≥ 0.35), is reported in that view with
 // the right id and corners within 1 px of the truth — through the command's --json output, as a
-// user would call it. Skipped (with a message) while the fixture is not rendered.
+// user would call it. Skipped (with a message) while the fixture is not rendered. And on a
+// photo-like picture with --whole, with the defaults --help shows.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "tests/calib/fixture_util.hpp"
+#include "tests/calib/tag_scene_util.hpp"
 
 namespace mother::calib {
 namespace {
@@ -126,6 +130,37 @@ TEST(TagsCommand, FlagsPartlyHiddenTagsWithTheReason) {
         nlohmann::json::parse(run(base + " --json --no-occlusion-check", &status));
     for (const auto& d : off["tags"]) EXPECT_FALSE(d["occluded"].get<bool>());
   }
+}
+
+// `mother tags --whole` on a photo-like picture (24 tags on a cluttered table, perspective, blur,
+// uneven light, JPEG): the command's defaults are the detector's (tag_differential_test.cpp), so
+// it reports (nearly) every tag, and nothing else; --help shows those defaults.
+TEST(TagsCommand, WholePhotoWithTheDefaultsAndHelpShowsThem) {
+  synth::PhotoConditions c;
+  c.min_side_px = 16;
+  const synth::PhotoScene s = synth::render_photo(c, 7);
+  const std::string png = ::testing::TempDir() + "tags_cli_photo.png";
+  ASSERT_TRUE(cv::imwrite(png, s.image));
+  int status = -1;
+  const std::string out =
+      run(std::string(MOTHER_BIN) + " tags " + png + " --whole --json", &status);
+  ASSERT_EQ(status, 0) << out;
+  const nlohmann::json j = nlohmann::json::parse(out);
+  int found = 0;
+  for (const auto& d : j["tags"]) {
+    EXPECT_EQ(d["view"], "whole");
+    const bool real = std::binary_search(s.ids.begin(), s.ids.end(), d["id"].get<int>());
+    EXPECT_TRUE(real) << "tag " << d["id"] << " is not in the picture";
+    found += real;
+  }
+  std::printf("tags --whole: %d of %zu tags\n", found, s.ids.size());
+  EXPECT_GE(found, int(s.ids.size()) - 3);
+  const std::string help = run(std::string(MOTHER_BIN) + " tags --help", &status);
+  ASSERT_EQ(status, 0) << help;
+  for (const char* opt : {"--decimate", "--second-decimate", "--hamming", "--min-margin", "--gamma",
+                          "--refine-gamma"})
+    EXPECT_NE(help.find(opt), std::string::npos) << opt << " missing from\n" << help;
+  EXPECT_NE(help.find("INT=2"), std::string::npos) << help;  // a default shown (second decimate)
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
+#include "model/eval_truth.hpp"
 #include "model/measure.hpp"
 #include "tests/model/fixture_util.hpp"
 
@@ -144,14 +145,20 @@ TEST(BeadsDisc, CalibrationReferenceFromDirectRays) {
   HeadBeads ref;
   std::string log;
   ASSERT_TRUE(
-      head_beads_from_calibration(kDir + "calib.mkv", names.rig, layout, {}, &names, &ref, &log)
-          .ok());
+      head_beads_from_calibration(kDir + "calib.mkv", names.rig, layout, {}, &ref, &log).ok());
+  // Our names follow the naming convention: each reference bead against its nearest truth bead
+  // (evaluation only), the truth's rigid ones.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   double s2 = 0;
   int n = 0;
+  const PointSet& tp = names.frames[0].points;
   for (int b = 0; b < kBeads; ++b) {
-    if (!ref.rigid[b] || !ref.valid[b]) continue;
-    const Eigen::Vector3d e = ref.x[b] - names.frames[0].points.x[b];
+    if (!ref.valid[b]) continue;
+    int t = -1;
+    for (int q = 0; q < kBeads; ++q)
+      if (t < 0 || (tp.x[q] - ref.x[b]).norm() < (tp.x[t] - ref.x[b]).norm()) t = q;
+    if (!names.rigid[size_t(t)] || (tp.x[t] - ref.x[b]).norm() > 2.5) continue;
+    const Eigen::Vector3d e = ref.x[b] - tp.x[t];
     mean += e, s2 += e.squaredNorm(), ++n;
   }
   ASSERT_GE(n, 8);

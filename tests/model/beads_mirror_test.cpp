@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "model/eval_truth.hpp"
 #include "model/measure.hpp"
 #include "tests/model/fixture_util.hpp"
 

@@ -1,4 +1,4 @@
-// The model commands end to end: build-model (from truth and points files), model show,
+// The model commands end to end: build-model (from points files), model show,
 // record-corpus, and their bad-input exits; plus the simulator's corpus when its fixture exists.
 #include <gtest/gtest.h>
 
@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "model/build.hpp"
+#include "model/eval_truth.hpp"
 #include "model/face_model.hpp"
 #include "tests/model/synth_util.hpp"
 
@@ -62,27 +63,29 @@ TEST(Cli, BuildModelFromPointsThenShow) {
   EXPECT_NE(out.find("total"), std::string::npos);
 }
 
-// A point `mother measure` never measured (B07: merged in the profile view) stops the guided
-// PCA, unless --names-from gives the chart that fills it, as build-model on a recording does.
-TEST(Cli, BuildModelFromPointsFillsNeverMeasuredPointsFromTheChart) {
-  const std::string d = tmpdir("chart");
+// A bead no posture measured (B07: merged in the profile view, or a name the reference never
+// gave) is left out of the model — no truth fills it — and the report names it.
+TEST(Cli, BuildModelLeavesNeverMeasuredBeadsOut) {
+  const std::string d = tmpdir("unused");
   PointsFile pf = synthetic_points(20);
   for (MeasuredFrame& f : pf.frames) f.points.valid[6] = false;  // B07
   ASSERT_TRUE(save_points(d + "/points.json", pf).ok());
   std::string out;
-  EXPECT_EQ(sh("build-model " + d + "/points.json --out " + d + "/m.yaml", &out), 2);
-  EXPECT_NE(out.find("B07"), std::string::npos) << out;
-  const std::string chart = std::string(MOTHER_SOURCE_DIR) + "/fixtures/corpus.truth.json";
-  if (!fs::exists(chart)) GTEST_SKIP() << chart << " not rendered";
-  ASSERT_EQ(sh("build-model " + d + "/points.json --names-from " + chart + " --out " + d +
-                   "/m.yaml --report " + d + "/m.json",
+  ASSERT_EQ(sh("build-model " + d + "/points.json --out " + d + "/m.yaml --report " + d + "/m.json",
                &out),
             0)
       << out;
+  EXPECT_NE(out.find("B07"), std::string::npos) << out;
   std::ifstream f(d + "/m.json");
   const nlohmann::json j = nlohmann::json::parse(f);
-  ASSERT_EQ(j["imputed_from_chart"].size(), 1u) << j["imputed_from_chart"];
-  EXPECT_EQ(j["imputed_from_chart"][0], "B07");
+  ASSERT_EQ(j["unused_beads"].size(), 1u) << j["unused_beads"];
+  EXPECT_EQ(j["unused_beads"][0], "B07");
+  FaceModel m;
+  ASSERT_TRUE(FaceModel::load(d + "/m.yaml", &m).ok());
+  for (const auto& t : m.topology.skin)
+    for (int v : t) EXPECT_NE(v, 6) << "the skin uses the unused bead";
+  for (const auto& t : m.topology.sewing)
+    for (int v : t) EXPECT_NE(v, 6) << "the sewing uses the unused bead";
 }
 
 TEST(Cli, BadInputExitsTwoWithTheReason) {

@@ -7,6 +7,7 @@
 
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
+#include "model/eval_truth.hpp"
 #include "model/chroma_restore.hpp"
 
 namespace mother::model::test {

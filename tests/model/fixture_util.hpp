@@ -17,6 +17,7 @@
 
 #include "calib/rig.hpp"
 #include "capture/status.hpp"
+#include "model/eval_truth.hpp"
 #include "model/measure.hpp"
 
 namespace mother::model::test {

@@ -1,4 +1,5 @@
 // LT from the chin beads' consensus motion; UT at the head frame's origin.
+#include "model/eval_truth.hpp"
 #include "model/incisors.hpp"
 
 #include <gtest/gtest.h>

@@ -14,6 +14,7 @@
 #include "capture/recording.hpp"
 #include "model/build.hpp"
 #include "model/chroma_restore.hpp"
+#include "model/eval_truth.hpp"
 #include "model/incisors.hpp"
 #include "model/measure.hpp"
 #include "synth_util.hpp"
@@ -205,7 +206,7 @@ TEST(Lips, GenericModelIsTheReferenceSessionsFit) {
   EXPECT_FALSE(learn_lip_model(frames, &m, &why));
 }
 
-TEST(Build, NeverSeenPointFilledFromTheChartOrRefusedByName) {
+TEST(Build, NeverSeenBeadFilledFromTheChartOrLeftOutOfTheModel) {
   std::vector<Posture> ps = synth::corpus(20, 7);
   const int b07 = point_index("B07");
   for (Posture& p : ps) p.points.valid[b07] = false;
@@ -214,8 +215,13 @@ TEST(Build, NeverSeenPointFilledFromTheChartOrRefusedByName) {
   std::string why;
   BuildOptions o;
   o.leave_one_out = false;
-  EXPECT_FALSE(build_model(ps, {}, o, &m, &r, &why));
-  EXPECT_NE(why.find("B07"), std::string::npos) << why;
+  // No chart: the bead is not part of the model (no variance, no triangle uses it).
+  ASSERT_TRUE(build_model(ps, {}, o, &m, &r, &why)) << why;
+  ASSERT_EQ(r.unused_beads.size(), 1u);
+  EXPECT_EQ(r.unused_beads[0], "B07");
+  for (int k = 0; k < kParams; ++k) EXPECT_LT((m.basis.block<3, 1>(3 * b07, k).norm()), 1e-9);
+  for (const auto& t : m.topology.skin)
+    for (int v : t) EXPECT_NE(v, b07);
   const PointSet chart = synth::face({});
   ASSERT_TRUE(build_model(ps, {}, o, &m, &r, &why, &chart)) << why;
   ASSERT_EQ(r.imputed_from_chart.size(), 1u);

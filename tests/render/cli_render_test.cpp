@@ -8,6 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "tests/common/truth_files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -28,22 +30,25 @@ TEST(RenderCli, TexturesThenResynth) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string F = std::string(MOTHER_SOURCE_DIR) + "/fixtures/";
-  const std::string model = (dir / "model.yaml").string(), truth = F + "corpus.truth.json",
-                    labels = F + "corpus.labels.yaml";
+  const std::string model = (dir / "model.yaml").string(), labels = F + "corpus.labels.yaml";
+  // The oracle model: the truth's own points, as files (tests/common/truth_files.hpp).
+  const truth_util::TruthFiles tf = truth_util::truth_files(F + "corpus.truth.json");
   std::string out;
-  ASSERT_EQ(
-      sh("build-model " + truth + " --labels " + labels + " --out " + model + " --no-loo", &out), 0)
-      << out;
-  const std::string common = " --model " + model + " --rig " + truth + " --labels " + labels;
-  // Neither --points nor --truth: bad arguments.
-  EXPECT_EQ(sh("textures " + F + "corpus.mkv" + common, &out), 2) << out;
-  ASSERT_EQ(sh("textures " + F + "corpus.mkv" + common + " --truth " + truth + " --count 5", &out),
+  ASSERT_EQ(sh("build-model " + tf.points + " --labels " + labels + " --out " + model + " --no-loo",
+               &out),
             0)
+      << out;
+  const std::string common = " --model " + model + " --rig " + tf.rig + " --labels " + labels;
+  // No --points, and the model has no <model>.points.json: bad input.
+  EXPECT_EQ(sh("textures " + F + "corpus.mkv" + common, &out), 2) << out;
+  ASSERT_EQ(
+      sh("textures " + F + "corpus.mkv" + common + " --points " + tf.points + " --count 5", &out),
+      0)
       << out;
   EXPECT_NE(out.find("k (1/mm)"), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(dir / "model.textures" / "textures.yaml"));
   const std::string report = (dir / "rs.json").string();
-  ASSERT_EQ(sh("resynth " + F + "corpus.mkv" + common + " --truth " + truth +
+  ASSERT_EQ(sh("resynth " + F + "corpus.mkv" + common + " --points " + tf.points +
                    " --textures 5 --report " + report + " --out " + (dir / "png").string(),
                &out),
             0)
@@ -54,7 +59,7 @@ TEST(RenderCli, TexturesThenResynth) {
   EXPECT_TRUE(fs::exists(dir / "png" / "0046_aSa.png"));
   // The neutral texture alone (paper Fig. 3a) against five blended ones (Fig. 3b).
   const std::string report1 = (dir / "rs1.json").string();
-  ASSERT_EQ(sh("resynth " + F + "corpus.mkv" + common + " --truth " + truth +
+  ASSERT_EQ(sh("resynth " + F + "corpus.mkv" + common + " --points " + tf.points +
                    " --textures 1 --report " + report1,
                &out),
             0)
@@ -95,11 +100,12 @@ TEST(RenderCli, TexturesThenResynth) {
   EXPECT_NEAR(share, 1.0, 1e-6);
   // Bad arguments: a texture count other than 1 or 5, a model without textures.
   EXPECT_EQ(
-      sh("resynth " + F + "corpus.mkv" + common + " --truth " + truth + " --textures 3", &out), 2)
+      sh("resynth " + F + "corpus.mkv" + common + " --points " + tf.points + " --textures 3", &out),
+      2)
       << out;
   fs::copy_file(model, dir / "bare.yaml");
   EXPECT_EQ(sh("resynth " + F + "corpus.mkv --model " + (dir / "bare.yaml").string() + " --rig " +
-                   truth + " --labels " + labels + " --truth " + truth,
+                   tf.rig + " --labels " + labels + " --points " + tf.points,
                &out),
             2)
       << out;

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "capture/libav_util.hpp"
+#include "model/eval_truth.hpp"
 #include "model/face_model.hpp"
 #include "model/points.hpp"
 #include "render/avatar_feed.hpp"
@@ -24,6 +25,7 @@
 #include "render/offscreen.hpp"
 #include "render/texture.hpp"
 #include "tests/common/run_command.hpp"
+#include "tests/common/truth_files.hpp"
 
 namespace mother::render {
 namespace {
@@ -53,10 +55,11 @@ class GlView : public ::testing::Test {
     model_path_ = dir_ + "/model.yaml";
     const std::string src = MOTHER_SOURCE_DIR;
     int code = 0;
-    const std::string out = run(std::string(MOTHER_BIN) + " build-model " + src +
-                                    "/fixtures/corpus.truth.json --labels " + src +
-                                    "/fixtures/corpus.labels.yaml --out " + model_path_,
-                                &code);
+    const truth_util::TruthFiles tfs = truth_util::truth_files(src + "/fixtures/corpus.truth.json");
+    const std::string out =
+        run(std::string(MOTHER_BIN) + " build-model " + tfs.points + " --labels " + src +
+                "/fixtures/corpus.labels.yaml --out " + model_path_,
+            &code);
     ASSERT_EQ(code, 0) << out;
     model_ = new model::FaceModel();
     ASSERT_TRUE(model::FaceModel::load(model_path_, model_).ok());

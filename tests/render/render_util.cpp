@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "model/eval_truth.hpp"
 #include "model/build.hpp"
 #include "render/raster.hpp"
 

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "model/eval_truth.hpp"
 #include "model/face_model.hpp"
 #include "model/points.hpp"
 #include "render/face_mesh.hpp"

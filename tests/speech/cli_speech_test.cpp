@@ -56,7 +56,7 @@ TEST_F(Cli, SayWritesVideoWithAudioOfTheSameDuration) {
   ASSERT_EQ(sh(std::string(MOTHER_BIN) + " say 'apa, ipi, oupou' --model " + kData +
                    "model.yaml --coartic " + d + "/coartic.yaml --out " + d + "/say.mp4 --wav " +
                    d + "/say.wav --params " + d + "/say.csv --plot " + d + "/say.png --compare " +
-                   kSrc + "/fixtures/apa-ipi-upu.truth.json --compare-labels " + kSrc +
+                   kData + "apa.track.csv --compare-labels " + kSrc +
                    "/fixtures/apa-ipi-upu.labels.yaml",
                &out),
             0)

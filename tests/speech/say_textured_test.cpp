@@ -14,6 +14,7 @@
 #include <string>
 
 #include "tests/common/run_command.hpp"
+#include "tests/common/truth_files.hpp"
 
 #ifndef MOTHER_BIN
 #define MOTHER_BIN "mother"
@@ -44,16 +45,17 @@ class SayTextured : public testing::Test {
     fs::create_directories(dir_);
     model_ = dir_ + "/model.yaml";
     std::string out;
-    ASSERT_EQ(sh(kBin + " build-model " + kSrc + "/fixtures/corpus.truth.json --labels " + kSrc +
+    const truth_util::TruthFiles tf = truth_util::truth_files(kSrc + "/fixtures/corpus.truth.json");
+    ASSERT_EQ(sh(kBin + " build-model " + tf.points + " --labels " + kSrc +
                      "/fixtures/corpus.labels.yaml --out " + model_,
                  &out),
               0)
         << out;
-    ASSERT_EQ(sh(kBin + " textures " + kSrc + "/fixtures/corpus.mkv --model " + model_ + " --rig " +
-                     kSrc + "/fixtures/corpus.truth.json --labels " + kSrc +
-                     "/fixtures/corpus.labels.yaml --truth " + kSrc + "/fixtures/corpus.truth.json",
-                 &out),
-              0)
+    ASSERT_EQ(
+        sh(kBin + " textures " + kSrc + "/fixtures/corpus.mkv --model " + model_ + " --rig " +
+               tf.rig + " --labels " + kSrc + "/fixtures/corpus.labels.yaml --points " + tf.points,
+           &out),
+        0)
         << out;
     ASSERT_TRUE(fs::exists(dir_ + "/model.textures")) << out;
     ASSERT_EQ(sh(kBin + " learn-coartic " + kData + "vcv.track.csv --labels " + kData +

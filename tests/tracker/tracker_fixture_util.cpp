@@ -10,6 +10,7 @@
 
 #include "capture/decode.hpp"
 #include "capture/source.hpp"
+#include "model/eval_truth.hpp"
 #include "model/build.hpp"
 #include "render/blend.hpp"
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "calib/rig.hpp"
+#include "model/eval_truth.hpp"
 #include "model/face_model.hpp"
 #include "model/points.hpp"
 #include "render/face_mesh.hpp"

@@ -22,6 +22,7 @@
 #include "render/avatar_mesh_overlay.hpp"
 #include "render/gl_context.hpp"
 #include "tests/common/run_command.hpp"
+#include "tests/common/truth_files.hpp"
 #include "tests/tracker/tracker_fixture_util.hpp"
 
 namespace {
@@ -114,13 +115,14 @@ class TrackView : public ::testing::Test {
     fs::create_directories(dir_);
     const std::string bin = MOTHER_BIN, src = MOTHER_SOURCE_DIR;
     int code = 0;
-    std::string out = run(bin + " build-model " + src + "/fixtures/corpus.truth.json --labels " +
-                              src + "/fixtures/corpus.labels.yaml --out " + dir_ + "/model.yaml",
+    const truth_util::TruthFiles tf = corpus_truth();
+    std::string out = run(bin + " build-model " + tf.points + " --labels " + src +
+                              "/fixtures/corpus.labels.yaml --out " + dir_ + "/model.yaml",
                           &code);
     ASSERT_EQ(code, 0) << out;
     out = run(bin + " textures " + src + "/fixtures/corpus.mkv --model " + dir_ +
-                  "/model.yaml --rig " + src + "/fixtures/corpus.truth.json --labels " + src +
-                  "/fixtures/corpus.labels.yaml --truth " + src + "/fixtures/corpus.truth.json",
+                  "/model.yaml --rig " + tf.rig + " --labels " + src +
+                  "/fixtures/corpus.labels.yaml --points " + tf.points,
               &code);
     ASSERT_EQ(code, 0) << out;
   }
@@ -129,8 +131,11 @@ class TrackView : public ::testing::Test {
   }
   static std::string track_cmd() {
     return std::string(MOTHER_BIN) + " track --source file:" + fixture("apa-ipi-upu.mkv") +
-           " --rig " + fixture("apa-ipi-upu.truth.json") + " --model " + dir_ +
-           "/model.yaml --quiet";
+           " --rig " + truth_util::truth_files(fixture("apa-ipi-upu.truth.json")).rig +
+           " --model " + dir_ + "/model.yaml --quiet";
+  }
+  static truth_util::TruthFiles corpus_truth() {
+    return truth_util::truth_files(std::string(MOTHER_SOURCE_DIR) + "/fixtures/corpus.truth.json");
   }
   static std::string dir_;
 };
@@ -239,7 +244,7 @@ namespace {
 TEST_F(TrackView, ReportHasTheTrainingResynthesisRms) {
   const std::string rep = dir_ + "/train.json", rep2 = dir_ + "/train2.json";
   const std::string train =
-      " --training " + fixture("corpus.mkv") + " --training-truth " + fixture("corpus.truth.json");
+      " --training " + fixture("corpus.mkv") + " --training-points " + corpus_truth().points;
   int code = 0;
   std::string out = run(track_cmd() + " --max-frames 4 --truth " +
                             fixture("apa-ipi-upu.truth.json") + train + " --report " + rep,

@@ -1,5 +1,5 @@
-// calib/truth_corners.hpp — how far the detected tag corners are from where the simulator's
-// truth puts them (rendered recordings only): the detector's share of the calibration error.
+// calib/eval_corners.hpp — EVALUATION ONLY: how far the detected tag corners are from where the
+// simulator's truth puts them (rendered recordings only): the detector's share of the error.
 //
 //   calib::CornerErrors e;
 //   capture::Status s = calib::corner_errors_vs_truth("calib.truth.json", frames, layout, &e);

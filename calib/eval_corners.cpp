@@ -1,4 +1,4 @@
-#include "calib/truth_corners.hpp"
+#include "calib/eval_corners.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>

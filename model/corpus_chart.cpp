@@ -1,0 +1,159 @@
+#include "model/corpus_chart.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "capture/decode.hpp"
+#include "capture/recording.hpp"
+#include "model/chroma_restore.hpp"
+#include "model/jaw_chart.hpp"
+#include "model/lip_shape.hpp"
+
+namespace mother::model {
+
+capture::Status read_restored(const std::string& path, int index, const ChromaRestoreOptions& o,
+                              cv::Mat* bgr) {
+  capture::RecordingReader reader;
+  capture::Status s = reader.open(path);
+  if (!s.ok()) return s;
+  capture::Decoder dec;
+  capture::Frame f;
+  for (int i = 0; (s = reader.read(&f)).ok(); ++i)
+    if (i == index) return decode_restored(dec, f, o, bgr);
+  return capture::Status::Error(capture::Status::kBadInput,
+                                path + ": no frame " + std::to_string(index));
+}
+
+int rebase_prior(const std::vector<BeadFrame>& frames, const CorpusLabels& cl, HeadBeads* ref,
+                 double ambiguity_ratio, double known_gate_mm, std::string* log) {
+  if (cl.order.empty()) return -1;
+  const int k0 = cl.order[0];
+  const std::vector<BeadCandidate>& cand = frames[size_t(k0)].candidates;
+  const std::array<int, kBeads>& nm = cl.names[size_t(k0)];
+  std::vector<bool> used_d, used_m;
+  for (const BeadCandidate& c : cand) {
+    used_d.resize(std::max<size_t>(used_d.size(), size_t(c.direct + 1)));
+    used_m.resize(std::max<size_t>(used_m.size(), size_t(c.mirror + 1)));
+  }
+  int moved = 0;
+  for (int b = 0; b < kBeads; ++b) {
+    if (nm[b] < 0) continue;
+    used_d[size_t(cand[size_t(nm[b])].direct)] = true;
+    used_m[size_t(cand[size_t(nm[b])].mirror)] = true;
+    (void)moved;
+  }
+  // Candidates whose blobs no named bead uses: beads the calibration did not see. Two such
+  // candidates sharing a blob are a bead and its ghost: keep the lower residual.
+  std::vector<int> fresh;
+  std::vector<int> order(cand.size());
+  for (size_t i = 0; i < cand.size(); ++i) order[i] = int(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return cand[size_t(a)].residual_px < cand[size_t(b)].residual_px;
+  });
+  for (int i : order) {
+    const BeadCandidate& c = cand[size_t(i)];
+    if (used_d[size_t(c.direct)] || used_m[size_t(c.mirror)]) continue;
+    // A rival pair sharing a blob nearly as good: a bead and its ghost, which is which unknown.
+    bool ambiguous = false;
+    for (const BeadCandidate& r : cand)
+      ambiguous = ambiguous || (&r != &c && (r.direct == c.direct || r.mirror == c.mirror) &&
+                                r.residual_px < ambiguity_ratio * c.residual_px);
+    used_d[size_t(c.direct)] = used_m[size_t(c.mirror)] = true;
+    // A known bead not named at k0 (its blobs are free): not a new one.
+    bool known = false;
+    for (int b = 0; b < kBeads; ++b)
+      known = known || (ref->valid[b] && (ref->x[b] - c.x_in_head).norm() < known_gate_mm);
+    if (!ambiguous && !known) fresh.push_back(i);
+  }
+  std::sort(fresh.begin(), fresh.end(), [&](int a, int b) {
+    return cand[size_t(a)].x_in_head.z() > cand[size_t(b)].x_in_head.z();
+  });
+  std::string added;
+  int dropped = 0;
+  for (int i : fresh) {
+    int slot = -1;
+    for (int b = 0; b < kBeads && slot < 0; ++b)
+      if (!ref->valid[b]) slot = b;
+    if (slot < 0) {
+      ++dropped;
+      continue;
+    }
+    ref->x[slot] = cand[size_t(i)].x_in_head, ref->valid[slot] = true, ref->rigid[slot] = false;
+    added += " " + point_names()[size_t(slot)];
+  }
+  if (log) {
+    *log += "chart posture: the corpus frame nearest the calibration's posture (" +
+            std::to_string(moved) + " moving beads' prior from it)";
+    if (!added.empty()) *log += "; beads the calibration did not see, named here:" + added;
+    if (dropped) *log += "; " + std::to_string(dropped) + " more left unnamed (no free name)";
+    *log += "\n";
+  }
+  return k0;
+}
+
+void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& frame,
+                   const std::array<int, kBeads>& names, const HeadBeads& ref, const LipOptions& lo,
+                   const IncisorOptions& io, CorpusCharts* out, std::string* log) {
+  CorpusCharts c;
+  for (int b = 0; b < kBeads; ++b) {
+    if (names[b] >= 0)
+      c.points.set(b, frame.candidates[size_t(names[b])].x_in_head);
+    else if (ref.valid[b])
+      c.points.set(b, ref.x[b]);
+  }
+  c.points.set(kUT, Eigen::Vector3d::Zero());
+  std::string w;
+  c.lips_on =
+      lip_chart_from_image(bgr, rig, frame.camera_from_head, LipShape::generic(), lo, &c.lips, &w);
+  if (log)
+    *log += c.lips_on ? std::string("lip chart from the chart posture and the generic lip shape\n")
+                      : "lip chart not found at the chart posture (" + w +
+                            "): lips and LT not measured\n";
+  if (c.lips_on) {
+    for (int i = 0; i < kLipPoints; ++i) c.points.set(kFirstLip + i, c.lips[size_t(i)]);
+    PointSet seen;  // chin beads from what the chart frame measured, not from the fill
+    for (int b = 0; b < kBeads; ++b)
+      if (names[b] >= 0) seen.set(b, c.points.x[b]);
+    c.jaw_on =
+        jaw_chart_from_lips(seen, ref.rigid, c.lips, io.chin_below_lip_mm, io.chin_gate_mm, &c.jaw);
+    if (log)
+      *log += c.jaw_on ? std::to_string(c.jaw.chin.size()) + " chin beads carry the jaw\n"
+                       : std::string(
+                             "fewer than 3 moving beads below the lower lip: LT not "
+                             "measured\n");
+  }
+  *out = std::move(c);
+}
+
+bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen::Vector4d>& generic,
+               const LipChart* lips, Eigen::Vector3d* lt_out, std::string* log) {
+  const LtFromTeeth lt = lt_from_teeth(teeth, LtFromTeethOptions{});
+  char line[256];
+  if (lt.ok) {
+    *lt_out = lt.lt_in_chart;
+    std::snprintf(line, sizeof line,
+                  "LT from the lower teeth's edge in %d of %d frames (rays %.2f mm RMS from it, "
+                  "jaw turning %.1f deg)",
+                  lt.used, lt.seen, lt.rms_mm, lt.spread_deg);
+    *log = line;
+    return true;
+  }
+  if (!lips) return *log = "LT not measured: " + lt.why, false;
+  Eigen::Vector3d x = LipShape::generic().lt_from(*lips);
+  if (!generic.empty())
+    for (int c = 0; c < 3; ++c) {
+      std::vector<double> v;
+      for (const Eigen::Vector4d& g : generic) v.push_back(g[c]);
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      x[c] = v[v.size() / 2];
+    }
+  *lt_out = x;
+  std::snprintf(line, sizeof line,
+                "LT from the generic lip shape (median over %zu frames' lips in the jaw's frame; "
+                "the lower teeth failed: %s)",
+                generic.size(), lt.why.c_str());
+  *log = line;
+  return true;
+}
+
+}  // namespace mother::model

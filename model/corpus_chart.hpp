@@ -1,0 +1,67 @@
+// model/corpus_chart.hpp — internal to measure_recording (model/measure.cpp): the chart posture
+// of a corpus measured without any given chart. Two steps:
+//
+//   CorpusLabels cl = label_corpus(frames, ref, options, &rig);   // prior: the calibration's
+//   int k0 = model::rebase_prior(frames, cl, &ref, &log);         // prior: frame k0's beads
+//   cl = label_corpus(frames, ref, options, &rig);                // the names, again
+//   model::CorpusCharts c;
+//   model::corpus_charts(bgr_of_k0, rig, frames[k0], cl.names[k0], ref, lip_options,
+//                        incisor_options, &c, &log);             // lips and chin beads at k0
+//
+// rebase_prior: the calibration session bites the target, a posture of its own, and the target's
+// stem hides the beads near the midline below the nose; so its positions of the moving beads are
+// a poor prior for the corpus's. The corpus frame the first labelling named first (nearest to
+// the calibration posture in posture space) becomes the chart posture k0: the prior is its named
+// beads' positions, and its candidates that no named bead uses — neither the direct nor the
+// mirror blob: a ghost pair reuses a named bead's blob — are beads the calibration never saw.
+// They get the next free names, by height (highest first), after the calibration's (the naming
+// convention of model/reference.hpp, continued). Beads named in the calibration but not at k0
+// keep their calibration position as prior.
+// corpus_charts: the lip chart at k0 from the generic lip shape (model/lip_shape.hpp) and the
+// jaw's chin beads (model/jaw_chart.hpp); `points` receives k0's beads (calibration positions
+// where k0 lacks one: a bead the corpus never shows stays a fixed point of the model) and lips.
+#pragma once
+
+#include <array>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "model/incisors.hpp"
+#include "model/jaw_chart.hpp"
+#include "model/label.hpp"
+#include "model/lips.hpp"
+#include "model/measure.hpp"
+
+namespace mother::model {
+
+// Frame `index` of a recording, decoded as the measurement decodes (chroma restored).
+capture::Status read_restored(const std::string& path, int index,
+                              const ChromaRestoreOptions& options, cv::Mat* bgr);
+
+// Returns k0 (an index into frames), −1 when no frame was named.
+// A free candidate is refused when a rival sharing a blob has a residual within
+// ambiguity_ratio of its own (a bead and its ghost), or when it lies within known_gate_mm of a
+// bead the reference already has (a known bead not named at k0).
+int rebase_prior(const std::vector<BeadFrame>& frames, const CorpusLabels& labels, HeadBeads* ref,
+                 double ambiguity_ratio, double known_gate_mm, std::string* log);
+
+struct CorpusCharts {
+  bool lips_on = false, jaw_on = false;
+  LipChart lips;
+  JawChart jaw;
+  PointSet points;  // the chart posture: beads, lips (LT is added by measure_recording)
+};
+void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& frame,
+                   const std::array<int, kBeads>& names, const HeadBeads& ref,
+                   const LipOptions& lip_options, const IncisorOptions& incisor_options,
+                   CorpusCharts* out, std::string* log);
+
+// LT's chart position: from the lower teeth's rays (lt_from_teeth), else — the teeth showed too
+// rarely — the generic lip shape's LT against each frame's lower lip carried back to the chart
+// by the jaw (`generic`: homogeneous, chart frame), median per coordinate (a few tenths of a mm
+// to a mm less certain). lips null: no fallback. Fills *log with what was used.
+bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen::Vector4d>& generic,
+               const LipChart* lips, Eigen::Vector3d* lt, std::string* log);
+
+}  // namespace mother::model

@@ -1,0 +1,49 @@
+// model/eval_points.hpp — EVALUATION ONLY: measured points against the simulator's truth, for the
+// figures of `mother measure --truth` and `mother build-model --truth`. It reads the truth and
+// only adds to a report: nothing measured or built depends on it.
+//
+//   model::Truth t;  model::load_truth("corpus.truth.json", &t);
+//   model::NameMatch names = model::match_bead_names(measured_postures, truth_postures);
+//   nlohmann::json j = model::point_errors(measured_postures, names.renamed(truth_postures),
+//                                          posture_names);
+//   // j: errors_mm {beads, lips, incisors}, misnamed, per-point and per-bead detail
+//
+// Our bead names follow the naming convention (model/reference.hpp), the truth's are the
+// simulator's: before any comparison each of our beads is matched one-to-one to a truth bead, at
+// the chart posture (the first posture; beads it lacks at later postures), greedily by distance
+// within match_gate_mm. A bead is then *misnamed* in a posture when it lies farther than 2.5 mm
+// from its matched truth bead there (it took another bead's blob, or a ghost pair).
+// Pitfalls: a bead never matched (farther than the gate from every truth bead at every posture)
+// counts as misnamed in every posture it was measured in.
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "model/eval_truth.hpp"
+#include "model/points.hpp"
+
+namespace mother::model {
+
+struct NameMatch {
+  std::array<int, kBeads> truth_of;  // our bead b ↔ truth bead truth_of[b] (−1: unmatched)
+  NameMatch() { truth_of.fill(-1); }
+  // The truth postures with their beads renamed to ours (unmatched beads of ours: missing).
+  std::vector<PointSet> renamed(const std::vector<PointSet>& truth) const;
+  std::vector<bool> renamed_rigid(const std::vector<bool>& truth_rigid) const;
+};
+NameMatch match_bead_names(const std::vector<PointSet>& measured,
+                           const std::vector<PointSet>& truth, double match_gate_mm = 5.0);
+
+// errors_mm {beads, lips, incisors}, errors_per_point_mm (lips, LT), errors_per_bead_mm,
+// misnamed_beads {total, per_posture}, bead_error_detail; prints the headline lines to stdout.
+nlohmann::json point_errors(const std::vector<PointSet>& measured,
+                            const std::vector<PointSet>& truth_renamed,
+                            const std::vector<std::string>& posture_names);
+
+// Our rigid flags against the truth's (renamed): agree, ours only, truth only.
+nlohmann::json rigid_agreement(const std::vector<bool>& ours, const std::vector<bool>& truth);
+
+}  // namespace mother::model
