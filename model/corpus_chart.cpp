@@ -1,5 +1,6 @@
 #include "model/corpus_chart.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cstdio>
 
@@ -154,6 +155,42 @@ bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen:
                 generic.size(), lt.why.c_str());
   *log = line;
   return true;
+}
+
+int median_lip_chart(const std::string& path, const std::vector<int>& frames,
+                     const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
+                     const calib::Rig& rig, const JawChart& jaw,
+                     const ChromaRestoreOptions& restore, const LipOptions& lo, LipChart* out) {
+  std::vector<LipChart> charts;
+  capture::RecordingReader reader;
+  if (!reader.open(path).ok()) return 0;
+  capture::Decoder dec;
+  capture::Frame f;
+  cv::Mat bgr;
+  size_t next = 0;
+  for (int i = 0; next < frames.size() && reader.read(&f).ok(); ++i) {
+    if (i != frames[next]) continue;
+    const size_t k = next++;
+    Eigen::Matrix4d j;
+    if (!jaw_from_chin(jaw, points[k], &j) || !decode_restored(dec, f, restore, &bgr).ok())
+      continue;
+    LipChart c;
+    std::string why;
+    if (!lip_chart_from_image(bgr, rig, cfh[k], LipShape::generic(), lo, &c, &why)) continue;
+    const Eigen::Matrix4d back = j.inverse();  // frame → chart posture
+    for (int p = 0; p < kLipPoints; ++p)
+      if (lip_is_lower(p)) c[p] = apply_transform(back, c[p]);
+    charts.push_back(c);
+  }
+  if (charts.empty()) return 0;
+  for (int p = 0; p < kLipPoints; ++p)
+    for (int a = 0; a < 3; ++a) {
+      std::vector<double> v;
+      for (const LipChart& c : charts) v.push_back(c[p][a]);
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      (*out)[p][a] = v[v.size() / 2];
+    }
+  return int(charts.size());
 }
 
 }  // namespace mother::model

@@ -57,6 +57,19 @@ void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& f
                    const LipOptions& lip_options, const IncisorOptions& incisor_options,
                    CorpusCharts* out, std::string* log);
 
+// The lip chart as the median over several frames of the corpus: each frame's chart from its
+// image (lip_chart_from_image), its lower lip carried back to the chart posture by the jaw's
+// motion (chin beads), the median per point and coordinate. Why: the generic shape is linear in
+// the width; one posture placed by it (the fixture's chart posture is [f], the lower lip tucked
+// under the incisors) carries that posture's departure from the shape into every frame, and the
+// median over the corpus's postures is a typical lip. `frames`: recording frame indices; `cfh`,
+// `points`: their head poses and named beads (head frame). Returns the frames used (0: none).
+int median_lip_chart(const std::string& path, const std::vector<int>& frames,
+                     const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
+                     const calib::Rig& rig, const JawChart& jaw,
+                     const ChromaRestoreOptions& restore, const LipOptions& lip_options,
+                     LipChart* out);
+
 // LT's chart position: from the lower teeth's rays (lt_from_teeth), else — the teeth showed too
 // rarely — the generic lip shape's LT against each frame's lower lip carried back to the chart
 // by the jaw (`generic`: homogeneous, chart frame), median per coordinate (a few tenths of a mm

@@ -407,6 +407,27 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     if (log) *log += path + ": frame " + std::to_string(obs[size_t(k0)].index) + ": " + clog;
     lips_on = cc.lips_on, jaw_on = cc.jaw_on;
     lip_chart = cc.lips, jaw_chart = cc.jaw, chart_points = cc.points;
+    if (jaw_on) {  // the lips' chart: the median over the labelled (else every third) frames
+      std::vector<int> idx;
+      std::vector<Eigen::Matrix4d> poses;
+      std::vector<PointSet> pts;
+      for (size_t k = 0; k < obs.size(); ++k) {
+        if (!obs[k].cfh || (labels ? wanted[obs[k].index].empty() : k % 3 != 0)) continue;
+        PointSet q;
+        for (int b = 0; b < kBeads; ++b)
+          if (cl.names[k][b] >= 0) q.set(b, bf[k].candidates[size_t(cl.names[k][b])].x_in_head);
+        idx.push_back(obs[k].index), poses.push_back(*obs[k].cfh), pts.push_back(q);
+      }
+      LipChart med;
+      const int n =
+          median_lip_chart(path, idx, poses, pts, rig, jaw_chart, o.jpeg_restore, lo, &med);
+      if (n > 0) {
+        lip_chart = med;
+        for (int i = 0; i < kLipPoints; ++i) chart_points.set(kFirstLip + i, med[size_t(i)]);
+      }
+      if (log)
+        *log += path + ": lip chart: the median of " + std::to_string(n) + " frames' charts\n";
+    }
   }
   if (log && !own_charts && !lips_on)
     *log += path + ": no lip chart in the bead reference: lips not measured\n";
