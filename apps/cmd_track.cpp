@@ -30,6 +30,7 @@
 
 #if defined(HAVE_MOTHER_TRACKER)
 #include "capture/capture_thread.hpp"
+#include "model/eval_points.hpp"
 #include "model/eval_truth.hpp"
 #include "model/points.hpp"
 #include "render/avatar_feed.hpp"
@@ -100,6 +101,9 @@ int run_track(TrackCmd o) {
   model::Truth truth;
   const bool have_truth = !o.truth.empty();
   if (have_truth && !(s = model::load_truth(o.truth, &truth)).ok()) return fail(2, cmd, s.message);
+  // Evaluation only: the model's bead names follow our convention, the truth's the simulator's;
+  // the truth is renamed to ours (matched at the model's mean posture) before any comparison.
+  if (have_truth) model::rename_truth_to_model(model.points(model::Params::Zero()), &truth);
   std::vector<PhonemeSegment> segments;
   double label_fps = 25;
   if (!o.labels.empty() && !(s = load_segments(o.labels, &segments, &label_fps)).ok())

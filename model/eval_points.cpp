@@ -54,6 +54,26 @@ NameMatch match_bead_names(const std::vector<PointSet>& meas, const std::vector<
   return m;
 }
 
+void rename_truth_to_model(const PointSet& model_mean, Truth* truth, double gate_mm) {
+  if (truth->frames.empty()) return;
+  PointSet m = model_mean;
+  for (int b = 0; b < kBeads; ++b)
+    if (m.x[b].isZero()) m.valid[b] = false;
+  const NameMatch match = match_bead_names({m}, {truth->frames[0].points}, gate_mm);
+  std::vector<bool> rigid(truth->rigid.size(), false);
+  for (TruthFrame& f : truth->frames) {
+    const TruthFrame old = f;
+    for (int b = 0; b < kBeads; ++b) {
+      const int t = match.truth_of[b];
+      f.points.valid[b] = t >= 0;
+      if (t >= 0) f.points.x[b] = old.points.x[t];
+      f.direct_px[b] = t >= 0 ? old.direct_px[t] : std::nullopt;
+      f.mirror_px[b] = t >= 0 ? old.mirror_px[t] : std::nullopt;
+    }
+  }
+  truth->rigid = match.renamed_rigid(truth->rigid);
+}
+
 namespace {
 
 // Per bead: RMS over the postures, the mean error vector (bias, head frame) and the count;
