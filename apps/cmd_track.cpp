@@ -103,7 +103,7 @@ int run_track(TrackCmd o) {
   if (have_truth && !(s = model::load_truth(o.truth, &truth)).ok()) return fail(2, cmd, s.message);
   // Evaluation only: the model's bead names follow our convention, the truth's the simulator's;
   // the truth is renamed to ours (matched at the model's mean posture) before any comparison.
-  if (have_truth) model::rename_truth_to_model(model.points(model::Params::Zero()), &truth);
+  if (have_truth) model::rename_truth_to_model(model, &truth);
   std::vector<PhonemeSegment> segments;
   double label_fps = 25;
   if (!o.labels.empty() && !(s = load_segments(o.labels, &segments, &label_fps)).ok())

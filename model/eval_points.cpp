@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "model/face_model.hpp"
+
 namespace mother::model {
 
 std::vector<PointSet> NameMatch::renamed(const std::vector<PointSet>& truth) const {
@@ -54,12 +56,20 @@ NameMatch match_bead_names(const std::vector<PointSet>& meas, const std::vector<
   return m;
 }
 
-void rename_truth_to_model(const PointSet& model_mean, Truth* truth, double gate_mm) {
+void rename_truth_to_model(const FaceModel& model, Truth* truth, double gate_mm) {
   if (truth->frames.empty()) return;
-  PointSet m = model_mean;
-  for (int b = 0; b < kBeads; ++b)
-    if (m.x[b].isZero()) m.valid[b] = false;
-  const NameMatch match = match_bead_names({m}, {truth->frames[0].points}, gate_mm);
+  // Matched at the mean posture first (the lips and incisors carry the same names on both
+  // sides), the model fitted to the first frame so renamed, then matched again at that posture:
+  // the chin beads move by more than the gate between the mean and a closed-jaw frame.
+  const PointSet& t0 = truth->frames[0].points;
+  PointSet m = model.points(Params::Zero());
+  NameMatch match;
+  for (int round = 0; round < 2; ++round) {
+    for (int b = 0; b < kBeads; ++b)
+      if (model.mean.segment<3>(3 * b).isZero()) m.valid[b] = false;  // not in the model
+    match = match_bead_names({m}, {t0}, gate_mm);
+    m = model.points(model.fit(match.renamed({t0})[0]));
+  }
   std::vector<bool> rigid(truth->rigid.size(), false);
   for (TruthFrame& f : truth->frames) {
     const TruthFrame old = f;

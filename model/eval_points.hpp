@@ -37,11 +37,11 @@ struct NameMatch {
 NameMatch match_bead_names(const std::vector<PointSet>& measured,
                            const std::vector<PointSet>& truth, double match_gate_mm = 5.0);
 
-// A truth's beads renamed to a model's (matched one-to-one to `model_mean`, its points at the
-// mean posture, against the truth's first frame; a model bead held at the origin — not in the
-// model — is matched to none): every frame's points and pixels. Used where a tracked model is
-// compared with a truth (`mother track --truth`).
-void rename_truth_to_model(const PointSet& model_mean, Truth* truth, double gate_mm = 5.0);
+// A truth's beads renamed to a model's (matched one-to-one against the truth's first frame, at
+// the model's posture fitted to it; a bead not in the model is matched to none): every frame's
+// points and pixels. Used where a tracked model is compared with a truth (`track --truth`).
+struct FaceModel;
+void rename_truth_to_model(const FaceModel& model, Truth* truth, double gate_mm = 5.0);
 
 // errors_mm {beads, lips, incisors}, errors_per_point_mm (lips, LT), errors_per_bead_mm,
 // misnamed_beads {total, per_posture}, bead_error_detail; prints the headline lines to stdout.
