@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <cstdlib>
 #include <sstream>
 
@@ -19,13 +22,27 @@ std::string fixture(const std::string& name) {
 }
 
 // The sources of the generic table: MOTHER_LIP_SHAPE_FROM (':'-separated truth JSONs) when set,
-// else the documented default.
+// else the documented default, rendered here: speakers 101..106 of the apa-ipi-upu scene (other
+// speakers than the fixtures' speaker 0, on whom the figures are measured).
 std::vector<std::string> sources() {
   std::vector<std::string> out;
-  const char* env = std::getenv("MOTHER_LIP_SHAPE_FROM");
-  std::stringstream ss(env ? env : fixture("apa-ipi-upu.truth.json"));
-  for (std::string s; std::getline(ss, s, ':');)
-    if (!s.empty()) out.push_back(s);
+  if (const char* env = std::getenv("MOTHER_LIP_SHAPE_FROM")) {
+    std::stringstream ss(env);
+    for (std::string s; std::getline(ss, s, ':');)
+      if (!s.empty()) out.push_back(s);
+    return out;
+  }
+  const std::string dir = testing::TempDir() + "/lip_shape_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  for (int n = 101; n <= 106; ++n) {
+    const std::string t = dir + "/apa-" + std::to_string(n) + ".truth.json";
+    const std::string cmd = std::string(MOTHER_BIN) + " simulate " +
+                            fixture("scenes/apa-ipi-upu.yaml") + " --speaker " +
+                            std::to_string(n) + " --out " + dir + "/apa.mkv --truth " + t +
+                            " > /dev/null 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    out.push_back(t);
+  }
   return out;
 }
 
