@@ -21,10 +21,11 @@
 // the beads triangulated there, in the head frame, clustered over the frames, are the reference,
 // each located where its direct-view rays over the session cross (the head turns; the mirror's
 // oblique profile view biases a bead's depth by a few tenths of a mm, the direct view's not).
-// Names: a chart (`names_from`: a posture of a truth file — best the calibration session's own,
-// a near-rest posture) gives the names, the rigid flags and the moving beads' labelling prior;
-// rigid beads are always the calibration's measurements. Without a chart: sorted from the top of
-// the head down, rigid above rigid_above_z_mm. Two passes over the recording. First, per frame:
+// Names: by height in the head frame, B01 the highest (model/reference.hpp); which beads are
+// rigid is found from the corpus (find_rigid_beads); the labelling prior is re-based on the
+// corpus's own chart posture, where beads the calibration missed are named too
+// (model/corpus_chart.hpp). No chart from anywhere else. Two passes over the recording. First,
+// per frame:
 // the head pose from the rigid beads (distance-invariant triplet search, then all inliers,
 // Kabsch; or from the previous frame's pose) and every candidate direct/mirror pair in the head
 // frame. Then the names over the whole corpus (model/label.hpp: propagation from the chart
@@ -37,13 +38,14 @@
 // only, or not confidently named, is missing, never guessed. Labelled segments: a held
 // posture's frames are averaged into its central frame. UT: the head frame's origin is the
 // upper incisors' edge (the bite plate defines it), so UT is the origin in every posed frame.
-// Lips (model/lips.hpp) and LT (model/incisors.hpp) are measured when the reference carries a
-// chart posture: the chart's lips are the generic lip model, its chin beads carry LT; LT where
-// the teeth do not show is the chin prediction corrected by the affine predictor learned on the
-// frames where they do; the chart's lower lip is carried by the jaw's motion (from the chin
-// beads) before the lip fit. Pitfalls: the beads
-// must be the same in the calibration and corpus sessions (a bead's centre sits one radius off
-// the skin). The chart must be a single posture, not a mix: the propagation starts from it.
+// Lips (model/lips.hpp) and LT (model/incisors.hpp): the charts come from the corpus itself
+// (model/corpus_chart.hpp: the lip chart from the generic lip shape, the median over the
+// labelled frames; chin beads below the lower lip; LT from the lower teeth's rays through the
+// jaw's motion, else the generic shape's LT), or from a chart given with the reference (a saved
+// model.beads.json: the same session's names and charts). The chart's lower lip is carried by
+// the jaw's motion (from the chin beads) before each lip fit. Pitfalls: the beads must be the
+// same in the calibration and corpus sessions (a bead's centre sits one radius off the skin);
+// the corpus must move the jaw and lips (the rigid beads are what stays still).
 #pragma once
 
 #include <array>
@@ -167,7 +169,6 @@ struct MeasureOptions {
   // frame's points spread by only 0.16 mm; the rest is the posture's own, fixed MJPEG coding.
   bool average_segment = true;
   double average_gate_mm = 1.0;
-  double rigid_above_z_mm = 26;  // rigid beads without a template: head-frame z above this
   double cluster_gate_mm = 2.0;  // calibration reference: same bead across frames within this
   // Calibration reference from the direct-view rays of each bead over the session (the head
   // turns, so they cross: no mirror bias) instead of the mean of its triangulations, when
