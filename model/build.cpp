@@ -101,11 +101,20 @@ bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& 
   if (int(ps.size()) < kParams + 1)
     return fail(std::to_string(ps.size()) + " postures: the 6 components need at least " +
                 std::to_string(kParams + 1));
+  // The share is of the beads the corpus has (measured in some posture), not of the model's 32
+  // slots: a speaker wearing fewer beads, or whose reference names fewer, leaves slots empty.
+  int corpus_beads = 0;
+  for (int q = 0; q < kBeads; ++q) {
+    bool seen = false;
+    for (const Posture& p : ps) seen = seen || p.points.valid[q];
+    corpus_beads += seen;
+  }
   for (const Posture& p : ps) {
     const int beads = p.points.count_valid(PointGroup::kBead);
-    if (beads < options.min_bead_fraction * kBeads)
+    if (beads < options.min_bead_fraction * corpus_beads)
       return fail("posture '" + p.name + "' (frame " + std::to_string(p.frame) + "): only " +
-                  std::to_string(beads) + " of 32 beads measured");
+                  std::to_string(beads) + " of the corpus's " + std::to_string(corpus_beads) +
+                  " beads measured");
   }
   std::vector<std::string> from_chart;
   for (int q = 0; q < kPoints && chart; ++q) {

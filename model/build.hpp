@@ -28,10 +28,10 @@ struct Posture {
 
 struct BuildOptions {
   GuidedPcaOptions pca;
-  double min_bead_fraction = 0.4;  // a posture needs at least this share of its beads, (0, 1]:
-                                   // an open [a] hides chin beads (15 of 32 seen on a re-rendered
-                                   // corpus); the missing ones are imputed
-  bool leave_one_out = true;       // compute loo_rmse_mm (N more guided PCAs)
+  double min_bead_fraction = 0.4;  // a posture needs at least this share of the corpus's beads (0,
+                                   // 1]: an open [a] hides chin beads (15 of 32 seen on a
+                                   // re-rendered corpus); the missing ones are imputed
+  bool leave_one_out = true;  // compute loo_rmse_mm (N more guided PCAs)
   bool check(std::string* why) const;
 };
 
@@ -39,7 +39,7 @@ struct BuildReport {
   std::array<double, kParams> variance{};
   double variance_total = 0;
   int imputed_values = 0, em_iterations = 0;
-  std::vector<std::string> unused_beads;  // bead slots measured in no posture: not in the model
+  std::vector<std::string> unused_beads;   // bead slots measured in no posture: not in the model
   double loo_rmse_mm = -1;                 // -1: not computed
   std::vector<double> loo_per_posture_mm;  // same order as the postures
   std::vector<LoadingCheck> loadings;

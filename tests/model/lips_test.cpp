@@ -230,5 +230,24 @@ TEST(Build, NeverSeenBeadFilledFromTheChartOrLeftOutOfTheModel) {
   for (int k = 0; k < kParams; ++k) EXPECT_LT((m.basis.block<3, 1>(3 * b07, k).norm()), 1e-9);
 }
 
+// A posture's bead share is of the beads the corpus has, not of the 32 slots: a speaker with 20
+// beads whose open [a] shows 9 is a model (45 %); 7 of 20 (35 %) is refused, naming both counts.
+TEST(Build, BeadShareIsOfTheCorpusBeadsNotOfTheSlots) {
+  std::vector<Posture> ps = synth::corpus(20, 7);
+  for (Posture& p : ps)
+    for (int b = 20; b < kBeads; ++b) p.points.valid[b] = false;
+  for (int b = 9; b < 20; ++b) ps[0].points.valid[b] = false;
+  FaceModel m;
+  BuildReport r;
+  std::string why;
+  BuildOptions o;
+  o.leave_one_out = false;
+  ASSERT_TRUE(build_model(ps, {}, o, &m, &r, &why)) << why;
+  EXPECT_EQ(r.unused_beads.size(), 12u);
+  for (int b = 7; b < 9; ++b) ps[0].points.valid[b] = false;
+  EXPECT_FALSE(build_model(ps, {}, o, &m, &r, &why));
+  EXPECT_NE(why.find("only 7 of the corpus's 20 beads"), std::string::npos) << why;
+}
+
 }  // namespace
 }  // namespace mother::model
