@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "sim/random.hpp"
 #include "sim/rig_render_impl.hpp"
 
 namespace mother::sim {
@@ -16,35 +17,10 @@ constexpr int kBand = 32;          // supersampled rows per raster task
 constexpr int kLutSize = 16384;    // gamma table entries over linear [0, 1]
 constexpr int kNoiseTable = 4096;  // Gaussian samples (12-bit index)
 
-uint64_t splitmix(uint64_t& s) {
-  uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+uint64_t splitmix(uint64_t& s) { return splitmix64(s); }
 
 // Smooth value noise in [-1, 1] at (x, y) (units: cells), a few octaves: a painted wall.
-float wall_noise(double x, double y) {
-  auto h = [](int64_t i, int64_t j) {
-    uint64_t s = uint64_t(i) * 73856093ull ^ uint64_t(j) * 19349663ull ^ 0x5bd1e995ull;
-    return float(splitmix(s) >> 40) / float(1 << 24) * 2.f - 1.f;
-  };
-  float sum = 0, amp = 1, norm = 0;
-  for (int o = 0; o < 4; ++o) {
-    const double fx = std::floor(x), fy = std::floor(y);
-    const float tx = float(x - fx), ty = float(y - fy);
-    const float sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
-    const int64_t i = int64_t(fx), j = int64_t(fy);
-    const float a = h(i, j) + sx * (h(i + 1, j) - h(i, j));
-    const float b = h(i, j + 1) + sx * (h(i + 1, j + 1) - h(i, j + 1));
-    sum += amp * (a + sy * (b - a));
-    norm += amp;
-    amp *= 0.5f;
-    x *= 2.7;
-    y *= 2.7;
-  }
-  return sum / norm;
-}
+float wall_noise(double x, double y) { return value_noise(x, y, 0x5bd1e995ull, 4, 2.7); }
 
 double srgb(double l) { return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055; }
 

@@ -4,40 +4,17 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim/random.hpp"
+
 namespace mother::sim {
 namespace {
 
-uint64_t splitmix(uint64_t& s) {
-  uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+uint64_t splitmix(uint64_t& s) { return splitmix64(s); }
 
 double uniform(uint64_t& s) { return double(splitmix(s) >> 11) / double(1ull << 53); }
 
 // Smooth value noise in [-1, 1], cells of 1 unit, two octaves (paint, wood grain).
-float noise(double x, double y) {
-  auto h = [](int64_t i, int64_t j) {
-    uint64_t s = uint64_t(i) * 73856093ull ^ uint64_t(j) * 19349663ull ^ 0x2545F491ull;
-    return float(splitmix(s) >> 40) / float(1 << 24) * 2.f - 1.f;
-  };
-  float sum = 0, amp = 1, norm = 0;
-  for (int o = 0; o < 2; ++o) {
-    const double fx = std::floor(x), fy = std::floor(y);
-    const float tx = float(x - fx), ty = float(y - fy);
-    const float sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
-    const int64_t i = int64_t(fx), j = int64_t(fy);
-    const float a = h(i, j) + sx * (h(i + 1, j) - h(i, j));
-    const float b = h(i, j + 1) + sx * (h(i + 1, j + 1) - h(i, j + 1));
-    sum += amp * (a + sy * (b - a));
-    norm += amp;
-    amp *= 0.5f;
-    x *= 2.9;
-    y *= 2.9;
-  }
-  return sum / norm;
-}
+float noise(double x, double y) { return value_noise(x, y, 0x2545F491ull, 2, 2.9); }
 
 // 0 outside [a, b], 1 inside, soft over `soft` mm at both ends.
 double soft_box(double x, double a, double b, double soft) {

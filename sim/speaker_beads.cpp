@@ -7,21 +7,14 @@
 #include <string>
 
 #include "sim/head_shape.hpp"
+#include "sim/random.hpp"
 
 namespace mother::sim::head {
 namespace {
 
 inline float sq(float t) { return t * t; }
 
-struct Rng {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-};
+using Rng = SplitMix;
 
 enum Region { kForehead, kNose, kTemple, kZygoma, kLips, kCheek, kChin, kUnderChin, kJaw, kN };
 struct RegionSpec {

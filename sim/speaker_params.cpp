@@ -7,20 +7,14 @@
 #include <cmath>
 
 #include "sim/head_shape.hpp"
+#include "sim/random.hpp"
 
 namespace mother::sim {
 namespace {
 
 // splitmix64: a small, well-mixed generator; the draw order below is part of the contract
 // (changing it changes every speaker).
-struct Rng {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
+struct Rng : SplitMix {
   float uniform(float a, float b) { return a + (b - a) * float(double(next() >> 11) * 0x1p-53); }
   // Index drawn with the given weights.
   template <size_t N>
