@@ -326,6 +326,11 @@ Status HeadBeads::save(const std::string& path) const {
     j["mirror_offset_px"] = {mirror_offset_px.x(), mirror_offset_px.y()};
     j["mirror_offset_n"] = mirror_offset_n;
   }
+  if (!mirror_only.empty()) {
+    nlohmann::json m = nlohmann::json::array();
+    for (const Eigen::Vector3d& q : mirror_only) m.push_back({q.x(), q.y(), q.z()});
+    j["mirror_only_in_head"] = m;
+  }
   if (has_chart) {
     nlohmann::json c = nlohmann::json::array();
     for (int p = 0; p < kPoints; ++p)
@@ -362,6 +367,13 @@ Status HeadBeads::load(const std::string& path, HeadBeads* out) {
       h.mirror_offset_px = Eigen::Vector2d(m.at(0).get<double>(), m.at(1).get<double>());
       h.mirror_offset_n = j.value("mirror_offset_n", 1);
     }
+    if (j.contains("mirror_only_in_head"))
+      for (const auto& q : j.at("mirror_only_in_head")) {
+        const Eigen::Vector3d x(q.at(0).get<double>(), q.at(1).get<double>(),
+                                q.at(2).get<double>());
+        if (!x.allFinite()) return bad(path + ": mirror_only_in_head: a point is not finite");
+        h.mirror_only.push_back(x);
+      }
     if (j.contains("chart_in_head")) {
       const auto& c = j.at("chart_in_head");
       if (c.size() != kPoints) return bad(path + ": chart_in_head needs 64 points");

@@ -103,6 +103,79 @@ double frame_distance(const std::vector<BeadCandidate>& c, const Positions& p,
   return s / n;
 }
 
+// See label_frame (label.hpp). For a named bead b on candidate k and a mirror-only bead q at
+// the calibration's offset δ from it: q's predicted mirror image with b at k ("keep") should
+// land on some mirror blob; and if, with b elsewhere on its direct ray (depth t), q's image
+// lands on k's own mirror blob ("the blob is q's"), b is the ghost of that pair: moved to the
+// sibling candidate at that depth when there is one, else refused.
+void resolve_mirror_ghosts(const std::vector<BeadCandidate>& c, const HeadBeads& ref,
+                           const calib::Rig& rig, const Eigen::Matrix4d& cfh,
+                           const MeasureOptions& o, std::array<int, kBeads>* name) {
+  const Eigen::Matrix3d R = cfh.topLeftCorner<3, 3>();
+  const Eigen::Vector3d T = cfh.topRightCorner<3, 1>();
+  auto mirror_of = [&](const Eigen::Vector3d& x_in_head, cv::Point2d* px) {
+    const calib::Rig::Projection pr = rig.project(R * x_in_head + T);
+    *px = pr.mirror;
+    return pr.mirror_valid;
+  };
+  std::vector<cv::Point2d> blobs;  // every mirror blob some candidate uses
+  {
+    std::vector<int> seen;
+    for (const BeadCandidate& k : c)
+      if (std::find(seen.begin(), seen.end(), k.mirror) == seen.end())
+        seen.push_back(k.mirror), blobs.push_back(k.mirror_px);
+  }
+  const double f = rig.K(0, 0);
+  for (int b = 0; b < kBeads; ++b) {
+    const int k = (*name)[b];
+    if (k < 0 || !ref.valid[b]) continue;
+    const Eigen::Vector3d xc = R * c[k].x_in_head + T;
+    const double tol = 0.5 * f * o.bead_diameter_mm / rig.reflect(xc).z();
+    const Eigen::Vector3d ray = R.transpose() * xc.normalized();  // direct ray, head frame
+    bool ghost = false;
+    double ghost_t = 0, ghost_err = 1e9;
+    double keep_err = 1e9;
+    for (const Eigen::Vector3d& q : ref.mirror_only) {
+      const Eigen::Vector3d delta = q - ref.x[b];
+      if (delta.norm() > 30) continue;
+      cv::Point2d u;
+      if (!mirror_of(c[k].x_in_head + delta, &u)) continue;
+      double ek = 1e9;
+      for (const cv::Point2d& m : blobs)
+        if (cv::norm(m - c[k].mirror_px) > 0.5) ek = std::min(ek, cv::norm(m - u));
+      // The depth along b's direct ray that puts q's image on k's mirror blob.
+      double bt = 0, be = 1e9;
+      for (double t = -10; t <= 10; t += 0.25) {
+        if (!mirror_of(c[k].x_in_head + t * ray + delta, &u)) continue;
+        const double e = cv::norm(u - c[k].mirror_px);
+        if (e < be) be = e, bt = t;
+      }
+      if (be < tol && std::abs(bt) > 0.3 * o.bead_diameter_mm && be < ghost_err)
+        ghost = true, ghost_t = bt, ghost_err = be, keep_err = ek;
+      else if (!ghost)
+        keep_err = std::min(keep_err, ek);
+    }
+    if (!ghost) continue;
+    // The ghost's real pair: the same direct blob, another free mirror blob, at depth ghost_t.
+    const double px_per_mm = tol / (0.5 * o.bead_diameter_mm);
+    int to = -1;
+    double sib_err = tol;  // no such pair: b's own mirror blob is not seen (merged, hidden)
+    for (int j = 0; j < int(c.size()); ++j) {
+      if (j == k || c[j].direct != c[k].direct || c[j].mirror == c[k].mirror) continue;
+      bool claimed = false;
+      for (int q = 0; q < kBeads && !claimed; ++q)
+        claimed = (*name)[q] >= 0 && c[(*name)[q]].mirror == c[j].mirror;
+      const double e = px_per_mm * (c[j].x_in_head - (c[k].x_in_head + ghost_t * ray)).norm();
+      if (!claimed && e < sib_err) sib_err = e, to = j;
+    }
+    const double alt_err = ghost_err + sib_err;
+    if (to >= 0 && 2 * alt_err < keep_err)
+      (*name)[b] = to;  // the swap: b on its own blob, q on the one b had
+    else if (!(keep_err < tol && 2 * keep_err < alt_err))
+      (*name)[b] = -1;  // which blob is whose is not clear: b is missing here
+  }
+}
+
 }  // namespace
 
 std::vector<BeadCandidate> bead_candidates(const std::vector<Blob>& d, const std::vector<Blob>& m,
@@ -125,7 +198,7 @@ std::array<int, kBeads> label_frame(const std::vector<BeadCandidate>& c, const P
                                     const std::array<bool, kBeads>& valid,
                                     const std::vector<bool>& rigid, const MeasureOptions& o,
                                     Positions* predicted, const calib::Rig* rig,
-                                    const Eigen::Matrix4d& cfh) {
+                                    const Eigen::Matrix4d& cfh, const HeadBeads* ref) {
   std::array<int, kBeads> name;
   name.fill(-1);
   const int N = int(c.size());
@@ -249,6 +322,7 @@ std::array<int, kBeads> label_frame(const std::vector<BeadCandidate>& c, const P
       }
     }
   }
+  if (rig && ref && !ref->mirror_only.empty()) resolve_mirror_ghosts(c, *ref, *rig, cfh, o, &name);
   if (predicted) {
     *predicted = p;
     for (int b = 0; b < kBeads; ++b)
@@ -290,7 +364,7 @@ CorpusLabels label_corpus(const std::vector<BeadFrame>& frames, const HeadBeads&
     const int src = best_node[f];
     Positions pred;
     out.names[f] = label_frame(frames[f].candidates, node_pos[src], ref.valid, rigid, o, &pred, rig,
-                               frames[f].camera_from_head);
+                               frames[f].camera_from_head, &ref);
     out.source[f] = node_frame[src];
     out.order.push_back(f);
     node_pos.push_back(pred);

@@ -68,12 +68,19 @@ CorpusLabels label_corpus(const std::vector<BeadFrame>& frames, const HeadBeads&
 
 // One frame: names candidates after prior positions (all kBeads; valid flags), rigid beads held
 // at `prior`. Returns per bead the candidate index or −1; *predicted (may be null)
-// receives the complete positions: measured where named, predicted elsewhere.
+// receives the complete positions: measured where named, predicted elsewhere. With the rig
+// and a reference that knows beads only the mirror sees (HeadBeads::mirror_only), a named
+// bead whose direct blob also pairs with another, free mirror blob is checked against them:
+// such a bead sits at a fixed offset from its named neighbour (their calibration positions),
+// so of the two hypotheses — "this mirror blob is the named bead's, that one the mirror-only
+// bead's" or the swap — the one where the mirror-only bead lands on its blob wins; the swap
+// is made when it fits clearly better, the bead is refused when both fit.
 std::array<int, kBeads> label_frame(
     const std::vector<BeadCandidate>& candidates, const std::array<Eigen::Vector3d, kBeads>& prior,
     const std::array<bool, kBeads>& valid, const std::vector<bool>& rigid,
     const MeasureOptions& options, std::array<Eigen::Vector3d, kBeads>* predicted,
     const calib::Rig* rig = nullptr,
-    const Eigen::Matrix4d& camera_from_head = Eigen::Matrix4d::Identity());
+    const Eigen::Matrix4d& camera_from_head = Eigen::Matrix4d::Identity(),
+    const HeadBeads* reference = nullptr);
 
 }  // namespace mother::model

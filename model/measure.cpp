@@ -24,6 +24,7 @@
 #include "model/jaw_chart.hpp"
 #include "model/label.hpp"
 #include "model/lip_shape.hpp"
+#include "model/mirror_only.hpp"
 #include "model/reference.hpp"
 
 namespace mother::model {
@@ -37,11 +38,6 @@ Eigen::Matrix4d inverse(const Eigen::Matrix4d& T) {
   I.topLeftCorner<3, 3>() = T.topLeftCorner<3, 3>().transpose();
   I.topRightCorner<3, 1>() = -I.topLeftCorner<3, 3>() * T.topRightCorner<3, 1>();
   return I;
-}
-
-std::vector<Bead3> frame_beads(const cv::Mat& bgr, const calib::Rig& rig, const MeasureOptions& o) {
-  return match_beads(detect_beads(bgr, rig.split.direct, o), detect_beads(bgr, rig.split.mirror, o),
-                     rig, o);
 }
 
 }  // namespace
@@ -108,6 +104,7 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     cv::Point2d mirror;
   };
   std::vector<Sighting> sightings;
+  std::vector<MirrorRay> mirror_rays;
   int frames = 0, used = 0;
   while ((s = reader.read(&f)).ok()) {
     ++frames;
@@ -139,7 +136,14 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
         pose_from_pixels(rig, calib::pose_from_rvec_tvec(rv, tv), all_obj, all_img, all_mirror, 1);
     const Eigen::Matrix4d head_from_camera = inverse(cft * layout.target_from_head);
     ++used;
-    for (const Bead3& b : frame_beads(bgr, rig, o)) {
+    const std::vector<Blob> bm = detect_beads(bgr, rig.split.mirror, o);
+    const std::vector<Bead3> pairs = match_beads(detect_beads(bgr, rig.split.direct, o), bm, rig, o);
+    for (const Blob& m : bm) {  // mirror blobs no pair used: perhaps a bead only the mirror sees
+      bool paired = false;
+      for (const Bead3& b : pairs) paired = paired || cv::norm(b.mirror - m.px) < 0.01;
+      if (!paired) mirror_rays.push_back(mirror_ray(rig, m.px, head_from_camera, frames));
+    }
+    for (const Bead3& b : pairs) {
       const Eigen::Vector3d x = apply_transform(head_from_camera, b.x_in_camera);
       int best = -1;
       double bd = o.cluster_gate_mm;
@@ -219,6 +223,15 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
       }
     }
   }
+  // Beads only the mirror saw: where the unpaired mirror rays meet, not near a two-view bead.
+  for (const Eigen::Vector3d& q : locate_mirror_only(mirror_rays, used, MirrorOnlyOptions{})) {
+    bool near = false;
+    for (const Eigen::Vector3d& x : beads) near = near || (x - q).norm() < o.cluster_gate_mm;
+    if (!near) h.mirror_only.push_back(q);
+  }
+  if (log)
+    *log += path + ": " + std::to_string(h.mirror_only.size()) +
+            " beads seen by the mirror only, located by their rays\n";
   // Names by the convention (model/reference.hpp): height in the head frame, highest first.
   // Rigid flags are left unknown: the corpus tells them (measure_recording).
   std::vector<RefBead> named;

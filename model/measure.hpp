@@ -24,7 +24,9 @@
 // Names: by height in the head frame, B01 the highest (model/reference.hpp); which beads are
 // rigid is found from the corpus (find_rigid_beads); the labelling prior is re-based on the
 // corpus's own chart posture, where beads the calibration missed are named too
-// (model/corpus_chart.hpp). No chart from anywhere else. Two passes over the recording. First,
+// (model/corpus_chart.hpp). No chart from anywhere else. Beads the calibration's mirror sees
+// but its direct view does not are located by their mirror rays (model/mirror_only.hpp): the
+// labelling uses them to refuse the ghost pairs they make with a named bead's direct blob. Two passes over the recording. First,
 // per frame:
 // the head pose from the rigid beads (distance-invariant triplet search, then all inliers,
 // Kabsch; or from the previous frame's pose) and every candidate direct/mirror pair in the head
@@ -238,6 +240,10 @@ struct HeadBeads {
   // frame, the jaw from the chin beads and the lower teeth (model/jaw_chart.hpp).
   PointSet chart;
   bool has_chart = false;
+  // Beads only the mirror saw in the calibration session, head frame, mm, at its posture
+  // (model/mirror_only.hpp): never named, but the labelling uses them to tell a named bead's
+  // mirror blob from theirs (ghost pairs).
+  std::vector<Eigen::Vector3d> mirror_only;
   capture::Status save(const std::string& path) const;  // JSON
   static capture::Status load(const std::string& path, HeadBeads* out);
 };

@@ -101,11 +101,11 @@ TEST(BeadsLabel, CorpusFixtureFromTheCameraAlone) {
       "corpus fixture (true rig, camera only): beads %.3f mm RMS over %d points, lips "
       "%.3f, incisors %.3f\n",
       rms, n, lips, incisors);
-  // The camera-only issue asks beads 0.3, lips 0.6, incisors 0.5 mm; measured now 0.303, 0.640,
+  // The camera-only issue asks beads 0.3, lips 0.6, incisors 0.5 mm; measured now 0.286, 0.640,
   // 1.050 (the lip chart's depths from the generic shape learned on six other speakers, LT from
-  // its fallback): these limits guard what is reached, the issue stays open on the rest
-  // (docs/notes/model.md).
-  EXPECT_LT(rms, 0.35);
+  // its fallback): the lips' and incisors' limits guard what is reached, the issue stays open on
+  // them (docs/notes/model.md).
+  EXPECT_LT(rms, 0.30);
   EXPECT_LT(lips, 0.75);
   EXPECT_LT(incisors, 1.20);
   const nlohmann::json ra = rigid_agreement(pf.rigid, match.renamed_rigid(truth.rigid));
