@@ -64,50 +64,91 @@ bool TargetLayout::check(std::string* why) const {
   };
   if (family != "tag36h11") return bad("family '" + family + "' is not supported (tag36h11 only)");
   if (tags.empty()) return bad("the layout has no tags");
+  if (!(std::isfinite(tag_size_mm) && tag_size_mm >= 0 && tag_size_mm <= kMaxTagMm))
+    return bad("'tag_size_mm' must be a positive number of mm up to " +
+               std::to_string(int(kMaxTagMm)));
   std::set<int> ids;
   for (const TagGeometry& t : tags) {
+    const std::string tag = "tag " + std::to_string(t.id);
     if (t.id < 0 || t.id >= 587)
       return bad("tag id " + std::to_string(t.id) + " is not a tag36h11 id");
     if (!ids.insert(t.id).second) return bad("tag id " + std::to_string(t.id) + " appears twice");
+    if (!(std::isfinite(t.size_mm) && t.size_mm > 0 && t.size_mm <= kMaxTagMm))
+      return bad(tag + ": 'size_mm' must be a positive number of mm up to " +
+                 std::to_string(int(kMaxTagMm)));
+    for (const Eigen::Vector3d& c : t.corners_in_target)
+      if (!c.allFinite()) return bad(tag + ": 'corners' must be finite numbers");
+    // Written so that a NaN fails too.
     for (int k = 0; k < 4; ++k) {
       double e = (t.corners_in_target[(k + 1) % 4] - t.corners_in_target[k]).norm();
-      if (std::abs(e - t.size_mm) > 0.01 * t.size_mm + 1e-3)
-        return bad("tag " + std::to_string(t.id) + ": edge " + std::to_string(k) + " is " +
-                   std::to_string(e) + " mm, not the tag size " + std::to_string(t.size_mm));
+      if (!(std::abs(e - t.size_mm) <= 0.01 * t.size_mm + 1e-3))
+        return bad(tag + ": edge " + std::to_string(k) + " is " + std::to_string(e) +
+                   " mm, not the tag size " + std::to_string(t.size_mm));
     }
     double diag = (t.corners_in_target[2] - t.corners_in_target[0]).norm();
-    if (std::abs(diag - t.size_mm * std::sqrt(2.0)) > 0.02 * t.size_mm)
-      return bad("tag " + std::to_string(t.id) + ": corners do not form a square");
+    if (!(std::abs(diag - t.size_mm * std::sqrt(2.0)) <= 0.02 * t.size_mm))
+      return bad(tag + ": corners do not form a square");
   }
+  if (!target_from_head.allFinite()) return bad("'target_from_head' must be finite numbers");
   Eigen::Matrix3d R = target_from_head.topLeftCorner<3, 3>();
-  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0)
-    return bad("target_from_head is not a rigid transform");
+  if (!((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() <= 1e-6) ||
+      !(R.determinant() > 0) ||
+      !((target_from_head.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() <= 1e-12))
+    return bad("'target_from_head' is not a rigid transform (rotation, translation, 0 0 0 1)");
   return true;
 }
 
 namespace {
 
+// A finite number at `key` (NaN, ±inf or a non-number are refused, naming the key).
+double number(const YAML::Node& n, const std::string& key) {
+  double v = 0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    throw std::runtime_error("'" + key + "' must be a number");
+  }
+  if (!std::isfinite(v)) throw std::runtime_error("'" + key + "' must be a finite number");
+  return v;
+}
+
+int integer(const YAML::Node& n, const std::string& key) {
+  try {
+    return n.as<int>();
+  } catch (const YAML::Exception&) {
+    throw std::runtime_error("'" + key + "' must be an integer");
+  }
+}
+
 Eigen::Vector3d vec3(const YAML::Node& n, const std::string& what) {
-  if (!n || !n.IsSequence() || n.size() != 3) throw std::runtime_error(what + " must be [x, y, z]");
-  return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()};
+  if (!n || !n.IsSequence() || n.size() != 3)
+    throw std::runtime_error("'" + what + "' must be [x, y, z]");
+  return {number(n[0], what), number(n[1], what), number(n[2], what)};
 }
 
 Eigen::Matrix4d mat4(const YAML::Node& n, const std::string& what) {
   Eigen::Matrix4d m;
   if (n.IsSequence() && n.size() == 16) {
-    for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = n[i].as<double>();
+    for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = number(n[i], what);
   } else if (n.IsSequence() && n.size() == 4) {
     for (int r = 0; r < 4; ++r) {
-      if (!n[r].IsSequence() || n[r].size() != 4) throw std::runtime_error(what + ": 4 rows of 4");
-      for (int c = 0; c < 4; ++c) m(r, c) = n[r][c].as<double>();
+      if (!n[r].IsSequence() || n[r].size() != 4)
+        throw std::runtime_error("'" + what + "' must be 4 rows of 4");
+      for (int c = 0; c < 4; ++c) m(r, c) = number(n[r][c], what);
     }
   } else if (n.IsMap() && n["rotation"] && n["translation"]) {
     m.setIdentity();
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) m(r, c) = n["rotation"][r][c].as<double>();
+    const YAML::Node rot = n["rotation"];
+    if (!rot.IsSequence() || rot.size() != 3)
+      throw std::runtime_error("'" + what + ".rotation' must be 3 rows of 3");
+    for (int r = 0; r < 3; ++r) {
+      if (!rot[r].IsSequence() || rot[r].size() != 3)
+        throw std::runtime_error("'" + what + ".rotation' must be 3 rows of 3");
+      for (int c = 0; c < 3; ++c) m(r, c) = number(rot[r][c], what + ".rotation");
+    }
     m.block<3, 1>(0, 3) = vec3(n["translation"], what + ".translation");
   } else {
-    throw std::runtime_error(what + " must be a 4x4 matrix (4 rows or 16 numbers)");
+    throw std::runtime_error("'" + what + "' must be a 4x4 matrix (4 rows or 16 numbers)");
   }
   return m;
 }
@@ -122,7 +163,11 @@ capture::Status TargetLayout::load(const std::string& path, TargetLayout* layout
     if (root["target"] && root["target"].IsMap() && !root["tags"]) root = root["target"];
     if (root["family"]) L.family = root["family"].as<std::string>();
     for (const char* key : {"tag_size_mm", "tag_size"})
-      if (root[key]) L.tag_size_mm = root[key].as<double>();
+      if (root[key]) {
+        L.tag_size_mm = number(root[key], key);
+        if (!(L.tag_size_mm > 0 && L.tag_size_mm <= kMaxTagMm))
+          throw std::runtime_error(std::string("'") + key + "' must be a positive number of mm");
+      }
     if (root["target_from_head"])
       L.target_from_head = mat4(root["target_from_head"], "target_from_head");
     const YAML::Node tags = root["tags"];
@@ -134,8 +179,13 @@ capture::Status TargetLayout::load(const std::string& path, TargetLayout* layout
       const std::string what = "tags[" + std::to_string(i) + "]";
       TagGeometry g;
       if (!t["id"]) throw std::runtime_error(what + " has no id");
-      g.id = t["id"].as<int>();
-      g.size_mm = t["size_mm"] ? t["size_mm"].as<double>() : L.tag_size_mm;
+      g.id = integer(t["id"], what + ".id");
+      g.size_mm = L.tag_size_mm;
+      if (t["size_mm"]) {
+        g.size_mm = number(t["size_mm"], what + ".size_mm");
+        if (!(g.size_mm > 0 && g.size_mm <= kMaxTagMm))
+          throw std::runtime_error("'" + what + ".size_mm' must be a positive number of mm");
+      }
       if (t["corners"]) {
         const YAML::Node c = t["corners"];
         if (!c.IsSequence() || c.size() != 4) throw std::runtime_error(what + ".corners: 4 points");

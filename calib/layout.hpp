@@ -38,6 +38,8 @@
 
 namespace mother::calib {
 
+inline constexpr double kMaxTagMm = 1000;  // the largest tag edge a layout may give, mm
+
 struct TagGeometry {
   int id = -1;
   double size_mm = 0;                                // black-square edge
@@ -62,6 +64,8 @@ struct TargetLayout {
 
   const TagGeometry* find(int id) const;
   std::vector<TagPlane> planes(double tol_mm = 0.05) const;
+  // Finite numbers throughout, tag sizes in (0, kMaxTagMm], square tags of their size, unique
+  // tag36h11 ids, a rigid target_from_head (orthonormal, det +1, last row 0 0 0 1).
   bool check(std::string* why) const;
 
   static capture::Status load(const std::string& path, TargetLayout* layout);

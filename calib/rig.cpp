@@ -4,7 +4,10 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdint>
 #include <opencv2/calib3d.hpp>
+#include <stdexcept>
+#include <utility>
 
 #include "calib/camera_model.hpp"
 
@@ -118,13 +121,47 @@ bool Rig::check(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (image_size.width < 16 || image_size.height < 16) return bad("rig: image size too small");
-  if (!(K(0, 0) > 0 && K(1, 1) > 0)) return bad("rig: focal lengths must be positive");
-  if (!intrinsics_only && !(std::abs(mirror_normal.norm() - 1) < 1e-6))
-    return bad("rig: mirror normal is not unit");
-  if (!intrinsics_only && !(mirror_distance_mm > 0)) return bad("rig: mirror distance must be > 0");
+  const int W = image_size.width, H = image_size.height;
+  if (W < 16 || H < 16 || W > 16384 || H > 16384)
+    return bad("'image_width' x 'image_height' must be in 16..16384 (got " + std::to_string(W) +
+               "x" + std::to_string(H) + ")");
+  for (int i = 0; i < 9; ++i)
+    if (!std::isfinite(K.val[i])) return bad("'K' must be finite numbers");
+  if (K(1, 0) != 0 || K(2, 0) != 0 || K(2, 1) != 0 || K(2, 2) != 1)
+    return bad("'K' must be [[fx, s, cx], [0, fy, cy], [0, 0, 1]]");
+  // A focal length is a fraction of the width (a fisheye) up to a long telephoto; outside that
+  // the file is damaged, and every projection would land far off the frame.
+  for (double f : {K(0, 0), K(1, 1)})
+    if (!(f >= kMinFocalPerWidth * W && f <= kMaxFocalPerWidth * W))
+      return bad("'K' focal length " + std::to_string(f) + " px must be in " +
+                 std::to_string(kMinFocalPerWidth * W) + ".." +
+                 std::to_string(kMaxFocalPerWidth * W) + " for a " + std::to_string(W) +
+                 " px wide image");
+  if (!(K(0, 2) >= 0 && K(0, 2) <= W && K(1, 2) >= 0 && K(1, 2) <= H))
+    return bad("'K' principal point (cx, cy) must lie inside the image");
+  for (int i = 0; i < 5; ++i)
+    if (!(std::abs(dist[i]) <= kMaxDistortion))
+      return bad("'dist' must be 5 finite coefficients of magnitude <= " +
+                 std::to_string(int(kMaxDistortion)) + " (entry " + std::to_string(i) + ")");
+  if (!intrinsics_only) {
+    if (!(mirror_normal.allFinite() && std::abs(mirror_normal.norm() - 1) < 1e-3))
+      return bad("'mirror_normal' must be a unit vector");
+    if (!(mirror_distance_mm > 0 && mirror_distance_mm < 1e5))
+      return bad("'mirror_distance_mm' must be in (0, 100000) mm");
+  }
+  for (double r : {rms_direct_px, rms_mirror_px, rms_all_px})
+    if (!(r >= 0 && std::isfinite(r))) return bad("'rms_*_px' must be finite numbers >= 0");
+  if (frames_used < 0) return bad("'frames_used' must be >= 0");
+  // In 64 bits: x + w of a damaged file may overflow an int.
+  for (const auto& [rect, key] :
+       {std::pair{&split.direct, "split_direct"}, std::pair{&split.mirror, "split_mirror"}})
+    if (!(rect->x >= 0 && rect->y >= 0 && rect->w > 0 && rect->h > 0 &&
+          int64_t(rect->x) + rect->w <= W && int64_t(rect->y) + rect->h <= H))
+      return bad(std::string("'") + key +
+                 "' [x, y, w, h] must be a non-empty rectangle inside the " + std::to_string(W) +
+                 "x" + std::to_string(H) + " image");
   std::string w;
-  if (!split.check(image_size.width, image_size.height, &w)) return bad("rig: " + w);
+  if (!split.check(W, H, &w)) return bad(w);
   return true;
 }
 
@@ -150,66 +187,105 @@ capture::Status Rig::save(const std::string& path) const {
   return capture::Status::Ok();
 }
 
+namespace {
+
+// Reads one key; a value OpenCV cannot convert (a matrix with missing data, a string for a
+// number) throws inside FileStorage: the user gets the key and what was expected instead of
+// OpenCV's assertion text.
+template <typename T>
+void read_key(const cv::FileStorage& fs, const char* key, const char* expected, T* out) {
+  try {
+    fs[key] >> *out;
+  } catch (const cv::Exception&) {
+    throw std::runtime_error(std::string("'") + key + "' must be " + expected);
+  }
+}
+
+// OpenCV 4.6 puts a parse error's text, "PATH(LINE): what", in the exception's `func` (and the
+// parser's function name in `err`): "line LINE: what" without the library's decoration.
+std::string parse_error(const cv::Exception& e, const std::string& path) {
+  const std::string& f = e.func;
+  const size_t close = f.find("): ", path.size());
+  if (f.rfind(path + "(", 0) != 0 || close == std::string::npos) return "syntax error";
+  return "line " + f.substr(path.size() + 1, close - path.size() - 1) + ": " + f.substr(close + 3);
+}
+
+}  // namespace
+
 capture::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_only) {
+  using capture::Status;
+  auto refuse = [&](const std::string& m) {
+    return Status::Error(Status::kBadInput, path + ": " + m);
+  };
   Rig r;
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened())
-      return capture::Status::Error(capture::Status::kBadInput,
-                                    path + ": cannot open as a rig file");
-    auto need = [&](const char* key) { return !fs[key].empty(); };
+    cv::FileStorage fs;
+    try {
+      fs.open(path, cv::FileStorage::READ);
+    } catch (const cv::Exception& e) {
+      return refuse("not a readable OpenCV YAML file (" + parse_error(e, path) + ")");
+    }
+    if (!fs.isOpened()) return refuse("cannot open as a rig file");
     for (const char* k : {"image_width", "image_height", "K", "dist", "split_direct",
                           "split_mirror", "mirror_normal", "mirror_distance_mm"})
-      if (!need(k))
-        return capture::Status::Error(capture::Status::kBadInput,
-                                      path + ": missing '" + k + "' (not a rig file?)");
-    fs["image_width"] >> r.image_size.width;
-    fs["image_height"] >> r.image_size.height;
+      if (fs[k].empty()) return refuse(std::string("missing '") + k + "' (not a rig file?)");
+    for (const char* k : {"image_width", "image_height", "mirror_distance_mm"})
+      if (!fs[k].isReal() && !fs[k].isInt())
+        return refuse(std::string("'") + k + "' must be a number");
+    read_key(fs, "image_width", "an integer", &r.image_size.width);
+    read_key(fs, "image_height", "an integer", &r.image_size.height);
     cv::Mat K, dist;
-    fs["K"] >> K;
-    fs["dist"] >> dist;
-    if (K.rows != 3 || K.cols != 3 || dist.total() != 5)
-      return capture::Status::Error(capture::Status::kBadInput,
-                                    path + ": K must be 3x3 and dist must have 5 coefficients");
+    read_key(fs, "K", "3×3 (rows: 3, cols: 3, data: 9 numbers)", &K);
+    if (fs["dist"].isSeq()) {  // a hand-written [k1, k2, p1, p2, k3]
+      std::vector<double> d;
+      read_key(fs, "dist", "a list of 5 numbers", &d);
+      dist = cv::Mat(d, true);
+    } else {
+      read_key(fs, "dist", "an opencv-matrix of 5 numbers", &dist);
+    }
+    if (K.rows != 3 || K.cols != 3 || K.channels() != 1)
+      return refuse("'K' must be 3×3 (got " + std::to_string(K.rows) + "×" +
+                    std::to_string(K.cols) + ")");
+    if (dist.total() * dist.channels() != 5)
+      return refuse("'dist' must have 5 coefficients (got " +
+                    std::to_string(dist.total() * dist.channels()) + ")");
     K.convertTo(K, CV_64F);
     dist.convertTo(dist, CV_64F);
     r.K = cv::Matx33d(K);
     for (int i = 0; i < 5; ++i) r.dist[i] = dist.at<double>(int(i));
     std::vector<int> a, b;
-    fs["split_direct"] >> a;
-    fs["split_mirror"] >> b;
-    if (a.size() != 4 || b.size() != 4)
-      return capture::Status::Error(capture::Status::kBadInput,
-                                    path + ": split rectangles must be [x, y, w, h]");
+    read_key(fs, "split_direct", "[x, y, w, h]", &a);
+    read_key(fs, "split_mirror", "[x, y, w, h]", &b);
+    if (a.size() != 4) return refuse("'split_direct' must be [x, y, w, h]");
+    if (b.size() != 4) return refuse("'split_mirror' must be [x, y, w, h]");
     r.split.direct = {a[0], a[1], a[2], a[3]};
     r.split.mirror = {b[0], b[1], b[2], b[3]};
     if (!fs["split_flip_mirror"].empty()) r.split.flip_mirror = int(fs["split_flip_mirror"]) != 0;
     std::vector<double> n;
-    fs["mirror_normal"] >> n;
-    if (n.size() != 3)
-      return capture::Status::Error(capture::Status::kBadInput,
-                                    path + ": mirror_normal needs 3 values");
+    read_key(fs, "mirror_normal", "[nx, ny, nz]", &n);
+    if (n.size() != 3) return refuse("'mirror_normal' needs 3 values");
     r.mirror_normal = Eigen::Vector3d(n[0], n[1], n[2]);
-    fs["mirror_distance_mm"] >> r.mirror_distance_mm;
-    if (!fs["rms_direct_px"].empty()) fs["rms_direct_px"] >> r.rms_direct_px;
-    if (!fs["rms_mirror_px"].empty()) fs["rms_mirror_px"] >> r.rms_mirror_px;
-    if (!fs["rms_all_px"].empty()) fs["rms_all_px"] >> r.rms_all_px;
-    if (!fs["frames_used"].empty()) fs["frames_used"] >> r.frames_used;
-    if (!fs["date"].empty()) fs["date"] >> r.date;
+    read_key(fs, "mirror_distance_mm", "a number", &r.mirror_distance_mm);
+    if (!fs["rms_direct_px"].empty()) read_key(fs, "rms_direct_px", "a number", &r.rms_direct_px);
+    if (!fs["rms_mirror_px"].empty()) read_key(fs, "rms_mirror_px", "a number", &r.rms_mirror_px);
+    if (!fs["rms_all_px"].empty()) read_key(fs, "rms_all_px", "a number", &r.rms_all_px);
+    if (!fs["frames_used"].empty()) read_key(fs, "frames_used", "an integer", &r.frames_used);
+    if (!fs["date"].empty()) read_key(fs, "date", "a string", &r.date);
     if (!fs["intrinsics_only"].empty()) r.intrinsics_only = int(fs["intrinsics_only"]) != 0;
   } catch (const cv::Exception& e) {
-    return capture::Status::Error(capture::Status::kBadInput, path + ": " + e.what());
+    return refuse("not a valid rig file (" + parse_error(e, path) + ")");
+  } catch (const std::runtime_error& e) {
+    return refuse(e.what());
   }
   if (r.intrinsics_only && !allow_intrinsics_only)
-    return capture::Status::Error(
-        capture::Status::kBadInput,
-        path +
-            ": holds intrinsics only (a grid session, calibrate --intrinsics-only), no mirror: "
-            "calibrate the rig with `mother calibrate REC --layout L --intrinsics " +
-            path + "`");
-  if (r.mirror_normal.norm() > 0) r.mirror_normal.normalize();
+    return refuse(
+        "holds intrinsics only (a grid session, calibrate --intrinsics-only), no mirror: "
+        "calibrate the rig with `mother calibrate REC --layout L --intrinsics " +
+        path + "`");
   std::string why;
-  if (!r.check(&why)) return capture::Status::Error(capture::Status::kBadInput, path + ": " + why);
+  if (!r.check(&why)) return refuse(why);
+  // Saved to 16 digits, a hand-edited file to fewer: unit again to the last bit.
+  if (!r.intrinsics_only) r.mirror_normal.normalize();
   *rig = r;
   return capture::Status::Ok();
 }

@@ -29,6 +29,10 @@
 
 namespace mother::calib {
 
+// Plausible focal lengths, per pixel of image width: a fisheye (≈ 0.3) up to a long telephoto.
+inline constexpr double kMinFocalPerWidth = 0.05, kMaxFocalPerWidth = 100;
+inline constexpr double kMaxDistortion = 1000;  // |k1..k3|, |p1|, |p2| of a sane lens
+
 struct Rig {
   cv::Size image_size{640, 480};                                // frame size, pixels
   cv::Matx33d K = cv::Matx33d::eye();                           // intrinsics, pixels
@@ -62,6 +66,9 @@ struct Rig {
   // Distorted full-frame pixel → ideal normalised coordinates (x/z, y/z).
   cv::Point2d undistort(cv::Point2d px) const;
 
+  // Finite numbers; focal lengths in kMin/kMaxFocalPerWidth × width, principal point inside the
+  // image, K's last row [0 0 1], |dist| ≤ kMaxDistortion, a unit mirror normal and d > 0 (unless
+  // intrinsics_only), split rectangles inside the image. `why` names the rig.yaml key.
   bool check(std::string* why) const;
   // OpenCV FileStorage YAML. load() checks the contents and names the file in errors; it refuses
   // an intrinsics-only file (no mirror) unless allow_intrinsics_only.

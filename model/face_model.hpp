@@ -56,7 +56,12 @@ struct FaceModel {
   PointSet points(const Params& p) const { return PointSet::from_flat(shape(p)); }
   Params fit(const PointSet& measured) const { return fit_params(mean, basis, measured.flat()); }
 
+  // Finite numbers, positive scales, shares in 0..1, unit jaw directions and a topology whose
+  // sizes agree (Topology::check); `why` names the model.yaml key and what was expected.
+  bool check(std::string* why) const;
   capture::Status save(const std::string& path) const;
+  // Refuses a file that fails check() (or is not a model) with kBadInput and one line naming
+  // the file and the key.
   static capture::Status load(const std::string& path, FaceModel* model);
 };
 

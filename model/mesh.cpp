@@ -3,8 +3,10 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 namespace mother::model {
 namespace {
@@ -49,6 +51,14 @@ Eigen::VectorXd contour_weights(const Contour& c, double s) {
   return w;
 }
 
+// Vertex of the lip grid at (lip l, column c = 0..C, row r = 0..R): the corners L01 / L02 at
+// c = 0 / C, else the interpolated vertices, lip-major, then column, then row.
+int lip_vertex(int C, int R, int l, int c, int r) {
+  if (c == 0) return kL01;
+  if (c == C) return kL02;
+  return kPoints + l * (C - 1) * (R + 1) + (c - 1) * (R + 1) + r;
+}
+
 Eigen::Vector2d unwrap(const Eigen::Vector3d& p) {
   const double r = 70;  // mm, arc-length scale (any value: Delaunay is scale-invariant in u only)
   return {r * std::atan2(p.y(), p.x() - kUnwrapAxisX), p.z()};
@@ -78,11 +88,7 @@ Topology build_topology(const PointSet& ref) {
             (l0 * w0 + l1 * w1 + l2 * w2).transpose();
       }
     }
-  auto vid = [&](int l, int c, int r) {
-    if (c == 0) return kL01;
-    if (c == C) return kL02;
-    return kPoints + l * per_lip + (c - 1) * (R + 1) + r;
-  };
+  auto vid = [&](int l, int c, int r) { return lip_vertex(C, R, l, c, r); };
   for (int l = 0; l < 2; ++l)
     for (int c = 0; c < C; ++c)
       for (int r = 0; r < R; ++r)
@@ -175,6 +181,54 @@ Topology build_topology(const PointSet& ref) {
     t.skin.push_back({a, b, c});
   }
   return t;
+}
+
+bool Topology::check(std::string* why) const {
+  auto bad = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  const int C = lip_cols, R = lip_rows;
+  if (C < 2 || C > kMaxLipGrid)
+    return bad("'topology.lip_cols' must be in 2.." + std::to_string(kMaxLipGrid) + " (got " +
+               std::to_string(C) + ")");
+  if (R < 1 || R > kMaxLipGrid)
+    return bad("'topology.lip_rows' must be in 1.." + std::to_string(kMaxLipGrid) + " (got " +
+               std::to_string(R) + ")");
+  const std::string grid = "'topology.lip_cols' x 'topology.lip_rows' (" + std::to_string(C) +
+                           " x " + std::to_string(R) + ") disagree with ";
+  const int64_t nq = 2 * int64_t(C) * R;
+  if (int64_t(quads.size()) != nq)
+    return bad(grid + "the " + std::to_string(quads.size()) +
+               " 'topology.quads' (expected 2 x lip_cols x lip_rows = " + std::to_string(nq) + ")");
+  const int64_t rows = 2 * int64_t(C - 1) * (R + 1);
+  if (lip_weights.rows() != rows || lip_weights.cols() != kLipPoints)
+    return bad(grid + "the " + std::to_string(lip_weights.rows()) +
+               " rows of 'topology.lip_weights' (expected 2 x (lip_cols - 1) x (lip_rows + 1) = " +
+               std::to_string(rows) + " rows of " + std::to_string(kLipPoints) + ")");
+  if (!lip_weights.allFinite()) return bad("'topology.lip_weights' must be finite numbers");
+  size_t q = 0;
+  for (int l = 0; l < 2; ++l)
+    for (int c = 0; c < C; ++c)
+      for (int r = 0; r < R; ++r, ++q) {
+        const std::array<int, 4> want = {lip_vertex(C, R, l, c, r), lip_vertex(C, R, l, c + 1, r),
+                                         lip_vertex(C, R, l, c + 1, r + 1),
+                                         lip_vertex(C, R, l, c, r + 1)};
+        if (quads[q] != want)
+          return bad("'topology.quads' entry " + std::to_string(q) +
+                     " is not the lip grid's quad (lip " + std::to_string(l) + ", column " +
+                     std::to_string(c) + ", row " + std::to_string(r) + ")");
+      }
+  const int nv = vertex_count();
+  auto cells_ok = [&](const std::vector<std::array<int, 3>>& cells, const char* key) {
+    for (size_t i = 0; i < cells.size(); ++i)
+      for (int v : cells[i])
+        if (v < 0 || v >= nv)
+          return bad(std::string("'topology.") + key + "' entry " + std::to_string(i) +
+                     ": vertex " + std::to_string(v) + " not in 0.." + std::to_string(nv - 1));
+    return true;
+  };
+  return cells_ok(sewing, "sewing") && cells_ok(skin, "skin");
 }
 
 std::vector<Eigen::Vector3d> mesh_vertices(const Topology& t, const PointSet& p) {

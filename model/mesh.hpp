@@ -25,11 +25,14 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <string>
 #include <vector>
 
 #include "model/points.hpp"
 
 namespace mother::model {
+
+inline constexpr int kMaxLipGrid = 64;  // most columns (rows) a model file's lip grid may have
 
 struct Topology {
   int lip_cols = 12;                       // quads along each lip
@@ -39,6 +42,11 @@ struct Topology {
   std::vector<std::array<int, 3>> sewing;  // lip ↔ skin band
   std::vector<std::array<int, 3>> skin;    // bead triangulation
   int vertex_count() const { return kPoints + int(lip_weights.rows()); }
+  // Sizes agree with one another (lip_cols ≥ 2 and lip_rows ≥ 1, lip_weights has
+  // 2·(lip_cols−1)·(lip_rows+1) finite rows of 30, quads are exactly the 2 × lip_cols × lip_rows
+  // lip grid that the renderers index by (lip, column, row)) and every cell indexes a vertex.
+  // `why` names the model.yaml key ("topology.quads") and what was expected.
+  bool check(std::string* why) const;
 };
 
 // Builds the topology from one posture (normally the mean), which must have every bead and

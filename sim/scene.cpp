@@ -8,10 +8,11 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "capture/frame.hpp"
-#include "sim/webcam_yaml.hpp"
 #include "sim/speaker_params.hpp"
+#include "sim/webcam_yaml.hpp"
 
 namespace mother::sim {
 namespace {
@@ -57,11 +58,15 @@ class Map {
   template <typename T>
   void get(const std::string& k, T* out) const {
     if (!n_[k]) return;
+    T v;
     try {
-      *out = n_[k].as<T>();
+      v = n_[k].as<T>();
     } catch (const YAML::Exception&) {
       throw KeyError(key(k), "wrong type");
     }
+    if constexpr (std::is_floating_point_v<T>)
+      if (!std::isfinite(v)) throw KeyError(key(k), "expected a finite number");
+    *out = v;
   }
   template <typename T, size_t N>
   void get_array(const std::string& k, std::array<T, N>* out) const {
@@ -69,11 +74,16 @@ class Map {
     const YAML::Node a = n_[k];
     if (!a.IsSequence() || a.size() != N)
       throw KeyError(key(k), "expected " + std::to_string(N) + " numbers");
+    std::array<T, N> v;
     try {
-      for (size_t i = 0; i < N; ++i) (*out)[i] = a[i].as<T>();
+      for (size_t i = 0; i < N; ++i) v[i] = a[i].as<T>();
     } catch (const YAML::Exception&) {
       throw KeyError(key(k), "expected numbers");
     }
+    if constexpr (std::is_floating_point_v<T>)
+      for (T x : v)
+        if (!std::isfinite(x)) throw KeyError(key(k), "expected finite numbers");
+    *out = v;
   }
 
  private:
@@ -117,6 +127,8 @@ void parse_rig(const Map& top, Rig* rig) {
     } catch (const YAML::Exception&) {
       throw KeyError("rig.K", "expected a 3x3 matrix of numbers");
     }
+    for (double v : {rig->camera.fx, rig->camera.cx, rig->camera.fy, rig->camera.cy})
+      if (!std::isfinite(v)) throw KeyError("rig.K", "expected finite numbers");
   }
   if (m.has("dist")) {
     std::array<double, 5> d{};
@@ -261,8 +273,8 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
     m.get("beads_count", &s->speaker.beads_count);
     if (s->speaker.id < 0) throw KeyError("speaker.id", "must be >= 0");
     if (s->speaker.beads_count < kMinBeads || s->speaker.beads_count > kMaxBeads)
-      throw KeyError("speaker.beads_count", "not in " + std::to_string(kMinBeads) + ".." +
-                                                std::to_string(kMaxBeads));
+      throw KeyError("speaker.beads_count",
+                     "not in " + std::to_string(kMinBeads) + ".." + std::to_string(kMaxBeads));
     m.get("seed", &s->speaker.seed);
     m.get("bead_diameter_mm", &s->speaker.bead_diameter_mm);
     m.get("beads", &s->speaker.beads);
@@ -386,7 +398,26 @@ bool Scene::check(std::string* why) const {
   if (segments.empty() && postures.empty() && !target) e << "motion: empty script; ";
   if (!(head_position_mm.z() > 150 && head_position_mm.z() < 3000))
     e << "head.position_mm: z " << head_position_mm.z() << " not in 150..3000; ";
+  if (!head_position_mm.allFinite() || !(head_position_mm.head<2>().cwiseAbs().maxCoeff() <= 3000))
+    e << "head.position_mm: x, y must be finite and within ±3000 mm; ";
+  for (double a : {head_yaw_deg, head_pitch_deg, head_roll_deg})
+    if (!(std::abs(a) <= 90)) e << "head: yaw_deg, pitch_deg, roll_deg must be in -90..90; ";
   if (!(head_motion.scale >= 0 && head_motion.scale <= 10)) e << "head_motion.scale not in 0..10; ";
+  for (int k = 0; k < 3; ++k) {
+    if (!(std::abs(head_motion.rotation_deg[k]) <= 90))
+      e << "head_motion.rotation_deg must be in -90..90; ";
+    if (!(std::abs(head_motion.translation_mm[k]) <= 500))
+      e << "head_motion.translation_mm must be in -500..500; ";
+  }
+  auto finite = [](const Articulators& a) {
+    for (float v : a.values())
+      if (!std::isfinite(v)) return false;
+    return true;
+  };
+  if (!finite(target_articulators)) e << "target.articulators must be finite; ";
+  for (const Posture& p : postures)
+    if (!finite(p.articulators))
+      e << "motion.postures '" << p.name << "': articulators not finite; ";
   if (occluder.enabled && !occluder.check(&sub)) e << sub << "; ";
   if (ramp.enabled && (ramp.first_frame < 0 || ramp.last_frame < ramp.first_frame ||
                        ramp.key_intensity < 0 || ramp.key_intensity > 4))

@@ -111,21 +111,27 @@ bool TargetLayout::check(std::string* why) const {
   if (family != "tag36h11") e << "family '" << family << "' (only tag36h11 is supported); ";
   if (!(tag_size_mm >= 5 && tag_size_mm <= 200))
     e << "tag_size_mm " << tag_size_mm << " not in 5..200; ";
+  // Written so that NaN fails as well.
   const Eigen::Matrix3d R = target_from_head.topLeftCorner<3, 3>();
-  if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0 ||
-      (target_from_head.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-12)
-    e << "target_from_head is not a rigid transform; ";
+  if (!target_from_head.allFinite() ||
+      !((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() <= 1e-6) ||
+      !(R.determinant() > 0) ||
+      !((target_from_head.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() <= 1e-12))
+    e << "target_from_head is not a finite rigid transform; ";
   std::set<int> ids;
   for (const TargetTag& t : tags) {
     if (t.id < 0 || t.id >= 587) e << "tag id " << t.id << " outside tag36h11 (0..586); ";
     if (!ids.insert(t.id).second) e << "tag id " << t.id << " repeated; ";
     for (int k = 0; k < 4; ++k) {
       const double side = (t.corners[(k + 1) % 4] - t.corners[k]).norm();
-      if (std::abs(side - tag_size_mm) > 1e-3 * tag_size_mm)
+      if (!(std::abs(side - tag_size_mm) <= 1e-3 * tag_size_mm))
         e << "tag " << t.id << ": corner spacing " << side << " != tag_size_mm; ";
     }
   }
   if (tags.empty()) e << "no tags; ";
+  for (const TargetBox& b : plate)
+    if (!b.center.allFinite() || !(b.size.minCoeff() > 0 && b.size.maxCoeff() < 1e4))
+      e << "plate '" << b.name << "': center must be finite and size in (0, 10000) mm; ";
   if (e.tellp() == 0) return true;
   if (why) *why = e.str().substr(0, e.str().size() - 2);
   return false;

@@ -80,8 +80,10 @@ TEST(CliDevices, TextModeAgreesWithJson) {
 TEST(CliDevices, BackendFilterAndBadArguments) {
   ProgramRun r = run_mother("devices --json --backend libcamera");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const auto& d : nlohmann::json::parse(r.out)["devices"])
-    EXPECT_EQ(d["backend"], "libcamera");
+  // Keep the document alive: iterating a member of the temporary parse() returns would read
+  // freed memory (the temporary dies before the loop body runs).
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const auto& d : j.at("devices")) EXPECT_EQ(d.at("backend"), "libcamera");
   EXPECT_EQ(run_mother("devices --backend carrier-pigeon").exit_code, 2);
 }
 
