@@ -37,9 +37,10 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # Repository root, so tests and tools find fixtures/ without guessing.
 add_compile_definitions(MOTHER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-# Rooms, in dependency order: capture <- calib <- model <- render <- tracker; speech uses model;
-# sim uses only capture's recording writer and its own code; apps uses all.
-foreach(room capture calib model render tracker speech sim)
+# Rooms, in dependency order: base (every room may use it), then capture <- calib <- model <-
+# render <- tracker; speech uses model; sim uses only capture's recording writer and its own
+# code; apps uses all.
+foreach(room base capture calib model render tracker speech sim)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${room}/CMakeLists.txt)
     add_subdirectory(${room})
   endif()

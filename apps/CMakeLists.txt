@@ -2,7 +2,7 @@
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(mother ${APP_SOURCES})
 target_include_directories(mother PRIVATE ${CMAKE_SOURCE_DIR})
-set(MOTHER_APP_LIBS mother_capture)
+set(MOTHER_APP_LIBS mother_base mother_capture)
 foreach(lib mother_calib mother_model mother_render mother_tracker mother_speech mother_sim)
   if(TARGET ${lib})
     list(APPEND MOTHER_APP_LIBS ${lib})

@@ -29,9 +29,10 @@ namespace {
 using namespace mother;
 
 struct Args {
-  std::string input, rig, labels, out, report, truth, head_beads, calib_rec, layout;
+  std::string input, rig, labels, out, report, truth;
   bool no_loo = false;
   int textures = 5;               // recording input: textures captured beside the model (0 = none)
+  apps::BeadReferenceFlags ref;   // recording input: --calib-rec + --layout, or --head-beads
   model::MeasureOptions measure;  // bead detection (recording input)
 };
 
@@ -40,7 +41,7 @@ int run(const Args& a) {
   model::Labels labels;
   const bool have_labels = !a.labels.empty();
   if (have_labels) {
-    capture::Status s = model::load_labels(a.labels, &labels);
+    base::Status s = model::load_labels(a.labels, &labels);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   }
   model::PointsFile pf;
@@ -52,24 +53,11 @@ int run(const Args& a) {
   if (mkv) {
     if (a.rig.empty()) return apps::fail(2, cmd, "a recording needs --rig rig.yaml");
     if (!have_labels) return apps::fail(2, cmd, "a recording needs --labels LABELS");
-    capture::Status s = calib::Rig::load(a.rig, &rig);
+    base::Status s = calib::Rig::load(a.rig, &rig);
     if (!s.ok()) return apps::fail(2, cmd, s.message);
     model::HeadBeads ref;
     std::string log;
-    if (!a.head_beads.empty()) {
-      s = model::HeadBeads::load(a.head_beads, &ref);
-    } else if (!a.calib_rec.empty()) {
-      if (a.layout.empty())
-        return apps::fail(2, cmd, "--calib-rec needs --layout (the target's YAML)");
-      calib::TargetLayout layout;
-      s = calib::TargetLayout::load(a.layout, &layout);
-      if (!s.ok()) return apps::fail(2, cmd, s.message);
-      s = model::head_beads_from_calibration(a.calib_rec, rig, layout, a.measure, &ref, &log);
-    } else {
-      return apps::fail(2, cmd,
-                        "a recording needs --calib-rec REC --layout FILE (or --head-beads FILE)");
-    }
-    if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+    if (int rc = a.ref.load(cmd, rig, a.measure, &ref, &log)) return rc;
     s = model::measure_recording(a.input, rig, ref, &labels, a.measure, "", &pf, &log, {}, {},
                                  &used);
     std::cerr << log;
@@ -77,7 +65,7 @@ int run(const Args& a) {
     if (used.has_chart) ref_chart = used.chart;
     source = "measured";
   } else {
-    capture::Status s = model::load_points(a.input, &pf);
+    base::Status s = model::load_points(a.input, &pf);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     source = "points";
   }
@@ -106,7 +94,7 @@ int run(const Args& a) {
     }
     return apps::fail(2, cmd, a.input + ": " + why);
   }
-  capture::Status s = m.save(a.out);
+  base::Status s = m.save(a.out);
   if (!s.ok()) return apps::fail(1, cmd, s.message);
   if (mkv) {
     // Everything `track`, `view`, `resynth` and `say` need, beside the model: its measured
@@ -183,17 +171,18 @@ void setup(CLI::App& root, apps::Runner* run_out) {
                 "Evaluation only: the simulator's truth JSON of the corpus; adds the points' "
                 "errors, misnamed beads and rigid flags against it to the report");
   c->add_option("--rig", a->rig, "rig.yaml (recording input)");
-  c->add_option("--head-beads", a->head_beads,
-                "Bead reference in the head frame (recording input)");
-  c->add_option("--calib-rec", a->calib_rec,
-                "Calibration recording: bead reference (recording input)");
-  c->add_option("--layout", a->layout, "Target layout YAML (with --calib-rec)");
+  apps::add_bead_reference_flags(
+      c, &a->ref,
+      {.calib_rec = "Calibration recording: bead reference (recording input)",
+       .layout = "Target layout YAML (with --calib-rec)",
+       .head_beads = "Bead reference in the head frame (recording input)",
+       .missing = "a recording needs --calib-rec REC --layout FILE (or --head-beads FILE)"});
   c->add_flag("--no-loo", a->no_loo, "Skip the leave-one-out figure");
   c->add_option("--textures", a->textures,
                 "Recording input: textures captured into <model>.textures/: 5 (blended, the "
                 "default), 1, or 0 (none)")
       ->check(CLI::IsMember({0, 1, 5}));
-  mother::apps::add_measure_flags(c, &a->measure);  // recording input
+  apps::add_measure_flags(c, &a->measure);  // recording input
   *run_out = [a] { return run(*a); };
 }
 MOTHER_COMMAND(62, setup);

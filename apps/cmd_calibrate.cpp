@@ -13,11 +13,12 @@
 #include <sstream>
 
 #include "apps/command.hpp"
+#include "apps/detector_flags.hpp"
 #include "calib/calibrate.hpp"
+#include "calib/eval_corners.hpp"
 #include "calib/frames.hpp"
 #include "calib/layout.hpp"
 #include "calib/report.hpp"
-#include "calib/eval_corners.hpp"
 
 namespace mother::apps {
 namespace {
@@ -29,10 +30,8 @@ struct CalibrateCmd {
   std::string layout, out, report, intrinsics, plot, truth, split;
   bool quiet = false;
   bool no_baseline = false;
-  bool no_refine = false;
-  bool no_grid = false;
-  bool no_occlusion = false;
-  bool single_pass = false;  // no second detection pass with the first pass's lens
+  CornerRefinementFlags refinement;  // --no-refine, --no-occlusion-check, --no-grid
+  bool single_pass = false;          // no second detection pass with the first pass's lens
   bool fix_tangential = false;
   double truth_corners_sigma = -1;  // ≥ 0: calibrate on the truth's corners plus this noise
   int truth_corners_seed = 1;       // ... drawn from this seed
@@ -60,17 +59,14 @@ int run_calibrate(const CalibrateCmd& o) {
     if (!o.quiet) std::cerr << "calibrate: " << m << "\n";
   };
   std::string why;
-  DetectorOptions dopt = o.detector;
-  dopt.refine_corners = !o.no_refine;
-  dopt.refine_grid = !o.no_grid;
-  dopt.check_occlusion = !o.no_occlusion;
+  DetectorOptions dopt = o.refinement.apply(o.detector);
   if (!dopt.check(&why)) return fail(2, cmd, "detector options: " + why);
   CalibOptions copt = o.calib;
   copt.baseline = !o.no_baseline;
   if (o.fix_tangential) copt.estimate_tangential = false;
   if (!copt.check(&why)) return fail(2, cmd, why);
   TargetLayout layout;
-  capture::Status s = TargetLayout::load(o.layout, &layout);
+  base::Status s = TargetLayout::load(o.layout, &layout);
   if (!s.ok()) return fail(2, cmd, s.message);
   Rig fixed;
   if (!o.intrinsics.empty()) {
@@ -84,17 +80,17 @@ int run_calibrate(const CalibrateCmd& o) {
   TagDetector detector(dopt);
   std::vector<FrameTags> frames;
   cv::Size size;
-  auto detect_all = [&]() -> capture::Status {
+  auto detect_all = [&]() -> base::Status {
     frames.clear();
     for (const std::string& rec : o.recordings) {
       cv::Size this_size;
       int skipped = 0;
-      capture::Status st = detect_recording(rec, &detector, o.split.empty() ? nullptr : &split_arg,
-                                            int(frames.size()), &frames, &this_size, say, &skipped);
+      base::Status st = detect_recording(rec, &detector, o.split.empty() ? nullptr : &split_arg,
+                                         int(frames.size()), &frames, &this_size, say, &skipped);
       if (!st.ok()) return st;
       if (size.area() && this_size != size)
-        return capture::Status::Error(capture::Status::kBadInput,
-                                      rec + ": frame size differs from the first recording's");
+        return base::Status::Error(base::Status::kBadInput,
+                                   rec + ": frame size differs from the first recording's");
       size = this_size;
       size_t tags = 0;
       for (const FrameTags& f : frames) tags += f.source == rec ? f.tags.size() : 0;
@@ -103,17 +99,17 @@ int run_calibrate(const CalibrateCmd& o) {
     }
     if (o.truth_corners_sigma >= 0) {
       if (o.truth.empty())
-        return capture::Status::Error(capture::Status::kBadInput, "--truth-corners needs --truth");
+        return base::Status::Error(base::Status::kBadInput, "--truth-corners needs --truth");
       const int views = o.truth_corners_views == "direct"   ? 1
                         : o.truth_corners_views == "mirror" ? 2
                                                             : 3;
-      capture::Status st = replace_corners_with_truth(o.truth, layout, o.truth_corners_sigma,
-                                                      o.truth_corners_seed, &frames, views);
+      base::Status st = replace_corners_with_truth(o.truth, layout, o.truth_corners_sigma,
+                                                   o.truth_corners_seed, &frames, views);
       if (!st.ok()) return st;
       say("corners replaced by the truth's, noise sigma " + std::to_string(o.truth_corners_sigma) +
           " px");
     }
-    return capture::Status::Ok();
+    return base::Status::Ok();
   };
   // Known intrinsics: the refinement fits edges in undistorted coordinates from the start.
   if (!o.intrinsics.empty()) detector.set_lens(fixed.K, fixed.dist);
@@ -232,13 +228,8 @@ void setup(CLI::App& root, Runner* run) {
   cmd->add_option("--min-margin", o->detector.min_decision_margin, "Minimum decision margin");
   cmd->add_option("--gamma", o->detector.linearize_gamma,
                   "Linearise grey levels with this gamma before detection (1 = off)");
-  cmd->add_flag("--no-refine", o->no_refine,
-                "Keep apriltag's corners (no edge-based corner refinement), for comparison");
-  cmd->add_flag("--no-occlusion-check", o->no_occlusion,
-                "Keep tags the detector flags as partly hidden (for comparison)");
-  cmd->add_flag("--no-grid", o->no_grid,
-                "Refine corners from the black border's edges only, not from every edge of the "
-                "tag (grid fit), for comparison");
+  add_corner_refinement_flags(cmd, &o->refinement,
+                              "Keep tags the detector flags as partly hidden (for comparison)");
   cmd->add_option("--refine-gamma", o->detector.refine_gamma,
                   "Grey-level response undone by the corner refinement: 0 = sRGB (default), "
                   "else a power law (1 = linear images)");

@@ -36,14 +36,14 @@ int run(const Args& a) {
   model::FaceModel m;
   const bool have_model = !a.model.empty();
   if (have_model) {
-    capture::Status s = model::FaceModel::load(a.model, &m);
+    base::Status s = model::FaceModel::load(a.model, &m);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   }
   std::vector<speech::LabelledTrack> in;
   for (size_t i = 0; i < a.tracks.size(); ++i) {
     speech::LabelledTrack lt;
     lt.name = a.tracks[i];
-    capture::Status s =
+    base::Status s =
         speech::load_speech_labels(a.labels.size() == 1 ? a.labels[0] : a.labels[i], &lt.labels);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     s = speech::load_track_csv(a.tracks[i], &lt.track);
@@ -81,7 +81,7 @@ int run(const Args& a) {
     for (int x = 0; x < model::kParams; ++x) std::printf(" %5.2f", cm.c[x]);
     std::printf("\n");
   }
-  capture::Status s = speech::save_coartic(a.out, co);
+  base::Status s = speech::save_coartic(a.out, co);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   std::printf("wrote %s\n", a.out.c_str());
   if (!a.plot.empty()) {

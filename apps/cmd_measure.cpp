@@ -15,14 +15,15 @@ namespace {
 using namespace mother;
 
 struct Args {
-  std::string rec, rig, labels, out, draw, calib_rec, layout, head_beads, write_head_beads, truth;
+  std::string rec, rig, labels, out, draw, write_head_beads, truth;
+  apps::BeadReferenceFlags ref;   // --calib-rec + --layout, or --head-beads
   model::MeasureOptions measure;  // bead detection, matching and triangulation
 };
 
 int run(const Args& a) {
   const std::string cmd = "measure";
   calib::Rig rig;
-  capture::Status s = calib::Rig::load(a.rig, &rig);
+  base::Status s = calib::Rig::load(a.rig, &rig);
   if (!s.ok()) return apps::fail(2, cmd, s.message);
   model::Labels labels;
   if (!a.labels.empty()) {
@@ -31,20 +32,7 @@ int run(const Args& a) {
   }
   model::HeadBeads ref;
   std::string log;
-  if (!a.head_beads.empty()) {
-    s = model::HeadBeads::load(a.head_beads, &ref);
-  } else if (!a.calib_rec.empty()) {
-    if (a.layout.empty())
-      return apps::fail(2, cmd, "--calib-rec needs --layout (the target's YAML)");
-    calib::TargetLayout layout;
-    s = calib::TargetLayout::load(a.layout, &layout);
-    if (!s.ok()) return apps::fail(2, cmd, s.message);
-    s = model::head_beads_from_calibration(a.calib_rec, rig, layout, a.measure, &ref, &log);
-  } else {
-    return apps::fail(2, cmd,
-                      "give --calib-rec REC --layout FILE or --head-beads FILE (bead reference)");
-  }
-  if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+  if (int rc = a.ref.load(cmd, rig, a.measure, &ref, &log)) return rc;
   if (!a.write_head_beads.empty()) {
     s = ref.save(a.write_head_beads);
     if (!s.ok()) return apps::fail(1, cmd, s.message);
@@ -71,14 +59,17 @@ void setup(CLI::App& root, apps::Runner* run_out) {
   c->add_option("--labels", a->labels, "Labels YAML: measure only the labelled segments");
   c->add_option("--out", a->out, "points.json to write")->required();
   c->add_option("--draw", a->draw, "Directory for overlay PNGs");
-  c->add_option("--calib-rec", a->calib_rec, "Calibration recording (speaker biting the target)");
-  c->add_option("--layout", a->layout, "Target layout YAML (with --calib-rec)");
-  c->add_option("--head-beads", a->head_beads, "Bead reference file (instead of --calib-rec)");
+  apps::add_bead_reference_flags(
+      c, &a->ref,
+      {.calib_rec = "Calibration recording (speaker biting the target)",
+       .layout = "Target layout YAML (with --calib-rec)",
+       .head_beads = "Bead reference file (instead of --calib-rec)",
+       .missing = "give --calib-rec REC --layout FILE or --head-beads FILE (bead reference)"});
   c->add_option("--write-head-beads", a->write_head_beads, "Save the bead reference found");
   c->add_option("--truth", a->truth,
                 "Evaluation only: the simulator's truth JSON; prints the measured points' errors "
                 "(our bead names matched to the truth's) and misnamed beads");
-  mother::apps::add_measure_flags(c, &a->measure);
+  apps::add_measure_flags(c, &a->measure);
   *run_out = [a] { return run(*a); };
 }
 MOTHER_COMMAND(61, setup);

@@ -44,7 +44,7 @@ cv::Mat panel(const render::ViewSynthesis& v, const cv::Rect& box, int size) {
 int textured(const Args& a, const model::FaceModel& m) {
   const std::string cmd = "model show";
   render::TextureSet set;
-  capture::Status s = render::TextureSet::load(a.model, &set);
+  base::Status s = render::TextureSet::load(a.model, &set);
   if (!s.ok() || !set.has_rig) {
     std::printf("no textures (%s): textured pictures skipped\n",
                 render::textures_dir(a.model).c_str());
@@ -94,7 +94,7 @@ int textured(const Args& a, const model::FaceModel& m) {
 int run(const Args& a) {
   const std::string cmd = "model show";
   model::FaceModel m;
-  capture::Status s = model::FaceModel::load(a.model, &m);
+  base::Status s = model::FaceModel::load(a.model, &m);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   if (!(a.k > 0 && a.k <= 10)) return apps::fail(2, cmd, "--k must be in (0, 10]");
   if (a.size < 64 || a.size > 2048) return apps::fail(2, cmd, "--size must be in 64..2048");

@@ -51,7 +51,7 @@ int run(const Args& a) {
   std::unique_ptr<capture::FrameSource> src;
   capture::SourceOptions so;
   so.paced = false;  // replays and patterns as fast as they come (a camera paces itself)
-  capture::Status s = capture::open_source(a.source, so, &src);
+  base::Status s = capture::open_source(a.source, so, &src);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   s = src->start();
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);

@@ -19,6 +19,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/command.hpp"
+#include "apps/model_input_flags.hpp"
 #include "model/face_model.hpp"
 #include "model/measure.hpp"
 #include "render/face_mesh.hpp"
@@ -33,7 +34,8 @@ namespace {
 using namespace mother;
 
 struct Args {
-  std::string rec, model, rig, labels, points, report, out;
+  apps::ModelInputFlags in;  // the recording, --model, --rig, --labels, --points
+  std::string report, out;
   int textures = 5;
 };
 
@@ -111,39 +113,26 @@ struct RegionError {
 int run(const Args& a) {
   const std::string cmd = "resynth";
   if (a.textures != 1 && a.textures != 5) return apps::fail(2, cmd, "--textures must be 1 or 5");
-  model::FaceModel m;
-  capture::Status s = model::FaceModel::load(a.model, &m);
-  if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
-  render::TextureSet set;
-  s = render::TextureSet::load(a.model, &set);
-  if (!s.ok()) return apps::fail(2, cmd, s.message);
-  if (int(set.textures.size()) < a.textures)
-    return apps::fail(2, cmd,
-                      render::textures_dir(a.model) + ": has " +
-                          std::to_string(set.textures.size()) + " textures, --textures " +
-                          std::to_string(a.textures) + " asked");
-  calib::Rig rig;
-  s = calib::Rig::load(a.rig, &rig);
-  if (!s.ok()) return apps::fail(2, cmd, s.message);
-  model::Labels labels;
-  s = model::load_labels(a.labels, &labels);
-  if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
-  std::map<int, render::FramePoints> pts;
-  if (!a.points.empty()) {
-    s = render::load_frame_points(a.points, &pts);
-    if (!s.ok()) return apps::fail(2, cmd, s.message);
-  } else {
+  apps::ModelInputs in;
+  if (int rc = a.in.load(cmd, a.textures, &in)) return rc;
+  const model::FaceModel& m = in.model;
+  const render::TextureSet& set = in.textures;
+  const calib::Rig& rig = in.rig;
+  const model::Labels& labels = in.labels;
+  std::map<int, render::FramePoints>& pts = in.points;
+  if (a.in.points.empty()) {
     // No points given: this recording's own, measured with the model's bead reference (the
     // names, rigid beads, lip and jaw charts of its corpus), so held-out postures can be
     // resynthesised at what the camera saw.
     model::HeadBeads ref;
-    s = model::HeadBeads::load(model::beads_path_of(a.model), &ref);
+    base::Status s = model::HeadBeads::load(model::beads_path_of(a.in.model), &ref);
     if (!s.ok())
       return apps::fail(2, cmd,
                         s.message + " (give --points, or a model from `mother build-model`)");
     model::PointsFile pf;
     std::string log;
-    s = model::measure_recording(a.rec, rig, ref, &labels, model::MeasureOptions{}, "", &pf, &log);
+    s = model::measure_recording(a.in.recording, rig, ref, &labels, model::MeasureOptions{}, "",
+                                 &pf, &log);
     std::fputs(log.c_str(), stderr);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     pts = render::frame_points(pf);
@@ -160,9 +149,10 @@ int run(const Args& a) {
     frames.push_back(seg.central_frame());
     names.push_back(seg.name);
   }
-  if (frames.empty()) return apps::fail(2, cmd, a.labels + ": no labelled frame to resynthesise");
+  if (frames.empty())
+    return apps::fail(2, cmd, a.in.labels + ": no labelled frame to resynthesise");
   std::vector<cv::Mat> bgr;
-  s = render::read_frames(a.rec, frames, &bgr);
+  const base::Status s = render::read_frames(a.in.recording, frames, &bgr);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   if (!a.out.empty()) {
     std::error_code ec;
@@ -287,8 +277,8 @@ int run(const Args& a) {
     nlohmann::json j;
     j["regions"] = jt;
     j["surface_rms"] = surface;
-    j["recording"] = a.rec;
-    j["model"] = a.model;
+    j["recording"] = a.in.recording;
+    j["model"] = a.in.model;
     j["textures"] = a.textures;
     j["k"] = std::vector<double>(set.k.begin(), set.k.begin() + a.textures);
     j["frames"] = jf;
@@ -303,13 +293,13 @@ int run(const Args& a) {
 void setup(CLI::App& root, apps::Runner* run_out) {
   auto* c = root.add_subcommand("resynth", "Resynthesise labelled frames and compare (RMS)");
   auto a = std::make_shared<Args>();
-  c->add_option("recording", a->rec, "Recording (.mkv)")->required();
-  c->add_option("--model", a->model, "model.yaml with its <model>.textures/")->required();
-  c->add_option("--rig", a->rig, "rig.yaml from `mother calibrate`")->required();
-  c->add_option("--labels", a->labels, "Labels YAML: the frames to resynthesise")->required();
-  c->add_option("--points", a->points,
-                "points.json of the recording (default: measured here with the model's bead "
-                "reference, <model>.beads.json)");
+  apps::add_model_input_flags(c, &a->in,
+                              {.recording_name = "recording",
+                               .recording = "Recording (.mkv)",
+                               .model = "model.yaml with its <model>.textures/",
+                               .labels = "Labels YAML: the frames to resynthesise",
+                               .points = "points.json of the recording (default: measured here "
+                                         "with the model's bead reference, <model>.beads.json)"});
   c->add_option("--textures", a->textures, "1 (neutral texture) or 5 (blended, default)");
   c->add_option("--report", a->report, "JSON report: rms per frame and mean");
   c->add_option("--out", a->out, "Directory for frame | synthesis | difference PNGs");

@@ -84,7 +84,7 @@ std::string phone_at(const std::vector<speech::Phone>& ph, double t) {
 int run(const Args& a) {
   const std::string cmd = "say";
   model::FaceModel m;
-  capture::Status s = model::FaceModel::load(a.model, &m);
+  base::Status s = model::FaceModel::load(a.model, &m);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   speech::Coartic co;
   s = speech::load_coartic(a.coartic, &co);

@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/command.hpp"
+#include "apps/detector_flags.hpp"
 #include "calib/detect.hpp"
 #include "calib/frames.hpp"
 
@@ -29,21 +30,16 @@ struct TagsCmd {
   std::string draw;
   std::string split;  // x,y,w,h:x,y,w,h
   DetectorOptions detector;
-  bool no_refine = false;
-  bool no_grid = false;
-  bool no_occlusion = false;
+  CornerRefinementFlags refinement;  // --no-refine, --no-occlusion-check, --no-grid
 };
 
 int run_tags(const TagsCmd& o) {
   const char* cmd = "tags";
   std::string why;
-  DetectorOptions dopt = o.detector;
-  dopt.refine_corners = !o.no_refine;
-  dopt.refine_grid = !o.no_grid;
-  dopt.check_occlusion = !o.no_occlusion;
+  DetectorOptions dopt = o.refinement.apply(o.detector);
   if (!dopt.check(&why)) return fail(2, cmd, why);
   cv::Mat gray;
-  capture::Status s = load_gray(o.input, o.frame, &gray);
+  base::Status s = load_gray(o.input, o.frame, &gray);
   if (!s.ok()) return fail(2, cmd, s.message);
   capture::SplitGeometry g = capture::SplitGeometry::halves(gray.cols, gray.rows);
   if (!o.split.empty()) {
@@ -152,13 +148,8 @@ void setup(CLI::App& root, Runner* run) {
   cmd->add_option("--min-margin", o->detector.min_decision_margin,
                   "Minimum decision margin (0..255; apriltag applies none)")
       ->capture_default_str();
-  cmd->add_flag("--no-refine", o->no_refine,
-                "Keep apriltag's corners (no edge-based corner refinement), for comparison");
-  cmd->add_flag("--no-occlusion-check", o->no_occlusion,
-                "Do not flag partly hidden tags (for comparison)");
-  cmd->add_flag("--no-grid", o->no_grid,
-                "Refine corners from the black border's edges only, not from every edge of the "
-                "tag (grid fit), for comparison");
+  add_corner_refinement_flags(cmd, &o->refinement,
+                              "Do not flag partly hidden tags (for comparison)");
   cmd->add_option("--gamma", o->detector.linearize_gamma,
                   "Map grey levels v -> 255 (v/255)^gamma before the first quad search and "
                   "decoding (1 = off; above 1 loses small and shadowed tags on photos)")

@@ -28,7 +28,7 @@ int run_target(const TargetCmd& o) {
   if (o.layout.empty() == o.grid.empty()) return fail(2, cmd, "give either --layout or --grid");
   TargetLayout L;
   if (!o.layout.empty()) {
-    capture::Status s = TargetLayout::load(o.layout, &L);
+    base::Status s = TargetLayout::load(o.layout, &L);
     if (!s.ok()) return fail(2, cmd, s.message);
   } else {
     int rows = 0, cols = 0;
@@ -51,7 +51,7 @@ int run_target(const TargetCmd& o) {
       if (!f) return fail(1, cmd, o.layout_out + ": cannot write");
     }
   }
-  capture::Status s = print_target(L, o.out, o.print);
+  base::Status s = print_target(L, o.out, o.print);
   if (!s.ok()) return fail(s.exit_code(), cmd, s.message);
   std::cout << o.out << ": " << L.tags.size() << " tags of " << L.tag_size_mm
             << " mm, print at 100 % and check the 50 mm scale bar";

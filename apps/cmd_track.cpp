@@ -90,7 +90,7 @@ int run_track(TrackCmd o) {
   if (o.training.empty() && (!o.training_labels.empty() || !o.training_points.empty()))
     return fail(2, cmd, "--training-points and --training-labels need --training REC");
   calib::Rig rig;
-  capture::Status s;
+  base::Status s;
   if (!(s = calib::Rig::load(o.rig, &rig)).ok()) return fail(2, cmd, s.message);
   model::FaceModel model;
   if (s = model::FaceModel::load(o.model, &model); !s.ok()) return fail(2, cmd, s.message);
@@ -255,7 +255,7 @@ int run_track(TrackCmd o) {
     wo.frames = o.view_frames;
     wo.title = "mother track: " + o.source;
     render::AvatarWindowStats ws;
-    const capture::Status w = render::run_avatar_window(model, textures, wo, nullptr, &feed, &ws);
+    const base::Status w = render::run_avatar_window(model, textures, wo, nullptr, &feed, &ws);
     if (!w.ok()) view_error = w.message;
     for (const std::string& f : ws.screenshots) std::cerr << "track: wrote " << f << "\n";
     trk.stop();  // the window is gone: end the tracking after the current frame
@@ -264,7 +264,7 @@ int run_track(TrackCmd o) {
   const auto t0 = std::chrono::steady_clock::now();
   capture::CaptureStats cap_stats;
   const bool replay = !o.realtime && (info.kind == "file" || info.kind == "fake");
-  capture::Status end;
+  base::Status end;
   if (replay) {
     if (s = src->start(); !s.ok()) return fail(s.exit_code(), cmd, s.message);
     trk.start_replay(src.get(), uint64_t(o.max_frames));

@@ -43,7 +43,7 @@ render::OffscreenOptions offscreen_options(const render::AvatarWindowOptions& w)
 
 int run_view(const ViewOptions& o) {
   model::FaceModel model;
-  capture::Status s = model::FaceModel::load(o.model, &model);
+  base::Status s = model::FaceModel::load(o.model, &model);
   if (!s.ok()) return fail(s.exit_code(), "view", s.message);
   render::TextureSet textures;
   s = render::TextureSet::load(o.model, &textures);
@@ -103,7 +103,7 @@ int run_view(const ViewOptions& o) {
   render::AvatarWindowStats st;
   s = render::run_avatar_window(model, textures, w, &seq, nullptr, &st);
   if (!s.ok()) {
-    const bool display = s.code == ENODEV || s.code == capture::Status::kUnsupported;
+    const bool display = s.code == ENODEV || s.code == base::Status::kUnsupported;
     return fail(display ? 2 : s.exit_code(), "view",
                 s.message + (display ? " (try `xvfb-run -a mother view ...`)" : ""));
   }

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <vector>
 
+#include "base/clock.hpp"
+
 namespace mother::apps {
 namespace {
 
@@ -128,9 +130,9 @@ int run_pipeline(const PipelineOptions& o, std::string* table) {
     const Step& s = steps[i];
     std::cerr << "\ndemo [" << i + 1 << "/" << steps.size() << "] " << s.name << ": "
               << quoted(s.args) << "\n";
-    auto t0 = std::chrono::steady_clock::now();
+    const base::Stopwatch wall;
     int r = run_child(s.args);
-    double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double sec = wall.elapsed_s();
     log << std::left << std::setw(22) << s.name << std::right << std::setw(8) << std::fixed
         << std::setprecision(1) << sec << " s  "
         << (r == 0 ? "ok" : "FAILED (exit " + std::to_string(r) + ")") << "\n";

@@ -10,7 +10,7 @@ namespace mother::apps {
 bool eval_build_model(const std::string& truth_path, const std::vector<model::Posture>& postures,
                       const std::vector<bool>& rigid, nlohmann::json* j, std::string* err) {
   model::Truth t;
-  const capture::Status s = model::load_truth(truth_path, &t);
+  const base::Status s = model::load_truth(truth_path, &t);
   if (!s.ok()) return *err = s.message, false;
   std::vector<model::PointSet> meas, tru;
   std::vector<std::string> names;
@@ -33,7 +33,7 @@ bool eval_build_model(const std::string& truth_path, const std::vector<model::Po
 
 bool eval_measure(const std::string& truth_path, const model::PointsFile& pf, std::string* err) {
   model::Truth t;
-  const capture::Status s = model::load_truth(truth_path, &t);
+  const base::Status s = model::load_truth(truth_path, &t);
   if (!s.ok()) return *err = s.message, false;
   std::vector<model::PointSet> meas, tru;
   std::vector<std::string> names;

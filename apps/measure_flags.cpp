@@ -1,5 +1,8 @@
 #include "apps/measure_flags.hpp"
 
+#include "apps/command.hpp"
+#include "calib/layout.hpp"
+
 namespace mother::apps {
 
 void add_measure_flags(CLI::App* c, model::MeasureOptions* m) {
@@ -15,6 +18,11 @@ void add_measure_flags(CLI::App* c, model::MeasureOptions* m) {
   c->add_option("--mirror-weight", m->mirror_weight,
                 "Weight of the mirror view's residuals when triangulating named beads, "
                 "(sigma_direct/sigma_mirror)^2; 1 = unweighted")
+      ->capture_default_str();
+  c->add_option("--min-skin-share", m->min_skin_share,
+                "Direct view, corpus: a blob whose surrounding ring is less than this share skin "
+                "or blue lips is not a bead (the room behind the speaker; 0 keeps all)")
+      ->check(CLI::Range(0.0, 0.95))
       ->capture_default_str();
   c->add_option("--min-radius-share", m->min_radius_share,
                 "Blobs smaller than this share of the view's median bead radius are dropped as "
@@ -47,6 +55,32 @@ void add_measure_flags(CLI::App* c, model::MeasureOptions* m) {
       ->capture_default_str();
   c->add_flag("!--no-disc-fit", m->disc_fit,
               "Bead centres by the weighted centroid instead of the disc fit (for comparison)");
+}
+
+void add_bead_reference_flags(CLI::App* c, BeadReferenceFlags* f, const BeadReferenceHelp& h) {
+  c->add_option("--calib-rec", f->calib_rec, h.calib_rec);
+  c->add_option("--layout", f->layout, h.layout);
+  c->add_option("--head-beads", f->head_beads, h.head_beads);
+  f->missing = h.missing;
+}
+
+int BeadReferenceFlags::load(const std::string& cmd, const calib::Rig& rig,
+                             const model::MeasureOptions& m, model::HeadBeads* ref,
+                             std::string* log) const {
+  base::Status s;
+  if (!head_beads.empty()) {
+    s = model::HeadBeads::load(head_beads, ref);
+  } else if (!calib_rec.empty()) {
+    if (layout.empty()) return apps::fail(2, cmd, "--calib-rec needs --layout (the target's YAML)");
+    calib::TargetLayout target;
+    s = calib::TargetLayout::load(layout, &target);
+    if (!s.ok()) return apps::fail(2, cmd, s.message);
+    s = model::head_beads_from_calibration(calib_rec, rig, target, m, ref, log);
+  } else {
+    return apps::fail(2, cmd, missing);
+  }
+  if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
+  return 0;
 }
 
 }  // namespace mother::apps

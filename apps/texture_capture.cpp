@@ -31,7 +31,7 @@ int capture_textures_for(const std::string& cmd, const std::string& corpus,
   std::vector<int> frames;
   for (int p : picks) frames.push_back(m.postures[size_t(p)].frame);
   std::vector<cv::Mat> bgr;
-  capture::Status s = render::read_frames(corpus, frames, &bgr);
+  base::Status s = render::read_frames(corpus, frames, &bgr);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
   std::vector<render::CaptureFrame> cf;
   for (size_t i = 0; i < picks.size(); ++i) {

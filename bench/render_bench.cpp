@@ -43,7 +43,7 @@ const Setup& setup() {
       std::fprintf(stderr, "render bench: %s\n", m.c_str());
       std::exit(1);
     };
-    capture::Status st = model::load_truth(dir + "corpus.truth.json", &s->truth);
+    base::Status st = model::load_truth(dir + "corpus.truth.json", &s->truth);
     if (!st.ok()) die(st.message);
     model::Labels labels;
     st = model::load_labels(dir + "corpus.labels.yaml", &labels);

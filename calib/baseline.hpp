@@ -19,6 +19,15 @@
 // cv::stereoCalibrate on the common tags when 3 frames have some; and `also_from`. Its model
 // contains ours, so (with `also_from`) its RMS is never above our unweighted RMS on the same
 // corners.
+//
+// Outputs: K₂ and the mirror camera's distortion in flipped-view pixels; R, T (x_view2 = R x_cam1
+// + T) in mm; poses camera_from_target of camera 1. run_baseline keeps no state and owns nothing
+// after it returns.
+//
+// Pitfalls: camera 2's pixels are the flipped view's (BaselineResult::to_view2 maps a full-frame
+// mirror pixel there) and its p2 has the opposite sign to the lens's; its lower RMS is expected
+// (12 more parameters) and does not say which rig triangulates better.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <opencv2/core.hpp>

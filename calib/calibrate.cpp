@@ -18,7 +18,7 @@
 
 namespace mother::calib {
 
-using capture::Status;
+using base::Status;
 
 bool CalibOptions::check(std::string* why) const {
   auto bad = [&](const char* m) {

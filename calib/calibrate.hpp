@@ -3,7 +3,7 @@
 //   std::vector<calib::FrameTags> frames = ...;      // detections per frame (frames.hpp)
 //   calib::CalibOptions opt;                         // defaults suit the rendered fixture
 //   calib::CalibResult res;
-//   capture::Status s = calib::calibrate(frames, layout, {640, 480},
+//   base::Status s = calib::calibrate(frames, layout, {640, 480},
 //                                        capture::SplitGeometry::halves(640, 480), opt, &res);
 //   if (!s.ok()) { std::cerr << s.message; return s.exit_code(); }   // kBadInput → exit 2
 //   res.rig.save("rig.yaml");
@@ -17,11 +17,18 @@
 // Ceres refinement over all corners of both views, frames with large residuals rejected, repeat.
 //
 // Tags clipped by a view's edge or flagged partly hidden by the detector (TagDetection::occluded:
-// 9 such sightings among 1300 moved a session's principal point 0.5 px) are ignored, tags seen
-// more obliquely than max_incidence_deg (at the start poses) are left out, small tags' corners
-// weigh less (full_weight_side_px), and after each solve single outlier tags (half hidden) are
-// dropped before whole frames are judged; a narrow session (low coverage) is warned about
-// (result.warnings).
+// a handful of such sightings move a session's principal point by tenths of a px) are ignored,
+// tags seen more obliquely than max_incidence_deg (at the start poses) are left out, small tags'
+// corners weigh less (full_weight_side_px), and after each solve single outlier tags (half
+// hidden) are dropped before whole frames are judged; a narrow session (low coverage) is warned
+// about (result.warnings). Why: a few biased corners move the intrinsics more than many good
+// ones steady them. The measurements behind the options: docs/notes/calib.md.
+//
+// Inputs: detections in full-frame pixels (centres at integers), the target layout in mm, the
+// image size and split. Output: CalibResult (the Rig: K in px, distortion, mirror plane n·x = d in
+// the camera frame, mm; per-frame poses camera_from_target; residuals in px). calibrate() owns
+// nothing after it returns and keeps no state; it runs Ceres on `threads` threads of its own,
+// calls `progress` on the calling thread, and may be called from any thread (one per result).
 //
 // Pitfalls: k3 is weakly observable over a small field and trades against k1/k2 (and focal): it
 // stays fixed at 0 unless estimate_k3; p1, p2 are estimated (estimate_tangential) since fixing
@@ -40,7 +47,7 @@
 #include "calib/detect.hpp"
 #include "calib/layout.hpp"
 #include "calib/rig.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::calib {
 
@@ -65,29 +72,26 @@ struct CalibOptions {
                                   // edge: clipped tags are found with corners off by 0.5–2 px
   double max_tag_rms_px = 0.25;   // after each solve, drop single tags whose corner RMS is
                                   // above max(this, tag_outlier_factor × median tag RMS):
-                                  // grazing or partly hidden tags (1–2 px off, measured) bias
-                                  // the intrinsics (0.4 → 0.25: principal point 1.8 → 1.2 px)
+                                  // grazing or partly hidden tags (1–2 px off) bias the
+                                  // intrinsics (lower drops more; higher keeps the bias)
   double tag_outlier_factor = 3.0;   // ... relative to the median tag RMS (> 1)
   double max_incidence_deg = 55;     // 30..90: drop sightings whose tag is seen more obliquely
                                      // (angle between its normal and the line of sight, from
                                      // the start poses; 90 = keep all). Foreshortened 4:1 and
                                      // worse, a tag's edges are a few px long across and its
-                                     // corners 2–5x less precise (0.12–0.17 px vs 0.03, wing
-                                     // tags seen directly, measured), yet weigh as much
+                                     // corners 2–5x less precise, yet weigh as much
   double full_weight_side_px = 48;   // 0 (off) or 4..200: tags whose shortest side in the image
                                      // is shorter weigh less, ∝ side² (detail::tag_weight):
                                      // small and foreshortened tags' corners are 2–5x noisier
   bool estimate_k3 = false;          // k3 free (wide lenses) or fixed at its start value (0)
   bool estimate_tangential = true;   // p1, p2 free (decentering). A real lens (and the
                                      // simulator's) has p ≈ 1e-3; fixed at 0 they are absorbed by
-                                     // the principal point (2.3 px off with exact corners, 1.7 px
-                                     // vs 1.1 free on the 120-frame session, measured). Over a
-                                     // narrow session they trade against it instead: fix them
-                                     // (false) there
+                                     // the principal point (px off). Over a narrow session they
+                                     // trade against it instead: fix them (false) there
   bool square_pixels = false;        // fy = fx (one focal length): fewer unknowns for small targets
   bool fix_principal_point = false;  // (cx, cy) at the image centre: when the target covers a
                                      // small part of the frame, the principal point trades
-                                     // against the mirror and poses (several px, measured)
+                                     // against the mirror and poses (by several px)
   double min_rotation_spread_deg = 4;  // degenerate below this spread of target orientations
   int max_iterations = 200;            // Ceres iterations per solve
   int threads = 2;                     // Ceres threads
@@ -95,8 +99,8 @@ struct CalibOptions {
   bool precision = true;               // estimate the 1σ precision (CalibResult::uncertainty)
   // A grid session (mother target --grid): K and dist only, no mirror unknowns (mirror-view tags
   // count as the reflected target seen directly); the rig file it writes serves as --intrinsics.
-  // Measured on rendered grid sessions: principal point 0.21 px (1 sigma), no better than the
-  // bite-plane session's 0.25 — its x trades against a yaw of the rig.
+  // Not more precise than a bite-plane session: the principal point's x still trades against a
+  // yaw of the rig (docs/notes/calib.md).
   bool intrinsics_only = false;
 
   bool check(std::string* why) const;
@@ -175,7 +179,7 @@ struct CalibResult {
 using Progress = std::function<void(const std::string&)>;
 
 // `intrinsics`: when non-null, K and dist are fixed to its values.
-capture::Status calibrate(const std::vector<FrameTags>& frames, const TargetLayout& layout,
+base::Status calibrate(const std::vector<FrameTags>& frames, const TargetLayout& layout,
                           cv::Size image_size, const capture::SplitGeometry& split,
                           const CalibOptions& options, CalibResult* result,
                           const Rig* intrinsics = nullptr, const Progress& progress = {});

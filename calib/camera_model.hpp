@@ -8,6 +8,7 @@
 // p1 (r² + 2y²) + 2 p2 xy]; u = fx xd + cx, v = fy yd + cy. Pitfalls: no check of z > 0 here
 // (callers decide what "in front" means); the mirror view uses the same function on the reflected
 // point, which is the whole point of a mirror rig (one camera, one set of intrinsics).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

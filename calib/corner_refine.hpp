@@ -28,6 +28,7 @@
 // without a lens the curvature of an edge is ignored; the response curve must be the image's
 // (too low a gamma moves edges to the dark side, too high to the bright side: ±0.1 px per ±0.5
 // of gamma on the fixtures).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <array>

@@ -2,7 +2,7 @@
 // simulator's truth puts them (rendered recordings only): the detector's share of the error.
 //
 //   calib::CornerErrors e;
-//   capture::Status s = calib::corner_errors_vs_truth("calib.truth.json", frames, layout, &e);
+//   base::Status s = calib::corner_errors_vs_truth("calib.truth.json", frames, layout, &e);
 //   std::cout << calib::corner_errors_table(e);   // per view: RMS, median, p95, size bias
 //
 // Each detection of a known tag is compared with the truth's projection of the layout's corners
@@ -12,6 +12,7 @@
 // a huge error: tags with a corner off by more than `outlier_px` are counted apart (`outliers`),
 // not averaged in. The bias figures (mean error vector, outward) show what calibration cannot
 // average away; the RMS includes sensor noise.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <cstdint>
@@ -21,7 +22,7 @@
 
 #include "calib/calibrate.hpp"
 #include "calib/layout.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::calib {
 
@@ -51,7 +52,7 @@ struct CornerErrors {
   int frames = 0;            // frames matched with the truth
 };
 
-capture::Status corner_errors_vs_truth(const std::string& truth_path,
+base::Status corner_errors_vs_truth(const std::string& truth_path,
                                        const std::vector<FrameTags>& frames,
                                        const TargetLayout& layout, CornerErrors* out,
                                        double outlier_px = 1.0);
@@ -62,7 +63,7 @@ std::string corner_errors_table(const CornerErrors& e);
 // sightings. Calibrating these shows what the poses alone allow (no detector bias); the gap to
 // the real detections is the detector's share. `views`: 1 direct only, 2 mirror only, 3 both
 // (which view's detector bias matters).
-capture::Status replace_corners_with_truth(const std::string& truth_path,
+base::Status replace_corners_with_truth(const std::string& truth_path,
                                            const TargetLayout& layout, double sigma_px,
                                            uint64_t seed, std::vector<FrameTags>* frames,
                                            int views = 3);

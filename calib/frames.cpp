@@ -9,7 +9,7 @@
 
 namespace mother::calib {
 
-using capture::Status;
+using base::Status;
 
 Status detect_recording(const std::string& path, TagDetector* detector,
                         const capture::SplitGeometry* split, int first_index,

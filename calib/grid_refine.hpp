@@ -10,7 +10,8 @@
 // Why: four independent edge lines are exactly a homography's 8 degrees of freedom, so the
 // outer border alone fixes the corners with no redundancy: each corner inherits the noise of
 // two lines. A tag36h11's interior boundaries lie on lines the same homography maps; once the
-// ends of each run are left out they add 55–70 % more edge points on 34–44 px tags (measured).
+// ends of each run are left out they add over half as many edge points again, and the corners
+// come out more precise than from the border alone (0.026 → 0.015 px RMS on exact renders).
 // Here the cells are classified from the image (sampled through the start homography, against
 // black and white levels fitted as planes over the border and the white ring, which also follow
 // a light gradient across the tag), every boundary between a black and a white cell is measured
@@ -18,10 +19,12 @@
 // homography minimising the points' image distances to their grid lines is found by
 // Gauss–Newton, outliers dropped. Then (check_border) each side of the outer border is compared
 // with the fit to the rest of the tag: a side partly covered by something in front stands out.
-// Measured: σ = 2 grey levels on exact renders, corner RMS 0.026 → 0.015 px (grid_refine_test);
-// a blurred, unevenly lit photo, 0.122 → 0.015 px (detect_test); the calibration fixture's
-// direct view, median error vs the truth 0.023 → 0.017 px (`mother calibrate --truth` prints
-// it; `--no-grid` for the border fit alone).
+// `mother calibrate --truth` prints the corner error vs the truth; `--no-grid` for the border
+// fit alone. Measurements: docs/notes/calib.md.
+//
+// Inputs: a linear-light view (calib::linearize, CV_32F), the tag's 4 corners in full-frame
+// pixels (centres at integers), the cells across it. Output: the corners moved in place, and
+// GridRefineStats. Pure functions: no state, any thread; the caller owns every buffer.
 //
 // With an EdgeLens the edge points are taken to the undistorted image and the homography is
 // fitted there (a plane is a homography only through a pinhole), corners mapped back.
@@ -46,9 +49,8 @@ struct GridRefineOptions {
   double min_cell_px = 3.5;     // 1.5..8: boundaries whose cells are narrower across them (px)
                                 // are not measured; if the border's are, the tag is refused.
                                 // Narrow cells' centres are lit by the blur of both sides, so
-                                // the levels and edges drift: at 2.5 the simulator's
-                                // foreshortened mirror tags grew by +0.02 px (vs 0.00) and
-                                // moved the principal point 0.2-0.3 px (measured)
+                                // the levels and edges drift (lower keeps more foreshortened
+                                // tags but biases their corners)
   double window_cells = 0.5;    // 0.2..0.5: half-width of the profile window, in cells (0.5
                                 // reaches both cells' centres, not the next boundary)
   double max_window_px = 3;     // 1..6: cap on that half-width
@@ -64,9 +66,8 @@ struct GridRefineOptions {
                                 // small fits) and report its offset (border_offset_px)
   double max_border_offset_px = 0.2;  // 0.05..2: a side of the outer border farther than this
                                       // from where the rest of the tag puts it marks the tag
-                                      // occluded (detect.hpp). Clear tags: median 0.03, 99th
-                                      // percentile 0.09 px (9800 fits, 6 rendered sessions);
-                                      // partly hidden ones 0.23-0.67 (seed 38's)
+                                      // occluded (detect.hpp). Sits between clear tags
+                                      // (99th percentile 0.09 px) and partly hidden ones (≥ 0.23)
 
   bool check(std::string* why) const;
 };

@@ -155,7 +155,7 @@ Eigen::Matrix4d mat4(const YAML::Node& n, const std::string& what) {
 
 }  // namespace
 
-capture::Status TargetLayout::load(const std::string& path, TargetLayout* layout) {
+base::Status TargetLayout::load(const std::string& path, TargetLayout* layout) {
   TargetLayout L;
   L.source = path;
   try {
@@ -172,7 +172,7 @@ capture::Status TargetLayout::load(const std::string& path, TargetLayout* layout
       L.target_from_head = mat4(root["target_from_head"], "target_from_head");
     const YAML::Node tags = root["tags"];
     if (!tags || !tags.IsSequence())
-      return capture::Status::Error(capture::Status::kBadInput,
+      return base::Status::Error(base::Status::kBadInput,
                                     path + ": no 'tags' list (not a target layout?)");
     for (size_t i = 0; i < tags.size(); ++i) {
       const YAML::Node t = tags[i];
@@ -205,15 +205,15 @@ capture::Status TargetLayout::load(const std::string& path, TargetLayout* layout
       L.tags.push_back(g);
     }
   } catch (const YAML::BadFile&) {
-    return capture::Status::Error(capture::Status::kBadInput,
+    return base::Status::Error(base::Status::kBadInput,
                                   path + ": cannot read the layout file");
   } catch (const std::exception& e) {
-    return capture::Status::Error(capture::Status::kBadInput, path + ": " + e.what());
+    return base::Status::Error(base::Status::kBadInput, path + ": " + e.what());
   }
   std::string why;
-  if (!L.check(&why)) return capture::Status::Error(capture::Status::kBadInput, path + ": " + why);
+  if (!L.check(&why)) return base::Status::Error(base::Status::kBadInput, path + ": " + why);
   *layout = std::move(L);
-  return capture::Status::Ok();
+  return base::Status::Ok();
 }
 
 TargetLayout TargetLayout::grid(int rows, int cols, double tag_mm, double gap_mm, int first_id) {

@@ -1,7 +1,7 @@
 // calib/layout.hpp — the bite-plane target: which tags it carries and where their corners are.
 //
 //   calib::TargetLayout layout;
-//   capture::Status s = calib::TargetLayout::load("fixtures/target.yaml", &layout);
+//   base::Status s = calib::TargetLayout::load("fixtures/target.yaml", &layout);
 //   const calib::TagGeometry* g = layout.find(7);          // nullptr: not on this target
 //   Eigen::Vector3d c0 = g->corners_in_target[0];           // mm
 //   std::vector<calib::TagPlane> faces = layout.planes();   // coplanar groups (printing, init)
@@ -27,6 +27,7 @@
 // Pitfalls: a mirrored layout (corners listed clockwise seen from the front) still loads, but
 // every pose then comes out reflected: check() verifies that corners form a square of the stated
 // size and that ids are unique.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>
@@ -34,7 +35,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::calib {
 
@@ -68,7 +69,7 @@ struct TargetLayout {
   // tag36h11 ids, a rigid target_from_head (orthonormal, det +1, last row 0 0 0 1).
   bool check(std::string* why) const;
 
-  static capture::Status load(const std::string& path, TargetLayout* layout);
+  static base::Status load(const std::string& path, TargetLayout* layout);
   // A flat grid of tags (ids 0..rows*cols−1) in the plane z = 0, tag-image axes = target axes,
   // `gap_mm` between tags; used by `mother target --grid`.
   static TargetLayout grid(int rows, int cols, double tag_mm, double gap_mm, int first_id = 0);

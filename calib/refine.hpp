@@ -9,6 +9,7 @@
 //
 // Pitfalls: WorkFrame keeps 4 corners per tag in obj/px, in the order of ids (tag t owns
 // entries 4t..4t+3): remove tags through drop_outlier_tags, which keeps the three in step.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

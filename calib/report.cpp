@@ -12,7 +12,7 @@
 
 namespace mother::calib {
 
-using capture::Status;
+using base::Status;
 using nlohmann::json;
 
 namespace {

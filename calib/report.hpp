@@ -16,13 +16,18 @@
 // {near_view_edge, outliers} (single tag sightings left out), baseline {method, rms_px, K,
 // K_mirror_view, dist, mirror {normal, distance_mm}, …}, start (closed-form start), and
 // vs_truth {ours, baseline} when a truth file was given.
+//
+// Pitfalls: compare_with_truth is for simulated recordings only (it reads the simulator's truth:
+// its figures go into the report, nothing else may depend on them); the report's mirror plane is
+// n·x = d with d > 0 in the camera frame, the simulator's convention. The functions keep no state.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "calib/calibrate.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::calib {
 
@@ -49,12 +54,12 @@ struct TruthFigures {
 
 std::string report_json(const CalibResult& r, const ReportInputs& in,
                         const TruthFigures* ours = nullptr, const TruthFigures* base = nullptr);
-capture::Status write_text(const std::string& path, const std::string& text);
+base::Status write_text(const std::string& path, const std::string& text);
 // Per-frame RMS (direct, mirror) as bars, the baseline's figure beside ours, and the corner
 // coverage of each view, as a PNG.
-capture::Status write_plot(const std::string& path, const CalibResult& r);
+base::Status write_plot(const std::string& path, const CalibResult& r);
 // Reads the simulator's truth JSON and measures `r` (ours) and r.baseline against it.
-capture::Status compare_with_truth(const std::string& truth_path, const CalibResult& r,
+base::Status compare_with_truth(const std::string& truth_path, const CalibResult& r,
                                    const TargetLayout& layout, TruthFigures* ours,
                                    TruthFigures* base);
 // A table of the figures, one line each, ours beside the baseline.

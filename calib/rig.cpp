@@ -165,10 +165,10 @@ bool Rig::check(std::string* why) const {
   return true;
 }
 
-capture::Status Rig::save(const std::string& path) const {
+base::Status Rig::save(const std::string& path) const {
   try {
     cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) return capture::Status::Errno(EACCES, path + ": cannot write");
+    if (!fs.isOpened()) return base::Status::Errno(EACCES, path + ": cannot write");
     fs << "image_width" << image_size.width << "image_height" << image_size.height;
     fs << "K" << cv::Mat(K) << "dist" << cv::Mat(dist).reshape(1, 1);
     auto rect = [](const capture::PixelRect& r) { return std::vector<int>{r.x, r.y, r.w, r.h}; };
@@ -182,9 +182,9 @@ capture::Status Rig::save(const std::string& path) const {
     fs << "frames_used" << frames_used << "date" << date;
     fs << "intrinsics_only" << int(intrinsics_only);
   } catch (const cv::Exception& e) {
-    return capture::Status::Error(EIO, path + ": " + e.what());
+    return base::Status::Error(EIO, path + ": " + e.what());
   }
-  return capture::Status::Ok();
+  return base::Status::Ok();
 }
 
 namespace {
@@ -212,8 +212,8 @@ std::string parse_error(const cv::Exception& e, const std::string& path) {
 
 }  // namespace
 
-capture::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_only) {
-  using capture::Status;
+base::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_only) {
+  using base::Status;
   auto refuse = [&](const std::string& m) {
     return Status::Error(Status::kBadInput, path + ": " + m);
   };
@@ -287,7 +287,7 @@ capture::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsi
   // Saved to 16 digits, a hand-edited file to fewer: unit again to the last bit.
   if (!r.intrinsics_only) r.mirror_normal.normalize();
   *rig = r;
-  return capture::Status::Ok();
+  return base::Status::Ok();
 }
 
 }  // namespace mother::calib

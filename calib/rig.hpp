@@ -2,7 +2,7 @@
 // mirror n·x = d, plus the split of each frame into a direct and a mirror view.
 //
 //   calib::Rig rig;
-//   capture::Status s = calib::Rig::load("rig.yaml", &rig);      // written by `mother calibrate`
+//   base::Status s = calib::Rig::load("rig.yaml", &rig);      // written by `mother calibrate`
 //   calib::Rig::Projection p = rig.project(x_in_camera);          // full-frame pixels, both views
 //   if (p.direct_valid && p.mirror_valid) {
 //     calib::Rig::Triangulation t = rig.triangulate(p.direct, p.mirror);
@@ -18,6 +18,7 @@
 // Pitfalls: mirror pixels are full-frame pixels of the *unflipped* frame (ViewMap::to_full undoes
 // the flip used for detection). Validity only means "in front of the camera (and of the mirror)
 // and inside the view's split rectangle"; the finite mirror frame may still hide a point.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,7 +26,7 @@
 #include <string>
 
 #include "capture/split.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::calib {
 
@@ -72,8 +73,8 @@ struct Rig {
   bool check(std::string* why) const;
   // OpenCV FileStorage YAML. load() checks the contents and names the file in errors; it refuses
   // an intrinsics-only file (no mirror) unless allow_intrinsics_only.
-  capture::Status save(const std::string& path) const;
-  static capture::Status load(const std::string& path, Rig* rig,
+  base::Status save(const std::string& path) const;
+  static base::Status load(const std::string& path, Rig* rig,
                               bool allow_intrinsics_only = false);
 };
 

@@ -23,6 +23,7 @@
 // (a brighter ring) is not an occlusion; tags with cells under min_cell_px are not checked (the
 // ring is too narrow to sample across) and count as clear, as do sides whose ring is narrower
 // than min_clearance_px / depth_far in the image (a grazing view).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <array>

@@ -15,7 +15,7 @@
 
 namespace mother::calib {
 
-using capture::Status;
+using base::Status;
 
 bool PrintOptions::check(std::string* why) const {
   auto bad = [&](const char* m) {

@@ -4,19 +4,23 @@
 //
 //   calib::TargetLayout layout;  calib::TargetLayout::load("fixtures/target.yaml", &layout);
 //   calib::PrintOptions opt;     // A4, 600 dpi
-//   capture::Status s = calib::print_target(layout, "target.pdf", opt);   // vector PDF
+//   base::Status s = calib::print_target(layout, "target.pdf", opt);   // vector PDF
 //   s = calib::print_target(layout, "target-600dpi.png", opt);             // raster, pHYs = dpi
 //
 // The PDF draws every black tag cell as a filled path (exact at any printer resolution, no
-// libraries); the PNG is rendered at `dpi` and carries it in its pHYs chunk. Print at 100 %
-// ("actual size", never "fit to page") and measure the scale bar. Tag size = black square edge;
-// the white margin around each tag (one cell) is part of the tag and must stay white.
+// libraries); the PNG is rendered at `dpi` and carries it in its pHYs chunk. Sizes are the
+// layout's, mm. The functions keep no state.
+//
+// Pitfalls: print at 100 % ("actual size", never "fit to page") and measure the scale bar. Tag
+// size = black square edge; the white margin around each tag (one cell) is part of the tag and
+// must stay white.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <string>
 
 #include "calib/layout.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::calib {
 
@@ -31,7 +35,7 @@ struct PrintOptions {
 };
 
 // Writes FILE.pdf or FILE.png (by extension).
-capture::Status print_target(const TargetLayout& layout, const std::string& path,
+base::Status print_target(const TargetLayout& layout, const std::string& path,
                              const PrintOptions& options);
 
 }  // namespace mother::calib

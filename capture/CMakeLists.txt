@@ -13,7 +13,7 @@ endif()
 add_library(mother_capture STATIC ${CAPTURE_SOURCES})
 target_include_directories(mother_capture PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mother_capture
-  PUBLIC opencv_core
+  PUBLIC mother_base opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs JPEG::JPEG PkgConfig::LIBAV Threads::Threads)
 if(LIBCAMERA_FOUND)
   target_link_libraries(mother_capture PRIVATE PkgConfig::LIBCAMERA)

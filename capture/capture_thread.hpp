@@ -25,9 +25,11 @@
 #include "capture/frame.hpp"
 #include "capture/latest_slot.hpp"
 #include "capture/source.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::capture {
+
+using base::Status;  // the one error type of every room (base/status.hpp)
 
 struct CaptureThreadOptions {
   int wait_ms = 100;  // longest single wait in the source, ms (1..1000): how fast stop() reacts

@@ -9,15 +9,18 @@
 // conversions do and JPEG's luma already is. Pitfalls: corrupt frames and
 // truncated JPEGs give kBadInput, never a half-decoded image; the output Mat is reallocated only
 // when the size changes, so hold on to it between frames.
+// Threads: any thread; a Decoder keeps no state, the output Mat is the caller's.
 #pragma once
 
 #include <opencv2/core.hpp>
 #include <vector>
 
 #include "capture/frame.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::capture {
+
+using base::Status;  // the one error type of every room (base/status.hpp)
 
 class Decoder {
  public:

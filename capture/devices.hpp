@@ -7,15 +7,18 @@
 // Pitfalls: a device node that cannot be opened (EBUSY, EACCES) is listed with `error` set, not
 // skipped: users need to see why their camera is unusable. Metadata-only nodes (uvcvideo creates
 // two per camera) are skipped.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::capture {
+
+using base::Status;  // the one error type of every room (base/status.hpp)
 
 struct FrameSizeDescription {
   int width = 0, height = 0;

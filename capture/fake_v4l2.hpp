@@ -84,10 +84,12 @@
 
 #include "capture/frame.hpp"
 #include "capture/source.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "capture/v4l2_sys.hpp"
 
 namespace mother::capture {
+
+using base::Status;  // the one error type of every room (base/status.hpp)
 
 struct FakeFault {
   enum class Kind {

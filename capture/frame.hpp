@@ -10,6 +10,7 @@
 // libcamera, the recorded pts for replays): compare it only with timestamps of the same source.
 // A gap in `sequence` means the driver dropped frames. `corrupt` frames carry whatever bytes
 // arrived; decoders refuse them.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <cstdint>

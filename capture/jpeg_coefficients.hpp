@@ -15,6 +15,7 @@
 // its real sample counts. Chroma is subsampled by max_h/h × max_v/v (4:2:0: 2 × 2), and libjpeg's
 // encoder averages each 2 × 2 box, so a chroma sample sits at the centre of its box. Only 3-
 // component (YCbCr) baseline or progressive JPEGs are accepted.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <array>
@@ -23,9 +24,11 @@
 #include <vector>
 
 #include "capture/frame.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::capture {
+
+using base::Status;  // the one error type of every room (base/status.hpp)
 
 struct JpegCoefficients {
   struct Component {

@@ -16,6 +16,7 @@
 //
 // Pitfall: anything added here must compile against 0.0.3 (the only version we can test); keep
 // the #if branches small and obviously equivalent.
+// Threads: thin wrappers with no state of their own; libcamera's rules apply to its objects.
 #pragma once
 
 #include <libcamera/libcamera.h>

@@ -26,6 +26,7 @@
 // garbage, a skipped block) ends reading with kBadInput "FILE: frame N: ..."; the frames before
 // it were returned intact. Files not written by RecordingWriter: sequence = frame index,
 // timestamp = pts; codecs other than MJPEG and raw are decoded to BGR3 frames.
+// Threads: a RecordingWriter or RecordingReader is used by one thread at a time.
 #pragma once
 
 #include <cstdint>
@@ -35,9 +36,11 @@
 
 #include "capture/frame.hpp"
 #include "capture/source.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::capture {
+
+using base::Status;  // the one error type of every room (base/status.hpp)
 
 struct RecordingSummary {
   std::string name;         // recorded device (SourceInfo::name), or the file's title

@@ -24,9 +24,11 @@
 #include <string>
 
 #include "capture/frame.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::capture {
+
+using base::Status;  // the one error type of every room (base/status.hpp)
 
 struct SourceOptions {
   uint32_t fourcc = 0;       // requested pixel format; 0 = device default (MJPG preferred)

@@ -16,6 +16,7 @@
 // x_full = roi.x + roi.w − 1 − x_view, so view pixel (0, y) is the full-frame pixel at the ROI's
 // right edge. Pitfalls: the direct view shares memory with the full frame (clone it to keep it
 // past the next frame); geometry must be checked against the frame size (check()).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <opencv2/core.hpp>

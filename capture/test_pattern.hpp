@@ -16,6 +16,10 @@
 // same bytes on every run (MJPEG through OpenCV's libjpeg at quality 85), and they come as fast
 // as asked. With options.paced the source paces in real time and stamps frames with
 // CLOCK_MONOTONIC (like V4L2), so bytes still repeat but timestamps do not.
+//
+// Pitfalls: unpaced, next() never waits, so a loop over it runs as fast as it can, and the
+// timestamps are synthetic, not the host's clock (latency figures mean nothing then). Like every
+// FrameSource, it is used from one thread at a time.
 #pragma once
 
 #include <memory>

@@ -15,6 +15,7 @@
 // automatic control off first. apply_v4l2_controls() therefore sets the automatic controls named
 // in the map before the others, whatever their alphabetical order. Integer values outside the
 // range give ERANGE; menu indices the driver does not offer give EINVAL.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <cstdint>
@@ -23,10 +24,12 @@
 #include <vector>
 
 #include "capture/devices.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "capture/v4l2_sys.hpp"
 
 namespace mother::capture {
+
+using base::Status;  // the one error type of every room (base/status.hpp)
 
 // "White Balance, Automatic" → "white_balance_automatic".
 std::string normalize_control_name(const std::string& driver_name);

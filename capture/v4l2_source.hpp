@@ -30,6 +30,7 @@
 // silently substitute another format; we do not pass that on). Sizes are snapped by the driver and
 // accepted. Multi-planar devices are not supported. Opening a busy camera may fail late (EBUSY at
 // S_FMT or REQBUFS, not at open).
+// Threads: a FrameSource, used from one thread at a time (the capture thread): see source.hpp.
 #pragma once
 
 #include <cstdint>
@@ -39,10 +40,12 @@
 
 #include "capture/devices.hpp"
 #include "capture/source.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "capture/v4l2_sys.hpp"
 
 namespace mother::capture {
+
+using base::Status;  // the one error type of every room (base/status.hpp)
 
 // sys == nullptr: the real operating system.
 Status open_v4l2_source(const std::string& device_path, const SourceOptions& options,

@@ -15,6 +15,7 @@
 // v4l2_xioctl() retries EINTR, which is right for set-up ioctls; the streaming loop calls
 // sys->ioctl() itself so that it can count retries. A V4l2Sys must outlive every V4l2Fd and
 // V4l2Mapping made with it.
+// Threads: the real seam (real_v4l2_sys()) is stateless and shared; a fake's state is its own.
 #pragma once
 
 #include <poll.h>

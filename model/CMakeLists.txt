@@ -6,5 +6,5 @@ file(GLOB MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(mother_model STATIC ${MODEL_SOURCES})
 target_include_directories(mother_model PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mother_model
-  PUBLIC mother_calib Eigen3::Eigen opencv_core
+  PUBLIC mother_base mother_calib Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)

@@ -7,6 +7,7 @@
 // segment's frames that agree (within gate_mm) with the central frame's own — or, where the
 // central frame lacks the point, with the measurement most others agree with (two at least) —
 // which divides the pixel noise; a stray measurement in one frame does not drag it.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include "model/points.hpp"

@@ -16,13 +16,13 @@
 namespace mother::model {
 namespace {
 
-using capture::Status;
+using base::Status;
 Status bad(const std::string& m) { return Status::Error(Status::kBadInput, m); }
 
 }  // namespace
 
 std::vector<Blob> detect_beads(const cv::Mat& bgr, const capture::PixelRect& roi,
-                               const MeasureOptions& o) {
+                               const MeasureOptions& o, bool face_ring) {
   const cv::Rect r = cv::Rect(roi.x, roi.y, roi.w, roi.h) & cv::Rect(0, 0, bgr.cols, bgr.rows);
   if (r.empty()) return {};
   // Greenness g − max(r, b): positive on a bead, negative on skin (red > green) and on the blue
@@ -86,6 +86,28 @@ std::vector<Blob> detect_beads(const cv::Mat& bgr, const capture::PixelRect& roi
       bool dup = false;
       for (const Blob& k : kept) dup = dup || cv::norm(k.px - out[i].px) < o.disc_merge_px;
       if (!dup) kept.push_back(out[i]);
+    }
+    out = kept;
+  }
+  if (face_ring && o.min_skin_share > 0) {
+    const cv::Mat roi = bgr(r);
+    std::vector<Blob> kept;
+    for (const Blob& b : out) {
+      const double rb = b.radius_px > 0 ? b.radius_px : std::sqrt(b.area / M_PI) + 1;
+      const double r0 = std::max(1.8 * rb, rb + 1.5), r1 = std::max(3.0 * rb, r0 + 2);
+      int n = 0, face = 0;
+      for (int y = int(b.px.y - r1); y <= int(b.px.y + r1) + 1; ++y)
+        for (int x = int(b.px.x - r1); x <= int(b.px.x + r1) + 1; ++x) {
+          const double d = std::hypot(x - b.px.x, y - b.px.y);
+          if (d < r0 || d > r1 || x < 0 || y < 0 || x >= roi.cols || y >= roi.rows) continue;
+          const cv::Vec3b& p = roi.at<cv::Vec3b>(y, x);
+          const double B = p[0], G = p[1], R = p[2];
+          const double Y = 0.299 * R + 0.587 * G + 0.114 * B;
+          const double cr = 128 + 0.713 * (R - Y), cb = 128 + 0.564 * (B - Y);
+          ++n;
+          face += (cr >= 133 && cr <= 173 && cb >= 77 && cb <= 127) || B > std::max(R, G);
+        }
+      if (n == 0 || face >= o.min_skin_share * n) kept.push_back(b);
     }
     out = kept;
   }

@@ -5,6 +5,7 @@
 //   refine_blobs(bgr(roi), options, &blobs);     // centres (and radii) by the disc fit
 //
 // Pitfalls: coordinates are the ROI's (the view's split rectangle), not full-frame pixels.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <opencv2/core.hpp>

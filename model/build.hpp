@@ -4,12 +4,19 @@
 //   std::vector<model::Posture> postures;
 //   std::string why;
 //   if (!model::select_postures(points_file, &labels, &postures, &why)) die(why);  // central
-//   frames model::FaceModel m; model::BuildReport report; if (!model::build_model(postures,
-//   points_file.rigid, {}, &m, &report, &why)) die(why);
+//   model::FaceModel m;                                                             // frames
+//   model::BuildReport report;
+//   if (!model::build_model(postures, points_file.rigid, {}, &m, &report, &why)) die(why);
 //   // report.loo_rmse_mm: each posture left out, fitted by its 6 parameters, RMS over its points
+//
+// Inputs: measured postures (points in the head frame, mm: model/measure.hpp's PointsFile), the
+// rigid flags, optionally a chart. Outputs: the FaceModel (mean and six guided components, head
+// frame, mm) and a BuildReport (loo_rmse_mm in mm). The functions keep no state: any thread.
 //
 // Bad input is refused with a message naming it: fewer postures than 6 components need, a
 // posture with most of its beads missing, labels that do not match the points' frames.
+// Pitfalls: leave-one-out costs N more guided PCAs (BuildOptions::leave_one_out false skips it);
+// a point measured in no posture needs a chart, else the build is refused.
 #pragma once
 
 #include <string>

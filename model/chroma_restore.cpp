@@ -98,9 +98,9 @@ void restore_chroma(const capture::JpegCoefficients& jc, const ChromaRestoreOpti
   merged.convertTo(*bgr, CV_8UC3);  // rounds and saturates
 }
 
-capture::Status decode_restored(capture::Decoder& dec, const capture::Frame& frame,
+base::Status decode_restored(capture::Decoder& dec, const capture::Frame& frame,
                                 const ChromaRestoreOptions& options, cv::Mat* bgr) {
-  capture::Status s = dec.to_bgr(frame, bgr);
+  base::Status s = dec.to_bgr(frame, bgr);
   if (!s.ok() || frame.fourcc != capture::kFourccMJPG || options.iterations == 0) return s;
   capture::JpegCoefficients jc;
   s = capture::read_jpeg_coefficients(frame, &jc);

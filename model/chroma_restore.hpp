@@ -27,6 +27,7 @@
 // decode of the same frame (build/bin/mother_bench_model: BM_DecodeRestored/3 vs BM_DecodeMjpeg);
 // it is for measuring training frames, not for the tracker. The guided prior also leaks some luma
 // shading into the chroma (a sphere lit from above comes out ≈ 0.05 px low in the direct view).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -59,7 +60,7 @@ void restore_chroma(const capture::JpegCoefficients& jc, const ChromaRestoreOpti
 
 // `frame` decoded by `dec` (which refuses damaged frames: kBadInput), then, for an MJPEG frame
 // and options.iterations > 0, with its chroma restored. Other formats are decoded as they are.
-capture::Status decode_restored(capture::Decoder& dec, const capture::Frame& frame,
+base::Status decode_restored(capture::Decoder& dec, const capture::Frame& frame,
                                 const ChromaRestoreOptions& options, cv::Mat* bgr);
 
 }  // namespace mother::model

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
@@ -12,16 +13,16 @@
 
 namespace mother::model {
 
-capture::Status read_restored(const std::string& path, int index, const ChromaRestoreOptions& o,
+base::Status read_restored(const std::string& path, int index, const ChromaRestoreOptions& o,
                               cv::Mat* bgr) {
   capture::RecordingReader reader;
-  capture::Status s = reader.open(path);
+  base::Status s = reader.open(path);
   if (!s.ok()) return s;
   capture::Decoder dec;
   capture::Frame f;
   for (int i = 0; (s = reader.read(&f)).ok(); ++i)
     if (i == index) return decode_restored(dec, f, o, bgr);
-  return capture::Status::Error(capture::Status::kBadInput,
+  return base::Status::Error(base::Status::kBadInput,
                                 path + ": no frame " + std::to_string(index));
 }
 
@@ -128,8 +129,30 @@ void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& f
 
 bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen::Vector4d>& generic,
                const LipChart* lips, Eigen::Vector3d* lt_out, std::string* log) {
-  const LtFromTeeth lt = lt_from_teeth(teeth, LtFromTeethOptions{});
+  LtFromTeeth lt = lt_from_teeth(teeth, LtFromTeethOptions{});
   char line[256];
+  // The generic lip shape's LT: the fallback, and the check of the teeth's answer.
+  std::optional<Eigen::Vector3d> from_lips;
+  if (lips) {
+    Eigen::Vector3d x = LipShape::generic().lt_from(*lips);
+    if (!generic.empty())
+      for (int c = 0; c < 3; ++c) {
+        std::vector<double> v;
+        for (const Eigen::Vector4d& g : generic) v.push_back(g[c]);
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        x[c] = v[v.size() / 2];
+      }
+    from_lips = x;
+  }
+  // Rays that barely turn cross far along their direction: a consistent but wrong depth. The
+  // lower teeth sit behind the lower lip, so an answer far from where the lips put LT is refused.
+  constexpr double kMaxFromLipsMm = 6;
+  if (lt.ok && from_lips && (lt.lt_in_chart - *from_lips).norm() > kMaxFromLipsMm) {
+    std::snprintf(line, sizeof line,
+                  "their rays cross %.1f mm from where the lips put LT (more than %.0f mm)",
+                  (lt.lt_in_chart - *from_lips).norm(), kMaxFromLipsMm);
+    lt.ok = false, lt.why = line;
+  }
   if (lt.ok) {
     *lt_out = lt.lt_in_chart;
     std::snprintf(line, sizeof line,
@@ -139,16 +162,8 @@ bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen:
     *log = line;
     return true;
   }
-  if (!lips) return *log = "LT not measured: " + lt.why, false;
-  Eigen::Vector3d x = LipShape::generic().lt_from(*lips);
-  if (!generic.empty())
-    for (int c = 0; c < 3; ++c) {
-      std::vector<double> v;
-      for (const Eigen::Vector4d& g : generic) v.push_back(g[c]);
-      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      x[c] = v[v.size() / 2];
-    }
-  *lt_out = x;
+  if (!from_lips) return *log = "LT not measured: " + lt.why, false;
+  *lt_out = *from_lips;
   std::snprintf(line, sizeof line,
                 "LT from the generic lip shape (median over %zu frames' lips in the jaw's frame; "
                 "the lower teeth failed: %s)",

@@ -36,7 +36,7 @@
 namespace mother::model {
 
 // Frame `index` of a recording, decoded as the measurement decodes (chroma restored).
-capture::Status read_restored(const std::string& path, int index,
+base::Status read_restored(const std::string& path, int index,
                               const ChromaRestoreOptions& options, cv::Mat* bgr);
 
 // Returns k0 (an index into frames), −1 when no frame was named.

@@ -7,6 +7,7 @@
 //
 // Pitfalls: the scale is fixed (mm per pixel from the mean posture's extent) so that panels of
 // one figure compare; points outside the panel are clipped.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -15,6 +15,7 @@
 // from its matched truth bead there (it took another bead's blob, or a ghost pair).
 // Pitfalls: a bead never matched (farther than the gate from every truth bead at every posture)
 // counts as misnamed in every posture it was measured in.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <array>

@@ -5,7 +5,7 @@
 namespace mother::model {
 
 using json = nlohmann::json;
-using capture::Status;
+using base::Status;
 
 namespace {
 

@@ -4,12 +4,13 @@
 // tests/apps/truth_fence_test.cpp fails when any other source does (docs/ARCHITECTURE.md).
 //
 //   model::Truth truth;
-//   capture::Status s = model::load_truth("fixtures/corpus.truth.json", &truth);
+//   base::Status s = model::load_truth("fixtures/corpus.truth.json", &truth);
 //   const model::TruthFrame* f = truth.frame(12);   // points in the truth's own bead names
 //
 // Pitfalls: the truth's bead names are the simulator's, not ours (ours follow the naming
 // convention of model/reference.hpp): compare through eval_points.hpp's name matching. Truth
 // files are big (every rendered frame): load once.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,7 +20,7 @@
 #include <vector>
 
 #include "calib/rig.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/points.hpp"
 
 namespace mother::model {
@@ -41,6 +42,6 @@ struct Truth {
   std::vector<TruthFrame> frames;
   const TruthFrame* frame(int index) const;  // by `index`, nullptr if absent
 };
-capture::Status load_truth(const std::string& path, Truth* truth);
+base::Status load_truth(const std::string& path, Truth* truth);
 
 }  // namespace mother::model

@@ -9,7 +9,7 @@
 namespace mother::model {
 namespace {
 
-using capture::Status;
+using base::Status;
 
 template <typename V>
 void flow(YAML::Emitter& e, const V& v) {

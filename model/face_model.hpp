@@ -1,7 +1,7 @@
 // model/face_model.hpp — the 6-parameter articulatory face model and its file (model.yaml).
 //
 //   model::FaceModel m;
-//   capture::Status s = model::FaceModel::load("model.yaml", &m);
+//   base::Status s = model::FaceModel::load("model.yaml", &m);
 //   model::Params p = model::Params::Zero();
 //   p[model::kJawOpening] = 2;                      // +2 standard deviations: mouth open
 //   model::PointSet pts = m.points(p);              // 64 points, head frame, mm
@@ -17,6 +17,7 @@
 // mm_per_param [6], lt_rest, rms_mm}.
 // Pitfalls: parameters are in corpus standard deviations (±3 spans the training range);
 // the basis is not orthonormal (guided PCA), so use fit() rather than projections.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>
@@ -24,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/guided_pca.hpp"
 #include "model/jaw.hpp"
 #include "model/mesh.hpp"
@@ -59,10 +60,10 @@ struct FaceModel {
   // Finite numbers, positive scales, shares in 0..1, unit jaw directions and a topology whose
   // sizes agree (Topology::check); `why` names the model.yaml key and what was expected.
   bool check(std::string* why) const;
-  capture::Status save(const std::string& path) const;
+  base::Status save(const std::string& path) const;
   // Refuses a file that fails check() (or is not a model) with kBadInput and one line naming
   // the file and the key.
-  static capture::Status load(const std::string& path, FaceModel* model);
+  static base::Status load(const std::string& path, FaceModel* model);
 };
 
 }  // namespace mother::model

@@ -29,6 +29,7 @@
 // missing in every posture cannot be imputed (refused with the point's name).
 // Pitfalls: imputed values lie in the model's subspace, so heavy missingness flatters the
 // explained variance (the report gives the count of imputed values beside it).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

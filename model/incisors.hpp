@@ -20,6 +20,7 @@
 // frames agree on average. Pitfalls: the chin skin slides over the bone: with fewer than 3 beads in
 // the consensus the fit falls back to all beads (lip rounding then drags LT forward ~1.5 mm); lips
 // closed or touching the teeth hide the teeth.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>
@@ -41,14 +42,14 @@ struct IncisorOptions {
   double chin_gate_mm = 1.0;     // jaw fit: a chin bead within this of the motion is an inlier.
                                  // The skin near the lips slides with them (rounding drags it
                                  // 1–2 mm): a tight gate keeps the beads that follow the bone
-                                 // (corpus fixture, true beads: LT 0.19 mm RMS at 1.0, 0.49 at
-                                 // 1.2, 0.97 with all beads); a misnamed bead is several mm off.
+                                 // (wider lets the sliding skin in: LT error grows fast); a
+                                 // misnamed bead is several mm off. Measured: docs/notes/model.md
   double min_brightness = 150;   // teeth pixels: min(b, g, r) at least this, 0..255
   double max_chroma = 60;        // ... and max − min at most this (white, not skin or lips)
   int min_run_px = 2;            // visible teeth: a bright run of at least this many rows
   int max_gap_px = 3;            // ... starting within this of the lower lip's inner contour
   // Off by default: on the corpus fixture the teeth run found above the lower lip raised LT's
-  // error (2.20 mm RMS against 1.89 for the chin prediction alone): see the header.
+  // error over the chin prediction alone (2.20 vs 1.89 mm RMS).
   bool measure_teeth = false;  // false: LT from the chin prediction only (no image measurement)
   double max_jump_mm = 2.5;    // a teeth measurement this far from the prediction is refused
   bool check(std::string* why) const;

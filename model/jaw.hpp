@@ -16,6 +16,7 @@
 // almost straight trajectory leaves the radius poorly determined.
 // Pitfalls: rotation sign follows the right-hand rule about +y: opening (chin down and back)
 // is a *positive* angle here (x' = c x + s z, z' = −s x + c z).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

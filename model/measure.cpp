@@ -30,7 +30,7 @@
 namespace mother::model {
 namespace {
 
-using capture::Status;
+using base::Status;
 Status bad(const std::string& m) { return Status::Error(Status::kBadInput, m); }
 
 Eigen::Matrix4d inverse(const Eigen::Matrix4d& T) {
@@ -55,6 +55,7 @@ bool MeasureOptions::check(std::string* why) const {
   if (!(centroid_floor >= 0 && centroid_floor < 1)) return fail("centroid_floor must be in [0, 1)");
   if (!(min_area_px > 0 && max_area_px >= min_area_px)) return fail("bad blob area range");
   if (!(min_seen_share >= 0 && min_seen_share < 1)) return fail("min_seen_share must be in [0, 1)");
+  if (!(min_skin_share >= 0 && min_skin_share < 1)) return fail("min_skin_share must be in [0, 1)");
   if (!(min_radius_share >= 0 && min_radius_share < 1))
     return fail("min_radius_share must be in [0, 1)");
   if (!(min_ray_spread_deg > 0 && min_ray_spread_deg < 90))
@@ -137,7 +138,8 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     const Eigen::Matrix4d head_from_camera = inverse(cft * layout.target_from_head);
     ++used;
     const std::vector<Blob> bm = detect_beads(bgr, rig.split.mirror, o);
-    const std::vector<Bead3> pairs = match_beads(detect_beads(bgr, rig.split.direct, o), bm, rig, o);
+    const std::vector<Bead3> pairs =
+        match_beads(detect_beads(bgr, rig.split.direct, o), bm, rig, o);
     for (const Blob& m : bm) {  // mirror blobs no pair used: perhaps a bead only the mirror sees
       bool paired = false;
       for (const Bead3& b : pairs) paired = paired || cv::norm(b.mirror - m.px) < 0.01;
@@ -284,8 +286,8 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       if (labels && !wanted.count(index)) continue;
       s = decode_restored(dec, f, o.jpeg_restore, &bgr);
       if (!s.ok()) return bad(path + ": frame " + std::to_string(index) + ": " + s.message);
-      Obs ob{index, detect_beads(bgr, rig.split.direct, o), detect_beads(bgr, rig.split.mirror, o),
-             std::nullopt};
+      Obs ob{index, detect_beads(bgr, rig.split.direct, o, true),
+             detect_beads(bgr, rig.split.mirror, o), std::nullopt};
       matched.push_back(match_beads(ob.bd, ob.bm, rig, o));
       obs.push_back(std::move(ob));
     }

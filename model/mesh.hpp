@@ -21,6 +21,7 @@
 //
 // Pitfalls: corner columns are degenerate quads (two corners coincide): draw them as triangles.
 // The skin triangulation covers only where beads are (the speaker's left and the midline).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

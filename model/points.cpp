@@ -16,7 +16,7 @@ namespace mother::model {
 namespace {
 
 using json = nlohmann::json;
-using capture::Status;
+using base::Status;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 Status bad(const std::string& m) { return Status::Error(Status::kBadInput, m); }
@@ -46,17 +46,6 @@ bool json_points(const json& j, PointSet* ps) {
     ps->set(i, {j[i][0].get<double>(), j[i][1].get<double>(), j[i][2].get<double>()});
   }
   return true;
-}
-
-Status read_json(const std::string& path, json* j) {
-  std::ifstream f(path);
-  if (!f) return Status::Errno(ENOENT, path + ": cannot open");
-  try {
-    *j = json::parse(f);
-  } catch (const std::exception& e) {
-    return bad(path + ": not valid JSON: " + e.what());
-  }
-  return Status::Ok();
 }
 
 const std::vector<std::string>& point_names() {

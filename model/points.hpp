@@ -5,7 +5,7 @@
 // Any point may be missing (hidden in a view, not detected): it is then *absent*, never guessed.
 //
 //   model::PointsFile pf;
-//   capture::Status s = model::load_points("points.json", &pf);     // written by `mother measure`
+//   base::Status s = model::load_points("points.json", &pf);     // written by `mother measure`
 //   Eigen::VectorXd x = pf.frames[0].points.flat();                 // 192 values, NaN = missing
 //
 //   model::Labels labels;                                           // its labels YAML
@@ -18,6 +18,7 @@
 //
 // Pitfalls: the flat layout is point-major (x0 y0 z0 x1 …); NaN marks a missing coordinate and
 // a point is missing as a whole. Truth files are big (every rendered frame): load once.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,7 +28,7 @@
 #include <vector>
 
 #include "calib/rig.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::model {
 
@@ -71,12 +72,12 @@ struct PointsFile {
   std::vector<MeasuredFrame> frames;
 };
 
-capture::Status save_points(const std::string& path, const PointsFile& pf);
+base::Status save_points(const std::string& path, const PointsFile& pf);
 // Files `mother build-model` writes beside model.yaml: "<dir>/<stem>.points.json" (its measured
 // points) and "<dir>/<stem>.beads.json" (the bead reference it measured with, model/measure.hpp).
 std::string points_path_of(const std::string& model_path);
 std::string beads_path_of(const std::string& model_path);
-capture::Status load_points(const std::string& path, PointsFile* pf);
+base::Status load_points(const std::string& path, PointsFile* pf);
 
 // Labels YAML (simulator's layout, also written by `mother record-corpus`): segments are
 // postures with inclusive frame ranges and an optional labelled central frame.
@@ -96,8 +97,8 @@ struct Labels {
   // ("inconsistent labels" otherwise). Utterance labels repeat phonemes: unique_names = false.
   bool check(std::string* why, bool unique_names = true) const;
 };
-capture::Status load_labels(const std::string& path, Labels* labels, bool unique_names = true);
-capture::Status save_labels(const std::string& path, const Labels& labels);
+base::Status load_labels(const std::string& path, Labels* labels, bool unique_names = true);
+base::Status save_labels(const std::string& path, const Labels& labels);
 
 // RMS of 3D distances between a and b over points valid in both and selected by `group`
 // (nullopt: all). *count receives the number of points used (0 → returns 0).

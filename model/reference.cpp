@@ -7,7 +7,7 @@
 
 namespace mother::model {
 
-using capture::Status;
+using base::Status;
 
 namespace {
 

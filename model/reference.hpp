@@ -7,7 +7,7 @@
 //   model::name_reference(beads, &ref);               // B01.. in the naming convention
 //   std::vector<std::vector<model::Bead3>> seen = ...;  // per corpus frame: match_beads()
 //   model::RigidReport why;
-//   capture::Status s = model::find_rigid_beads(seen, rig, {}, {}, &ref, &why);  // ref.rigid
+//   base::Status s = model::find_rigid_beads(seen, rig, {}, {}, &ref, &why);  // ref.rigid
 //
 // Naming convention (documented for users in docs/notes/model.md): the calibration session's
 // beads, in the head frame, sorted by height z, highest first (ties within 0.5 mm by depth x,
@@ -39,7 +39,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/measure.hpp"
 
 namespace mother::model {
@@ -78,7 +78,7 @@ struct RigidReport {
 
 // Sets ref->rigid (beads only) from the corpus frames' matched beads (Bead3: triangulation and
 // both views' centres).
-capture::Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames,
+base::Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames,
                                  const calib::Rig& rig, const MeasureOptions& measure,
                                  const RigidOptions& options, HeadBeads* ref, RigidReport* report);
 

@@ -10,6 +10,6 @@ find_package(glfw3 REQUIRED)
 add_library(mother_render STATIC ${RENDER_SOURCES})
 target_include_directories(mother_render PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mother_render
-  PUBLIC mother_model Eigen3::Eigen opencv_core
+  PUBLIC mother_base mother_model Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json Threads::Threads
           PkgConfig::EPOXY glfw PkgConfig::LIBAV)

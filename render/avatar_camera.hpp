@@ -17,6 +17,7 @@
 // centres exactly where calib::Rig projects them.
 // Pitfalls: rig() puts the mirror view out of the way (a 2×2 rectangle in the corner, a mirror
 // plane behind the camera) — only its direct view is meaningful.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -11,6 +11,7 @@
 // Colours are RGBA 0–1 (alpha blends over the picture).
 // Pitfalls: the font has A–Z (lower case is drawn as upper case), 0–9 and " +-.:/%_()=#<>|";
 // other characters are drawn as a hollow box.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -10,7 +10,7 @@
 
 namespace mother::render {
 
-using capture::Status;
+using base::Status;
 
 namespace {
 

@@ -2,7 +2,7 @@
 // speech synthesiser's), loaded with errors naming the line, and sampled at a time.
 //
 //   std::vector<render::ParamSample> seq;
-//   capture::Status s = render::load_param_csv("track.csv", &seq);
+//   base::Status s = render::load_param_csv("track.csv", &seq);
 //   size_t i = render::sample_index(seq, t_us);   // last sample at or before t (relative time)
 //   model::Params p = seq[i].params;
 //
@@ -15,6 +15,7 @@
 //
 // Pitfalls: timestamps must not decrease (error naming the line); sample_index() works on time
 // relative to the first sample, so a sequence can start at any clock value.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/face_model.hpp"
 
 namespace mother::render {
@@ -37,13 +38,13 @@ struct ParamSample {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();  // mm
 };
 
-capture::Status load_param_csv(const std::string& path, std::vector<ParamSample>* out);
+base::Status load_param_csv(const std::string& path, std::vector<ParamSample>* out);
 // Parses CSV text; `name` is used in error messages ("name:LINE: ...").
-capture::Status parse_param_csv(const std::string& text, const std::string& name,
+base::Status parse_param_csv(const std::string& text, const std::string& name,
                                 std::vector<ParamSample>* out);
 // Writes the columns load_param_csv reads (frame, sequence, timestamp_us, six parameters and,
 // when has_pose, rx..tz).
-capture::Status save_param_csv(const std::string& path, const std::vector<ParamSample>& seq);
+base::Status save_param_csv(const std::string& path, const std::vector<ParamSample>& seq);
 
 // Index of the last sample whose time since the first sample is ≤ t_us (0 before the start;
 // the last one after the end). `seq` must not be empty.

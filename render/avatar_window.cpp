@@ -17,7 +17,7 @@
 
 namespace mother::render {
 
-using capture::Status;
+using base::Status;
 
 bool AvatarWindowOptions::check(std::string* why) const {
   if (!camera.check(why)) return false;

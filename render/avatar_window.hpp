@@ -7,7 +7,7 @@
 //   render::AvatarWindowOptions o;                   // 640×480 avatar, mirrored, 5 textures
 //   render::AvatarWindowStats st;
 //   // play a CSV:
-//   capture::Status s = render::run_avatar_window(model, textures, o, &seq, nullptr, &st);
+//   base::Status s = render::run_avatar_window(model, textures, o, &seq, nullptr, &st);
 //   // or live (the tracker runs in another thread and pushes into `feed`):
 //   s = render::run_avatar_window(model, textures, o, nullptr, &feed, &st);
 //
@@ -28,7 +28,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/face_model.hpp"
 #include "render/avatar_camera.hpp"
 #include "render/avatar_feed.hpp"
@@ -66,7 +66,7 @@ struct AvatarWindowStats {
   uint64_t updates = 0;                  // live updates taken from the feed
 };
 
-capture::Status run_avatar_window(const model::FaceModel& model, const TextureSet& textures,
+base::Status run_avatar_window(const model::FaceModel& model, const TextureSet& textures,
                                   const AvatarWindowOptions& options,
                                   const std::vector<ParamSample>* sequence, AvatarFeed* feed,
                                   AvatarWindowStats* stats);

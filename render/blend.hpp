@@ -14,6 +14,7 @@
 // kᵢ ∈ [1e-4, 10] /mm.
 // Pitfalls: with one texture α = 1 whatever k; the criterion is flat in a kᵢ whose texture
 // never matters, so its value only means "this texture is used that sharply".
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

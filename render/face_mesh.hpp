@@ -17,6 +17,7 @@
 //
 // Pitfalls: the mesh covers only the face where beads are (front and the speaker's left side),
 // plus the lips; the inner mouth, teeth and jaw are separate parts (see render/parts.hpp).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

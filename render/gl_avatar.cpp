@@ -12,7 +12,7 @@
 
 namespace mother::render {
 
-using capture::Status;
+using base::Status;
 
 namespace {
 

@@ -6,7 +6,7 @@
 //
 //   // a GL 3.3 context is current (render::GlContext)
 //   std::unique_ptr<render::GlAvatarRenderer> r;
-//   capture::Status s = render::GlAvatarRenderer::create(model, mesh, textures, camera,
+//   base::Status s = render::GlAvatarRenderer::create(model, mesh, textures, camera,
 //                                                        {.textures = 5}, &r);
 //   r->draw(params, &overlay);      // overlay in framebuffer pixels, may be null
 //   cv::Mat bgr;  r->read(&bgr);    // CV_8UC3, top row first
@@ -24,6 +24,7 @@
 //
 // Pitfalls: the renderer's GL objects belong to the current context: destroy it before the
 // context. The picture is the avatar camera's (render/avatar_camera.hpp); set_mirror() flips it.
+// Threads: GL: only the thread whose context is current (with GLFW, the main thread).
 #pragma once
 
 #include <Eigen/Core>
@@ -32,7 +33,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/face_model.hpp"
 #include "render/avatar_camera.hpp"
 #include "render/avatar_overlay.hpp"
@@ -51,7 +52,7 @@ struct GlAvatarOptions {
 class GlAvatarRenderer {
  public:
   // The model, mesh and textures must outlive the renderer. Needs a current GL 3.3 context.
-  static capture::Status create(const model::FaceModel& model, const FaceMesh& mesh,
+  static base::Status create(const model::FaceModel& model, const FaceMesh& mesh,
                                 const TextureSet& textures, const AvatarCamera& camera,
                                 const GlAvatarOptions& options,
                                 std::unique_ptr<GlAvatarRenderer>* out);

@@ -9,7 +9,7 @@
 
 namespace mother::render {
 
-using capture::Status;
+using base::Status;
 
 namespace {
 

@@ -2,7 +2,7 @@
 // window, invisible for offscreen rendering), and RAII for the few GL objects the renderer uses.
 //
 //   std::unique_ptr<render::GlContext> gl;
-//   capture::Status s = render::GlContext::create({.visible = false, .width = 640,
+//   base::Status s = render::GlContext::create({.visible = false, .width = 640,
 //                                                  .height = 480}, &gl);
 //   if (!s.ok()) ... // no display, no GL 3.3: s.message says which (and suggests xvfb-run)
 //   // the context is current on this thread; GL calls may follow (epoxy resolves them)
@@ -19,7 +19,7 @@
 #include <memory>
 #include <string>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 struct GLFWwindow;
 
@@ -36,7 +36,7 @@ struct GlContextOptions {
 class GlContext {
  public:
   // Initialises GLFW (once per process), opens the window, makes its context current.
-  static capture::Status create(const GlContextOptions& options, std::unique_ptr<GlContext>* out);
+  static base::Status create(const GlContextOptions& options, std::unique_ptr<GlContext>* out);
   ~GlContext();
   GlContext(const GlContext&) = delete;
   GlContext& operator=(const GlContext&) = delete;

@@ -2,7 +2,7 @@
 
 namespace mother::render {
 
-using capture::Status;
+using base::Status;
 
 std::map<int, FramePoints> frame_points(const model::PointsFile& pf) {
   std::map<int, FramePoints> out;

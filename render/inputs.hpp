@@ -3,11 +3,12 @@
 // `mother build-model` writes beside the model).
 //
 //   std::map<int, render::FramePoints> pts;
-//   capture::Status s = render::load_frame_points("model.points.json", &pts);
+//   base::Status s = render::load_frame_points("model.points.json", &pts);
 //   const render::FramePoints& f = pts.at(frame_index);                  // points + pose
 //
 // Pitfalls: points.json frames may lack camera_from_head (pose failed): such frames cannot be
 // textured or resynthesised (callers skip them and say so).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -15,7 +16,7 @@
 #include <optional>
 #include <string>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/points.hpp"
 
 namespace mother::render {
@@ -27,7 +28,7 @@ struct FramePoints {
 };
 
 // The frames of a points file, by frame index.
-capture::Status load_frame_points(const std::string& points_path, std::map<int, FramePoints>* out);
+base::Status load_frame_points(const std::string& points_path, std::map<int, FramePoints>* out);
 // The same from points already loaded.
 std::map<int, FramePoints> frame_points(const model::PointsFile& pf);
 

@@ -15,7 +15,7 @@
 
 namespace mother::render {
 
-using capture::Status;
+using base::Status;
 
 bool OffscreenOptions::check(std::string* why) const {
   if (!camera.check(why)) return false;

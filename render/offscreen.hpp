@@ -4,7 +4,7 @@
 //
 //   render::OffscreenOptions o;                      // 640×480, mirrored, 5 textures, bars
 //   std::unique_ptr<render::OffscreenRenderer> r;
-//   capture::Status s = render::OffscreenRenderer::create(model, textures, o, &r);
+//   base::Status s = render::OffscreenRenderer::create(model, textures, o, &r);
 //   cv::Mat img;  s = r->render(params, &img);       // CV_8UC3
 //   s = render::render_video(*r, seq, 25, pcm, 22050, "say.mp4");   // pcm may be empty
 //   s = render::render_pngs(*r, seq, 25, "/tmp/frames");             // frame_00000.png …
@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/face_model.hpp"
 #include "render/avatar_camera.hpp"
 #include "render/avatar_overlay.hpp"
@@ -47,7 +47,7 @@ struct OffscreenOptions {
 
 class OffscreenRenderer {
  public:
-  static capture::Status create(const model::FaceModel& model, const TextureSet& textures,
+  static base::Status create(const model::FaceModel& model, const TextureSet& textures,
                                 const OffscreenOptions& options,
                                 std::unique_ptr<OffscreenRenderer>* out);
   ~OffscreenRenderer();
@@ -55,7 +55,7 @@ class OffscreenRenderer {
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
 
   // Renders posture `params`; `extra` is drawn over the picture (after the bars), may be null.
-  capture::Status render(const model::Params& params, cv::Mat* bgr, const Overlay* extra = nullptr);
+  base::Status render(const model::Params& params, cv::Mat* bgr, const Overlay* extra = nullptr);
   bool uses_gl() const;
   // "OpenGL (llvmpipe …, 4.5 (Core Profile) Mesa …)" or "CPU synthesis (…why…)".
   const std::string& backend() const;
@@ -69,11 +69,11 @@ class OffscreenRenderer {
 
 // Video of the sequence at `fps` (see VideoWriter for the codec), with `pcm` (mono, at
 // `sample_rate` Hz) as its audio track when not empty.
-capture::Status render_video(OffscreenRenderer& renderer, const std::vector<ParamSample>& seq,
+base::Status render_video(OffscreenRenderer& renderer, const std::vector<ParamSample>& seq,
                              double fps, const std::vector<int16_t>& pcm, int sample_rate,
                              const std::string& path, const VideoOptions& video = {});
 // PNG frames dir/frame_00000.png, … (the directory is created); *count gets the frame count.
-capture::Status render_pngs(OffscreenRenderer& renderer, const std::vector<ParamSample>& seq,
+base::Status render_pngs(OffscreenRenderer& renderer, const std::vector<ParamSample>& seq,
                             double fps, const std::string& dir, int* count = nullptr);
 
 }  // namespace mother::render

@@ -26,6 +26,7 @@
 // Pitfalls: parts are double-sided (do not cull their back faces). Draw them with the face mesh
 // in one depth-tested pass: the lips hide the cup's rim and the teeth's sides. Colours are BGR
 // 0–255 (set_colours() replaces the defaults, e.g. by colours measured on training frames).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -17,6 +17,7 @@
 //
 // Pitfalls: project() does not check z > 0 (callers do). The rasteriser visits pixels whose
 // centre is inside or on an edge, clipped to `clip` (inclusive-exclusive integer bounds).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

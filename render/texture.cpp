@@ -18,7 +18,7 @@
 namespace mother::render {
 namespace {
 
-using capture::Status;
+using base::Status;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kSeenTolMm = 2.5f;  // a test point is hidden when something is this much nearer
 constexpr float kMinCos = 0.08f;    // grazing triangles are not textured from that view

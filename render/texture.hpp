@@ -3,7 +3,7 @@
 //
 //   std::vector<int> picks = render::pick_extremes(model, 5);  // farthest-point selection
 //   render::TextureSet set;
-//   capture::Status s = render::capture_textures(model, mesh, rig, frames, picks, &set);
+//   base::Status s = render::capture_textures(model, mesh, rig, frames, picks, &set);
 //   render::fit_blending(model, mesh, &set);   // kᵢ by the paper's criterion
 //   s = set.save("model.yaml");                // writes model.textures/ (PNGs + textures.yaml)
 //   s = render::TextureSet::load("model.yaml", &set);
@@ -16,6 +16,7 @@
 // Pitfalls: texture coordinates are pixels of the stored crop (not normalised); a triangle not
 // visible in a view at capture time has no texture there (blending skips that texture for it,
 // and the synthesis leaves out a triangle no texture saw in that view).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,7 +27,7 @@
 #include <vector>
 
 #include "calib/rig.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/face_model.hpp"
 #include "render/face_mesh.hpp"
 
@@ -56,8 +57,8 @@ struct TextureSet {
   double blend_fit_error_mm = 0;  // the criterion's value at the fitted kᵢ (mean over postures)
 
   // Stored next to the model: "<dir>/<stem>.textures/textures.yaml" + one PNG per texture view.
-  capture::Status save(const std::string& model_path) const;
-  static capture::Status load(const std::string& model_path, TextureSet* set);
+  base::Status save(const std::string& model_path) const;
+  static base::Status load(const std::string& model_path, TextureSet* set);
 
   // Colours of the mouth parts measured on the textures' frames (BGR 0–255; render/parts.hpp
   // defaults until measured), applied by MouthParts::set_colours.
@@ -90,13 +91,13 @@ struct CaptureFrame {
 // (facing the view, inside its split rectangle, not hidden by the face or the mouth parts).
 // Also measures the parts' colours from the frames. Leaves k / blend_fit_error_mm unset (call
 // fit_blending). kBadInput when a frame is empty or a posture index is out of range.
-capture::Status capture_textures(const model::FaceModel& model, const FaceMesh& mesh,
+base::Status capture_textures(const model::FaceModel& model, const FaceMesh& mesh,
                                  const calib::Rig& rig, const std::vector<CaptureFrame>& frames,
                                  TextureSet* set);
 
 // Decodes the frames with the given indices (any order) from a recording, via capture/'s
 // replay source. kBadInput naming the file when one is missing.
-capture::Status read_frames(const std::string& path, const std::vector<int>& indices,
+base::Status read_frames(const std::string& path, const std::vector<int>& indices,
                             std::vector<cv::Mat>* bgr);
 
 }  // namespace mother::render

@@ -14,7 +14,7 @@ extern "C" {
 
 namespace mother::render {
 
-using capture::Status;
+using base::Status;
 namespace libav = capture::libav;
 
 bool VideoOptions::check(std::string* why) const {

@@ -6,7 +6,7 @@
 //   opt.fps = 25;
 //   opt.audio_sample_rate = 22050;          // 0: no audio track
 //   render::VideoWriter w;
-//   capture::Status s = w.open("say.mp4", 640, 480, opt);
+//   base::Status s = w.open("say.mp4", 640, 480, opt);
 //   s = w.write_audio(pcm.data(), pcm.size());   // any time before close(), in pieces or at once
 //   for (const cv::Mat& f : frames) s = w.write(f);   // CV_8UC3, 640×480, frame i at i/fps s
 //   s = w.close();                                   // flushes the encoders, writes the index
@@ -22,6 +22,7 @@
 // refused with an error naming the file and the frame. Errors are sticky: after a failed write
 // every later call repeats it. The destructor closes the file but drops close()'s Status: call
 // close() yourself to know that the file is complete.
+// Threads: a VideoWriter is used by one thread at a time.
 #pragma once
 
 #include <cstdint>
@@ -29,7 +30,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::render {
 
@@ -51,13 +52,13 @@ class VideoWriter {
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;
 
-  capture::Status open(const std::string& path, int width, int height, const VideoOptions& options);
+  base::Status open(const std::string& path, int width, int height, const VideoOptions& options);
   // Appends one CV_8UC3 BGR frame of the size given to open().
-  capture::Status write(const cv::Mat& bgr);
+  base::Status write(const cv::Mat& bgr);
   // Appends mono samples (only when opened with audio_sample_rate > 0).
-  capture::Status write_audio(const int16_t* samples, size_t count);
+  base::Status write_audio(const int16_t* samples, size_t count);
   // Flushes and finishes the file (idempotent; also called by the destructor).
-  capture::Status close();
+  base::Status close();
 
   bool is_open() const;
   int64_t frames_written() const;

@@ -18,6 +18,9 @@
 #   expect of one session, where a single variant shows one draw of the detector's noise.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# SPEAKERS=N: the same figures over N virtual speakers instead (scripts/zoo-figures.sh; CAMERAS=
+# "preset: webcam, seed: 1|..." one zoo per camera draw).
+if [ -n "${SPEAKERS:-}" ]; then BUILD="${1:-build}" exec scripts/zoo-figures.sh calib "$SPEAKERS"; fi
 BIN="${1:-build}/bin/mother"
 OUT="${OUT:-${TMPDIR:-/tmp}/calib-figures}"
 mkdir -p "$OUT"

@@ -11,6 +11,9 @@
 #   "--jpeg-restore 0" for the plain decode). Takes ~5 min (2 shared cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# SPEAKERS=N: the same figures over N virtual speakers instead (scripts/zoo-figures.sh; CAMERAS=
+# "preset: webcam, seed: 1|..." one zoo per camera draw).
+if [ -n "${SPEAKERS:-}" ]; then BUILD="${1:-build}" exec scripts/zoo-figures.sh model "$SPEAKERS"; fi
 BIN="${1:-build}/bin/mother"
 OUT="${OUT:-${TMPDIR:-/tmp}/model-figures}"
 mkdir -p "$OUT"

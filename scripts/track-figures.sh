@@ -18,6 +18,9 @@
 #   seed on every frame (2 shared cores), ~5 min with SEED_FRAMES=40.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# SPEAKERS=N: the same figures over N virtual speakers instead (scripts/zoo-figures.sh; CAMERAS=
+# "preset: webcam, seed: 1|..." one zoo per camera draw).
+if [ -n "${SPEAKERS:-}" ]; then BUILD="${1:-build}" exec scripts/zoo-figures.sh track "$SPEAKERS"; fi
 BIN="${1:-build}/bin/mother"
 OUT="${OUT:-${TMPDIR:-/tmp}/track-figures}"
 METHODS="${METHODS:-gn seed}"

@@ -7,6 +7,8 @@
 #   scripts/zoo.sh /tmp/zoo 8 3          # another zoo: speakers 3001..3008
 #   BUILD=build-sim scripts/zoo.sh /tmp/zoo 2        # another build's bin/mother
 #   SCENES="calib corpus" BEADS=24 scripts/zoo.sh /tmp/zoo 2
+#   CAMERA="preset: webcam, seed: 2" scripts/zoo.sh /tmp/zoo 8   # every scene's camera: block
+#                                    # (default: the scenes' own, the clean preset)
 #
 # Session i (1..N) is one person: speaker id = SEED * 1000 + i (never 0, the base speaker; N is
 # at most 999 so zoos of different seeds never share a speaker), the same id and bead layout in
@@ -41,7 +43,8 @@ while [ "$i" -le "$N" ]; do
   dir=$(printf '%s/s%02d' "$OUT" "$i")
   mkdir -p "$dir"
   id=$((SEED * 1000 + i))
-  printf 'speaker_id: %s\nbeads_count: %s\nscene_seeds:\n' "$id" "$BEADS" > "$dir/speaker.txt"
+  printf 'speaker_id: %s\nbeads_count: %s\ncamera: {%s}\nscene_seeds:\n' "$id" "$BEADS" \
+    "${CAMERA:-preset: clean}" > "$dir/speaker.txt"
   k=0
   for s in $SCENES; do
     k=$((k + 1))
@@ -52,8 +55,16 @@ while [ "$i" -le "$N" ]; do
     printf 'zoo: session %d/%d (speaker %s), scene %d/%d: %s ... ' "$i" "$N" "$id" "$k" \
       "$nscenes" "$s" >&2
     t0=$(date +%s)
+    scene="fixtures/scenes/$s.yaml"
+    if [ -n "${CAMERA:-}" ]; then
+      scene="$dir/$s.scene.yaml"
+      # The copy lives elsewhere: its relative layout path is made absolute.
+      sed -e "s/^camera: .*/camera: {$CAMERA}/" -e "s|^\(  layout: \)\.\./|\1$PWD/fixtures/|" \
+        "fixtures/scenes/$s.yaml" > "$scene"
+      grep -q "^camera: {$CAMERA}" "$scene" || { echo "zoo: $s.yaml has no camera: line" >&2; exit 2; }
+    fi
     # shellcheck disable=SC2086
-    "$MOTHER" simulate "fixtures/scenes/$s.yaml" --speaker "$id" --beads "$BEADS" \
+    "$MOTHER" simulate "$scene" --speaker "$id" --beads "$BEADS" \
       --seed "$seed" --out "$dir/$s.mkv" --truth "$dir/$s.truth.json" $labels --quiet
     echo "$(($(date +%s) - t0)) s" >&2
   done

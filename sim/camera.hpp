@@ -13,6 +13,7 @@
 // u = fx x_d + cx, v = fy y_d + cy. Pitfalls: undistort() is iterative (Newton) and only valid
 // inside the region where the distortion is monotonic — keep coefficients "small" (check()
 // verifies monotonicity over the image diagonal).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -9,6 +9,7 @@
 // point with weight 0.5 turns by half the angle: not half the displacement), the mouth corners
 // slide along the dental arch (quadratic in the spread), and the lips are compressed where they
 // would interpenetrate (sim/lips.cpp). All weights have compact support.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

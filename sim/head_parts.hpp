@@ -7,6 +7,7 @@
 //
 // Pitfall: the inner mouth is seen from inside; its triangles face the viewer looking into the
 // mouth (normals point into the cavity), so a renderer culling back faces still shows it.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,8 +1,8 @@
 // sim/head_shape.hpp — internal to the virtual speaker: the rest shape of the skin and the
 // anatomical constants every part of the head agrees on (head frame, mm; see sim/speaker.hpp).
 //
-//   head::Skin skin = head::build_skin(options, params);   // grid mesh, rest positions, uv,
-//   colours cv::Mat albedo = head::skin_texture(skin, 1024, 7, params);  // CV_32FC3, BGR linear
+//   head::Skin skin = head::build_skin(options, params);  // grid mesh, rest positions, uv, colours
+//   cv::Mat albedo = head::skin_texture(skin, 1024, 7, params);  // CV_32FC3, BGR linear
 //
 // The skin is one (column, row) grid: columns go round the head (angle θ, seam at the back,
 // duplicated so uv stays continuous), rows go from the crown down to the neck by arc length,
@@ -12,6 +12,7 @@
 // inner mouth and the eyeballs fill them. This is the *base* head: another speaker changes the
 // features' gains here (SpeakerParams) and the proportions by a warp (sim/speaker_params.hpp),
 // so the constants below stay in base-head coordinates.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

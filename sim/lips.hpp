@@ -10,6 +10,7 @@
 // contour), 15 inner mucosa; 18..23 lie inside the skin. Posing: the skin's mouth field, the
 // jaw (lower lip with the mandible, corners half-way), then closure effort and compression:
 // lips that would interpenetrate are flattened against a shared contact line.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <array>

@@ -10,6 +10,7 @@
 // texture (textures[tex]), else the vertex colour alone. Colours are linear RGB in [0, 1].
 // Pitfalls: every per-vertex array has positions.size() entries (uv may be empty when no
 // triangle is textured); per-triangle arrays have triangles.size() entries.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

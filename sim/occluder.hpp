@@ -19,6 +19,7 @@
 // null in points_px, as any hidden point.
 // Pitfalls: frames are frame indices (sub-frames of a motion-blurred frame see the hand move);
 // the hand has no texture and the skin's colour, not the face's make-up.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -11,6 +11,11 @@
 //
 // The trajectory model is Cohen & Massaro's (1993) dominance blending, *not* Öhman's model that
 // speech/ will learn; [p] reaches full lip closure (a hard constraint on top of the blending).
+//
+// Pitfalls: the mnemonics are espeak-ng's, not IPA (S is [ʃ], W is [œ]); a space between words
+// inserts no pause (write "_"); phoneme_target throws on unknown phonemes, so validate text with
+// parse_utterance first.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <string>

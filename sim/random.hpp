@@ -9,6 +9,7 @@
 // noise with cells of 1 unit, `octaves` octaves at `lacunarity` × the frequency each, amplitudes
 // halving, hashed lattice values salted by `salt` (independent textures). Pitfall: the draw order
 // and the constants are part of every render's bytes: changing them changes the fixtures.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <cmath>

@@ -20,6 +20,7 @@
 //
 // Pitfalls: call update() after changing any option (check() does not). Lights are fixed in the
 // camera frame: turning the head changes its shading.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

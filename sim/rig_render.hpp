@@ -18,13 +18,10 @@
 // read there bilinearly, in linear light; only then is the sensor's sRGB response applied
 // (interpolating encoded values would blur each edge asymmetrically by its sub-pixel phase: a
 // pose-dependent corner bias no camera has). So a point projected with K and the distortion
-// lands exactly where the image shows it. (Box-filtering in the ideal image first and then
-// resampling it bilinearly at undistort(pixel), as this did before, gave every pixel an
-// aperture whose shape followed its phase in the ideal grid: on a noise-free render of the
-// calibration scene the mirror view's tag corners were (+0.000, +0.009) px off on average, now
-// (+0.004, +0.001), the direct view's (−0.004, +0.004), now (−0.004, +0.003); `mother tags
-// --json` against the truth's projections. A shift of the whole mirror view is what the
-// calibration's one-camera mirror model cannot absorb.)
+// lands exactly where the image shows it. Why not box-filter the ideal image and resample it:
+// each pixel's aperture would follow its phase in the ideal grid and shift the mirror view's
+// corners by hundredths of a px, which the calibration's one-camera mirror model cannot absorb
+// (docs/notes/sim.md).
 // Composite: where the mirror rectangle is the nearest thing seen directly, the pixel shows the
 // mirror pass × reflectance × tint; elsewhere the direct pass; where nothing was drawn, a
 // lightly textured grey wall (back wall directly, side wall in the mirror).

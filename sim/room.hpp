@@ -17,6 +17,7 @@
 // parallax between the direct and mirror views; the walls are > 1 m away).
 // Pitfalls: the room is the background only: it does not light the face (lights: does); its
 // brightness follows lights.ramp like the walls did.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <array>

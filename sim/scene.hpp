@@ -61,6 +61,7 @@
 // Pitfalls: head_motion.scale 0 gives a perfectly still head (the corpus scene). Frame times
 // are index / fps; the script is sampled at each frame's time (sub-frames for motion blur at
 // fractions of the shutter).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

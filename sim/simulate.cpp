@@ -225,7 +225,7 @@ bool simulate(const Scene& scene, const SimulateOptions& o, SimulateStats* stats
   info.buffer_count = 0;
   info.tags = {{"scene", scene.name}, {"seed", std::to_string(scene.seed)}, {"simulated", "1"}};
   capture::RecordingWriter writer;
-  capture::Status st = writer.open(o.out, info);
+  base::Status st = writer.open(o.out, info);
   if (!st.ok()) {
     if (why) *why = st.message;
     return false;

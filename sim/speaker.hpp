@@ -67,6 +67,7 @@
 // Pitfalls: this is *not* a linear blend-shape model: the pipeline must learn one from images.
 // Nuisance motions (asymmetry, cheek puff, blink) are deliberately outside any 6-parameter
 // model. pose() is called once per rendered frame: it must stay well under a millisecond or two.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

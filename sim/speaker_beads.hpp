@@ -15,6 +15,7 @@
 // off the eyes, nostrils, hair and ears, and face a view (the camera or the mirror).
 // Pitfall: the layout depends on the speaker's warped rest skin: the same seed on another
 // speaker gives another layout.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

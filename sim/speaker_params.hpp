@@ -18,6 +18,7 @@
 // Pitfalls: speaker_warp() keeps the head frame (the origin, the upper incisors' edge, is a fixed
 // point); it is not rigid, so only the base speaker's jaw is an exact rotation about the
 // condyle. The habits change the truth's articulators too (they are what the speaker did).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -22,6 +22,11 @@
 // (bottom-left, bottom-right, top-right, top-left of the black border square, whose side is
 // tag_size_mm). Front-panel tags are upright in the direct view; wing tags are upright in the
 // *horizontally flipped* mirror view (what a camera standing on the speaker's left would see).
+//
+// Pitfalls: the layout file, the rendered (or printed) target and calib/ must agree: calib/
+// matches detections to 3D corners through the file alone; wing tags read upright only in the
+// flipped mirror view.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -26,6 +26,10 @@
 // Labels YAML: {scene, fps, frames, segments: [{name, first_frame, last_frame, center?}],
 // words: [...]} — segments are phonemes (speech scenes) or postures (corpus; `center` is the
 // labelled central frame). Frame ranges are inclusive.
+//
+// Pitfalls: the truth is for evaluation only (docs/ARCHITECTURE.md): outside sim/, only eval*
+// units, tests and benchmarks may read it; a null pixel is a hidden point, not a zero.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

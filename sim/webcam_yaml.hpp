@@ -12,6 +12,9 @@
 // (room, gloss and paper off too, unless their own blocks turn them on).
 // Errors: *key is the dotted key ("camera.gain"), *what what is wrong ("20 not in 1..16");
 // NaN and out-of-range numbers, unknown keys and wrong types are refused.
+// Pitfalls: call apply_camera_preset before parsing the rig's and sensor's keys and
+// parse_camera_blocks after them, or the preset overrides what the scene set.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <yaml-cpp/yaml.h>

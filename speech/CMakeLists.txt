@@ -7,5 +7,5 @@ endif()
 add_library(mother_speech STATIC ${SPEECH_SOURCES})
 target_include_directories(mother_speech PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mother_speech
-  PUBLIC mother_model Eigen3::Eigen
+  PUBLIC mother_base mother_model Eigen3::Eigen
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads espeak-ng PkgConfig::LIBAV)

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <set>
 
+#include "base/files.hpp"
+
 namespace mother::speech {
 
 const std::vector<std::string>& consonant_categories() {
@@ -270,7 +272,7 @@ bool params_of(const YAML::Node& n, model::Params* p) {
 }
 }  // namespace
 
-capture::Status save_coartic(const std::string& path, const Coartic& co) {
+base::Status save_coartic(const std::string& path, const Coartic& co) {
   YAML::Node root;
   root["format"] = "mother-coartic-1";
   YAML::Node names(YAML::NodeType::Sequence);
@@ -302,25 +304,19 @@ capture::Status save_coartic(const std::string& path, const Coartic& co) {
     root["consonants"][name] = n;
   }
   std::ofstream f(path);
-  if (!f) return capture::Status::Errno(errno, path);
+  if (!f) return base::Status::Errno(errno, path);
   f << "# Öhman coarticulation model (mother learn-coartic); parameters in corpus SDs.\n"
     << YAML::Dump(root) << "\n";
-  if (!f) return capture::Status::Errno(EIO, path);
-  return capture::Status::Ok();
+  if (!f) return base::Status::Errno(EIO, path);
+  return base::Status::Ok();
 }
 
-capture::Status load_coartic(const std::string& path, Coartic* out) {
+base::Status load_coartic(const std::string& path, Coartic* out) {
   auto bad = [&](const std::string& m) {
-    return capture::Status::Error(capture::Status::kBadInput, path + ": " + m);
+    return base::Status::Error(base::Status::kBadInput, path + ": " + m);
   };
   YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    return capture::Status::Errno(ENOENT, path);
-  } catch (const YAML::Exception& e) {
-    return bad(e.what());
-  }
+  if (base::Status s = base::read_yaml_file(path, &root); !s.ok()) return s;
   if (!root["format"] || root["format"].as<std::string>() != "mother-coartic-1")
     return bad("not a coartic.yaml (format mother-coartic-1)");
   Coartic co;
@@ -356,7 +352,7 @@ capture::Status load_coartic(const std::string& path, Coartic* out) {
   }
   if (co.consonants.empty()) return bad("no consonants");
   *out = std::move(co);
-  return capture::Status::Ok();
+  return base::Status::Ok();
 }
 
 }  // namespace mother::speech

@@ -37,6 +37,7 @@
 // [6]}}}. Pitfalls: w and c are only as good as the vowel contrast: a parameter the three vowels do
 // not move cannot separate w from c (w = 1 then). Tokens need every frame between the vowel centres
 // tracked (lost frames drop the token, with a note in the report).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <array>
@@ -44,7 +45,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/face_model.hpp"
 #include "speech/track.hpp"
 
@@ -128,7 +129,7 @@ std::vector<double> token_emergence(const Token& t, const ConsonantModel& cm, in
 // Fills vowels the tracks did not contain from the model's postures of the same name.
 void fill_vowels_from_model(const model::FaceModel& m, Coartic* co);
 
-capture::Status save_coartic(const std::string& path, const Coartic& co);
-capture::Status load_coartic(const std::string& path, Coartic* co);
+base::Status save_coartic(const std::string& path, const Coartic& co);
+base::Status load_coartic(const std::string& path, Coartic* co);
 
 }  // namespace mother::speech

@@ -15,6 +15,11 @@
 // fraction = 1 − aperture(final) / aperture(vocalic) at the consonant's t* (1 = fully closed,
 // > 1 = lips pressed). Labiodental raising: z(L22) of the final minus that of the vocalic
 // trajectory at [f]'s t* (mm, > 0 = the lower lip rises toward the upper incisors).
+//
+// Pitfalls: the reference must be of the same utterance: the alignment matches landmarks by
+// category (longest common subsequence), so a segment missing on one side is skipped, not
+// reported; frames beyond the matched landmarks ± margin are not scored.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <array>

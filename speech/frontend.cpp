@@ -95,13 +95,13 @@ double closure_centre(const std::vector<int16_t>& x, int rate, size_t burst, dou
   return 0.5 * (first_silent + last_silent) / rate;
 }
 
-capture::Status bad(const std::string& m) {
-  return capture::Status::Error(capture::Status::kBadInput, m);
+base::Status bad(const std::string& m) {
+  return base::Status::Error(base::Status::kBadInput, m);
 }
 
 }  // namespace
 
-capture::Status synthesize(const std::string& text, const FrontEndOptions& o, Utterance* out,
+base::Status synthesize(const std::string& text, const FrontEndOptions& o, Utterance* out,
                            const std::function<void(double)>& progress) {
   std::string why;
   if (!o.check(&why)) return bad("front end options: " + why);
@@ -115,7 +115,7 @@ capture::Status synthesize(const std::string& text, const FrontEndOptions& o, Ut
                                espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT);
     if (g_rate <= 0) {
       g_rate = 0;
-      return capture::Status::Error(ENOENT,
+      return base::Status::Error(ENOENT,
                                     "espeak-ng: initialisation failed (espeak-ng-data "
                                     "not installed?)");
     }
@@ -132,7 +132,7 @@ capture::Status synthesize(const std::string& text, const FrontEndOptions& o, Ut
                                       espeakCHARS_UTF8, nullptr, nullptr);
   espeak_Synchronize();
   g_collect = nullptr;
-  if (e != EE_OK) return capture::Status::Error(EIO, "espeak-ng: synthesis failed");
+  if (e != EE_OK) return base::Status::Error(EIO, "espeak-ng: synthesis failed");
   if (progress) progress(1.0);
 
   Utterance u;
@@ -202,12 +202,12 @@ capture::Status synthesize(const std::string& text, const FrontEndOptions& o, Ut
   for (const Phone& p : u.phones) speech += p.category != "_";
   if (speech == 0) return bad("espeak-ng found nothing to pronounce in \"" + text + "\"");
   *out = std::move(u);
-  return capture::Status::Ok();
+  return base::Status::Ok();
 }
 
-capture::Status write_wav(const std::string& path, const std::vector<int16_t>& s, int rate) {
+base::Status write_wav(const std::string& path, const std::vector<int16_t>& s, int rate) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return capture::Status::Errno(errno, path);
+  if (!f) return base::Status::Errno(errno, path);
   auto u32 = [&](uint32_t v) { std::fwrite(&v, 4, 1, f); };
   auto u16 = [&](uint16_t v) { std::fwrite(&v, 2, 1, f); };
   const uint32_t bytes = uint32_t(s.size() * 2);
@@ -216,8 +216,8 @@ capture::Status write_wav(const std::string& path, const std::vector<int16_t>& s
   std::fwrite("data", 1, 4, f), u32(bytes);
   const size_t n = std::fwrite(s.data(), 2, s.size(), f);
   const bool ok = n == s.size() && std::fclose(f) == 0;
-  if (!ok) return capture::Status::Errno(errno ? errno : EIO, path + ": writing the WAV");
-  return capture::Status::Ok();
+  if (!ok) return base::Status::Errno(errno ? errno : EIO, path + ": writing the WAV");
+  return base::Status::Ok();
 }
 
 }  // namespace mother::speech

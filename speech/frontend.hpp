@@ -4,7 +4,7 @@
 //
 //   speech::FrontEndOptions opt;                 // voice "fr"
 //   speech::Utterance u;
-//   capture::Status s = speech::synthesize("apa ipi oupou", opt, &u);
+//   base::Status s = speech::synthesize("apa ipi oupou", opt, &u);
 //   for (const speech::Phone& p : u.phones) ...  // p.category: "a", "p", "_", ...
 //   s = speech::write_wav("say.wav", u.samples, u.sample_rate);
 //
@@ -23,7 +23,7 @@
 // The utterance is framed by lead_s / tail_s of silence (the prephonatory posture): samples are
 // padded with zeros and every time is shifted by lead_s.
 //
-// Errors (capture::Status, kBadInput): empty text, an unknown voice, text espeak switches to
+// Errors (base::Status, kBadInput): empty text, an unknown voice, text espeak switches to
 // another language for (non-French words or script), text that yields no speech phoneme.
 // Pitfalls: espeak-ng is a process-wide singleton; synthesize() serialises calls with a mutex.
 // Orthography: intervocalic "s" is [z] ("asa" → az'a; write "assa"), "u" is [y] ("ou" is [u]).
@@ -34,7 +34,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::speech {
 
@@ -69,10 +69,10 @@ struct FrontEndOptions {
 std::string phone_category(const std::string& espeak_name);
 
 // progress(fraction of the text consumed), called from the synthesis loop (may be null).
-capture::Status synthesize(const std::string& text, const FrontEndOptions& options, Utterance* out,
+base::Status synthesize(const std::string& text, const FrontEndOptions& options, Utterance* out,
                            const std::function<void(double)>& progress = nullptr);
 
-capture::Status write_wav(const std::string& path, const std::vector<int16_t>& samples,
+base::Status write_wav(const std::string& path, const std::vector<int16_t>& samples,
                           int sample_rate);
 
 }  // namespace mother::speech

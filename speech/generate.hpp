@@ -20,6 +20,7 @@
 // t* (options.aperture), held ± bilabial_hold_s; speech/evaluate.hpp checks the result. Pitfalls: a
 // consonant with no learned model (not in coartic.yaml) is skipped with a warning; a vowel with no
 // target is an error (fill_vowels_from_model() first).
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <string>

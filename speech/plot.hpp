@@ -11,6 +11,10 @@
 // stylised function (thick black); τ in ms, k from −0.5 to 1.5; the panel title gives w and c.
 // Figure 9: per parameter vs time, light grey = vocalic gesture, dark blue = final, red dots =
 // reference; consonant maxima marked by ticks with their category.
+//
+// Pitfalls: the images are 8-bit BGR (cv::imwrite-ready); non-finite values are not drawn, so a
+// token whose k(τ) is NaN throughout leaves no curve. The functions keep no state.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -51,12 +51,12 @@ bool to_double(const std::string& s, double* v) {
 
 }  // namespace
 
-capture::Status load_track_csv(const std::string& path, Track* track) {
+base::Status load_track_csv(const std::string& path, Track* track) {
   std::ifstream f(path);
-  if (!f) return capture::Status::Errno(errno ? errno : ENOENT, path);
+  if (!f) return base::Status::Errno(errno ? errno : ENOENT, path);
   std::string line;
   if (!std::getline(f, line))
-    return capture::Status::Error(capture::Status::kBadInput, path + ": empty track CSV");
+    return base::Status::Error(base::Status::kBadInput, path + ": empty track CSV");
   const std::vector<std::string> head = split_csv(line);
   std::map<std::string, int> col;
   for (size_t i = 0; i < head.size(); ++i) col[head[i]] = int(i);
@@ -65,13 +65,13 @@ capture::Status load_track_csv(const std::string& path, Track* track) {
   for (int k = 0; k < model::kParams; ++k) {
     pcol[k] = need(model::parameter_names()[k]);
     if (pcol[k] < 0)
-      return capture::Status::Error(
-          capture::Status::kBadInput,
+      return base::Status::Error(
+          base::Status::kBadInput,
           path + ": no column '" + model::parameter_names()[k] + "' (not a `mother track` CSV?)");
   }
   const int cframe = need("frame"), cseq = need("sequence"), cts = need("timestamp_us");
   if (cframe < 0 && cseq < 0)
-    return capture::Status::Error(capture::Status::kBadInput,
+    return base::Status::Error(base::Status::kBadInput,
                                   path + ": needs a 'frame' or 'sequence' column");
   const char* rot[3] = {"rx", "ry", "rz"};
   const char* tr[3] = {"tx", "ty", "tz"};
@@ -82,7 +82,7 @@ capture::Status load_track_csv(const std::string& path, Track* track) {
     if (line.empty() || line == "\r") continue;
     const std::vector<std::string> v = split_csv(line);
     if (v.size() != head.size())
-      return capture::Status::Error(capture::Status::kBadInput,
+      return base::Status::Error(base::Status::kBadInput,
                                     path + ":" + std::to_string(lineno) + ": " +
                                         std::to_string(v.size()) + " fields, header has " +
                                         std::to_string(head.size()));
@@ -90,8 +90,8 @@ capture::Status load_track_csv(const std::string& path, Track* track) {
     double x;
     for (int k = 0; k < model::kParams; ++k) {
       if (!to_double(v[pcol[k]], &x))
-        return capture::Status::Error(
-            capture::Status::kBadInput,
+        return base::Status::Error(
+            base::Status::kBadInput,
             path + ":" + std::to_string(lineno) + ": bad number '" + v[pcol[k]] + "'");
       r.params[k] = x;
     }
@@ -122,12 +122,12 @@ capture::Status load_track_csv(const std::string& path, Track* track) {
     t.fps = 1e6 / dt[dt.size() / 2];
   }
   *track = std::move(t);
-  return capture::Status::Ok();
+  return base::Status::Ok();
 }
 
-capture::Status save_track_csv(const std::string& path, const Track& track) {
+base::Status save_track_csv(const std::string& path, const Track& track) {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return capture::Status::Errno(errno, path);
+  if (!f) return base::Status::Errno(errno, path);
   bool bad = std::fprintf(f, "frame,sequence,timestamp_us") < 0;
   for (const std::string& n : model::parameter_names())
     bad |= std::fprintf(f, ",%s", n.c_str()) < 0;
@@ -143,11 +143,11 @@ capture::Status save_track_csv(const std::string& path, const Track& track) {
                         r.status.c_str()) < 0;
   }
   bad |= std::fclose(f) != 0;
-  if (bad) return capture::Status::Errno(errno ? errno : EIO, path + ": writing the track CSV");
-  return capture::Status::Ok();
+  if (bad) return base::Status::Errno(errno ? errno : EIO, path + ": writing the track CSV");
+  return base::Status::Ok();
 }
 
-capture::Status load_speech_labels(const std::string& path, model::Labels* out) {
+base::Status load_speech_labels(const std::string& path, model::Labels* out) {
   return model::load_labels(path, out, /*unique_names=*/false);
 }
 

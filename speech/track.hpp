@@ -2,7 +2,7 @@
 // for learning.
 //
 //   speech::Track t;
-//   capture::Status s = speech::load_track_csv("vcv.track.csv", &t);   // `mother track` output
+//   base::Status s = speech::load_track_csv("vcv.track.csv", &t);   // `mother track` output
 //   s = speech::save_track_csv("copy.csv", t);                         // the same CSV
 //
 // CSV (tracker/writers.hpp): frame, sequence, timestamp_us, the six parameters by name
@@ -16,13 +16,14 @@
 // Pitfalls: a track row's label frame (the index into the labels YAML) is its `sequence`
 // (the simulator's recordings number frames from 0, sequence = index), not `frame`, which
 // counts fitted frames only. Rows whose status is "lost" are kept but flagged.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/face_model.hpp"
 
 namespace mother::speech {
@@ -46,13 +47,13 @@ struct Track {
   const TrackRow* at_sequence(int64_t seq) const;
 };
 
-capture::Status load_track_csv(const std::string& path, Track* track);
-capture::Status save_track_csv(const std::string& path, const Track& track);
+base::Status load_track_csv(const std::string& path, Track* track);
+base::Status save_track_csv(const std::string& path, const Track& track);
 
 // The labels YAML of a speech recording (sim/truth.hpp's layout: {scene, fps, frames,
 // segments: [{name, first_frame, last_frame, center?}]}): model::load_labels() with repeated
 // names allowed (phonemes recur).
-capture::Status load_speech_labels(const std::string& path, model::Labels* labels);
+base::Status load_speech_labels(const std::string& path, model::Labels* labels);
 
 // XYZ Euler angles (deg) of a rotation, R = Rx·Ry·Rz (the tracker's convention).
 void euler_xyz_deg(const Eigen::Matrix3d& R, double out[3]);

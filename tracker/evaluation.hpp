@@ -13,6 +13,7 @@
 // at the true pose), not the minimum of the image cost: a fit can land slightly below it.
 // training_rms needs the training recording's frames and their measured points and poses (a
 // points.json or the corpus truth: render::load_frame_points), not the tracked recording's.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <vector>

@@ -5,13 +5,13 @@
 
 namespace mother::tracker {
 
-capture::Status FaceLocator::load(const std::string& dir) {
+base::Status FaceLocator::load(const std::string& dir) {
   const std::string f = dir + "/haarcascade_frontalface_alt2.xml";
   const std::string p = dir + "/haarcascade_profileface.xml";
-  if (!frontal_.load(f)) return capture::Status::Error(ENOENT, f + ": cannot load the cascade");
-  if (!profile_.load(p)) return capture::Status::Error(ENOENT, p + ": cannot load the cascade");
+  if (!frontal_.load(f)) return base::Status::Error(ENOENT, f + ": cannot load the cascade");
+  if (!profile_.load(p)) return base::Status::Error(ENOENT, p + ": cannot load the cascade");
   loaded_ = true;
-  return capture::Status::Ok();
+  return base::Status::Ok();
 }
 
 namespace {

@@ -3,7 +3,7 @@
 // mirror view; the two box centres are triangulated through the rig into a 3D point.
 //
 //   tracker::FaceLocator loc;
-//   capture::Status s = loc.load();            // /usr/share/opencv4/haarcascades
+//   base::Status s = loc.load();            // /usr/share/opencv4/haarcascades
 //   tracker::FaceLocator::Detection d = loc.detect(bgr, rig);
 //   if (d.has_point) pose.translation() = d.point_in_camera - pose.linear() * anchor_in_head;
 //
@@ -14,6 +14,7 @@
 //
 // Pitfalls: the profile cascade detects faces turned one way: the mirror view is tried as is and
 // flipped. Detection costs tens of milliseconds: only run it when the track is lost.
+// Threads: a FaceLocator (its cascades) is used by one thread at a time (the tracker's).
 #pragma once
 
 #include <Eigen/Core>
@@ -22,7 +23,7 @@
 #include <string>
 
 #include "calib/rig.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::tracker {
 
@@ -35,7 +36,7 @@ class FaceLocator {
     Eigen::Vector3d point_in_camera = Eigen::Vector3d::Zero();  // mm
   };
 
-  capture::Status load(const std::string& dir = "/usr/share/opencv4/haarcascades");
+  base::Status load(const std::string& dir = "/usr/share/opencv4/haarcascades");
   bool loaded() const { return loaded_; }
   // face_width_px_mm: learned product box width (px) × depth (mm) of the direct view's box,
   // ≤ 0 when unknown (then a 140 mm wide face is assumed).

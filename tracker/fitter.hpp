@@ -9,6 +9,14 @@
 //     tracker::FitStats st = fit.fit_gn(&s);  // or fit_seed(&s); s is updated in place
 //   }
 //
+// Inputs: the frame (CV_8UC3 BGR, the rig's size, full-frame pixels with both views); a FitState
+// to start from. Outputs: the FitState updated in place (parameters in corpus SDs,
+// camera_from_head in mm, per view a gain, an offset in grey levels and shading coefficients)
+// and FitStats (RMS in grey levels 0–255, samples, iterations). Ownership and threads: the
+// fitter holds references to the model, mesh, textures and rig (they must outlive it) and owns
+// its pyramid and sample buffers; it is not thread-safe: one fitter per thread (the tracker
+// thread), no GL.
+//
 // Unknowns θ: the six parameters p, the pose (a rotation ω, radians about camera axes through
 // the face's centre c = T·(mean vertex), then a translation v, mm, applied on the left of
 // camera_from_head — pivoting at the face keeps ω and v nearly independent), and per view an
@@ -18,17 +26,14 @@
 // b = the sample's illumination basis (TrackOptions::illumination), held from the synthesis and
 // centred on the view's mean (so g is the gain at the face's centre): none (default: gain and
 // offset, for speed — see TrackOptions::illumination), its pixel per 100 px (a gain gradient
-// across the view), or its surface normal in the camera frame. A
-// Lambertian face's shading is linear in its normal, so a light that dims or turns, or a head
-// turned away from the pose the textures were captured at, changes each sample's brightness by
-// s · (c·b) to first order — what a uniform gain cannot follow. Still linear in (g, o, c): the
-// seed fit solves them in closed form, gn in its step. Measured (calibrated rig, 13 Dec) head
-// rotation error gain+offset / gradient / normals: free.yaml 0.53° / 0.51° / 0.53°, fixture
-// 0.23° / 0.22° / 0.25°, motion ×2 0.44° / 0.44° / 0.45°; the normals fit the image best (RMS
-// 6.51 vs 6.65 on free.yaml) but let shading take some of the pose's signal. Shading is held at
-// 0 where the pose may be degrees off (the first passes after a re-initialisation, the
-// recovery's candidate scores): free terms there absorbed the misalignment and the fit landed
-// 10° off (free.yaml's first frame with gn, the fixture's with seed).
+// across the view), or its surface normal in the camera frame. A Lambertian face's shading is
+// linear in its normal, so a light that dims or turns, or a head turned away from the pose the
+// textures were captured at, changes each sample's brightness by s · (c·b) to first order — what
+// a uniform gain cannot follow. Still linear in (g, o, c): the seed fit solves them in closed
+// form, gn in its step. The richer models fit the image better but let shading take some of the
+// pose's signal. Shading is held at 0 where the pose may be degrees off (the first passes after
+// a re-initialisation, the recovery's candidate scores): free terms there absorb the
+// misalignment and the fit lands elsewhere (10° off on free.yaml's first frame).
 // Gauss–Newton (fit_gn): ∂r/∂u = ∇I at u; ∂u/∂x_head = Sample::d_px_d_x (through the mirror
 // reflection in the mirror view); x_head = Σ bary_j (mean_j + B_j p) gives ∂/∂p; the pose
 // derivative at x_cam = T x_head, with a = R·(∂r/∂x_head)ᵀ: ∂r/∂v = a, ∂r/∂ω = (x_cam − c) × a
@@ -39,22 +44,9 @@
 // prior are those of the unweighted cost while the pose leans on the rigid face (the moving
 // parts' unmodelled deformations no longer pull it). The reported RMS is unweighted. Every
 // sample is also weighed by how squarely it faces its view, max(0, n·d)^facing_power
-// (tracker/sample_weights.hpp). Why, measured on free.yaml (calibrated rig, 13 Dec): its
-// per-frame rotation error, decomposed in the head frame, is not noise but grows with the head's
-// turn away from the pose the textures were captured at (the corpus' fixed pose): regressed on
-// that turn, roll error = 0.07 × yaw (correlation 0.93, the fixture 0.90), yaw error 0.11 ×
-// yaw, peaking at 1.9–2.2° on frames 60–70 where the head is turned 5.4° in yaw and 3–4° in
-// pitch from it. Tracking the corpus itself (the textures' own pose, every posture): 0.06°, no
-// bias. Not the rig (the true rig: 0.53° too), barely the dimming light (free.yaml without its
-// ramp: 0.50°), not the jaw (correlation ≤ 0.2), not first-order shading (the normals model:
-// 0.53°). At the true pose, the resynthesis residual there grows on the face's features (eye,
-// nose) and along the turned-away cheek: the texels sit at the planar mesh's depth, and once the
-// head turns the grazing ones slide against the image. Down-weighting grazing samples:
-// free.yaml 0.53 → 0.47°, motion ×2 0.44 → 0.41°, fixture 0.23 → 0.24° (in the direct view
-// only: free.yaml 0.55°; in the mirror view only: 0.54°). Weighing samples by the agreement of
-// their two views' texture colours instead (the depth error's signature) made it worse (0.56°):
-// the features that disagree are also those that carry the pose. What is left is the textures'
-// single capture pose: textures captured at more than one head pose should address the cause.
+// (tracker/sample_weights.hpp). Why: the rotation error grows with the head's turn away from the
+// pose the textures were captured at, and the grazing samples carry it (their texels sit at the
+// planar mesh's depth and slide against the image once the head turns).
 // The synthesis (visibility with its z-buffer, blended colours) runs once per frame at the finest
 // spacing — and not at all while a frame starts within reuse_* of the last synthesis' state —
 // and coarse level L takes every 4^L-th of its samples. The LM iterations hold that set of
@@ -77,6 +69,7 @@
 // Pitfalls: the pose derivative assumes d_px_d_x is w.r.t. the head-frame position, as
 // render/synth.hpp documents. Costs of different levels are not comparable (different samples).
 // Not thread-safe: one fitter per thread.
+// Measurements behind these choices: docs/notes/tracker.md.
 #pragma once
 
 #include <Eigen/Core>

@@ -9,6 +9,7 @@
 // picked at run time. Pitfall: a sample behind the view gets a meaningless pixel; its depth in
 // kOk (used only when > 1e-3 mm) is what rejects it — no branch in the loop, or it would not
 // vectorise.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "base/clock.hpp"
+
 namespace mother::tracker {
 
 bool texture_pose(const render::Texture& t, const calib::Rig& rig, Eigen::Isometry3d* pose) {
@@ -121,7 +123,7 @@ void FrameTracker::reinitialise(const cv::Mat& bgr) {
 }
 
 void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const base::Stopwatch wall;
   const double cpu0 = thread_cpu_us();
   fitter_.set_frame(bgr);
   const bool was_lost = lost_;
@@ -241,15 +243,8 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
   r->offset = state_.offset;
   r->iterations = st.iterations;
   r->status = status;
-  r->fit_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  r->fit_us = wall.elapsed_us();
   r->fit_cpu_us = thread_cpu_us() - cpu0;
-}
-
-double thread_cpu_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e6 * double(ts.tv_sec) + 1e-3 * double(ts.tv_nsec);
 }
 
 }  // namespace mother::tracker

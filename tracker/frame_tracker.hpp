@@ -21,6 +21,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 
+#include "base/clock.hpp"
 #include "tracker/face_locator.hpp"
 #include "tracker/fitter.hpp"
 #include "tracker/result.hpp"
@@ -32,8 +33,7 @@ namespace mother::tracker {
 // than 6 vertices are seen in both views.
 bool texture_pose(const render::Texture& t, const calib::Rig& rig, Eigen::Isometry3d* pose);
 
-// This thread's CPU time, µs (CLOCK_THREAD_CPUTIME_ID): TrackResult's CPU timings.
-double thread_cpu_us();
+using base::thread_cpu_us;  // TrackResult's CPU timings (base/clock.hpp)
 
 class FrameTracker {
  public:

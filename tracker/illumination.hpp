@@ -8,6 +8,7 @@
 //   detail::closed_form_illumination(gram, sII, 2, 0, kInf, &x, &sse);
 //
 // Pitfall: the sums are in double — the SSE is a difference of nearly equal sums.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -9,6 +9,7 @@
 // They compute what cv::Sobel(…, CV_32F, 1/0, 0/1, 3, 1/8) and cv::pyrDown compute, with the
 // same reflect-101 borders (tests/tracker/alloc_test.cpp checks).
 // Pitfall: single-channel CV_32F in and out (rows are read through their step: ROIs are fine).
+// Threads: any thread (scratch buffers are thread_local); the output buffers are the caller's.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -8,7 +8,12 @@
 // Unknowns per frame: the six articulatory parameters, the head pose (3 rotations, 3
 // translations) and a gain + offset per view. The cost is the RMS grey difference between the
 // synthesis (render::Synthesizer) and the frame over the samples of the projected face in both
-// views jointly.
+// views jointly. Plain values: copy freely; check() may be called from any thread, and the
+// fitter copies the options it is given (changing them later does not affect a running fit).
+//
+// Why the defaults: Gauss–Newton with 2 levels, gain and offset only and the pose led by the rigid,
+// squarely seen samples is the accurate choice that stays fast enough for live tracking; each
+// field's comment gives its trade-off. The measurements behind them: docs/notes/tracker.md.
 //
 // Pitfalls: thresholds are in grey levels (0–255) and parameters in corpus standard deviations;
 // `lost_rms` must sit well above the tracking error of a good fit (≈ 10–15) and below the error
@@ -38,10 +43,8 @@ struct TrackOptions {
 
   // --- Gauss–Newton / Levenberg–Marquardt (method gn)
   int levels = 2;                // pyramid levels, 1..5; level L halves the image L times.
-                                 // Frame-to-frame motion is small, so 2 with 6 iterations is
-                                 // as accurate as 3 with 4 on the fixture and its variants and
-                                 // ~2× faster (the coarsest level's blurred image took steps
-                                 // the finer levels undid, with a resynthesis each time)
+                                 // Frame-to-frame motion is small: 2 is as accurate as 3 and
+                                 // ~2× faster (a coarser level's steps are undone by the finer)
   double sample_spacing_px = 3;  // finest level's surface sample spacing, pixels (0.5–8);
                                  // level L uses every 4^L-th sample (spacing · 2^L); 2: 2.2×
                                  // the samples for the same errors on the fixture; 4 loses track
@@ -56,29 +59,21 @@ struct TrackOptions {
   // those rigid with the skull (1), in (0, 1]. For a given pose the parameters' fit is unchanged
   // (only moving samples depend on them; the prior keeps its balance), but the pose leans on the
   // rigid face: the moving parts' deformations the 6 parameters cannot express (mouth asymmetry,
-  // ...) pulled the joint fit's head rotation. With the true rig, rotation on the fixture: 1 (one
-  // joint cost, the old prior 0.5) 0.53°, 0.2 0.30°, 0.1 0.24°, 0.05 0.21°; on motion ×2: 0.76°,
-  // 0.47°, 0.44°, 0.47°. A model without rigid points weighs every sample alike (as 1 does).
+  // ...) pulled the joint fit's head rotation. Smaller leans on the rigid face more (fixture
+  // rotation 0.53° at 1, 0.24° at 0.1); 0.1 measured best of 0.05..1 over the fixture variants.
+  // A model without rigid points weighs every sample alike (as 1 does).
   double articulated_weight = 0.1;
   // gn: samples weighed by how squarely they face their view, × max(0, n·d)^facing_power (n the
   // mean mesh's surface normal, d the unit direction to the view's (virtual) camera), set at the
   // synthesis and held with its colours (no per-iteration cost). ≥ 0, ≤ 8; 0: off. Why: the
-  // head rotation error grew with the head's yaw away from the pose the textures were captured
-  // at (free.yaml, fixture: per-frame roll error vs yaw correlation 0.9), and it is the
-  // grazing samples that carry it — their colours come from foreshortened, silhouette-adjacent
-  // texels and the mesh's depth error there shows as parallax once the head turns (see
-  // tracker/fitter.hpp). Rotation error 0 / 1 / 2 (calibrated rig): free.yaml 0.53 / 0.47 /
-  // 0.48°, motion ×2 0.44 / 0.41 / 0.39°, fixture 0.23 / 0.24 / 0.25°; points 0.53 / 0.55 /
-  // 0.60 mm on free.yaml (the lips' profile samples in the mirror view tell protrusion: 2
-  // costs the parameters more than it gains the pose). Weighing only the rigid samples: fixture
-  // 0.30°. The seed method's plain RMS ignores sample weights. Cost: bench CPU per frame 2.77 →
-  // 3.06 ms (0.91 → 1.09 syntheses per frame: the parameters move a little more).
+  // head rotation error grows with the head's turn away from the textures' capture pose, and the
+  // grazing samples carry it (see tracker/fitter.hpp). Trade-off: higher helps the pose but
+  // costs the parameters (the lips' profile samples in the mirror tell protrusion); 1 is the
+  // measured compromise of 0..2, for ~10 % more CPU per frame. Seed's plain RMS ignores weights.
   double facing_power = 1;
-  // Illumination per view, both methods and the reference errors evaluate() computes. On
-  // free.yaml (a key light dimming while the head turns 8°) see tracker/fitter.hpp: the gain
-  // gradient took its rotation error from 0.53° to 0.51° only, and gn synthesised 1.2 instead of
-  // 0.93 times a frame with 17 instead of 14 Jacobian columns: 1.6× the CPU per frame (bench
-  // x_decode 5.8 vs 3.5), below the 300 frames/s. Hence gain and offset by default.
+  // Illumination per view, both methods and the reference errors evaluate() computes. The
+  // richer models barely improve the pose (a dimming key light: 0.53° → 0.51°) for 1.6× the CPU
+  // per frame (more Jacobian columns, more syntheses). Hence gain and offset by default.
   Illumination illumination = Illumination::kGainOffset;
   // gn: at the final geometry, the illumination solved in closed form for the plain RMS (as the
   // seed method and the reference errors do) instead of the weighted step's: the reported RMS
@@ -86,14 +81,9 @@ struct TrackOptions {
   bool final_illumination = true;
   // Coarse levels: up to this many LM iterations past max_iterations while each accepted step
   // still lowers the cost by ≥ extra_decrease (relative), 0..100. Why: on fast articulations
-  // (the [a] opening, the [p] closure: the jaw moves 1.3–2.3 SD in a frame) the coarse level had
-  // not converged after 6 iterations and the finest level's 2 could not finish it: per-frame
-  // RMS 9.6–15.3 against seed's 4.9–8.6 on seed32 / motion ×2 frames 18, 19, 26 (parameters
-  // left behind: lip closing −2.6 SD at the closure). 6 / 0.01 (first 40 frames, calibrated
-  // rig): rms seed32 7.09 → 6.68, motion ×2 8.28 → 7.98, free 7.62 → 7.55; points 0.59 → 0.47,
-  // 0.69 → 0.60, 0.60 → 0.56 mm; bench +0.35 iterations and ~0 syntheses per frame (frames at
-  // rest stop at max_iterations as before). A flat max_iterations 12 did as well for +40 %
-  // accumulations and 1.27 syntheses per frame.
+  // (the jaw moving 1–2 SD in a frame) the coarse level has not converged after max_iterations
+  // and the finest level cannot finish it; frames at rest still stop at max_iterations, so the
+  // cost is small (a flat, larger max_iterations does as well for ~40 % more work).
   int extra_iterations = 6;
   double extra_decrease = 0.01;  // see extra_iterations, (0, 1)
 
@@ -104,13 +94,9 @@ struct TrackOptions {
   double reuse_rot_deg = 1.0;   // while its start is within these of the synthesis' state:
   double reuse_trans_mm = 2.0;  // SDs, degrees, mm (≥ 0; 0: synthesise every frame). The
                                 // parameters' SDs are scaled by how far each moves the
-                                // surface (FrameFitter::param_motion): pharyngeal and jaw
-                                // advance (0.1 of the jaw's reach) swinging 1 SD between
-                                // levels resynthesised twice a frame (1.45× the fit time). At
-                                // 0.3/0.5/1 the fixture resynthesised on ~every frame for
-                                // the same errors (0.76 syntheses per frame now, 1.25× faster);
-                                // with param_prior 0.2 the parameters move more: 0.8 SD gave
-                                // 1.2 syntheses per frame (bench), 1.0 gives 0.88, same errors
+                                // surface (FrameFitter::param_motion), so a weakly visible
+                                // parameter swinging does not force a resynthesis. Smaller:
+                                // more syntheses per frame for the same errors
   double stop_param = 0.005;    // convergence: largest parameter step below this (SDs) ...
   double stop_rot_deg = 0.005;  // ... and rotation step below this (degrees) ...
   double stop_trans_mm = 0.01;  // ... and translation step below this (mm)
@@ -120,27 +106,20 @@ struct TrackOptions {
   double seed_step_rot_deg = 1.0;   // initial rotation step, degrees (> 0)
   double seed_step_trans_mm = 2;    // initial translation step, mm (> 0)
   int seed_halvings = 6;            // how many times the steps halve before stopping, 1..20
-  int seed_max_evaluations = 1200;  // cost evaluations per frame at most, ≥ 10. 400 ran out at
-                                    // fast closures ([a]→[p] moves the jaw ~3 SD in a frame):
-                                    // noise4 stuck at rms 14.7 from its [p] on, points 4.2 mm;
-                                    // 1200: 1.05 mm, rms/oracle 1.43 → 1.14 on its first 40
-                                    // frames, 1.17 → 1.05 on the fixture (median frame cost
-                                    // +5–60 %: most frames converge before the cap)
+  int seed_max_evaluations = 1200;  // cost evaluations per frame at most, ≥ 10. Too few run
+                                    // out at fast closures (400 did); most frames converge
+                                    // well before the cap, so a high one costs little
   // Seed steps: each unknown's step scaled by the cost's curvature along it (from the same
   // central differences), halved until the cost decreases; false: a step along the normalised
-  // gradient whose length only halves (drifted 10° on the motion ×2 variant; see
+  // gradient whose length only halves (it drifts on fast head motion; see
   // tracker/fitter_seed.cpp).
   bool seed_scaled = true;
   // A tracked frame whose descent ends with its RMS above this × the previous frame's is
   // descended again from the pose it reached with the parameters halfway to neutral and from
   // neutral (frame 1's start), and the lowest RMS is kept (> 1; 0: off). Why: a fast closure
   // leaves the descent from the previous estimate in a local minimum of the plain RMS, where it
-  // converges (not the evaluation budget) and which it carries on: noise4's frames 26–27 at rms
-  // 19.1 with the jaw left open (2.4 SD, gn 0.6), then frames 31–39 at 9.2–9.7 with lip raising
-  // held at −3.2 SD while the lips reopen (gn 6.0; the fixture too, 9.1–9.6). One start each:
-  // neutral freed the fixture (7.35 → 6.56) but not noise4, halfway noise4 (8.09 → 6.66) but not
-  // the fixture. Both (first 40 frames): noise4 rms/oracle 1.14 → 0.94, points 1.05 → 0.53 mm;
-  // fixture 1.05 → 0.93, 0.73 → 0.52 mm; the other variants unchanged (no frame triggers).
+  // converges and which it carries on (the jaw left open, the lips held shut); each of the two
+  // starts frees cases the other does not, so both are tried. Lower: more restarts, more CPU.
   double seed_restart_ratio = 1.15;
 
   // --- loss of track and recovery

@@ -12,6 +12,7 @@
 // neutral-posture curves when given, (b) jaw opening, (c) lip protrusion, (d) lip closure, in
 // corpus SDs; phoneme segments shaded and named on every panel.
 // Pitfalls: empty series draw empty panels (never fail); NaN values leave gaps.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <opencv2/core.hpp>

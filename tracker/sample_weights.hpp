@@ -12,6 +12,7 @@
 //
 // Pitfall: the normal is the mean mesh's (bary-interpolated vertex normals), so articulated
 // samples' weights do not follow the lips' shape; the weight is 0 for a back-facing sample.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>

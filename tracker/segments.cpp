@@ -4,18 +4,18 @@
 
 namespace mother::tracker {
 
-capture::Status load_segments(const std::string& path, std::vector<PhonemeSegment>* out,
+base::Status load_segments(const std::string& path, std::vector<PhonemeSegment>* out,
                               double* fps) {
   model::Labels labels;
-  capture::Status s = model::load_labels(path, &labels, /*unique_names=*/false);
+  base::Status s = model::load_labels(path, &labels, /*unique_names=*/false);
   if (!s.ok()) return s;
   out->clear();
   for (const model::Segment& g : labels.segments)
     out->push_back({g.name, g.first_frame, g.last_frame});
   if (out->empty())
-    return capture::Status::Error(capture::Status::kBadInput, path + ": no segments");
+    return base::Status::Error(base::Status::kBadInput, path + ": no segments");
   *fps = labels.fps;
-  return capture::Status::Ok();
+  return base::Status::Ok();
 }
 
 }  // namespace mother::tracker

@@ -2,16 +2,20 @@
 //
 //   std::vector<tracker::PhonemeSegment> segs;
 //   double fps = 25;
-//   capture::Status s = tracker::load_segments("apa-ipi-upu.labels.yaml", &segs, &fps);
+//   base::Status s = tracker::load_segments("apa-ipi-upu.labels.yaml", &segs, &fps);
 //
 // A thin view of model::load_labels() with repeated names allowed: a tracked utterance repeats
 // phonemes ([a] p [a]), unlike a posture corpus.
+//
+// Pitfalls: frame ranges are inclusive at both ends; *fps is always written: the file's `fps`,
+// or model::Labels' default when the file has none.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::tracker {
 
@@ -20,7 +24,7 @@ struct PhonemeSegment {
   int first_frame = 0, last_frame = 0;  // inclusive
 };
 
-capture::Status load_segments(const std::string& path, std::vector<PhonemeSegment>* out,
+base::Status load_segments(const std::string& path, std::vector<PhonemeSegment>* out,
                               double* fps);
 
 }  // namespace mother::tracker

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <exception>
 
+#include "base/clock.hpp"
 #include "capture/decode.hpp"
 
 namespace mother::tracker {
@@ -45,7 +46,7 @@ void TrackerThread::join() {
   if (thread_.joinable()) thread_.join();
 }
 
-capture::Status TrackerThread::status() const {
+base::Status TrackerThread::status() const {
   std::lock_guard<std::mutex> lock(mu_);
   return status_;
 }
@@ -60,11 +61,10 @@ thread_local capture::Decoder tl_decoder;
 }
 
 void TrackerThread::handle(const capture::Frame& f, int latency_clock) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const base::Stopwatch wall;
   const double cpu0 = thread_cpu_us();
-  const capture::Status d = tl_decoder.to_bgr(f, &bgr_);
-  const double decode_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  const base::Status d = tl_decoder.to_bgr(f, &bgr_);
+  const double decode_us = wall.elapsed_us();
   const double decode_cpu_us = thread_cpu_us() - cpu0;
   uint64_t gap = 0;
   if (have_last_ && f.sequence > last_sequence_ + 1) gap = f.sequence - last_sequence_ - 1;
@@ -117,7 +117,7 @@ void TrackerThread::run_live(capture::LatestSlot<capture::Frame>* slot, int cloc
     }
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mu_);
-    status_ = capture::Status::Error(EIO, std::string("tracker thread: ") + e.what());
+    status_ = base::Status::Error(EIO, std::string("tracker thread: ") + e.what());
   }
 }
 
@@ -125,7 +125,7 @@ void TrackerThread::run_replay(capture::FrameSource* source, uint64_t max_frames
   capture::Frame f;
   try {
     while (!stop_) {
-      const capture::Status s = source->next(&f, 1000);
+      const base::Status s = source->next(&f, 1000);
       if (s.is_timeout()) continue;
       if (!s.ok()) {
         std::lock_guard<std::mutex> lock(mu_);
@@ -137,7 +137,7 @@ void TrackerThread::run_replay(capture::FrameSource* source, uint64_t max_frames
     }
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mu_);
-    status_ = capture::Status::Error(EIO, std::string("tracker thread: ") + e.what());
+    status_ = base::Status::Error(EIO, std::string("tracker thread: ") + e.what());
   }
 }
 

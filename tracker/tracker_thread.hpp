@@ -32,7 +32,7 @@
 #include "capture/frame.hpp"
 #include "capture/latest_slot.hpp"
 #include "capture/source.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "tracker/frame_tracker.hpp"
 
 namespace mother::tracker {
@@ -68,7 +68,7 @@ class TrackerThread {
   void stop();  // asks the thread to end after the current frame
   void join();
   // Ok, kEnd after a replay's end, or the error that ended the thread.
-  capture::Status status() const;
+  base::Status status() const;
   TrackerThreadStats stats() const;
 
  private:
@@ -83,7 +83,7 @@ class TrackerThread {
   std::map<uint64_t, double> seed_targets_;
   std::atomic<bool> stop_{false};
   mutable std::mutex mu_;
-  capture::Status status_;
+  base::Status status_;
   TrackerThreadStats stats_;
   // Thread-local state (only touched by the tracker thread).
   cv::Mat bgr_;

@@ -49,7 +49,7 @@ VmcSender::~VmcSender() {
   if (address_) lo_address_free(static_cast<lo_address>(address_));
 }
 
-capture::Status VmcSender::open(const std::string& host_port, bool mirror) {
+base::Status VmcSender::open(const std::string& host_port, bool mirror) {
   std::string host = "127.0.0.1", port = host_port;
   if (const size_t c = host_port.rfind(':'); c != std::string::npos) {
     if (c > 0) host = host_port.substr(0, c);
@@ -59,15 +59,15 @@ capture::Status VmcSender::open(const std::string& host_port, bool mirror) {
       !port.empty() && port.size() <= 5 &&
       std::all_of(port.begin(), port.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
   if (!digits || std::stoi(port) < 1 || std::stoi(port) > 65535)
-    return capture::Status::Error(capture::Status::kBadInput,
+    return base::Status::Error(base::Status::kBadInput,
                                   "--osc " + host_port + ": expected HOST:PORT (port 1..65535)");
   if (address_) lo_address_free(static_cast<lo_address>(address_));
   address_ = lo_address_new(host.c_str(), port.c_str());
   if (!address_)
-    return capture::Status::Error(capture::Status::kBadInput,
+    return base::Status::Error(base::Status::kBadInput,
                                   "--osc " + host_port + ": cannot make an OSC address");
   mirror_ = mirror;
-  return capture::Status::Ok();
+  return base::Status::Ok();
 }
 
 bool VmcSender::send(const TrackResult& r) {

@@ -1,7 +1,7 @@
 // tracker/vmc.hpp — puppeteering other avatar apps: VMC protocol over OSC/UDP (liblo).
 //
 //   tracker::VmcSender vmc;
-//   capture::Status s = vmc.open("127.0.0.1:39539", /*mirror=*/false);  // VSeeFace's default
+//   base::Status s = vmc.open("127.0.0.1:39539", /*mirror=*/false);  // VSeeFace's default
 //   vmc.send(result);   // one bundle per frame
 //
 // Each bundle holds, in order: /VMC/Ext/Blend/Val (s name, f value) for the seven ARKit names
@@ -19,6 +19,7 @@
 //
 // Pitfalls: UDP: send never blocks and errors are counted, not fatal (a receiver that is not
 // running is normal). Names are case-sensitive (ARKit's).
+// Threads: a VmcSender (its OSC socket) is used by one thread at a time.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -26,7 +27,7 @@
 #include <string>
 #include <utility>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "tracker/result.hpp"
 
 namespace mother::tracker {
@@ -50,7 +51,7 @@ class VmcSender {
   VmcSender& operator=(const VmcSender&) = delete;
 
   // "HOST:PORT" (or ":PORT", "PORT": host 127.0.0.1). kBadInput on a malformed address.
-  capture::Status open(const std::string& host_port, bool mirror);
+  base::Status open(const std::string& host_port, bool mirror);
   bool send(const TrackResult& r);  // false when liblo failed to send (counted)
   uint64_t sent() const { return sent_; }
   uint64_t failed() const { return failed_; }

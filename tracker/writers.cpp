@@ -42,34 +42,34 @@ const std::vector<std::string>& csv_columns() {
 
 namespace {
 
-capture::Status open_file(const std::string& path, std::FILE** f) {
+base::Status open_file(const std::string& path, std::FILE** f) {
   *f = std::fopen(path.c_str(), "w");
-  if (!*f) return capture::Status::Errno(errno, path);
-  return capture::Status::Ok();
+  if (!*f) return base::Status::Errno(errno, path);
+  return base::Status::Ok();
 }
 
-capture::Status close_file(std::FILE** f, const std::string& path, bool failed) {
-  if (!*f) return capture::Status::Ok();
+base::Status close_file(std::FILE** f, const std::string& path, bool failed) {
+  if (!*f) return base::Status::Ok();
   const bool bad = std::fclose(*f) != 0 || failed;
   *f = nullptr;
-  if (bad) return capture::Status::Error(EIO, path + ": write failed");
-  return capture::Status::Ok();
+  if (bad) return base::Status::Error(EIO, path + ": write failed");
+  return base::Status::Ok();
 }
 
 }  // namespace
 
 CsvWriter::~CsvWriter() { close(); }
 
-capture::Status CsvWriter::open(const std::string& path) {
+base::Status CsvWriter::open(const std::string& path) {
   close();
   path_ = path;
   failed_ = false;
-  if (capture::Status s = open_file(path, &f_); !s.ok()) return s;
+  if (base::Status s = open_file(path, &f_); !s.ok()) return s;
   const auto& cols = csv_columns();
   for (size_t i = 0; i < cols.size(); ++i)
     if (std::fprintf(f_, "%s%s", i ? "," : "", cols[i].c_str()) < 0) failed_ = true;
   if (std::fputc('\n', f_) == EOF) failed_ = true;
-  return capture::Status::Ok();
+  return base::Status::Ok();
 }
 
 void CsvWriter::write(const TrackResult& r) {
@@ -85,11 +85,11 @@ void CsvWriter::write(const TrackResult& r) {
   if (n < 0) failed_ = true;
 }
 
-capture::Status CsvWriter::close() { return close_file(&f_, path_, failed_); }
+base::Status CsvWriter::close() { return close_file(&f_, path_, failed_); }
 
 JsonlWriter::~JsonlWriter() { close(); }
 
-capture::Status JsonlWriter::open(const std::string& path) {
+base::Status JsonlWriter::open(const std::string& path) {
   close();
   path_ = path;
   failed_ = false;
@@ -126,6 +126,6 @@ void JsonlWriter::write(const TrackResult& r) {
   if (std::fwrite(line.data(), 1, line.size(), f_) != line.size()) failed_ = true;
 }
 
-capture::Status JsonlWriter::close() { return close_file(&f_, path_, failed_); }
+base::Status JsonlWriter::close() { return close_file(&f_, path_, failed_); }
 
 }  // namespace mother::tracker

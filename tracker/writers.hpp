@@ -1,7 +1,7 @@
 // tracker/writers.hpp — the tracker's file outputs: CSV and JSON lines, one row per frame.
 //
 //   tracker::CsvWriter csv;
-//   capture::Status s = csv.open("track.csv");   // writes the header
+//   base::Status s = csv.open("track.csv");   // writes the header
 //   csv.write(result);                           // one row
 //   s = csv.close();                             // flushes; reports write errors
 //
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "tracker/result.hpp"
 
 namespace mother::tracker {
@@ -29,9 +29,9 @@ const std::vector<std::string>& csv_columns();
 class CsvWriter {
  public:
   ~CsvWriter();
-  capture::Status open(const std::string& path);
+  base::Status open(const std::string& path);
   void write(const TrackResult& r);
-  capture::Status close();
+  base::Status close();
 
  private:
   std::FILE* f_ = nullptr;
@@ -42,9 +42,9 @@ class CsvWriter {
 class JsonlWriter {
  public:
   ~JsonlWriter();
-  capture::Status open(const std::string& path);
+  base::Status open(const std::string& path);
   void write(const TrackResult& r);
-  capture::Status close();
+  base::Status close();
 
  private:
   std::FILE* f_ = nullptr;

@@ -14,7 +14,7 @@ namespace mother::calib {
 namespace {
 
 struct Outcome {
-  capture::Status status;
+  base::Status status;
   CalibResult result;
 };
 

@@ -48,7 +48,7 @@ const FixtureDetections& fixture_detections() {
   static const FixtureDetections d = [] {
     FixtureDetections r;
     TagDetector det;
-    const capture::Status s =
+    const base::Status s =
         detect_recording(kDir + "calib.mkv", &det, nullptr, 0, &r.frames, &r.size);
     r.ok = s.ok(), r.why = s.message;
     return r;
@@ -71,7 +71,7 @@ TEST(FixtureFigures, CalibrationMeetsTheIssueWhereItCanAndBeatsTheBaseline) {
   const std::vector<FrameTags>& frames = d.frames;
   const cv::Size size = d.size;
   CalibResult res;
-  capture::Status s = calibrate(frames, layout, size,
+  base::Status s = calibrate(frames, layout, size,
                                 capture::SplitGeometry::halves(size.width, size.height), {}, &res);
   ASSERT_TRUE(s.ok()) << s.message;
   TruthFigures ours, base;
@@ -286,7 +286,7 @@ TEST(FixtureFigures, WithKnownIntrinsicsEveryThresholdIsMet) {
   CalibOptions copt;
   copt.baseline = false;
   CalibResult res;
-  capture::Status s = calibrate(frames, layout, size, known.split, copt, &res, &known);
+  base::Status s = calibrate(frames, layout, size, known.split, copt, &res, &known);
   ASSERT_TRUE(s.ok()) << s.message;
   TruthFigures ours, base;
   ASSERT_TRUE(compare_with_truth(kDir + "calib.truth.json", res, layout, &ours, &base).ok());

@@ -55,7 +55,7 @@ void expect_refused(const std::string& name, const std::string& from, const std:
                     const std::string& key) {
   const std::string path = write_layout(name, from, to);
   TargetLayout L;
-  const capture::Status s = TargetLayout::load(path, &L);
+  const base::Status s = TargetLayout::load(path, &L);
   ASSERT_FALSE(s.ok()) << name << " was accepted";
   EXPECT_EQ(s.exit_code(), 2) << s.message;
   EXPECT_EQ(s.message.rfind(path + ": ", 0), 0u) << s.message;
@@ -67,7 +67,7 @@ void expect_refused(const std::string& name, const std::string& from, const std:
 TEST(LayoutFileDamage, TheGoodTextLoads) {
   const std::string path = write_layout("good", "", "");
   TargetLayout L;
-  const capture::Status s = TargetLayout::load(path, &L);
+  const base::Status s = TargetLayout::load(path, &L);
   ASSERT_TRUE(s.ok()) << s.message;
   ASSERT_EQ(L.tags.size(), 2u);
   EXPECT_DOUBLE_EQ(L.tags[1].size_mm, 20);

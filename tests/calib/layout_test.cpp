@@ -46,7 +46,7 @@ tags:
 
 TEST(Layout, LoadsTheSimulatorFormat) {
   TargetLayout L;
-  capture::Status s = TargetLayout::load(write("two.yaml", kTwoPanels), &L);
+  base::Status s = TargetLayout::load(write("two.yaml", kTwoPanels), &L);
   ASSERT_TRUE(s.ok()) << s.message;
   ASSERT_EQ(L.tags.size(), 2u);
   EXPECT_DOUBLE_EQ(L.tag_size_mm, 26);
@@ -64,7 +64,7 @@ TEST(Layout, TheCommittedTargetLoadsWhenPresent) {
   const std::string p = std::string(MOTHER_SOURCE_DIR) + "/fixtures/target.yaml";
   if (!std::filesystem::exists(p)) GTEST_SKIP() << "fixtures/target.yaml not there yet";
   TargetLayout L;
-  capture::Status s = TargetLayout::load(p, &L);
+  base::Status s = TargetLayout::load(p, &L);
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_GE(L.tags.size(), 4u);
   EXPECT_GE(L.planes().size(), 2u);  // a face for the direct view and one for the mirror
@@ -74,7 +74,7 @@ TEST(Layout, RejectsBrokenFilesNamingTheProblem) {
   TargetLayout L;
   std::string bad = kTwoPanels;
   bad.replace(bad.find("[12, 13, -55.5]"), 15, "[12, 19, -55.5]");
-  capture::Status s = TargetLayout::load(write("bad.yaml", bad), &L);
+  base::Status s = TargetLayout::load(write("bad.yaml", bad), &L);
   EXPECT_FALSE(s.ok());
   EXPECT_EQ(s.exit_code(), 2);
   EXPECT_NE(s.message.find("tag 0"), std::string::npos) << s.message;
@@ -96,7 +96,7 @@ TEST(TargetPrint, PngGridIsTrueScaleAndDetectable) {
   PrintOptions o;
   o.dpi = 150;
   const std::string png = testing::TempDir() + "/grid.png";
-  capture::Status s = print_target(L, png, o);
+  base::Status s = print_target(L, png, o);
   ASSERT_TRUE(s.ok()) << s.message;
   cv::Mat img = cv::imread(png, cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(img.empty());

@@ -153,7 +153,7 @@ TEST(IntrinsicsOnly, RecoversTheLensFromEitherTarget) {
     o.intrinsics_only = true;
     o.baseline = true;
     CalibResult r;
-    capture::Status s = calibrate(scene.frames, layout, truth.image_size, truth.split, o, &r);
+    base::Status s = calibrate(scene.frames, layout, truth.image_size, truth.split, o, &r);
     ASSERT_TRUE(s.ok()) << s.message;
     EXPECT_TRUE(r.rig.intrinsics_only);
     // One small plane (the grid) pins the lens less than two faces and a bevel do.
@@ -180,7 +180,7 @@ TEST(IntrinsicsOnly, RecoversTheLensFromEitherTarget) {
 TEST(IntrinsicsOnly, TheCommittedGridLayoutIsTheGridItSaysItIs) {
   TargetLayout L;
   const std::string p = std::string(MOTHER_SOURCE_DIR) + "/fixtures/grid.yaml";
-  capture::Status s = TargetLayout::load(p, &L);
+  base::Status s = TargetLayout::load(p, &L);
   ASSERT_TRUE(s.ok()) << s.message;
   const TargetLayout g =
       TargetLayout::grid(4, 5, 25, 6.25);  // mother target --grid 4x5 --tag-mm 25
@@ -205,7 +205,7 @@ TEST(IntrinsicsOnly, FileServesOnlyAsFixedIntrinsicsAndTheBaselineKeepsThem) {
       (std::filesystem::temp_directory_path() / "mother_intrinsics_only_test.yaml").string();
   ASSERT_TRUE(k.rig.save(path).ok());
   Rig loaded;
-  capture::Status refused = Rig::load(path, &loaded);
+  base::Status refused = Rig::load(path, &loaded);
   EXPECT_FALSE(refused.ok());
   EXPECT_NE(refused.message.find("intrinsics only"), std::string::npos) << refused.message;
   EXPECT_NE(refused.message.find(path), std::string::npos) << refused.message;

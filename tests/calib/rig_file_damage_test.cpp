@@ -57,7 +57,7 @@ void expect_refused(const std::string& name, const std::map<std::string, std::st
                     const std::string& key, const std::string& also = "") {
   const std::string path = write_rig(name, edits);
   Rig r;
-  const capture::Status s = Rig::load(path, &r);
+  const base::Status s = Rig::load(path, &r);
   ASSERT_FALSE(s.ok()) << name << " was accepted";
   EXPECT_EQ(s.exit_code(), 2) << s.message;
   EXPECT_EQ(s.message.rfind(path + ": ", 0), 0u) << s.message;
@@ -72,7 +72,7 @@ void expect_refused(const std::string& name, const std::map<std::string, std::st
 TEST(RigFileDamage, TheGoodTextLoads) {
   const std::string path = write_rig("good", {});
   Rig r;
-  const capture::Status s = Rig::load(path, &r);
+  const base::Status s = Rig::load(path, &r);
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_DOUBLE_EQ(r.K(0, 2), 321.3);
   EXPECT_DOUBLE_EQ(r.dist[0], -0.06);
@@ -147,7 +147,7 @@ TEST(RigFileDamage, UnparsableYamlIsOneCleanLine) {
                             ("mother_rig_damage_syntax_" + std::to_string(::getpid()) + ".yaml"));
   std::ofstream(path) << "%YAML:1.0\n---\nK: [ 1, 2\nimage_width: {\n";
   Rig r;
-  const capture::Status s = Rig::load(path, &r);
+  const base::Status s = Rig::load(path, &r);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.exit_code(), 2);
   EXPECT_EQ(s.message.rfind(path + ": ", 0), 0u) << s.message;

@@ -82,7 +82,7 @@ TEST(Rig, SaveLoadRoundTrip) {
   const std::string path = testing::TempDir() + "/rig_roundtrip.yaml";
   ASSERT_TRUE(rig.save(path).ok());
   Rig back;
-  capture::Status s = Rig::load(path, &back);
+  base::Status s = Rig::load(path, &back);
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_EQ(back.image_size, rig.image_size);
   for (int i = 0; i < 9; ++i) EXPECT_DOUBLE_EQ(back.K.val[i], rig.K.val[i]);
@@ -103,7 +103,7 @@ TEST(Rig, LoadRejectsGarbageNamingTheFile) {
   std::fputs("%YAML:1.0\n---\nfoo: 1\n", f);
   std::fclose(f);
   Rig r;
-  capture::Status s = Rig::load(path, &r);
+  base::Status s = Rig::load(path, &r);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message.find(path), std::string::npos);
   EXPECT_FALSE(Rig::load("/nonexistent/rig.yaml", &r).ok());

@@ -2,7 +2,7 @@
 
 #include "capture/frame.hpp"
 #include "capture/source.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 namespace mother::capture {
 namespace {

@@ -73,7 +73,7 @@ TEST(BeadsLabel, CorpusFixtureFromTheCameraAlone) {
   ASSERT_TRUE(
       head_beads_from_calibration(kDir + "calib.mkv", truth.rig, layout, {}, &ref, &log).ok());
   PointsFile pf;
-  capture::Status s = measure_recording(kDir + "corpus.mkv", truth.rig, ref, &labels, {}, "", &pf,
+  base::Status s = measure_recording(kDir + "corpus.mkv", truth.rig, ref, &labels, {}, "", &pf,
                                         &log, {}, {}, &used);
   ASSERT_TRUE(s.ok()) << s.message << "\n" << log;
   std::printf("%s", log.c_str());

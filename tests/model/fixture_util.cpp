@@ -12,13 +12,13 @@
 
 namespace mother::model::test {
 
-capture::Status write_bgr_recording(const std::string& path, const std::vector<cv::Mat>& frames) {
+base::Status write_bgr_recording(const std::string& path, const std::vector<cv::Mat>& frames) {
   capture::RecordingWriter w;
   capture::SourceInfo info;
   info.kind = "file";
   info.fourcc = capture::kFourccBGR3;
   info.width = 640, info.height = 480, info.stride = 640 * 3, info.fps = 25;
-  capture::Status s = w.open(path, info);
+  base::Status s = w.open(path, info);
   for (size_t i = 0; s.ok() && i < frames.size(); ++i) {
     const cv::Mat& img = frames[i];
     CV_Assert(img.type() == CV_8UC3 && img.cols == 640 && img.rows == 480 && img.isContinuous());

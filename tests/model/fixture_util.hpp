@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "calib/rig.hpp"
-#include "capture/status.hpp"
+#include "base/status.hpp"
 #include "model/eval_truth.hpp"
 #include "model/measure.hpp"
 
@@ -35,6 +35,6 @@ int for_each_central_corpus_frame(
 
 // Writes `frames` (640×480 BGR) as a BGR3 recording at `path`, 25 frames/s (frame i: sequence
 // i, timestamp 40 ms × i).
-capture::Status write_bgr_recording(const std::string& path, const std::vector<cv::Mat>& frames);
+base::Status write_bgr_recording(const std::string& path, const std::vector<cv::Mat>& frames);
 
 }  // namespace mother::model::test

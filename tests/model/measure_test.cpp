@@ -94,7 +94,7 @@ TEST(Measure, HeadPoseAndLabelsAcrossPosturesFromARecording) {
   ASSERT_TRUE(test::write_bgr_recording(path, images).ok());
   PointsFile pf;
   std::string log;
-  capture::Status s = measure_recording(path, rig, ref, nullptr, {}, "", &pf, &log);
+  base::Status s = measure_recording(path, rig, ref, nullptr, {}, "", &pf, &log);
   ASSERT_TRUE(s.ok()) << s.message;
   ASSERT_EQ(pf.frames.size(), 4u);
   for (int i = 0; i < 4; ++i) {

@@ -62,9 +62,9 @@ class ModelFileDamage : public testing::Test {
   // Loads a damaged file: refused, as bad input, in one line naming the file and each of `keys`.
   static void expect_refused(const std::string& path, const std::vector<std::string>& keys) {
     FaceModel m;
-    const capture::Status s = FaceModel::load(path, &m);
+    const base::Status s = FaceModel::load(path, &m);
     ASSERT_FALSE(s.ok()) << path << " was accepted";
-    EXPECT_EQ(s.code, capture::Status::kBadInput) << s.message;
+    EXPECT_EQ(s.code, base::Status::kBadInput) << s.message;
     EXPECT_EQ(s.exit_code(), 2);
     EXPECT_EQ(s.message.rfind(path + ": ", 0), 0u) << s.message;
     EXPECT_EQ(s.message.find('\n'), std::string::npos) << s.message;
@@ -79,7 +79,7 @@ std::string* ModelFileDamage::dir_ = nullptr;
 
 TEST_F(ModelFileDamage, TheUndamagedFileLoadsAndPassesCheck) {
   FaceModel m;
-  const capture::Status s = FaceModel::load(good(), &m);
+  const base::Status s = FaceModel::load(good(), &m);
   ASSERT_TRUE(s.ok()) << s.message;
   std::string why;
   EXPECT_TRUE(m.check(&why)) << why;

@@ -80,7 +80,7 @@ TEST(ModelFile, RoundTrip) {
   const std::string path = tmp("model.yaml");
   ASSERT_TRUE(m.save(path).ok());
   FaceModel n;
-  capture::Status s = FaceModel::load(path, &n);
+  base::Status s = FaceModel::load(path, &n);
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_LT((n.mean - m.mean).norm(), 1e-6);
   EXPECT_LT((n.basis - m.basis).norm(), 1e-6);

@@ -24,7 +24,7 @@ TEST(ParamCsv, ReadsTrackerColumnsInAnyOrder) {
                            "# a comment\n"
                            "\n"
                            "1,101,1040000,nan,-1,0,0,0,0.25,,,,,,,3.1\n";
-  capture::Status s = parse_param_csv(text, "t.csv", &seq);
+  base::Status s = parse_param_csv(text, "t.csv", &seq);
   ASSERT_TRUE(s.ok()) << s.message;
   ASSERT_EQ(seq.size(), 2u);
   EXPECT_EQ(seq[0].sequence, 100u);
@@ -49,7 +49,7 @@ TEST(ParamCsv, ReadsTrackerColumnsInAnyOrder) {
 
 TEST(ParamCsv, ErrorsNameTheLine) {
   std::vector<ParamSample> seq;
-  capture::Status s = parse_param_csv("frame,timestamp_us,jaw_opening\n0,0,1\n", "a.csv", &seq);
+  base::Status s = parse_param_csv("frame,timestamp_us,jaw_opening\n0,0,1\n", "a.csv", &seq);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message.find("a.csv:1:"), std::string::npos) << s.message;
   EXPECT_NE(s.message.find("lip_protrusion"), std::string::npos) << s.message;

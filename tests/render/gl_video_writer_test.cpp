@@ -74,7 +74,7 @@ TEST(VideoWriter, RoundTripWithAudio) {
   ASSERT_TRUE(w.write_audio(pcm.data(), 10000).ok());
   for (int i = 0; i < 50; ++i) ASSERT_TRUE(w.write(test_frame(i, 160, 120)).ok()) << i;
   ASSERT_TRUE(w.write_audio(pcm.data() + 10000, pcm.size() - 10000).ok());
-  capture::Status s = w.close();
+  base::Status s = w.close();
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_EQ(w.frames_written(), 50);
   EXPECT_EQ(w.audio_samples_written(), int64_t(pcm.size()));
@@ -129,7 +129,7 @@ TEST(VideoWriter, Mpeg4WithoutAudio) {
 TEST(VideoWriter, ErrorsNameTheFile) {
   VideoWriter w;
   VideoOptions opt;
-  capture::Status s = w.open(temp_path("odd.mp4"), 63, 48, opt);
+  base::Status s = w.open(temp_path("odd.mp4"), 63, 48, opt);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message.find("odd.mp4"), std::string::npos) << s.message;
   s = w.open(temp_path("clip.nosuchcontainer"), 64, 48, opt);

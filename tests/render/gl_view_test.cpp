@@ -70,7 +70,7 @@ class GlView : public ::testing::Test {
     std::vector<int> frames;
     for (int p : picks) frames.push_back(model_->postures[size_t(p)].frame);
     std::vector<cv::Mat> bgr;
-    capture::Status s = read_frames(src + "/fixtures/corpus.mkv", frames, &bgr);
+    base::Status s = read_frames(src + "/fixtures/corpus.mkv", frames, &bgr);
     ASSERT_TRUE(s.ok()) << s.message;
     std::vector<CaptureFrame> cf;
     for (size_t i = 0; i < picks.size(); ++i) {
@@ -273,7 +273,7 @@ TEST_F(GlView, LiveWindowTakesTheNewestUpdates) {
   o.frames = 12;
   o.screenshot = dir_ + "/live.png";
   AvatarWindowStats st;
-  capture::Status s = run_avatar_window(*model_, *textures_, o, nullptr, &feed, &st);
+  base::Status s = run_avatar_window(*model_, *textures_, o, nullptr, &feed, &st);
   stop = true;
   producer.join();
   ASSERT_TRUE(s.ok()) << s.message;
@@ -301,7 +301,7 @@ TEST_F(GlView, OffscreenVideoHasFramesAndAudio) {
   }
   std::vector<int16_t> pcm(22050 * 2 / 5, 1000);
   const std::string path = dir_ + "/say.mp4";
-  capture::Status s = render_video(*r, seq, 25, pcm, 22050, path);
+  base::Status s = render_video(*r, seq, 25, pcm, 22050, path);
   ASSERT_TRUE(s.ok()) << s.message;
   AVFormatContext* raw = nullptr;
   ASSERT_EQ(avformat_open_input(&raw, path.c_str(), nullptr, nullptr), 0);

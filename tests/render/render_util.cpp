@@ -51,7 +51,7 @@ const Corpus& corpus() {
       std::fprintf(stderr, "render tests: %s\n", m.c_str());
       std::abort();
     };
-    capture::Status s = model::load_truth(dir + "corpus.truth.json", &c->truth);
+    base::Status s = model::load_truth(dir + "corpus.truth.json", &c->truth);
     if (!s.ok()) die(s.message);
     model::Labels labels;
     s = model::load_labels(dir + "corpus.labels.yaml", &labels);

@@ -99,7 +99,7 @@ TEST(Textures, SaveLoadRoundTrip) {
   ASSERT_TRUE(set.save(model_path).ok());
   EXPECT_TRUE(std::filesystem::exists(dir / "m.textures" / "textures.yaml"));
   TextureSet back;
-  capture::Status s = TextureSet::load(model_path, &back);
+  base::Status s = TextureSet::load(model_path, &back);
   ASSERT_TRUE(s.ok()) << s.message;
   ASSERT_EQ(back.textures.size(), 5u);
   EXPECT_TRUE(back.has_rig);

@@ -109,7 +109,7 @@ TEST(CoarticFile, RoundTrips) {
   const std::string path = testing::TempDir() + "/coartic_test.yaml";
   ASSERT_TRUE(save_coartic(path, co).ok());
   Coartic back;
-  capture::Status s = load_coartic(path, &back);
+  base::Status s = load_coartic(path, &back);
   ASSERT_TRUE(s.ok()) << s.message;
   const ConsonantModel &a = co.consonants.at("t"), &b = back.consonants.at("t");
   EXPECT_LT((a.w - b.w).norm(), 1e-4);

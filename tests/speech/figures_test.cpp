@@ -45,7 +45,7 @@ const Learned& learned() {
 Comparison run(const std::string& text, const Track& ref, const model::Labels& labels) {
   const Learned& L = learned();
   Utterance u;
-  capture::Status s = synthesize(text, {}, &u);
+  base::Status s = synthesize(text, {}, &u);
   EXPECT_TRUE(s.ok()) << s.message;
   GenerateOptions go;
   go.aperture = lip_aperture_model(L.model);

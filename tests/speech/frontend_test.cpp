@@ -35,7 +35,7 @@ TEST(PhoneCategory, TableMapsEspeakMnemonics) {
 TEST(Synthesize, ApaGivesTimedPhonesAndAudio) {
   FrontEndOptions o;
   Utterance u;
-  capture::Status s = synthesize("apa", o, &u);
+  base::Status s = synthesize("apa", o, &u);
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_EQ(u.sample_rate, 22050);
   std::vector<std::string> cats;
@@ -63,7 +63,7 @@ TEST(Synthesize, ApaGivesTimedPhonesAndAudio) {
 TEST(Synthesize, ClearErrors) {
   FrontEndOptions o;
   Utterance u;
-  capture::Status s = synthesize("   ", o, &u);
+  base::Status s = synthesize("   ", o, &u);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message.find("empty"), std::string::npos) << s.message;
   o.voice = "no-such-voice";

@@ -31,7 +31,7 @@ namespace {
 std::unique_ptr<Inputs> make_inputs() {
   auto in = std::make_unique<Inputs>();
   model::Truth corpus;
-  capture::Status s = model::load_truth(fixture("corpus.truth.json"), &corpus);
+  base::Status s = model::load_truth(fixture("corpus.truth.json"), &corpus);
   if (!s.ok()) die(s.message);
   model::Labels labels;
   if (!(s = model::load_labels(fixture("corpus.labels.yaml"), &labels)).ok()) die(s.message);
@@ -92,7 +92,7 @@ const std::vector<cv::Mat>& fixture_frames(const std::string& name) {
   if (it != cache.end()) return it->second;
   std::vector<cv::Mat>& out = cache[name];
   std::unique_ptr<capture::FrameSource> src;
-  capture::Status s = capture::open_source("file:" + fixture(name), {}, &src);
+  base::Status s = capture::open_source("file:" + fixture(name), {}, &src);
   if (!s.ok() || !(s = src->start()).ok()) die(s.message);
   capture::Decoder dec;
   capture::Frame f;

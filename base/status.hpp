@@ -1,12 +1,15 @@
-// capture/status.hpp — the capture layer's error model: errno-style codes with context.
+// base/status.hpp — the one error type of every room: errno-style codes with context.
 //
-// Every capture call that can fail returns a Status. `code` is an errno value (EINVAL, ENODEV,
-// EBUSY, ...) or one of the capture-specific codes below; `message` names the input (device path,
+// Every call that can fail (a device, a file, a fit) returns a Status. `code` is an errno value
+// (EINVAL, ENODEV, EBUSY, ...) or one of the codes below; `message` names the input (device path,
 // file, frame index) and says what went wrong, ready to print to a user.
 //
-//   capture::Status s = source->start();
+//   base::Status s = source->start();
 //   if (!s.ok()) { std::cerr << s.message << "\n"; return s.exit_code(); }
 //
+// Threads: a value type; exceptions never cross threads, a Status does (copy it).
+// Why errno codes: the capture layer's failures are the kernel's (ENODEV when a camera is
+// unplugged, EBUSY when another program holds it), and the CLI maps them to exit codes 2/1.
 // Pitfalls: ETIMEDOUT from FrameSource::next() is not a failure, it means "no frame yet"; kEnd
 // means the stream ended normally (end of a recording). Check `is_timeout()` / `is_end()` first.
 #pragma once
@@ -14,10 +17,10 @@
 #include <cerrno>
 #include <string>
 
-namespace mother::capture {
+namespace mother::base {
 
 struct Status {
-  // Capture-specific codes, negative so they never collide with errno values.
+  // mother's own codes, negative so they never collide with errno values.
   static constexpr int kEnd = -1;          // end of stream (recording finished, device stopped)
   static constexpr int kBadInput = -2;     // input data is malformed (corrupt file, bad spec)
   static constexpr int kUnsupported = -3;  // the request cannot be met (format, backend missing)
@@ -39,4 +42,4 @@ struct Status {
   static Status End(std::string message = "end of stream") { return {kEnd, std::move(message)}; }
 };
 
-}  // namespace mother::capture
+}  // namespace mother::base

@@ -1,8 +1,8 @@
-#include "capture/status.hpp"
+#include "base/status.hpp"
 
 #include <cstring>
 
-namespace mother::capture {
+namespace mother::base {
 
 int Status::exit_code() const {
   if (ok() || is_end()) return 0;
@@ -27,4 +27,4 @@ Status Status::Errno(int err, const std::string& context) {
   return {err, context + ": " + std::strerror(err)};
 }
 
-}  // namespace mother::capture
+}  // namespace mother::base
