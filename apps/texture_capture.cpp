@@ -27,7 +27,22 @@ int capture_textures_for(const std::string& cmd, const std::string& corpus,
                         std::string("labels") + ": no segment '" + p.name + "' centred on frame " +
                             std::to_string(p.frame) + " (labels of another corpus?)");
   }
-  const std::vector<int> picks = render::pick_extremes(m, count);
+  // Only postures whose frame has a head pose can give a texture (a frame the measurement could
+  // not pose is missing from the points, not an error).
+  std::vector<bool> usable;
+  int n_usable = 0;
+  for (const model::PostureRecord& p : m.postures) {
+    auto it = pts.find(p.frame);
+    usable.push_back(it != pts.end() && it->second.camera_from_head.has_value());
+    n_usable += usable.back();
+  }
+  if (n_usable < count)
+    return apps::fail(2, cmd,
+                      points_source + ": only " + std::to_string(n_usable) + " of the " +
+                          std::to_string(m.postures.size()) +
+                          " training postures have a head pose, fewer than the " +
+                          std::to_string(count) + " textures wanted");
+  const std::vector<int> picks = render::pick_extremes(m, count, usable);
   std::vector<int> frames;
   for (int p : picks) frames.push_back(m.postures[size_t(p)].frame);
   std::vector<cv::Mat> bgr;

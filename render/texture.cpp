@@ -81,9 +81,15 @@ std::string textures_dir(const std::string& model_path) {
   return (p.parent_path() / (p.stem().string() + ".textures")).string();
 }
 
-std::vector<int> pick_extremes(const model::FaceModel& m, int count) {
+std::vector<int> pick_extremes(const model::FaceModel& m, int count,
+                               const std::vector<bool>& usable) {
   const int n = int(m.postures.size());
-  count = std::clamp(count, 0, n);
+  auto ok = [&](int i) {
+    return usable.empty() || (size_t(i) < usable.size() && usable[size_t(i)]);
+  };
+  int n_ok = 0;
+  for (int i = 0; i < n; ++i) n_ok += ok(i);
+  count = std::clamp(count, 0, n_ok);
   std::vector<std::vector<Eigen::Vector3f>> meshes(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
     const Eigen::VectorXd x = m.shape(m.postures[size_t(i)].params);
@@ -94,9 +100,10 @@ std::vector<int> pick_extremes(const model::FaceModel& m, int count) {
   for (int p = 0; p < model::kPoints; ++p) mean.push_back(m.mean.segment<3>(3 * p).cast<float>());
   std::vector<int> picks;
   if (count == 0) return picks;
-  int first = 0;
-  for (int i = 1; i < n; ++i)
-    if (mesh_distance(meshes[size_t(i)], mean) < mesh_distance(meshes[size_t(first)], mean))
+  int first = -1;
+  for (int i = 0; i < n; ++i)
+    if (ok(i) && (first < 0 || mesh_distance(meshes[size_t(i)], mean) <
+                                   mesh_distance(meshes[size_t(first)], mean)))
       first = i;
   picks.push_back(first);
   std::vector<double> dmin(static_cast<size_t>(n));
@@ -105,7 +112,7 @@ std::vector<int> pick_extremes(const model::FaceModel& m, int count) {
   while (int(picks.size()) < count) {
     int best = -1;
     for (int i = 0; i < n; ++i)
-      if (std::find(picks.begin(), picks.end(), i) == picks.end() &&
+      if (ok(i) && std::find(picks.begin(), picks.end(), i) == picks.end() &&
           (best < 0 || dmin[size_t(i)] > dmin[size_t(best)]))
         best = i;
     picks.push_back(best);

@@ -26,8 +26,8 @@
 #include <string>
 #include <vector>
 
-#include "calib/rig.hpp"
 #include "base/status.hpp"
+#include "calib/rig.hpp"
 #include "model/face_model.hpp"
 #include "render/face_mesh.hpp"
 
@@ -75,7 +75,9 @@ std::string textures_dir(const std::string& model_path);
 // Farthest-point selection of `count` training postures (indices into model.postures) on the
 // model meshes of their parameters, starting from the posture nearest the mean (the neutral
 // one), with d = mesh_distance. count is clamped to the number of postures.
-std::vector<int> pick_extremes(const model::FaceModel& model, int count);
+// usable (empty: all): postures that may be picked, e.g. those whose frame has a head pose.
+std::vector<int> pick_extremes(const model::FaceModel& model, int count,
+                               const std::vector<bool>& usable = {});
 
 // One training frame to capture a texture from.
 struct CaptureFrame {
@@ -92,12 +94,12 @@ struct CaptureFrame {
 // Also measures the parts' colours from the frames. Leaves k / blend_fit_error_mm unset (call
 // fit_blending). kBadInput when a frame is empty or a posture index is out of range.
 base::Status capture_textures(const model::FaceModel& model, const FaceMesh& mesh,
-                                 const calib::Rig& rig, const std::vector<CaptureFrame>& frames,
-                                 TextureSet* set);
+                              const calib::Rig& rig, const std::vector<CaptureFrame>& frames,
+                              TextureSet* set);
 
 // Decodes the frames with the given indices (any order) from a recording, via capture/'s
 // replay source. kBadInput naming the file when one is missing.
 base::Status read_frames(const std::string& path, const std::vector<int>& indices,
-                            std::vector<cv::Mat>* bgr);
+                         std::vector<cv::Mat>* bgr);
 
 }  // namespace mother::render

@@ -56,6 +56,20 @@ TEST(Textures, PicksAreFarthestPointsFromTheNeutral) {
   }
 }
 
+// A posture whose frame has no head pose cannot give a texture: the picks skip it and are still
+// as many, and with every posture usable they are the same as without the mask.
+TEST(Textures, PicksSkipPosturesThatCannotBeUsed) {
+  const auto& m = corpus().model;
+  const std::vector<int> all = pick_extremes(m, 5);
+  EXPECT_EQ(pick_extremes(m, 5, std::vector<bool>(m.postures.size(), true)), all);
+  std::vector<bool> usable(m.postures.size(), true);
+  usable[size_t(all[0])] = usable[size_t(all[2])] = false;
+  const std::vector<int> some = pick_extremes(m, 5, usable);
+  ASSERT_EQ(some.size(), 5u);
+  for (int p : some) EXPECT_TRUE(usable[size_t(p)]) << "posture " << p << " is not usable";
+  EXPECT_EQ(pick_extremes(m, 5, std::vector<bool>(m.postures.size(), false)).size(), 0u);
+}
+
 TEST(Textures, BlendingFitBeatsItsStartAndWeightsSumToOne) {
   const auto& c = corpus();
   TextureSet set = five();
