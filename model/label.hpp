@@ -72,9 +72,11 @@ CorpusLabels label_corpus(const std::vector<BeadFrame>& frames, const HeadBeads&
 // and a reference that knows beads only the mirror sees (HeadBeads::mirror_only), a named
 // bead whose direct blob also pairs with another, free mirror blob is checked against them:
 // such a bead sits at a fixed offset from its named neighbour (their calibration positions),
-// so of the two hypotheses — "this mirror blob is the named bead's, that one the mirror-only
-// bead's" or the swap — the one where the mirror-only bead lands on its blob wins; the swap
-// is made when it fits clearly better, the bead is refused when both fit.
+// so of the two hypotheses — "this mirror blob is the named bead's, the mirror-only bead's is
+// elsewhere" or "this blob is the mirror-only bead's, the named bead is deeper or shallower on
+// its direct ray" — the one that puts both on blobs wins: the bead moves to the pair at that
+// depth when it fits clearly better, and is missing when neither is clear (or the pair at that
+// depth is not there).
 std::array<int, kBeads> label_frame(
     const std::vector<BeadCandidate>& candidates, const std::array<Eigen::Vector3d, kBeads>& prior,
     const std::array<bool, kBeads>& valid, const std::vector<bool>& rigid,
