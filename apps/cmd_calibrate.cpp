@@ -30,6 +30,7 @@ struct CalibrateCmd {
   std::string layout, out, report, intrinsics, plot, truth, split;
   bool quiet = false;
   bool no_baseline = false;
+  bool no_edge_bias = false;         // --no-edge-bias: CalibOptions::fit_edge_bias off
   CornerRefinementFlags refinement;  // --no-refine, --no-occlusion-check, --no-grid
   bool single_pass = false;          // no second detection pass with the first pass's lens
   bool fix_tangential = false;
@@ -60,10 +61,12 @@ int run_calibrate(const CalibrateCmd& o) {
   };
   std::string why;
   DetectorOptions dopt = o.refinement.apply(o.detector);
+  dopt.grid.fit_edge_bias = !o.no_edge_bias;
   if (!dopt.check(&why)) return fail(2, cmd, "detector options: " + why);
   CalibOptions copt = o.calib;
   copt.baseline = !o.no_baseline;
   if (o.fix_tangential) copt.estimate_tangential = false;
+  copt.fit_edge_bias = !o.no_edge_bias;
   if (!copt.check(&why)) return fail(2, cmd, why);
   TargetLayout layout;
   base::Status s = TargetLayout::load(o.layout, &layout);
@@ -260,6 +263,14 @@ void setup(CLI::App& root, Runner* run) {
   cmd->add_option("--truth-corners-seed", o->truth_corners_seed,
                   "Seed of the --truth-corners noise");
   cmd->add_flag("--no-baseline", o->no_baseline, "Skip the two-free-cameras baseline");
+  cmd->add_option("--blur-weight", o->calib.blur_weight_px,
+                  "Sightings whose widest side's step is wider than the view's sharpest by e px "
+                  "weigh 1/(1+(e/this)^2): motion blur biases corners (0 = every sighting at full "
+                  "weight; default 0.25)");
+  cmd->add_flag("--no-edge-bias", o->no_edge_bias,
+                "Do not fit edge biases (tag squares seen a fraction of a px too small or big: "
+                "the camera's sharpening, clipping or gamma under a blur), neither per tag nor "
+                "per view, for comparison");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   *run = [o] { return run_calibrate(*o); };
 }

@@ -29,6 +29,10 @@ bool CalibOptions::check(std::string* why) const {
   if (min_tags_mirror < 0 || min_tags_mirror > 100) return bad("min_tags_mirror must be in 0..100");
   if (!(blur_ratio >= 0 && blur_ratio < 1)) return bad("blur_ratio must be in [0, 1)");
   if (!(huber_px > 0)) return bad("huber_px must be > 0");
+  if (!(blur_weight_px == 0 || (blur_weight_px >= 0.05 && blur_weight_px <= 5)))
+    return bad("blur_weight_px must be 0 or in 0.05..5");
+  if (!(min_edge_bias_px >= 0 && min_edge_bias_px <= 0.2))
+    return bad("min_edge_bias_px must be in 0..0.2");
   if (!(max_frame_rms_px > 0)) return bad("max_frame_rms_px must be > 0");
   if (!(outlier_factor > 1)) return bad("outlier_factor must be > 1");
   if (!(border_px >= 0 && border_px < 100)) return bad("border_px must be in [0, 100)");
@@ -136,6 +140,8 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
         continue;
       }
       f.ids[v].push_back(t.id);
+      f.grid[v].push_back(t.grid_refined ? 1 : 0);
+      f.width[v].push_back(t.edge_width_px);
       for (int k = 0; k < 4; ++k) {
         const Eigen::Vector3d& X = g->corners_in_target[k];
         f.obj[v].emplace_back(X.x(), X.y(), X.z());
@@ -159,7 +165,9 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
       for (const cv::Point3d& X : f.obj[1]) fm.obj[0].emplace_back(X.x, -X.y, X.z);
       fm.px[0] = std::move(f.px[1]);
       fm.ids[0] = std::move(f.ids[1]);
-      f.obj[1].clear(), f.px[1].clear(), f.ids[1].clear();
+      fm.grid[0] = std::move(f.grid[1]);
+      fm.width[0] = std::move(f.width[1]);
+      f.obj[1].clear(), f.px[1].clear(), f.ids[1].clear(), f.grid[1].clear(), f.width[1].clear();
       cand.push_back(std::move(f));
       if (!fm.ids[0].empty()) cand.push_back(std::move(fm));
     } else {
@@ -241,6 +249,18 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
 
   // 3. Intrinsics start.
   Params p{};
+  // Blur: sightings whose sides are wider than the view's sharpest weigh less (blur_weight).
+  for (int v = 0; v < 2; ++v) {
+    std::vector<double> w;
+    for (const WorkFrame& f : frames)
+      for (int s = 0; s < 2; ++s)
+        if ((f.reflected ? 1 : s) == v)
+          for (double x : f.width[s])
+            if (x > 0) w.push_back(x);
+    if (w.empty()) continue;
+    std::nth_element(w.begin(), w.begin() + w.size() / 10, w.end());
+    p.sharp_width[v] = w[w.size() / 10];
+  }
   const bool fixed = intrinsics != nullptr;
   if (fixed) {
     p.intr[0] = intrinsics->K(0, 0);
@@ -390,6 +410,21 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     if (!changed) break;
     if (round == 7) solve(opt, fixed, &p, &frames, &summary);  // the last cut still gets a solve
   }
+  // Edge biases too small to matter cost more precision than they remove: held at 0 then.
+  CalibOptions solved = opt;
+  if (opt.fit_edge_bias) {
+    double largest = 0;
+    for (int v = 0; v < 2; ++v)
+      for (int k = 0; k < 2; ++k) largest = std::max(largest, std::abs(p.bias[v][k]));
+    if (largest < opt.min_edge_bias_px) {
+      solved.fit_edge_bias = false;
+      for (int v = 0; v < 2; ++v) p.bias[v][0] = p.bias[v][1] = 0;
+      std::string summary;
+      solve(solved, fixed, &p, &frames, &summary);
+      say("edge bias below " + fmt(opt.min_edge_bias_px, 3) + " px (largest " + fmt(largest, 3) +
+          "): held at 0");
+    }
+  }
   if (res.tags_at_border)
     say(std::to_string(res.tags_at_border) + " tag sightings within " + fmt(opt.border_px, 1) +
         " px of a view's edge ignored");
@@ -398,7 +433,13 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
 
   // 9. Results.
   res.rig = to_rig(p);
-  if (opt.precision && estimate_uncertainty(opt, fixed, p, frames, &res.uncertainty)) {
+  for (int v = 0; v < 2; ++v)
+    for (int k = 0; k < 2; ++k) res.edge_bias_px[v][k] = p.bias[v][k];
+  if (solved.fit_edge_bias)
+    say("edge bias (tag squares seen bigger by, per side; border fit / grid fit): direct " +
+        fmt(p.bias[0][0], 3) + " / " + fmt(p.bias[0][1], 3) + " px, mirror " +
+        fmt(p.bias[1][0], 3) + " / " + fmt(p.bias[1][1], 3) + " px");
+  if (opt.precision && estimate_uncertainty(solved, fixed, p, frames, &res.uncertainty)) {
     const Uncertainty& u = res.uncertainty;
     say("precision (1 sigma): " +
         (fixed ? std::string()

@@ -44,10 +44,10 @@
 #include <string>
 #include <vector>
 
+#include "base/status.hpp"
 #include "calib/detect.hpp"
 #include "calib/layout.hpp"
 #include "calib/rig.hpp"
-#include "base/status.hpp"
 
 namespace mother::calib {
 
@@ -88,6 +88,21 @@ struct CalibOptions {
                                      // simulator's) has p ≈ 1e-3; fixed at 0 they are absorbed by
                                      // the principal point (px off). Over a narrow session they
                                      // trade against it instead: fix them (false) there
+  bool fit_edge_bias = true;         // fit an edge bias per view and kind of corner fit (px,
+                                     // CalibResult::edge_bias_px): the camera's response (ISP
+                                     // sharpening, white clipping, a gamma other than sRGB)
+                                     // under a blur makes tag squares look a fraction of a px
+                                     // small or big, which the layout's tag sides vs spacing
+                                     // expose (the detector fits a per-tag δ first:
+                                     // GridRefineOptions::fit_edge_bias). Off, a webcam's
+                                     // 0.05–0.09 px shrink tilted the mirror by 0.25°
+  double blur_weight_px = 0.25;      // 0 (off) or 0.05..5: a sighting whose widest side's step
+                                     // is wider than the view's sharpest (10th percentile) by e
+                                     // weighs 1 / (1 + (e / this)²): motion blur biases corners
+  double min_edge_bias_px = 0.02;    // 0..0.2: when every fitted edge bias is smaller, they are
+                                     // held at 0 and the rig solved again: estimating them costs
+                                     // precision (the clean fixture's 0.004 px: principal point
+                                     // 0.04 → 0.12 px off), which such a bias does not repay
   bool square_pixels = false;        // fy = fx (one focal length): fewer unknowns for small targets
   bool fix_principal_point = false;  // (cx, cy) at the image centre: when the target covers a
                                      // small part of the frame, the principal point trades
@@ -172,6 +187,9 @@ struct CalibResult {
   int tags_rejected = 0;                            // tag sightings dropped as outliers
   int tags_oblique = 0;                             // ... seen beyond max_incidence_deg
   Uncertainty uncertainty;                          // precision of rig (see Uncertainty)
+  // Fitted edge bias (fit_edge_bias; > 0: squares seen bigger), px, [direct, mirror][corners
+  // from the border fit, from the grid fit]; 0 where no such corners were used.
+  double edge_bias_px[2][2] = {{0, 0}, {0, 0}};
   BaselineResult baseline;
   Rig start;  // the closed-form start (before refinement)
 };
@@ -180,9 +198,9 @@ using Progress = std::function<void(const std::string&)>;
 
 // `intrinsics`: when non-null, K and dist are fixed to its values.
 base::Status calibrate(const std::vector<FrameTags>& frames, const TargetLayout& layout,
-                          cv::Size image_size, const capture::SplitGeometry& split,
-                          const CalibOptions& options, CalibResult* result,
-                          const Rig* intrinsics = nullptr, const Progress& progress = {});
+                       cv::Size image_size, const capture::SplitGeometry& split,
+                       const CalibOptions& options, CalibResult* result,
+                       const Rig* intrinsics = nullptr, const Progress& progress = {});
 
 // Helpers, exposed for tests and tools.
 Eigen::Matrix4d pose_from_rvec_tvec(const cv::Vec3d& rvec, const cv::Vec3d& tvec);

@@ -49,22 +49,25 @@ bool sample_bilinear(const cv::Mat& im, double x, double y, double* v) {
 }
 
 bool edge_offset(const cv::Mat& linear, const cv::Point2d& p, const cv::Point2d& n, double w,
-                 double lo, double hi, double* offset) {
+                 double lo, double hi, double* offset, double* width) {
   // Area under the normalised profile over [e − w, e + w], twice (re-centred once).
   const double step = 0.1;
   double e = 0;
   for (int pass = 0; pass < 2; ++pass) {
-    double area = 0;
+    double area = 0, spread = 0;
     const int m = int(std::lround(2 * w / step));
     for (int j = 0; j <= m; ++j) {
       const double s = e - w + j * (2 * w / m);
       double v = 0;
       if (!sample_bilinear(linear, p.x + s * n.x, p.y + s * n.y, &v)) return false;
       const double f = std::clamp((v - lo) / (hi - lo), -0.5, 1.5);
+      const double g = std::clamp(f, 0.0, 1.0);
       area += (j == 0 || j == m ? 0.5 : 1.0) * f * (2 * w / m);
+      spread += (j == 0 || j == m ? 0.5 : 1.0) * 4 * g * (1 - g) * (2 * w / m);
     }
     e = e + w - area;
     if (std::abs(e) > w) return false;  // no step inside the window
+    if (width) *width = spread;
   }
   *offset = e;
   return true;
@@ -169,10 +172,13 @@ bool refine_tag_corners(const cv::Mat& linear, const EdgeRefineOptions& o,
     const double lo = median(black), hi = median(white);
     if (hi - lo < o.min_contrast) return fail("edge contrast too low");
     std::vector<cv::Point2d> pts;
+    std::vector<double> widths;
     for (const cv::Point2d& p : base) {
-      double e = 0;
-      if (edge_offset(linear, p, n, w, lo, hi, &e))
+      double e = 0, wd = 0;
+      if (edge_offset(linear, p, n, w, lo, hi, &e, &wd)) {
         pts.push_back(lens ? lens->to_ideal(p + e * n) : p + e * n);
+        widths.push_back(wd);
+      }
     }
     if (pts.size() < 6) return fail("too few edge points");
     double rms = 0;
@@ -182,6 +188,7 @@ bool refine_tag_corners(const cv::Mat& linear, const EdgeRefineOptions& o,
       if (distance(l, q) <= o.outlier_px) kept.push_back(q);
     if (kept.size() < 6) return fail("edge points too scattered");
     lines[k] = fit_line(kept, &rms);
+    st.edge_width_px[k] = median(widths);
     st.points_used += int(kept.size());
     ss += rms * rms * double(kept.size());
   }

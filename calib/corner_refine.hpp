@@ -59,7 +59,10 @@ struct EdgeRefineStats {
   int points_used = 0;      // edge points in the four final fits
   double line_rms_px = 0;   // RMS distance of those points to their lines
   double max_shift_px = 0;  // largest corner move from the input
-  std::string why_not;      // when refine_tag_corners() returned false
+  // Median step width (edge_offset's `width`, px) along each side (corner k → k + 1): motion
+  // blur widens the sides across the motion.
+  double edge_width_px[4] = {0, 0, 0, 0};
+  std::string why_not;  // when refine_tag_corners() returned false
 };
 
 // Where a tag's edges are straight: image pixels ↔ the undistorted (pinhole) image, same K.
@@ -77,10 +80,12 @@ bool sample_bilinear(const cv::Mat& im, double x, double y, double* v);
 
 // Where a step edge crosses the line p + s·n (n unit, from the dark side to the bright side):
 // *offset = s of the step, by the area under the profile normalised to levels lo..hi over a
-// window of half-width w around it (re-centred once). False when no step lies in the window or
-// the window leaves the image.
+// window of half-width w around it (re-centred once). `width` (optional): how wide the step is,
+// ∫ 4 f (1 − f) over the window (f the normalised profile clamped to 0..1; a linear ramp of
+// length L gives 2L/3, capped by the window): blur across the edge. False when no step lies in
+// the window or the window leaves the image.
 bool edge_offset(const cv::Mat& linear, const cv::Point2d& p, const cv::Point2d& n, double w,
-                 double lo, double hi, double* offset);
+                 double lo, double hi, double* offset, double* width = nullptr);
 
 // Refines `corners` (4 corners of one tag's black square, in order around it, pixel centres at
 // integers) on `linear` (CV_32F, from linearize). Returns false and leaves them unchanged when

@@ -163,51 +163,88 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
   std::vector<TagDetection> out;
   GridRefineOptions gopt = options_.grid;  // the border test is the grid fit's occlusion check
   gopt.check_border = options_.check_occlusion;
-  for (apriltag_detection_t* det : dets) {
-    std::array<cv::Point2f, 4> c;
+  EdgeLens lens;
+  if (!dets.empty() && (options_.refine_corners || options_.check_occlusion)) {
+    linear = linearize(raw, options_.refine_gamma);
+    if (has_lens_) {
+      // View pixels → full frame → undistorted (same K), and back.
+      lens.to_ideal = [&](const cv::Point2d& v) {
+        const cv::Point2d f = map.to_full(v);
+        const double xd = (f.x - intr_[2]) / intr_[0], yd = (f.y - intr_[3]) / intr_[1];
+        double x = xd, y = yd;
+        // Fixed-point inversion of the OpenCV model: converges for the mild lenses
+        // calibrate accepts (|Δ| < 1e-9 after ~10 steps at the frame's corners).
+        for (int it = 0; it < 30; ++it) {
+          const double r2 = x * x + y * y;
+          const double rad = 1 + r2 * (dist_[0] + r2 * (dist_[1] + r2 * dist_[4]));
+          const double dx = 2 * dist_[2] * x * y + dist_[3] * (r2 + 2 * x * x);
+          const double dy = dist_[2] * (r2 + 2 * y * y) + 2 * dist_[3] * x * y;
+          const double nx = (xd - dx) / rad, ny = (yd - dy) / rad;
+          const bool done = std::abs(nx - x) + std::abs(ny - y) < 1e-12;
+          x = nx, y = ny;
+          if (done) break;
+        }
+        return cv::Point2d(intr_[0] * x + intr_[2], intr_[1] * y + intr_[3]);
+      };
+      lens.to_image = [&](const cv::Point2d& i) {
+        const double X[3] = {(i.x - intr_[2]) / intr_[0], (i.y - intr_[3]) / intr_[1], 1};
+        double uv[2];
+        project_pinhole(intr_, dist_, X, uv);
+        return map.to_view({uv[0], uv[1]});
+      };
+    }
+  }
+  const EdgeLens* lp = has_lens_ ? &lens : nullptr;
+  // First pass: every tag's corners from its edges, the grid fit with its own edge bias δ where
+  // it has the interior boundaries to fit one (grid_refine.hpp, "Edge bias").
+  struct Refined {
+    std::array<cv::Point2f, 4> edge, c;  // after the border fit; final
+    bool refined = false, grid_refined = false;
+    GridRefineStats gst;
+    double width = 0;  // widest side's step width
+  };
+  std::vector<Refined> rs(dets.size());
+  std::vector<double> biases;
+  for (size_t i = 0; i < dets.size(); ++i) {
+    const apriltag_detection_t* det = dets[i];
+    Refined& t = rs[i];
     // AprilTag 3.3 reports pixel-edge coordinates (the top-left pixel's centre is (0.5, 0.5));
     // ours put pixel centres at integers. Measured on area-sampled renders: exactly +½ px.
-    for (int k = 0; k < 4; ++k) c[k] = {float(det->p[k][0] - 0.5), float(det->p[k][1] - 0.5)};
-    bool refined = false, grid_refined = false;
+    for (int k = 0; k < 4; ++k) t.c[k] = {float(det->p[k][0] - 0.5), float(det->p[k][1] - 0.5)};
     const bool grid = options_.refine_grid && !det->family->reversed_border;
-    EdgeLens lens;
-    if (options_.refine_corners || options_.check_occlusion) {
-      if (linear.empty()) linear = linearize(raw, options_.refine_gamma);
-      if (has_lens_) {
-        // View pixels → full frame → undistorted (same K), and back.
-        lens.to_ideal = [&](const cv::Point2d& v) {
-          const cv::Point2d f = map.to_full(v);
-          const double xd = (f.x - intr_[2]) / intr_[0], yd = (f.y - intr_[3]) / intr_[1];
-          double x = xd, y = yd;
-          // Fixed-point inversion of the OpenCV model: converges for the mild lenses
-          // calibrate accepts (|Δ| < 1e-9 after ~10 steps at the frame's corners).
-          for (int it = 0; it < 30; ++it) {
-            const double r2 = x * x + y * y;
-            const double rad = 1 + r2 * (dist_[0] + r2 * (dist_[1] + r2 * dist_[4]));
-            const double dx = 2 * dist_[2] * x * y + dist_[3] * (r2 + 2 * x * x);
-            const double dy = dist_[2] * (r2 + 2 * y * y) + 2 * dist_[3] * x * y;
-            const double nx = (xd - dx) / rad, ny = (yd - dy) / rad;
-            const bool done = std::abs(nx - x) + std::abs(ny - y) < 1e-12;
-            x = nx, y = ny;
-            if (done) break;
-          }
-          return cv::Point2d(intr_[0] * x + intr_[2], intr_[1] * y + intr_[3]);
-        };
-        lens.to_image = [&](const cv::Point2d& i) {
-          const double X[3] = {(i.x - intr_[2]) / intr_[0], (i.y - intr_[3]) / intr_[1], 1};
-          double uv[2];
-          project_pinhole(intr_, dist_, X, uv);
-          return map.to_view({uv[0], uv[1]});
-        };
+    if (!options_.refine_corners) continue;
+    EdgeRefineStats est;
+    t.refined = refine_tag_corners(linear, options_.refine, &t.c, &est, lp);
+    for (double w : est.edge_width_px) t.width = std::max(t.width, w);
+    t.edge = t.c;
+    if (t.refined && grid)
+      t.grid_refined =
+          refine_tag_grid(linear, gopt, det->family->width_at_border, &t.c, &t.gst, lp);
+    if (t.grid_refined && t.gst.edge_bias_fitted) biases.push_back(t.gst.edge_bias_px);
+  }
+  // Second pass: the other tags take the median δ of this view's tags that fitted one (the blur
+  // and the response are the camera's, not the tag's); none fitted one: δ = 0.
+  if (!biases.empty()) {
+    std::nth_element(biases.begin(), biases.begin() + biases.size() / 2, biases.end());
+    const double bias = biases[biases.size() / 2];
+    for (size_t i = 0; i < dets.size(); ++i) {
+      Refined& t = rs[i];
+      if (!t.refined || (t.grid_refined && t.gst.edge_bias_fitted)) continue;
+      if (t.grid_refined) {
+        std::array<cv::Point2f, 4> c = t.edge;
+        GridRefineStats g;
+        if (refine_tag_grid(linear, gopt, dets[i]->family->width_at_border, &c, &g, lp, bias))
+          t.c = c, t.gst = g;
+      } else {
+        shift_quad_sides(&t.c, -bias);
       }
     }
-    const EdgeLens* lp = has_lens_ ? &lens : nullptr;
-    GridRefineStats gst;
-    if (options_.refine_corners) {
-      refined = refine_tag_corners(linear, options_.refine, &c, nullptr, lp);
-      if (refined && grid)
-        grid_refined = refine_tag_grid(linear, gopt, det->family->width_at_border, &c, &gst, lp);
-    }
+  }
+  for (size_t i = 0; i < dets.size(); ++i) {
+    apriltag_detection_t* det = dets[i];
+    std::array<cv::Point2f, 4>& c = rs[i].c;
+    const bool refined = rs[i].refined, grid_refined = rs[i].grid_refined;
+    const GridRefineStats& gst = rs[i].gst;
     std::string occluded_why;
     if (options_.check_occlusion && !det->family->reversed_border) {
       RingCheckStats ring;
@@ -245,6 +282,7 @@ std::vector<TagDetection> TagDetector::detect_image(const cv::Mat& view_in, TagV
     t.sharpness = tag_sharpness(gray, c);
     t.refined = refined;
     t.grid_refined = grid_refined;
+    t.edge_width_px = rs[i].width;
     t.occluded = !occluded_why.empty();
     t.occluded_why = occluded_why;
     for (int k = 0; k < 4; ++k) t.corners[k] = map.to_full({c[k].x, c[k].y});

@@ -116,6 +116,8 @@ struct TagDetection {
   double sharpness = 0;                // mean |Laplacian|² inside the tag (blur indicator)
   bool refined = false;                // corners re-measured from the edges (refine_corners)
   bool grid_refined = false;           // ... and from all the tag's edges (refine_grid)
+  double edge_width_px = 0;            // widest side's step width (px, refine_corners): blur
+                                       // across it (EdgeRefineStats::edge_width_px)
   bool occluded = false;               // partly hidden (check_occlusion): corners unreliable
   std::string occluded_why;            // which side and what showed it, when occluded
 };

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 namespace mother::calib {
@@ -25,6 +26,12 @@ bool GridRefineOptions::check(std::string* why) const {
   if (iterations < 2 || iterations > 30) return bad("iterations must be in 2..30");
   if (!(max_border_offset_px >= 0.05 && max_border_offset_px <= 2))
     return bad("max_border_offset_px must be in 0.05..2");
+  if (min_bias_points < 8 || min_bias_points > 1000)
+    return bad("min_bias_points must be in 8..1000");
+  if (!(max_bias_sd_px >= 0.002 && max_bias_sd_px <= 0.2))
+    return bad("max_bias_sd_px must be in 0.002..0.2");
+  if (!(max_edge_bias_px >= 0.05 && max_edge_bias_px <= 1))
+    return bad("max_edge_bias_px must be in 0.05..1");
   return true;
 }
 
@@ -65,6 +72,7 @@ struct EdgePoint {
   double k = 0, scale = 1;
   bool border = false;
   bool used = true;
+  double polarity = 1;  // +1: the white cell is on the line's + side (tag coordinate > k)
 };
 
 // Plane v = a + b·u + c·w over tag coordinates, least squares with one pass of outlier removal.
@@ -100,7 +108,7 @@ bool fit_plane(const std::vector<std::pair<V2, double>>& s, Plane* out) {
 
 bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& o, int cells,
                      std::array<cv::Point2f, 4>* corners, GridRefineStats* stats,
-                     const EdgeLens* lens) {
+                     const EdgeLens* lens, std::optional<double> fixed_edge_bias) {
   GridRefineStats local;
   GridRefineStats& st = stats ? *stats : local;
   st = {};
@@ -213,6 +221,7 @@ bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& o, int cell
           const V2 xi = p + e * nrm;
           ep.x = lens ? eig(lens->to_ideal(cvp(xi))) : xi;
           ep.axis = axis, ep.k = k, ep.border = (k == 0 || k == cells);
+          ep.polarity = b == 1 ? 1 : -1;
           ep.scale = (work(tag(k + 0.5, along)) - work(tag(k - 0.5, along))).norm();
           pts.push_back(ep);
         }
@@ -223,44 +232,75 @@ bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& o, int cell
   for (const EdgePoint& p : pts) border_pts += p.border;
   if (border_pts < 24) return fail("too few border edge points");
 
-  // Gauss–Newton over the four work-coordinate corners: residual = image distance to the line.
-  Eigen::Matrix<double, 8, 1> x;
+  // Gauss–Newton over the four work-coordinate corners and the edge bias δ (x(8)): residual =
+  // image distance to the line, less δ towards the white side. δ is free only when boundaries
+  // of both polarities pin it apart from the tag's size: the interior ones (the border's inner
+  // side, the data bits), whose white side faces the other way from the outer border's.
+  int interior = 0;
+  for (const EdgePoint& p : pts) interior += !p.border;
+  const bool bias_free = !fixed_edge_bias && o.fit_edge_bias && interior >= o.min_bias_points;
+  Eigen::Matrix<double, 9, 1> x;
   for (int k = 0; k < 4; ++k) x.segment<2>(2 * k) = start[k];
-  auto residuals = [&](const Eigen::Matrix<double, 8, 1>& params, Eigen::VectorXd* r) {
+  x(8) = fixed_edge_bias ? *fixed_edge_bias : 0;
+  auto residuals = [&](const Eigen::Matrix<double, 9, 1>& params, Eigen::VectorXd* r) {
     Quad q;
     for (int k = 0; k < 4; ++k) q[k] = params.segment<2>(2 * k);
     const Eigen::Matrix3d Hinv = homography4(q, square);
     r->resize(Eigen::Index(pts.size()));
     for (size_t i = 0; i < pts.size(); ++i) {
       const V2 t = apply(Hinv, pts[i].x);
-      (*r)(Eigen::Index(i)) = pts[i].used ? (t(pts[i].axis) - pts[i].k) * pts[i].scale : 0;
+      (*r)(Eigen::Index(i)) =
+          pts[i].used ? (t(pts[i].axis) - pts[i].k) * pts[i].scale - pts[i].polarity * params(8)
+                      : 0;
     }
   };
   Eigen::VectorXd r, r2;
-  Eigen::MatrixXd J(Eigen::Index(pts.size()), 8);  // numeric Jacobian, reused every step
-  // Gauss–Newton from x; `drop`: after the first step, leave out the points that do not fit.
-  auto solve = [&](Eigen::Matrix<double, 8, 1>* x, bool drop) {
+  Eigen::MatrixXd J(Eigen::Index(pts.size()), 9);  // numeric Jacobian, reused every step
+  Eigen::MatrixXd JtJ;
+  // Gauss–Newton from x (np = 8: δ held; 9: δ fitted too); `drop`: after the first step, leave
+  // out the points that do not fit.
+  auto solve = [&](Eigen::Matrix<double, 9, 1>* x, int np, bool drop) {
     for (int it = 0; it < o.iterations; ++it) {
       residuals(*x, &r);
       if (drop && it == 1)
         for (size_t i = 0; i < pts.size(); ++i)
           if (std::abs(r(Eigen::Index(i))) > o.outlier_px)
             pts[i].used = false, r(Eigen::Index(i)) = 0;
-      for (int p = 0; p < 8; ++p) {
-        Eigen::Matrix<double, 8, 1> y = *x;
+      for (int p = 0; p < np; ++p) {
+        Eigen::Matrix<double, 9, 1> y = *x;
         y(p) += 1e-4;
         residuals(y, &r2);
         J.col(p) = (r2 - r) / 1e-4;
       }
-      const Eigen::Matrix<double, 8, 1> dx = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
+      JtJ = J.leftCols(np).transpose() * J.leftCols(np);
+      const Eigen::VectorXd dx = JtJ.ldlt().solve(-J.leftCols(np).transpose() * r);
       if (!dx.allFinite()) return false;
-      *x += dx;
+      x->head(np) += dx;
       if (dx.norm() < 1e-7) break;
     }
     return true;
   };
-  if (!solve(&x, true)) return fail("grid fit singular");
+  const int np = bias_free ? 9 : 8;
+  if (!solve(&x, np, true)) return fail("grid fit singular");
   residuals(x, &r);
+  if (bias_free) {  // δ's standard deviation from the fit's Jacobian and residuals
+    double ss = 0;
+    int m = 0;
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (pts[i].used) ss += r(Eigen::Index(i)) * r(Eigen::Index(i)), ++m;
+    const Eigen::MatrixXd cov = JtJ.inverse() * (ss / std::max(1, m - 9));
+    st.edge_bias_sd_px = std::sqrt(std::max(0.0, cov(8, 8)));
+    if (!(st.edge_bias_sd_px <= o.max_bias_sd_px) || !(std::abs(x(8)) <= o.max_edge_bias_px)) {
+      x(8) = 0;  // not pinned down: refit with no bias (the caller may pass one)
+      for (auto& p : pts) p.used = true;
+      for (int k = 0; k < 4; ++k) x.segment<2>(2 * k) = start[k];
+      if (!solve(&x, 8, true)) return fail("grid fit singular");
+      residuals(x, &r);
+    } else {
+      st.edge_bias_fitted = true;
+    }
+  }
+  st.edge_bias_px = x(8);
   // Is each side of the outer border where the rest of the tag puts it? Each side in turn is
   // left out and the homography refitted to the other three and the interior boundaries: an
   // occluder covering part of the black border (or of the ring) moves that side's edge only.
@@ -278,8 +318,8 @@ bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& o, int cell
     for (int k = 0; k < 4; ++k) {
       if (cnt[k] < 4) continue;
       for (size_t i = 0; i < pts.size(); ++i) pts[i].used = was[i] && side_of(pts[i]) != k;
-      Eigen::Matrix<double, 8, 1> xk = x;
-      if (!solve(&xk, false)) continue;
+      Eigen::Matrix<double, 9, 1> xk = x;
+      if (!solve(&xk, 8, false)) continue;
       for (size_t i = 0; i < pts.size(); ++i) pts[i].used = side_of(pts[i]) == k;
       residuals(xk, &r2);
       double sum = 0;
@@ -310,6 +350,25 @@ bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& o, int cell
   st.rms_px = std::sqrt(ss / std::max(1, used));
   *corners = out;
   return true;
+}
+
+void shift_quad_sides(std::array<cv::Point2f, 4>* corners, double outward_px) {
+  const std::array<cv::Point2f, 4> c = *corners;
+  V2 centre(0, 0);
+  for (const auto& p : c) centre += V2(p.x, p.y) / 4;
+  // Side k runs from corner k to k + 1: its line moved along its outward normal.
+  std::array<Eigen::Vector3d, 4> line;
+  for (int k = 0; k < 4; ++k) {
+    const V2 a(c[k].x, c[k].y), b(c[(k + 1) % 4].x, c[(k + 1) % 4].y);
+    V2 nrm = V2(b.y() - a.y(), a.x() - b.x()).normalized();
+    if (nrm.dot(a - centre) < 0) nrm = -nrm;
+    line[k] = Eigen::Vector3d(nrm.x(), nrm.y(), -nrm.dot(a) - outward_px);
+  }
+  for (int k = 0; k < 4; ++k) {  // corner k is where sides k − 1 and k meet
+    const Eigen::Vector3d p = line[(k + 3) % 4].cross(line[k]);
+    if (std::abs(p.z()) < 1e-12) continue;
+    (*corners)[k] = cv::Point2f(float(p.x() / p.z()), float(p.y() / p.z()));
+  }
 }
 
 }  // namespace mother::calib

@@ -29,6 +29,17 @@
 // With an EdgeLens the edge points are taken to the undistorted image and the homography is
 // fitted there (a plane is a homography only through a pinhole), corners mapped back.
 //
+// Edge bias. A camera's response is never exactly the curve `linear` undoes: the ISP's
+// sharpening works on the encoded image, the white paper clips, the gamma is not sRGB. Under a
+// blur these move every black/white boundary towards one side (rendered webcam: the squares
+// came out 0.05–0.09 px small, which tilted the mirror by 0.25°). Along the outer border δ
+// cannot be told from the tag's size; the interior boundaries face the other way (a black
+// cell's two sides move apart or together), so δ is fitted with the homography where a tag has
+// enough of them (min_bias_points), and held otherwise. It is one δ for boundaries whose
+// surroundings differ (the outer border has white beyond the ring; interior cells have
+// neighbours), so the corners keep part of the bias, more uniform from tag to tag than before:
+// calibration fits what is left per view and kind of fit (calibrate.hpp, fit_edge_bias).
+//
 // Pitfalls: boundaries are measured only where both cells are clearly classified and the cells
 // across the normal are at least min_cell_px (narrower, the blur of both sides reaches a cell's
 // centre and the levels and edges drift; the rig's foreshortened mirror tags mostly keep the
@@ -39,6 +50,7 @@
 
 #include <array>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 
 #include "calib/corner_refine.hpp"
@@ -68,6 +80,14 @@ struct GridRefineOptions {
                                       // from where the rest of the tag puts it marks the tag
                                       // occluded (detect.hpp). Sits between clear tags
                                       // (99th percentile 0.09 px) and partly hidden ones (≥ 0.23)
+  bool fit_edge_bias = true;          // also fit δ, every boundary's shift towards its white side
+                                      // (see "Edge bias" above); false: δ = 0
+  int min_bias_points = 24;       // 8..1000: interior edge points needed to fit δ (fewer: δ held
+                                  // at the caller's value, else 0)
+  double max_bias_sd_px = 0.03;   // 0.002..0.2: δ's fitted standard deviation above this (px):
+                                  // not pinned down, the tag is refitted with δ held
+  double max_edge_bias_px = 0.4;  // 0.05..1: |δ| beyond this is not a camera's response but a
+                                  // misread tag: refitted with δ held
 
   bool check(std::string* why) const;
 };
@@ -85,13 +105,26 @@ struct GridRefineStats {
   double border_offset_px = 0;
   std::string border_side;
   std::string why_not;  // when refine_tag_grid() returned false
+  // Edge bias δ (px, > 0: boundaries moved towards white, black cells look bigger): fitted
+  // (edge_bias_fitted, with its standard deviation) or the value held.
+  double edge_bias_px = 0;
+  double edge_bias_sd_px = 0;
+  bool edge_bias_fitted = false;
 };
 
 // `corners`: the black square's 4 corners in order around it (pixel centres at integers), each
 // within ~0.3 px; `cells`: cells across the black square (tag36h11: 8; a one-cell white ring
-// around it is assumed). Returns false, corners untouched, when the tag is refused.
+// around it is assumed). `fixed_edge_bias`: δ to hold (px) instead of fitting it — for the tags
+// too small to fit their own, the median of their view's (detect.cpp). Returns false, corners
+// untouched, when the tag is refused.
 bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& options, int cells,
                      std::array<cv::Point2f, 4>* corners, GridRefineStats* stats = nullptr,
-                     const EdgeLens* lens = nullptr);
+                     const EdgeLens* lens = nullptr,
+                     std::optional<double> fixed_edge_bias = std::nullopt);
+
+// Moves each side of a quad (corners in order around it) `outward_px` along its outward normal
+// and puts the corners where the moved sides meet: a border-only fit's corners corrected for an
+// edge bias δ with outward_px = −δ.
+void shift_quad_sides(std::array<cv::Point2f, 4>* corners, double outward_px);
 
 }  // namespace mother::calib

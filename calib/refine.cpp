@@ -18,43 +18,46 @@ namespace mother::calib::detail {
 namespace {
 
 struct DirectCost {
-  DirectCost(cv::Point2d px, cv::Point3d X, bool square, double w)  // square: fy := fx
-      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square), w(w) {}
+  DirectCost(cv::Point2d px, cv::Point3d X, bool square, double w,
+             cv::Point2d m)  // square: fy := fx; m: corner_bias_direction
+      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square), w(w), m{m.x, m.y} {}
   template <typename T>
-  bool operator()(const T* intr_in, const T* dist, const T* pose, T* res) const {
+  bool operator()(const T* intr_in, const T* dist, const T* pose, const T* bias, T* res) const {
     const T intr[4] = {intr_in[0], sq ? intr_in[0] : intr_in[1], intr_in[2], intr_in[3]};
     T Xt[3] = {T(X[0]), T(X[1]), T(X[2])}, xc[3], uv[2];
     ceres::AngleAxisRotatePoint(pose, Xt, xc);
     for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
     project_pinhole(intr, dist, xc, uv);
-    res[0] = (uv[0] - T(u)) * w;
-    res[1] = (uv[1] - T(v)) * w;
+    res[0] = (uv[0] + bias[0] * m[0] - T(u)) * w;
+    res[1] = (uv[1] + bias[0] * m[1] - T(v)) * w;
     return true;
   }
   double u, v, X[3];
   bool sq;
-  double w;  // 1 / relative corner σ of its tag (tag_weight)
+  double w;     // 1 / relative corner σ of its tag (tag_weight)
+  double m[2];  // the corner's shift per px of edge bias
 };
 
 struct MirrorCost {
-  MirrorCost(cv::Point2d px, cv::Point3d X, bool square, double w)
-      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square), w(w) {}
+  MirrorCost(cv::Point2d px, cv::Point3d X, bool square, double w, cv::Point2d m)
+      : u(px.x), v(px.y), X{X.x, X.y, X.z}, sq(square), w(w), m{m.x, m.y} {}
   template <typename T>
   bool operator()(const T* intr_in, const T* dist, const T* n, const T* d, const T* pose,
-                  T* res) const {
+                  const T* bias, T* res) const {
     const T intr[4] = {intr_in[0], sq ? intr_in[0] : intr_in[1], intr_in[2], intr_in[3]};
     T Xt[3] = {T(X[0]), T(X[1]), T(X[2])}, xc[3], xr[3], uv[2];
     ceres::AngleAxisRotatePoint(pose, Xt, xc);
     for (int i = 0; i < 3; ++i) xc[i] += pose[3 + i];
     reflect_point(n, d[0], xc, xr);
     project_pinhole(intr, dist, xr, uv);
-    res[0] = (uv[0] - T(u)) * w;
-    res[1] = (uv[1] - T(v)) * w;
+    res[0] = (uv[0] + bias[0] * m[0] - T(u)) * w;
+    res[1] = (uv[1] + bias[0] * m[1] - T(v)) * w;
     return true;
   }
   double u, v, X[3];
   bool sq;
-  double w;  // 1 / relative corner σ of its tag (tag_weight)
+  double w;     // 1 / relative corner σ of its tag (tag_weight)
+  double m[2];  // the corner's shift per px of edge bias
 };
 
 }  // namespace
@@ -65,6 +68,12 @@ double tag_weight(const CalibOptions& opt, const cv::Point2d* c) {
   for (int k = 0; k < 4; ++k) side = std::min(side, cv::norm(c[(k + 1) % 4] - c[k]));
   const double r = side / opt.full_weight_side_px;
   return r >= 1 ? 1 : r * r;
+}
+
+double blur_weight(double width, double sharp_width, double scale) {
+  if (!(scale > 0) || !(width > 0)) return 1;
+  const double r = std::max(0.0, width - sharp_width) / scale;
+  return 1 / (1 + r * r);
 }
 
 // Reprojection of one corner with the current parameters.
@@ -81,11 +90,31 @@ cv::Point2d reproject(const Params& p, const double* pose, const cv::Point3d& X,
   return {uv[0], uv[1]};
 }
 
+cv::Point2d corner_bias_direction(const cv::Point2d* c, int k) {
+  const cv::Point2d centre = (c[0] + c[1] + c[2] + c[3]) / 4;
+  auto outward = [&](int a, int b) {  // unit normal of side a→b, away from the centre
+    const cv::Point2d t = c[b] - c[a];
+    cv::Point2d nrm(t.y, -t.x);
+    nrm /= std::max(1e-9, cv::norm(nrm));
+    return nrm.dot(c[a] - centre) < 0 ? -nrm : nrm;
+  };
+  const cv::Point2d na = outward((k + 3) % 4, k), nb = outward(k, (k + 1) % 4);
+  const double det = na.x * nb.y - na.y * nb.x;  // m·na = m·nb = 1
+  if (std::abs(det) < 1e-6) return na;
+  return {(nb.y - na.y) / det, (na.x - nb.x) / det};
+}
+
+cv::Point2d predict_corner(const Params& p, const WorkFrame& f, int view, size_t i) {
+  const double b = *bias_of(const_cast<Params*>(&p), f, view, i / 4);
+  return reproject(p, f.pose, f.obj[view][i], view == 1) +
+         b * corner_bias_direction(&f.px[view][i / 4 * 4], int(i % 4));
+}
+
 void frame_rms(const Params& p, WorkFrame* f) {
   double sum[2] = {0, 0};
   for (int v = 0; v < 2; ++v) {
     for (size_t i = 0; i < f->obj[v].size(); ++i) {
-      cv::Point2d e = reproject(p, f->pose, f->obj[v][i], v == 1) - f->px[v][i];
+      cv::Point2d e = predict_corner(p, *f, v, i) - f->px[v][i];
       sum[v] += e.dot(e);
     }
     f->rms[v] = f->obj[v].empty() ? 0 : std::sqrt(sum[v] / (2.0 * f->obj[v].size()));
@@ -102,18 +131,32 @@ void build_problem(const CalibOptions& opt, bool fix_intrinsics, ceres::LossFunc
                    Params* p, std::vector<WorkFrame>* frames, ceres::Problem* problem) {
   const bool square = opt.square_pixels && !fix_intrinsics;
   for (WorkFrame& f : *frames) {
-    for (size_t i = 0; i < f.obj[0].size(); ++i)
+    for (size_t i = 0; i < f.obj[0].size(); ++i) {
+      const cv::Point2d* q = &f.px[0][i / 4 * 4];
       problem->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<DirectCost, 2, 4, 5, 6>(new DirectCost(
-              f.px[0][i], f.obj[0][i], square, tag_weight(opt, &f.px[0][i / 4 * 4]))),
-          loss, p->intr, p->dist, f.pose);
-    for (size_t i = 0; i < f.obj[1].size(); ++i)
+          new ceres::AutoDiffCostFunction<DirectCost, 2, 4, 5, 6, 1>(
+              new DirectCost(f.px[0][i], f.obj[0][i], square,
+                             tag_weight(opt, q) * blur_weight(f.width[0][i / 4],
+                                                              p->sharp_width[f.reflected ? 1 : 0],
+                                                              opt.blur_weight_px),
+                             corner_bias_direction(q, int(i % 4)))),
+          loss, p->intr, p->dist, f.pose, bias_of(p, f, 0, i / 4));
+    }
+    for (size_t i = 0; i < f.obj[1].size(); ++i) {
+      const cv::Point2d* q = &f.px[1][i / 4 * 4];
       problem->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<MirrorCost, 2, 4, 5, 3, 1, 6>(new MirrorCost(
-              f.px[1][i], f.obj[1][i], square, tag_weight(opt, &f.px[1][i / 4 * 4]))),
-          loss, p->intr, p->dist, p->n, &p->d, f.pose);
+          new ceres::AutoDiffCostFunction<MirrorCost, 2, 4, 5, 3, 1, 6, 1>(new MirrorCost(
+              f.px[1][i], f.obj[1][i], square,
+              tag_weight(opt, q) *
+                  blur_weight(f.width[1][i / 4], p->sharp_width[1], opt.blur_weight_px),
+              corner_bias_direction(q, int(i % 4)))),
+          loss, p->intr, p->dist, p->n, &p->d, f.pose, bias_of(p, f, 1, i / 4));
+    }
   }
   if (problem->HasParameterBlock(p->n)) problem->SetManifold(p->n, new ceres::SphereManifold<3>());
+  // The edge biases (Params::bias) are fitted with everything else, unless turned off.
+  for (double* b : {&p->bias[0][0], &p->bias[0][1], &p->bias[1][0], &p->bias[1][1]})
+    if (problem->HasParameterBlock(b) && !opt.fit_edge_bias) problem->SetParameterBlockConstant(b);
   if (fix_intrinsics) {
     problem->SetParameterBlockConstant(p->intr);
     problem->SetParameterBlockConstant(p->dist);
@@ -214,8 +257,7 @@ int drop_outlier_tags(const Params& p, const CalibOptions& opt, std::vector<Work
       for (size_t t = 0; t < f.ids[v].size(); ++t) {
         double s = 0;
         for (int k = 0; k < 4; ++k) {
-          const cv::Point2d e =
-              reproject(p, f.pose, f.obj[v][4 * t + k], v == 1) - f.px[v][4 * t + k];
+          const cv::Point2d e = predict_corner(p, f, v, 4 * t + k) - f.px[v][4 * t + k];
           s += e.dot(e);
         }
         rms[v][i].push_back(std::sqrt(s / 8));
@@ -230,6 +272,8 @@ int drop_outlier_tags(const Params& p, const CalibOptions& opt, std::vector<Work
       for (int t = int(f.ids[v].size()) - 1; t >= 0; --t) {
         if (rms[v][i][t] <= limit) continue;
         f.ids[v].erase(f.ids[v].begin() + t);
+        f.grid[v].erase(f.grid[v].begin() + t);
+        f.width[v].erase(f.width[v].begin() + t);
         f.obj[v].erase(f.obj[v].begin() + 4 * t, f.obj[v].begin() + 4 * t + 4);
         f.px[v].erase(f.px[v].begin() + 4 * t, f.px[v].begin() + 4 * t + 4);
         ++dropped;
@@ -261,6 +305,8 @@ int drop_oblique_tags(const Params& p, const TargetLayout& layout, double max_de
         }
         if (std::abs(n_cam.dot(c_cam.normalized())) >= cos_max) continue;
         f.ids[v].erase(f.ids[v].begin() + t);
+        f.grid[v].erase(f.grid[v].begin() + t);
+        f.width[v].erase(f.width[v].begin() + t);
         f.obj[v].erase(f.obj[v].begin() + 4 * t, f.obj[v].begin() + 4 * t + 4);
         f.px[v].erase(f.px[v].begin() + 4 * t, f.px[v].begin() + 4 * t + 4);
         ++dropped;

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -27,6 +28,10 @@ struct WorkFrame {
   std::vector<cv::Point3d> obj[2];  // [direct, mirror] target corners
   std::vector<cv::Point2d> px[2];   // full-frame pixels
   std::vector<int> ids[2];          // tag id per tag (not per corner)
+  std::vector<uint8_t> grid[2];     // per tag: 1 = corners from the whole-tag grid fit
+                                    // (TagDetection::grid_refined), 0 = from the border alone
+  std::vector<double> width[2];     // per tag: its widest side's step width, px
+                                    // (TagDetection::edge_width_px; 0: not measured)
   double sharpness = 0;
   bool reflected = false;  // intrinsics only: a frame's mirror-view tags as the reflected target
                            // (obj mirrored by diag(1, −1, 1)) seen directly, in slot 0
@@ -39,7 +44,27 @@ struct Params {
   double dist[5];
   double n[3];
   double d;
+  // Edge bias [view][kind] (view: direct, mirror; kind: border fit, grid fit), px (> 0: every
+  // tag's square looks bigger by this much on each side): the camera's response (ISP
+  // sharpening, clipping, gamma) shifts black/white boundaries under a blur, by an amount that
+  // depends on how the corners were measured. Observable because the layout fixes the tags'
+  // sides and their spacing alike; fitted when CalibOptions::fit_edge_bias.
+  double bias[2][2];
+  double sharp_width[2];  // per view: the 10th percentile of the tags' widths (px)
 };
+
+// Which of Params::bias applies to tag t of slot v of f (a reflected frame's slot 0 holds
+// mirror-view tags).
+inline double* bias_of(Params* p, const WorkFrame& f, int v, size_t t) {
+  return &p->bias[f.reflected ? 1 : v][f.grid[v][t]];
+}
+
+// The image shift of a tag's corner k (of its 4 px corners c[0..3], in order around it) when
+// each side moves one px outwards: m with m·n_a = m·n_b = 1 for the sides' outward normals.
+cv::Point2d corner_bias_direction(const cv::Point2d* c, int k);
+// Where a tag corner is seen with the current parameters: its reprojection plus the view's edge
+// bias along corner_bias_direction of the observed quad (f.px[view], corner i).
+cv::Point2d predict_corner(const Params& p, const WorkFrame& f, int view, size_t i);
 
 // Coverage below which the intrinsics are poorly observed (direct, mirror fraction of the 10×10
 // grid): the rendered session with 27 % / 14 % had 6.7 px principal point and 0.43 % focal errors.
@@ -64,6 +89,9 @@ int drop_outlier_tags(const Params& p, const CalibOptions& opt, std::vector<Work
 // is at least full_weight_side_px, falling as (side / that)² below (a corner's σ grows about as
 // 1/side² there, measured on the fixture: 0.03 px at ≥ 32 px, 0.06 at 16–24, 0.1–0.25 below).
 double tag_weight(const CalibOptions& opt, const cv::Point2d* c);
+// Weight of a tag's corners for its blur: 1 / (1 + (excess / scale)²), excess = its width less
+// the view's sharp_width (px), scale = CalibOptions::blur_weight_px; 1 when off or unmeasured.
+double blur_weight(double width, double sharp_width, double scale);
 // Drops sightings whose tag is seen more obliquely than max_deg (its normal vs the line of
 // sight, in the direct view or through the mirror). Returns how many.
 int drop_oblique_tags(const Params& p, const TargetLayout& layout, double max_deg,

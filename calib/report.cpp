@@ -92,6 +92,9 @@ std::string report_json(const CalibResult& r, const ReportInputs& in, const Trut
         {"mirror_normal_deg", u.mirror_normal_std_deg},
         {"mirror_distance_mm", u.mirror_distance_std_mm}};
   }
+  j["edge_bias_px"] = {
+      {"direct", {{"border_fit", r.edge_bias_px[0][0]}, {"grid_fit", r.edge_bias_px[0][1]}}},
+      {"mirror", {{"border_fit", r.edge_bias_px[1][0]}, {"grid_fit", r.edge_bias_px[1][1]}}}};
   j["frames_used"] = g.frames_used;
   j["corners"] = {{"direct", r.corners_direct}, {"mirror", r.corners_mirror}};
   json rej = json::array();

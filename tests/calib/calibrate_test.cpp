@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <map>
+#include <random>
 
 #include "calib/refine.hpp"
 #include "tests/calib/synth_util.hpp"
@@ -105,6 +106,90 @@ TEST(Calibrate, ExactCornersGiveTheExactRig) {
   EXPECT_LT(synth::angle_deg(r.result.rig.mirror_normal, truth.mirror_normal), 1e-5);
   EXPECT_NEAR(r.result.rig.mirror_distance_mm, truth.mirror_distance_mm, 1e-4);
   EXPECT_NEAR(r.result.rig.K(0, 2), truth.K(0, 2), 1e-4);
+}
+
+// Every tag seen a little small, more so in the mirror, and differently by how its corners were
+// measured (a webcam's sharpening under a blur, as on rendered webcam sessions): without the
+// edge bias the mirror tilts; with it, each bias is found and the rig is the true one again.
+TEST(Calibrate, EachViewsEdgeBiasIsFoundFromTheLayout) {
+  Rig truth = synth::make_rig(45);
+  TargetLayout layout = synth::make_layout();
+  synth::Scene scene = synth::make_scene(truth, layout, 40, 0.02, 17);
+  const double bias[2][2] = {{-0.06, -0.02}, {-0.09, -0.09}};  // [view][grid fit]
+  for (FrameTags& f : scene.frames)
+    for (TagDetection& t : f.tags) {
+      const std::array<cv::Point2d, 4> c = t.corners;
+      const int v = t.view == TagView::kMirror;
+      t.grid_refined = v == 0 && t.id % 2 == 0;
+      const double b = bias[v][t.grid_refined];
+      for (int k = 0; k < 4; ++k)
+        t.corners[k] = c[k] + b * detail::corner_bias_direction(c.data(), k);
+    }
+  CalibOptions off = full_model();
+  off.fit_edge_bias = false;
+  off.baseline = false;
+  CalibOptions on = off;
+  on.fit_edge_bias = true;
+  Outcome a = run(scene.frames, layout, truth, off), b = run(scene.frames, layout, truth, on);
+  ASSERT_TRUE(a.status.ok()) << a.status.message;
+  ASSERT_TRUE(b.status.ok()) << b.status.message;
+  const double err_off = synth::angle_deg(a.result.rig.mirror_normal, truth.mirror_normal);
+  const double err_on = synth::angle_deg(b.result.rig.mirror_normal, truth.mirror_normal);
+  std::printf(
+      "tags small by 0.06 (border fit) / 0.02 (grid fit) px per side directly, 0.09 in the mirror: "
+      "mirror normal off by %.4f deg (bias not fitted), %.4f deg (fitted: %+.4f / %+.4f, %+.4f "
+      "px)\n",
+      err_off, err_on, b.result.edge_bias_px[0][0], b.result.edge_bias_px[0][1],
+      b.result.edge_bias_px[1][0]);
+  EXPECT_NEAR(b.result.edge_bias_px[0][0], bias[0][0], 0.01);
+  EXPECT_NEAR(b.result.edge_bias_px[0][1], bias[0][1], 0.01);
+  EXPECT_NEAR(b.result.edge_bias_px[1][0], bias[1][0], 0.01);
+  EXPECT_EQ(b.result.edge_bias_px[1][1], 0);  // no such corners
+  EXPECT_EQ(a.result.edge_bias_px[0][0], 0);
+  EXPECT_LT(err_on, 0.04);  // 0.03 measured; the corners' noise alone is 0.02 px
+  EXPECT_GT(err_off, 4 * err_on);
+  EXPECT_NEAR(b.result.rig.K(0, 2), truth.K(0, 2), 1.0);
+}
+
+// Sightings smeared by motion (their widest side's step much wider than the view's sharpest) have
+// corners off in ways no per-view bias takes out; they weigh less (blur_weight_px), and the rig
+// comes out as if they were not there.
+TEST(Calibrate, BlurredSightingsWeighLess) {
+  Rig truth = synth::make_rig(45);
+  TargetLayout layout = synth::make_layout();
+  synth::Scene scene = synth::make_scene(truth, layout, 40, 0.02, 23);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> off(0, 0.25);
+  int smeared = 0;
+  for (FrameTags& f : scene.frames) {
+    const bool blurred = f.index % 3 == 0;  // a third of the frames: the head moved fast
+    for (TagDetection& t : f.tags) {
+      t.edge_width_px = blurred ? 2.5 : 0.8;
+      if (!blurred) continue;
+      ++smeared;
+      const double dx = off(rng), dy = off(rng);  // the whole tag off, and shrunk
+      const std::array<cv::Point2d, 4> c = t.corners;
+      for (int k = 0; k < 4; ++k)
+        t.corners[k] =
+            c[k] + cv::Point2d(dx, dy) - 0.2 * detail::corner_bias_direction(c.data(), k);
+    }
+  }
+  ASSERT_GT(smeared, 20);
+  CalibOptions off_opt = full_model(), on = full_model();
+  off_opt.baseline = on.baseline = false;
+  off_opt.blur_weight_px = 0;
+  on.blur_weight_px = 0.25;
+  Outcome a = run(scene.frames, layout, truth, off_opt), b = run(scene.frames, layout, truth, on);
+  ASSERT_TRUE(a.status.ok()) << a.status.message;
+  ASSERT_TRUE(b.status.ok()) << b.status.message;
+  const double err_off = synth::angle_deg(a.result.rig.mirror_normal, truth.mirror_normal);
+  const double err_on = synth::angle_deg(b.result.rig.mirror_normal, truth.mirror_normal);
+  std::printf(
+      "a third of the frames smeared: mirror normal off by %.4f deg at full weight, "
+      "%.4f deg weighted by blur\n",
+      err_off, err_on);
+  EXPECT_LT(err_on, 0.07);  // 0.053 measured
+  EXPECT_GT(err_off, 3 * err_on);
 }
 
 // Sightings the detector flags as partly hidden (TagDetection::occluded) are left out and
@@ -233,6 +318,8 @@ TEST(Calibrate, SmallTagsWeighLessAndObliqueOnesAreDropped) {
     for (int v = 0; v < 2; ++v)
       for (const TagGeometry& g : layout.tags) {
         f.ids[v].push_back(g.id);
+        f.grid[v].push_back(0);
+        f.width[v].push_back(0);
         for (int k = 0; k < 4; ++k) {
           const Eigen::Vector3d& x = g.corners_in_target[k];
           f.obj[v].emplace_back(x.x(), x.y(), x.z());

@@ -8,6 +8,7 @@
 #include <apriltag/tag36h11.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
@@ -102,6 +103,49 @@ TEST(CornerRefine, SrgbCurveIsUndone) {
   EXPECT_NEAR(l.at<float>(1), 10 / 255.0 / 12.92, 1e-6);
   EXPECT_NEAR(l.at<float>(2), 0.2158605, 1e-5);  // the sRGB table's value for 128
   EXPECT_NEAR(l.at<float>(3), 1, 1e-6);
+}
+
+// The step width grows with a ramp's length (2L/3 for a continuous ramp; sampled at the pixels
+// and interpolated, a little more);
+// a tag smeared along x (motion blur) has its sides across the motion widest.
+TEST(CornerRefine, StepWidthGrowsWithTheBlurAcrossTheEdge) {
+  cv::Mat ramp(40, 80, CV_32F);
+  double width[3];
+  int n = 0;
+  for (double L : {0.0, 2.0, 3.0}) {
+    for (int y = 0; y < ramp.rows; ++y)
+      for (int x = 0; x < ramp.cols; ++x)
+        ramp.at<float>(y, x) =
+            L == 0 ? (x >= 40 ? 1.f : 0.f) : float(std::clamp((x - 39.5) / L + 0.5, 0.0, 1.0));
+    double e = 0, w = 0;
+    ASSERT_TRUE(edge_offset(ramp, {39.7, 20}, {1, 0}, 3, 0, 1, &e, &w));
+    width[n++] = w;
+  }
+  std::printf("step width of ramps 0, 2, 3 px long: %.3f %.3f %.3f px\n", width[0], width[1],
+              width[2]);
+  EXPECT_NEAR(width[0], 2.0 / 3, 0.05);  // sampled bilinearly: a one-pixel ramp
+  EXPECT_GT(width[1], width[0] + 0.6);
+  EXPECT_GT(width[2], width[1] + 0.15);
+  const auto c = quad({120.3, 100.6}, 40, 0.02, 0);
+  cv::Mat img = render_tag(9, c, 240, 200, 1), lin, smeared;
+  linearize(img, 1).copyTo(lin);
+  cv::blur(lin, smeared, cv::Size(5, 1));  // 5 px of motion along x
+  EdgeRefineStats sharp_st, smeared_st;
+  std::array<cv::Point2f, 4> q, r;
+  for (int k = 0; k < 4; ++k) q[k] = r[k] = cv::Point2f(c[k]);
+  ASSERT_TRUE(refine_tag_corners(lin, {}, &q, &sharp_st));
+  ASSERT_TRUE(refine_tag_corners(smeared, {}, &r, &smeared_st));
+  // Sides 1-2 and 3-0 run along y: across the motion.
+  for (int k = 0; k < 4; ++k) {
+    const bool across = k == 1 || k == 3;
+    std::printf("side %d: step width %.2f px sharp, %.2f px smeared\n", k,
+                sharp_st.edge_width_px[k], smeared_st.edge_width_px[k]);
+    EXPECT_LT(sharp_st.edge_width_px[k], 1.3);
+    if (across)
+      EXPECT_GT(smeared_st.edge_width_px[k], sharp_st.edge_width_px[k] + 1.0);
+    else
+      EXPECT_LT(smeared_st.edge_width_px[k], sharp_st.edge_width_px[k] + 0.3);
+  }
 }
 
 // A strong barrel lens bends a big tag's edges near the frame's corner: straight lines through

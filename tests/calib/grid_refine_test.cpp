@@ -157,6 +157,84 @@ TEST(GridRefine, ABorderSidePartlyCoveredIsOffTheRestOfTheTag) {
   EXPECT_GT(st.border_offset_px, GridRefineOptions{}.max_border_offset_px);
 }
 
+// A camera whose response is not the curve undone (encoded with gamma 2.2 after a lens blur,
+// undone as if 1.5): every boundary moves towards the dark side, the squares come out small.
+// The fitted edge bias sees it and takes most of it out of the corners (the outer border's
+// surroundings differ from the interior's, so one δ cannot take all: calibration fits the rest).
+TEST(GridRefine, AnEdgeBiasFromTheResponseIsFittedAndMostlyRemoved) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  double out_plain = 0, out_fit = 0, bias = 0;
+  const int trials = 12;
+  for (int trial = 0; trial < trials; ++trial) {
+    const auto c = synth::quad({160 + 20 * u(rng), 200 + 20 * u(rng)}, 38 + 4 * u(rng),
+                               1.5 * u(rng), 0.08 + 0.05 * u(rng));
+    cv::Mat lin_img;
+    synth::render_tag(trial % 20, c, 320, 400, 1).convertTo(lin_img, CV_32F, 1 / 255.0);
+    cv::GaussianBlur(lin_img, lin_img, cv::Size(), 1.2);
+    cv::Mat enc(lin_img.size(), CV_8U);
+    for (int y = 0; y < enc.rows; ++y)
+      for (int x = 0; x < enc.cols; ++x)
+        enc.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(
+            255 * std::pow(std::max(0.f, lin_img.at<float>(y, x)), 1 / 2.2));
+    const cv::Mat lin = linearize(enc, 1.5);
+    std::array<cv::Point2f, 4> q;
+    for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(c[k]) + cv::Point2f(0.15f, -0.1f);
+    ASSERT_TRUE(refine_tag_corners(lin, {}, &q)) << trial;
+    std::array<cv::Point2f, 4> plain = q, fit = q;
+    GridRefineOptions off;
+    off.fit_edge_bias = false;
+    GridRefineStats st;
+    ASSERT_TRUE(refine_tag_grid(lin, off, 8, &plain, &st)) << st.why_not;
+    EXPECT_FALSE(st.edge_bias_fitted);
+    ASSERT_TRUE(refine_tag_grid(lin, {}, 8, &fit, &st)) << st.why_not;
+    ASSERT_TRUE(st.edge_bias_fitted) << trial << ": sd " << st.edge_bias_sd_px;
+    out_plain += outward(to_d(plain), c) / trials, out_fit += outward(to_d(fit), c) / trials;
+    bias += st.edge_bias_px / trials;
+  }
+  std::printf(
+      "response off by gamma 2.2 vs 1.5, blur 1.2 px: outward %+.4f px plain, %+.4f with the "
+      "edge bias fitted (mean delta %+.4f px)\n",
+      out_plain, out_fit, bias);
+  EXPECT_LT(out_plain, -0.1);  // the bias is there (-0.165 measured) ...
+  EXPECT_LT(bias, -0.03);      // ... δ sees it ...
+  EXPECT_LT(std::abs(out_fit), 0.7 * std::abs(out_plain));  // ... and takes most of it
+}
+
+// On exact renders there is nothing to fit: δ stays at 0 within a hundredth of a px.
+TEST(GridRefine, NoEdgeBiasOnExactRenders) {
+  const auto c = synth::quad({160.41, 200.77}, 40, 0.37, 0.1);
+  const cv::Mat lin = linearize(synth::render_tag(7, c, 320, 400, 1), 1);
+  std::array<cv::Point2f, 4> q;
+  for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(c[k]);
+  ASSERT_TRUE(refine_tag_corners(lin, {}, &q));
+  GridRefineStats st;
+  ASSERT_TRUE(refine_tag_grid(lin, {}, 8, &q, &st)) << st.why_not;
+  ASSERT_TRUE(st.edge_bias_fitted);
+  EXPECT_LT(std::abs(st.edge_bias_px), 0.01);
+  // Held at a given value instead, the corners move by it.
+  std::array<cv::Point2f, 4> held;
+  for (int k = 0; k < 4; ++k) held[k] = cv::Point2f(c[k]);
+  ASSERT_TRUE(refine_tag_corners(lin, {}, &held));
+  ASSERT_TRUE(refine_tag_grid(lin, {}, 8, &held, &st, nullptr, 0.1));
+  EXPECT_FALSE(st.edge_bias_fitted);
+  EXPECT_DOUBLE_EQ(st.edge_bias_px, 0.1);
+  EXPECT_LT(outward(to_d(held), c), -0.08);  // boundaries taken as 0.1 px too far out
+}
+
+TEST(GridRefine, ShiftingAQuadsSidesMovesASquaresCornersAlongItsDiagonals) {
+  const auto c = synth::quad({100, 100}, 20, 0.3, 0);
+  std::array<cv::Point2f, 4> q;
+  for (int k = 0; k < 4; ++k) q[k] = cv::Point2f(c[k]);
+  shift_quad_sides(&q, 0.5);
+  const cv::Point2d ctr = (c[0] + c[1] + c[2] + c[3]) / 4;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2d moved = cv::Point2d(q[k]) - c[k], diag = c[k] - ctr;
+    EXPECT_NEAR(cv::norm(moved), 0.5 * std::sqrt(2.0), 1e-4) << k;
+    EXPECT_NEAR(moved.dot(diag) / cv::norm(diag), cv::norm(moved), 1e-4) << k;  // outwards
+  }
+}
+
 TEST(GridRefine, OptionsCheck) {
   GridRefineOptions o;
   std::string why;
@@ -167,6 +245,10 @@ TEST(GridRefine, OptionsCheck) {
   o = {};
   o.iterations = 1;
   EXPECT_FALSE(o.check(&why));
+  o = {};
+  o.max_bias_sd_px = 0;
+  EXPECT_FALSE(o.check(&why));
+  EXPECT_NE(why.find("max_bias_sd_px"), std::string::npos);
 }
 
 }  // namespace
