@@ -12,6 +12,18 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(MOTHER_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MOTHER_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# libFuzzer targets for every parser (fuzz/), with ASan + UBSan: clang only, its own build
+# folder, no apps/tests/bench (scripts/fuzz.sh).
+option(MOTHER_FUZZ "Build the libFuzzer targets (clang; turns the rest of the build off)" OFF)
+if(MOTHER_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MOTHER_FUZZ needs clang (CC=clang CXX=clang++)")
+  endif()
+  set(MOTHER_BUILD_TESTS OFF CACHE BOOL "" FORCE)
+  set(MOTHER_BUILD_BENCH OFF CACHE BOOL "" FORCE)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio objdetect)
@@ -41,11 +53,18 @@ add_compile_definitions(MOTHER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # render <- tracker; speech uses model; sim uses only capture's recording writer and its own
 # code; apps uses all.
 foreach(room base capture calib model render tracker speech sim)
+  if(MOTHER_FUZZ AND room STREQUAL "tracker")
+    continue()  # no parser of its own
+  endif()
   if(EXISTS ${CMAKE_SOURCE_DIR}/${room}/CMakeLists.txt)
     add_subdirectory(${room})
   endif()
 endforeach()
-add_subdirectory(apps)
+if(MOTHER_FUZZ)
+  add_subdirectory(fuzz)
+else()
+  add_subdirectory(apps)
+endif()
 
 if(MOTHER_BUILD_TESTS)
   enable_testing()

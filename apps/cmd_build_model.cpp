@@ -19,6 +19,7 @@
 #include "apps/command.hpp"
 #include "apps/eval_build_model.hpp"
 #include "apps/measure_flags.hpp"
+#include "apps/out_path.hpp"
 #include "apps/texture_capture.hpp"
 #include "model/build.hpp"
 #include "model/measure.hpp"
@@ -38,6 +39,10 @@ struct Args {
 
 int run(const Args& a) {
   const std::string cmd = "build-model";
+  if (const ::mother::base::Status out_ok =
+          ::mother::apps::check_out_paths({{"--out", a.out}, {"--report", a.report}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   model::Labels labels;
   const bool have_labels = !a.labels.empty();
   if (have_labels) {

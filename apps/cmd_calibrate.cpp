@@ -14,6 +14,7 @@
 
 #include "apps/command.hpp"
 #include "apps/detector_flags.hpp"
+#include "apps/out_path.hpp"
 #include "calib/calibrate.hpp"
 #include "calib/eval_corners.hpp"
 #include "calib/frames.hpp"
@@ -56,6 +57,10 @@ bool parse_split(const std::string& s, capture::SplitGeometry* g) {
 
 int run_calibrate(const CalibrateCmd& o) {
   const char* cmd = "calibrate";
+  if (const ::mother::base::Status out_ok = ::mother::apps::check_out_paths(
+          {{"--out", o.out}, {"--report", o.report}, {"--plot", o.plot}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   auto say = [&](const std::string& m) {
     if (!o.quiet) std::cerr << "calibrate: " << m << "\n";
   };

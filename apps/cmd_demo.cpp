@@ -16,6 +16,7 @@
 
 #include "apps/command.hpp"
 #include "apps/demo_pipeline.hpp"
+#include "apps/out_path.hpp"
 #include "capture/capture_thread.hpp"
 #include "capture/decode.hpp"
 #include "capture/devices.hpp"
@@ -96,6 +97,9 @@ void print_row(std::ostream& os, const std::string& name, const RunResult& r) {
 }
 
 int run_demo(const DemoOptions& o) {
+  if (const ::mother::base::Status out_ok = ::mother::apps::check_out_paths({{"--out", o.out_dir}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), "demo", out_ok.message);
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec)

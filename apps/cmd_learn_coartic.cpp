@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "apps/command.hpp"
+#include "apps/out_path.hpp"
 #include "speech/coartic.hpp"
 #include "speech/plot.hpp"
 
@@ -29,6 +30,10 @@ std::string stem(const std::string& path) { return std::filesystem::path(path).s
 
 int run(const Args& a) {
   const std::string cmd = "learn-coartic";
+  if (const ::mother::base::Status out_ok =
+          ::mother::apps::check_out_paths({{"--out", a.out}, {"--plot", a.plot}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   if (a.labels.size() != 1 && a.labels.size() != a.tracks.size())
     return apps::fail(2, cmd,
                       "give one --labels per track (" + std::to_string(a.tracks.size()) +
@@ -100,15 +105,12 @@ void setup(CLI::App& root, apps::Runner* run_fn) {
   auto a = std::make_shared<Args>();
   auto* c = root.add_subcommand("learn-coartic",
                                 "Learn Öhman's coarticulation model from tracked VCV sequences");
-  c->add_option("tracks", a->tracks,
-                "Tracks: `mother track` CSVs")
-      ->required();
+  c->add_option("tracks", a->tracks, "Tracks: `mother track` CSVs")->required();
   c->add_option("--labels", a->labels, "Labels YAML per track (phoneme segments), or one for all")
       ->required();
   c->add_option("--out", a->out, "coartic.yaml to write")->required();
   c->add_option("--plot", a->plot, "Directory for Figure 8 per consonant (fig8-<c>.png)");
-  c->add_option("--model", a->model,
-                "model.yaml: to fill missing vowel targets");
+  c->add_option("--model", a->model, "model.yaml: to fill missing vowel targets");
   c->add_option("--write-tracks", a->write_tracks, "Save the (oracle) tracks as CSVs in this dir");
   c->add_option("--window", a->window_s, "Emergence window around the maximum, s")
       ->check(CLI::Range(0.05, 2.0));

@@ -8,6 +8,7 @@
 #include "apps/command.hpp"
 #include "apps/eval_build_model.hpp"
 #include "apps/measure_flags.hpp"
+#include "apps/out_path.hpp"
 #include "model/measure.hpp"
 
 namespace {
@@ -22,6 +23,10 @@ struct Args {
 
 int run(const Args& a) {
   const std::string cmd = "measure";
+  if (const ::mother::base::Status out_ok =
+          ::mother::apps::check_out_paths({{"--out", a.out}, {"--draw", a.draw}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   calib::Rig rig;
   base::Status s = calib::Rig::load(a.rig, &rig);
   if (!s.ok()) return apps::fail(2, cmd, s.message);

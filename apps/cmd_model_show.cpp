@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/command.hpp"
+#include "apps/out_path.hpp"
 #include "model/draw.hpp"
 #include "model/face_model.hpp"
 #include "render/face_mesh.hpp"
@@ -93,6 +94,9 @@ int textured(const Args& a, const model::FaceModel& m) {
 
 int run(const Args& a) {
   const std::string cmd = "model show";
+  if (const ::mother::base::Status out_ok = ::mother::apps::check_out_paths({{"--out", a.out}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   model::FaceModel m;
   base::Status s = model::FaceModel::load(a.model, &m);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "apps/command.hpp"
+#include "apps/out_path.hpp"
 #include "capture/recording.hpp"
 #include "capture/source.hpp"
 
@@ -115,6 +116,9 @@ bool to_source_options(const RecordOptions& o, SourceOptions* so, std::string* w
 }
 
 int run_record(const RecordOptions& o) {
+  if (const ::mother::base::Status out_ok = ::mother::apps::check_out_paths({{"--out", o.out}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), "record", out_ok.message);
   SourceOptions so;
   std::string why;
   if (o.frames < 0) return fail(2, "record", "--frames must be >= 0");

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "apps/command.hpp"
+#include "apps/out_path.hpp"
 #include "capture/recording.hpp"
 #include "capture/source.hpp"
 #include "model/points.hpp"
@@ -46,6 +47,9 @@ const std::vector<std::pair<std::string, std::string>>& stimuli() {
 
 int run(const Args& a) {
   const std::string cmd = "record-corpus";
+  if (const ::mother::base::Status out_ok = ::mother::apps::check_out_paths({{"--out", a.out}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   if (!(a.seconds > 0.2 && a.seconds <= 30))
     return apps::fail(2, cmd, "--seconds must be in (0.2, 30]");
   std::unique_ptr<capture::FrameSource> src;

@@ -20,6 +20,7 @@
 
 #include "apps/command.hpp"
 #include "apps/model_input_flags.hpp"
+#include "apps/out_path.hpp"
 #include "model/face_model.hpp"
 #include "model/measure.hpp"
 #include "render/face_mesh.hpp"
@@ -112,6 +113,10 @@ struct RegionError {
 
 int run(const Args& a) {
   const std::string cmd = "resynth";
+  if (const ::mother::base::Status out_ok =
+          ::mother::apps::check_out_paths({{"--out", a.out}, {"--report", a.report}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   if (a.textures != 1 && a.textures != 5) return apps::fail(2, cmd, "--textures must be 1 or 5");
   apps::ModelInputs in;
   if (int rc = a.in.load(cmd, a.textures, &in)) return rc;

@@ -22,6 +22,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/command.hpp"
+#include "apps/out_path.hpp"
 #include "model/draw.hpp"
 #include "speech/evaluate.hpp"
 #include "speech/plot.hpp"
@@ -83,6 +84,14 @@ std::string phone_at(const std::vector<speech::Phone>& ph, double t) {
 
 int run(const Args& a) {
   const std::string cmd = "say";
+  if (const ::mother::base::Status out_ok =
+          ::mother::apps::check_out_paths({{"--out", a.out},
+                                           {"--wav", a.wav},
+                                           {"--params", a.params},
+                                           {"--plot", a.plot},
+                                           {"--report", a.report}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   model::FaceModel m;
   base::Status s = model::FaceModel::load(a.model, &m);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);

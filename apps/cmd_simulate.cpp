@@ -7,6 +7,7 @@
 #include <string>
 
 #include "apps/command.hpp"
+#include "apps/out_path.hpp"
 #include "capture/frame.hpp"
 #include "sim/simulate.hpp"
 
@@ -25,6 +26,10 @@ struct SimulateArgs {
 int run_simulate(const SimulateArgs& a) {
   using namespace mother;
   const std::string cmd = "simulate";
+  if (const ::mother::base::Status out_ok =
+          ::mother::apps::check_out_paths({{"--out", a.out}, {"--truth", a.truth}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   if (!a.write_layout.empty()) {
     std::string why;
     if (!sim::save_layout(a.write_layout, sim::TargetLayout::standard(), &why))

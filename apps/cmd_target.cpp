@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "apps/command.hpp"
+#include "apps/out_path.hpp"
 #include "calib/layout.hpp"
 #include "calib/target_print.hpp"
 
@@ -25,6 +26,10 @@ struct TargetCmd {
 
 int run_target(const TargetCmd& o) {
   const char* cmd = "target";
+  if (const ::mother::base::Status out_ok =
+          ::mother::apps::check_out_paths({{"--out", o.out}, {"--layout-out", o.layout_out}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   if (o.layout.empty() == o.grid.empty()) return fail(2, cmd, "give either --layout or --grid");
   TargetLayout L;
   if (!o.layout.empty()) {

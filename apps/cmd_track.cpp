@@ -27,6 +27,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "apps/command.hpp"
+#include "apps/out_path.hpp"
 
 #if defined(HAVE_MOTHER_TRACKER)
 #include "capture/capture_thread.hpp"
@@ -76,6 +77,10 @@ struct Collected {
 
 int run_track(TrackCmd o) {
   const char* cmd = "track";
+  if (const ::mother::base::Status out_ok = ::mother::apps::check_out_paths(
+          {{"--out", o.out}, {"--plot", o.plot}, {"--report", o.report}});
+      !out_ok.ok())
+    return ::mother::apps::fail(out_ok.exit_code(), cmd, out_ok.message);
   std::string why;
   if (!parse_method(o.method, &o.opt.method)) return fail(2, cmd, "--method: gn or seed");
   if (!o.seed_target.empty() && o.opt.method != Method::kSeed)

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <filesystem>
 #include <set>
 
 namespace mother::calib {
@@ -159,6 +160,8 @@ base::Status TargetLayout::load(const std::string& path, TargetLayout* layout) {
   TargetLayout L;
   L.source = path;
   try {
+    if (std::error_code ec; std::filesystem::is_directory(path, ec))  // yaml-cpp leaks on one
+      return base::Status::Error(base::Status::kBadInput, path + ": is a directory");
     YAML::Node root = YAML::LoadFile(path);
     if (root["target"] && root["target"].IsMap() && !root["tags"]) root = root["target"];
     if (root["family"]) L.family = root["family"].as<std::string>();
@@ -173,7 +176,7 @@ base::Status TargetLayout::load(const std::string& path, TargetLayout* layout) {
     const YAML::Node tags = root["tags"];
     if (!tags || !tags.IsSequence())
       return base::Status::Error(base::Status::kBadInput,
-                                    path + ": no 'tags' list (not a target layout?)");
+                                 path + ": no 'tags' list (not a target layout?)");
     for (size_t i = 0; i < tags.size(); ++i) {
       const YAML::Node t = tags[i];
       const std::string what = "tags[" + std::to_string(i) + "]";
@@ -205,8 +208,7 @@ base::Status TargetLayout::load(const std::string& path, TargetLayout* layout) {
       L.tags.push_back(g);
     }
   } catch (const YAML::BadFile&) {
-    return base::Status::Error(base::Status::kBadInput,
-                                  path + ": cannot read the layout file");
+    return base::Status::Error(base::Status::kBadInput, path + ": cannot read the layout file");
   } catch (const std::exception& e) {
     return base::Status::Error(base::Status::kBadInput, path + ": " + e.what());
   }

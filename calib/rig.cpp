@@ -5,6 +5,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
+#include <iterator>
 #include <opencv2/calib3d.hpp>
 #include <stdexcept>
 #include <utility>
@@ -189,13 +191,25 @@ base::Status Rig::save(const std::string& path) const {
 
 namespace {
 
+constexpr size_t kMaxRigFileBytes = 1 << 20;  // a rig.yaml is ~1 KB
+constexpr int kMaxRigNesting = 4;             // [ ] inside a matrix's data at most
+
 // Reads one key; a value OpenCV cannot convert (a matrix with missing data, a string for a
 // number) throws inside FileStorage: the user gets the key and what was expected instead of
 // OpenCV's assertion text.
 template <typename T>
 void read_key(const cv::FileStorage& fs, const char* key, const char* expected, T* out) {
+  // An opencv-matrix node's sizes are checked before OpenCV allocates them: a damaged "rows"
+  // once asked for 48 GB (found by fuzz/fuzz_rig).
+  const cv::FileNode n = fs[key];
+  if (n.isMap()) {
+    const cv::FileNode rows = n["rows"], cols = n["cols"], data = n["data"];
+    if (!rows.isInt() || !cols.isInt() || int(rows) < 1 || int(rows) > 16 || int(cols) < 1 ||
+        int(cols) > 16 || !data.isSeq() || data.size() != size_t(int(rows) * int(cols)))
+      throw std::runtime_error(std::string("'") + key + "' must be " + expected);
+  }
   try {
-    fs[key] >> *out;
+    n >> *out;
   } catch (const cv::Exception&) {
     throw std::runtime_error(std::string("'") + key + "' must be " + expected);
   }
@@ -217,6 +231,24 @@ base::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_
   auto refuse = [&](const std::string& m) {
     return Status::Error(Status::kBadInput, path + ": " + m);
   };
+  // OpenCV's parser takes minutes over deeply nested brackets and allocates what any size says
+  // (both found by fuzz/fuzz_rig): a rig file is small and flat, so look before it parses.
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return Status::Errno(ENOENT, path + ": cannot open");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (text.size() > kMaxRigFileBytes)
+      return refuse("too large for a rig file (" + std::to_string(text.size()) + " bytes)");
+    int depth = 0, line = 1;
+    for (char c : text) {
+      if (c == '\n') ++line;
+      if (c == '\0') return refuse("line " + std::to_string(line) + ": a NUL byte (not text)");
+      if (c == '[' || c == '{') ++depth;
+      if (c == ']' || c == '}') --depth;
+      if (depth > kMaxRigNesting)
+        return refuse("line " + std::to_string(line) + ": brackets nested too deep");
+    }
+  }
   Rig r;
   try {
     cv::FileStorage fs;
@@ -224,6 +256,8 @@ base::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_
       fs.open(path, cv::FileStorage::READ);
     } catch (const cv::Exception& e) {
       return refuse("not a readable OpenCV YAML file (" + parse_error(e, path) + ")");
+    } catch (const std::exception&) {  // OpenCV's parser throws length_error on some damage
+      return refuse("not a readable OpenCV YAML file (syntax error)");
     }
     if (!fs.isOpened()) return refuse("cannot open as a rig file");
     for (const char* k : {"image_width", "image_height", "K", "dist", "split_direct",
@@ -276,6 +310,8 @@ base::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_
     return refuse("not a valid rig file (" + parse_error(e, path) + ")");
   } catch (const std::runtime_error& e) {
     return refuse(e.what());
+  } catch (const std::exception& e) {
+    return refuse(std::string("not a valid rig file (") + e.what() + ")");
   }
   if (r.intrinsics_only && !allow_intrinsics_only)
     return refuse(

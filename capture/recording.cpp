@@ -379,9 +379,11 @@ Status RecordingReader::open(const std::string& path) {
   } else {
     const AVCodec* dec = avcodec_find_decoder(par->codec_id);
     if (!dec) {
+      // close() frees the stream and its parameters: name the codec first (a use after free
+      // found by fuzz/fuzz_recording).
+      const std::string codec = avcodec_get_name(par->codec_id);
       close();
-      return Status::Error(Status::kUnsupported,
-                           path + ": no decoder for codec " + avcodec_get_name(par->codec_id));
+      return Status::Error(Status::kUnsupported, path + ": no decoder for codec " + codec);
     }
     m.codec.reset(avcodec_alloc_context3(dec));
     if (!m.codec || avcodec_parameters_to_context(m.codec.get(), par) < 0 ||

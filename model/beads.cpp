@@ -7,11 +7,13 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "model/beads_fit.hpp"
 #include "model/measure.hpp"
+#include "model/points_json.hpp"
 
 namespace mother::model {
 namespace {
@@ -368,45 +370,45 @@ Status HeadBeads::save(const std::string& path) const {
 }
 
 Status HeadBeads::load(const std::string& path, HeadBeads* out) {
-  std::ifstream f(path);
-  if (!f) return Status::Errno(ENOENT, path + ": cannot open");
+  nlohmann::json j;
+  if (Status s = read_json(path, &j); !s.ok()) return s;
   HeadBeads h;
   try {
-    const nlohmann::json j = nlohmann::json::parse(f);
-    h.frames_used = j.value("frames_used", 0);
-    h.rigid = j.at("rigid").get<std::vector<bool>>();
-    h.rigid_known = j.value("rigid_known", true);
-    const auto& p = j.at("beads_in_head");
-    if (h.rigid.size() != kPoints || p.size() != kBeads)
-      return bad(path + ": need 64 rigid flags, 32 beads");
-    for (int b = 0; b < kBeads; ++b)
-      if (p[b].is_array())
-        h.x[b] =
-            Eigen::Vector3d(p[b][0].get<double>(), p[b][1].get<double>(), p[b][2].get<double>()),
-        h.valid[b] = true;
-    if (j.contains("mirror_offset_px")) {
-      const auto& m = j.at("mirror_offset_px");
-      h.mirror_offset_px = Eigen::Vector2d(m.at(0).get<double>(), m.at(1).get<double>());
-      h.mirror_offset_n = j.value("mirror_offset_n", 1);
+    if (!j.is_object()) return bad(path + ": 'beads_in_head' is missing (not a head-beads file)");
+    if (j.contains("frames_used"))
+      h.frames_used = j_int(j["frames_used"], "frames_used", 0, std::numeric_limits<int>::max());
+    h.rigid = j_bools(j_at(j, "rigid", "rigid"), "rigid", kPoints);
+    if (j.contains("rigid_known")) {
+      if (!j["rigid_known"].is_boolean())
+        return bad(path + ": 'rigid_known' must be true or false");
+      h.rigid_known = j["rigid_known"].get<bool>();
+    } else {
+      h.rigid_known = true;
     }
-    if (j.contains("mirror_only_in_head"))
-      for (const auto& q : j.at("mirror_only_in_head")) {
-        const Eigen::Vector3d x(q.at(0).get<double>(), q.at(1).get<double>(),
-                                q.at(2).get<double>());
-        if (!x.allFinite()) return bad(path + ": mirror_only_in_head: a point is not finite");
-        h.mirror_only.push_back(x);
-      }
+    j_points3(
+        j_at(j, "beads_in_head", "beads_in_head"), "beads_in_head", kBeads, true,
+        [&](int b, const Eigen::Vector3d& x) { h.x[size_t(b)] = x, h.valid[size_t(b)] = true; });
+    if (j.contains("mirror_offset_px")) {
+      double v[2];
+      j_numbers(j["mirror_offset_px"], "mirror_offset_px", 2, v);
+      h.mirror_offset_px = Eigen::Vector2d(v[0], v[1]);
+      h.mirror_offset_n =
+          j.contains("mirror_offset_n")
+              ? j_int(j["mirror_offset_n"], "mirror_offset_n", 1, std::numeric_limits<int>::max())
+              : 1;
+    }
+    if (j.contains("mirror_only_in_head")) {
+      const nlohmann::json& m = j_array(j["mirror_only_in_head"], "mirror_only_in_head", -1);
+      j_points3(m, "mirror_only_in_head", int(m.size()), false,
+                [&](int, const Eigen::Vector3d& x) { h.mirror_only.push_back(x); });
+    }
     if (j.contains("chart_in_head")) {
-      const auto& c = j.at("chart_in_head");
-      if (c.size() != kPoints) return bad(path + ": chart_in_head needs 64 points");
-      for (int q = 0; q < kPoints; ++q)
-        if (c[q].is_array())
-          h.chart.set(q, Eigen::Vector3d(c[q][0].get<double>(), c[q][1].get<double>(),
-                                         c[q][2].get<double>()));
+      j_points3(j["chart_in_head"], "chart_in_head", kPoints, true,
+                [&](int q, const Eigen::Vector3d& x) { h.chart.set(q, x); });
       h.has_chart = true;
     }
   } catch (const std::exception& e) {
-    return bad(path + ": not a head-beads file: " + e.what());
+    return bad(path + ": " + e.what());
   }
   *out = h;
   return Status::Ok();

@@ -1,5 +1,7 @@
 #include "model/eval_truth.hpp"
 
+#include <limits>
+
 #include "model/points_json.hpp"
 
 namespace mother::model {
@@ -27,52 +29,79 @@ Status load_truth(const std::string& path, Truth* out) {
   if (!s.ok()) return s;
   Truth t;
   try {
-    const json& r = j.at("rig");
-    t.rig.image_size = {r.at("image_size")[0].get<int>(), r.at("image_size")[1].get<int>()};
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) t.rig.K(a, b) = r.at("K")[a][b].get<double>();
-    for (int k = 0; k < 5; ++k) t.rig.dist[k] = r.at("dist")[k].get<double>();
-    auto rect = [](const json& a) {
-      return capture::PixelRect{a[0].get<int>(), a[1].get<int>(), a[2].get<int>(), a[3].get<int>()};
-    };
-    t.rig.split.direct = rect(r.at("split").at("direct"));
-    t.rig.split.mirror = rect(r.at("split").at("mirror"));
-    const json& n = r.at("mirror").at("normal");
-    t.rig.mirror_normal = Eigen::Vector3d(n[0], n[1], n[2]).normalized();
-    t.rig.mirror_distance_mm = r.at("mirror").at("distance_mm").get<double>();
-    t.point_names = j.at("point_names").get<std::vector<std::string>>();
-    if (t.point_names != point_names())
-      return bad(path + ": point_names differ from B01..B32 L01..L30 UT LT");
-    t.rigid = j.at("rigid").get<std::vector<bool>>();
-    if (j.contains("target_from_head")) {
-      Eigen::Matrix4d m;
-      if (!json_mat(j["target_from_head"], &m)) return bad(path + ": bad target_from_head");
-      t.target_from_head = m;
+    if (!j.is_object()) return bad(path + ": 'rig' is missing (not a truth file)");
+    const json& r = j_at(j, "rig", "rig");
+    double v[5];
+    j_numbers(j_at(r, "image_size", "rig.image_size"), "rig.image_size", 2, v);
+    t.rig.image_size = {j_int(r["image_size"][0], "rig.image_size[0]", 1, 1 << 16),
+                        j_int(r["image_size"][1], "rig.image_size[1]", 1, 1 << 16)};
+    const json& K = j_array(j_at(r, "K", "rig.K"), "rig.K", 3);
+    for (int a = 0; a < 3; ++a) {
+      j_numbers(K[size_t(a)], "rig.K[" + std::to_string(a) + "]", 3, v);
+      for (int b = 0; b < 3; ++b) t.rig.K(a, b) = v[b];
     }
-    for (const json& fr : j.at("frames")) {
+    j_numbers(j_at(r, "dist", "rig.dist"), "rig.dist", 5, v);
+    for (int k = 0; k < 5; ++k) t.rig.dist[k] = v[k];
+    const json& split = j_at(r, "split", "rig.split");
+    auto rect = [&](const char* key) {
+      const std::string name = std::string("rig.split.") + key;
+      const json& a = j_array(j_at(split, key, name), name, 4);
+      int x[4];
+      for (int i = 0; i < 4; ++i)
+        x[i] = j_int(a[size_t(i)], name + "[" + std::to_string(i) + "]", i < 2 ? 0 : 1, 1 << 16);
+      return capture::PixelRect{x[0], x[1], x[2], x[3]};
+    };
+    t.rig.split.direct = rect("direct");
+    t.rig.split.mirror = rect("mirror");
+    const json& mirror = j_at(r, "mirror", "rig.mirror");
+    j_numbers(j_at(mirror, "normal", "rig.mirror.normal"), "rig.mirror.normal", 3, v);
+    const Eigen::Vector3d n(v[0], v[1], v[2]);
+    if (!(n.norm() > 1e-9)) return bad(path + ": 'rig.mirror.normal' must not be zero");
+    t.rig.mirror_normal = n.normalized();
+    t.rig.mirror_distance_mm =
+        j_number(j_at(mirror, "distance_mm", "rig.mirror.distance_mm"), "rig.mirror.distance_mm");
+    const json& names = j_array(j_at(j, "point_names", "point_names"), "point_names", kPoints);
+    for (size_t i = 0; i < names.size(); ++i) {
+      if (!names[i].is_string())
+        return bad(path + ": 'point_names[" + std::to_string(i) + "]' must be a string");
+      t.point_names.push_back(names[i].get<std::string>());
+    }
+    if (t.point_names != point_names())
+      return bad(path + ": 'point_names' differ from B01..B32 L01..L30 UT LT");
+    t.rigid = j_bools(j_at(j, "rigid", "rigid"), "rigid", kPoints);
+    if (j.contains("target_from_head"))
+      t.target_from_head = j_mat4(j["target_from_head"], "target_from_head");
+    const json& frames = j_array(j_at(j, "frames", "frames"), "frames", -1);
+    for (size_t k = 0; k < frames.size(); ++k) {
+      const json& fr = frames[k];
+      const std::string at = "frames[" + std::to_string(k) + "]";
       TruthFrame f;
-      f.index = fr.at("index").get<int>();
+      f.index = j_int(j_at(fr, "index", at + ".index"), at + ".index", 0,
+                      std::numeric_limits<int>::max());
       if (fr.contains("phoneme") && fr["phoneme"].is_string()) f.phoneme = fr["phoneme"];
-      if (!json_mat(fr.at("camera_from_head"), &f.camera_from_head))
-        return bad(path + ": frame " + std::to_string(f.index) + ": bad camera_from_head");
-      if (fr.contains("camera_from_target")) {
-        Eigen::Matrix4d m;
-        if (json_mat(fr["camera_from_target"], &m)) f.camera_from_target = m;
-      }
-      if (!json_points(fr.at("points_in_head"), &f.points))
-        return bad(path + ": frame " + std::to_string(f.index) + ": bad points_in_head");
+      f.camera_from_head =
+          j_mat4(j_at(fr, "camera_from_head", at + ".camera_from_head"), at + ".camera_from_head");
+      if (fr.contains("camera_from_target") && !fr["camera_from_target"].is_null())
+        f.camera_from_target = j_mat4(fr["camera_from_target"], at + ".camera_from_target");
+      j_points3(j_at(fr, "points_in_head", at + ".points_in_head"), at + ".points_in_head", kPoints,
+                true, [&](int i, const Eigen::Vector3d& x) { f.points.set(i, x); });
       if (fr.contains("points_px")) {
-        for (int v = 0; v < 2; ++v) {
-          const json& a = fr["points_px"][v == 0 ? "direct" : "mirror"];
-          auto& dst = v == 0 ? f.direct_px : f.mirror_px;
-          for (int i = 0; i < kPoints && i < int(a.size()); ++i)
-            if (a[i].is_array()) dst[i] = Eigen::Vector2d(a[i][0], a[i][1]);
+        for (int w = 0; w < 2; ++w) {
+          const char* view = w == 0 ? "direct" : "mirror";
+          const std::string name = at + ".points_px." + view;
+          const json& a = j_array(j_at(fr["points_px"], view, name), name, kPoints);
+          auto& dst = w == 0 ? f.direct_px : f.mirror_px;
+          for (int i = 0; i < kPoints; ++i) {
+            if (a[size_t(i)].is_null()) continue;
+            j_numbers(a[size_t(i)], name + "[" + std::to_string(i) + "]", 2, v);
+            dst[size_t(i)] = Eigen::Vector2d(v[0], v[1]);
+          }
         }
       }
       t.frames.push_back(std::move(f));
     }
   } catch (const std::exception& e) {
-    return bad(path + ": not a truth file: " + e.what());
+    return bad(path + ": " + e.what());
   }
   std::string why;
   if (!t.rig.check(&why)) return bad(path + ": " + why);

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
@@ -190,6 +191,8 @@ bool FaceModel::check(std::string* why) const {
 Status FaceModel::load(const std::string& path, FaceModel* out) {
   FaceModel m;
   try {
+    if (std::error_code ec; std::filesystem::is_directory(path, ec))  // yaml-cpp leaks on one
+      return base::Status::Error(base::Status::kBadInput, path + ": is a directory");
     YAML::Node r = YAML::LoadFile(path);
     if (!r.IsMap() || !r["format"] || !r["format"].IsScalar() ||
         r["format"].as<std::string>() != "mother-model-1")

@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <tuple>
 
+#include "base/files.hpp"
 #include "model/points_json.hpp"
 
 namespace mother::model {
@@ -30,20 +32,21 @@ json mat_json(const Eigen::Matrix4d& m) {
 }  // namespace
 
 bool json_mat(const json& j, Eigen::Matrix4d* m) {
-  if (!j.is_array() || j.size() != 4) return false;
-  for (int r = 0; r < 4; ++r) {
-    if (!j[r].is_array() || j[r].size() != 4) return false;
-    for (int c = 0; c < 4; ++c) (*m)(r, c) = j[r][c].get<double>();
+  try {
+    *m = j_mat4(j, "m");
+  } catch (const std::exception&) {
+    return false;
   }
   return true;
 }
 
 bool json_points(const json& j, PointSet* ps) {
-  if (!j.is_array() || j.size() != kPoints) return false;
-  for (int i = 0; i < kPoints; ++i) {
-    if (j[i].is_null()) continue;
-    if (!j[i].is_array() || j[i].size() != 3) return false;
-    ps->set(i, {j[i][0].get<double>(), j[i][1].get<double>(), j[i][2].get<double>()});
+  try {
+    PointSet p;
+    j_points3(j, "points", kPoints, true, [&](int i, const Eigen::Vector3d& x) { p.set(i, x); });
+    *ps = p;
+  } catch (const std::exception&) {
+    return false;
   }
   return true;
 }
@@ -152,25 +155,35 @@ Status load_points(const std::string& path, PointsFile* out) {
   if (!s.ok()) return s;
   PointsFile pf;
   try {
-    if (!j.contains("frames") || !j["frames"].is_array())
-      return bad(path + ": no 'frames' array (not a points file?)");
-    if (j.contains("point_names") &&
-        j["point_names"].get<std::vector<std::string>>() != point_names())
-      return bad(path + ": point_names differ from B01..B32 L01..L30 UT LT");
-    if (j.contains("rigid")) pf.rigid = j["rigid"].get<std::vector<bool>>();
+    if (!j.is_object() || !j.contains("frames"))
+      return bad(path + ": 'frames' is missing (not a points file?)");
+    const json& frames = j_array(j["frames"], "frames", -1);
+    if (j.contains("point_names")) {
+      const json& n = j_array(j["point_names"], "point_names", kPoints);
+      for (int i = 0; i < kPoints; ++i)
+        if (!n[size_t(i)].is_string() || n[size_t(i)].get<std::string>() != point_names()[i])
+          return bad(path + ": 'point_names' differ from B01..B32 L01..L30 UT LT (entry " +
+                     std::to_string(i) + ")");
+    }
+    if (j.contains("rigid")) pf.rigid = j_bools(j["rigid"], "rigid", kPoints);
     if (pf.rigid.size() != kPoints) return bad(path + ": 'rigid' must have 64 entries");
-    for (const json& fr : j["frames"]) {
+    std::set<int> seen;
+    for (size_t k = 0; k < frames.size(); ++k) {
+      const json& fr = frames[k];
+      const std::string at = "frames[" + std::to_string(k) + "]";
       MeasuredFrame f;
-      f.index = fr.at("index").get<int>();
-      if (fr.contains("label") && fr["label"].is_string()) f.label = fr["label"];
-      if (!json_points(fr.at("points_in_head"), &f.points))
-        return bad(path + ": frame " + std::to_string(f.index) + ": points_in_head must be 64 x 3");
-      if (fr.contains("camera_from_head") && !fr["camera_from_head"].is_null()) {
-        Eigen::Matrix4d m;
-        if (!json_mat(fr["camera_from_head"], &m))
-          return bad(path + ": frame " + std::to_string(f.index) + ": bad camera_from_head");
-        f.camera_from_head = m;
+      f.index = j_int(j_at(fr, "index", at + ".index"), at + ".index", 0,
+                      std::numeric_limits<int>::max());
+      if (!seen.insert(f.index).second)
+        return bad(path + ": '" + at + ".index' " + std::to_string(f.index) + " is repeated");
+      if (fr.contains("label") && !fr["label"].is_null()) {
+        if (!fr["label"].is_string()) return bad(path + ": '" + at + ".label' must be a string");
+        f.label = fr["label"];
       }
+      j_points3(j_at(fr, "points_in_head", at + ".points_in_head"), at + ".points_in_head", kPoints,
+                true, [&](int i, const Eigen::Vector3d& x) { f.points.set(i, x); });
+      if (fr.contains("camera_from_head") && !fr["camera_from_head"].is_null())
+        f.camera_from_head = j_mat4(fr["camera_from_head"], at + ".camera_from_head");
       pf.frames.push_back(std::move(f));
     }
   } catch (const std::exception& e) {
@@ -186,7 +199,7 @@ bool Labels::check(std::string* why, bool unique_names) const {
     return false;
   };
   std::set<std::string> names;
-  std::vector<std::pair<int, int>> ranges;
+  std::vector<std::tuple<int, int, std::string>> ranges;
   for (const Segment& s : segments) {
     if (s.name.empty()) return fail("a segment has no name");
     if (s.first_frame < 0 || s.last_frame < s.first_frame)
@@ -197,38 +210,97 @@ bool Labels::check(std::string* why, bool unique_names) const {
       return fail("segment '" + s.name + "': center outside its range");
     if (unique_names && !names.insert(s.name).second)
       return fail("posture '" + s.name + "' labelled twice");
-    ranges.push_back({s.first_frame, s.last_frame});
+    ranges.emplace_back(s.first_frame, s.last_frame, s.name);
   }
   std::sort(ranges.begin(), ranges.end());
   for (size_t i = 1; i < ranges.size(); ++i)
-    if (ranges[i].first <= ranges[i - 1].second) return fail("segments overlap");
+    if (std::get<0>(ranges[i]) <= std::get<1>(ranges[i - 1]))
+      return fail("segments overlap ('" + std::get<2>(ranges[i - 1]) + "' ends at frame " +
+                  std::to_string(std::get<1>(ranges[i - 1])) + ", '" + std::get<2>(ranges[i]) +
+                  "' starts at " + std::to_string(std::get<0>(ranges[i])) + ")");
   return true;
 }
 
+namespace {
+
+// Labels YAML values: each throws JsonKeyError naming the key (caught by load_labels).
+int yaml_int(const YAML::Node& n, const std::string& key, int lo, int hi) {
+  if (!n) throw JsonKeyError("'" + key + "' is missing");
+  int v = 0;
+  if (!n.IsScalar() || !YAML::convert<int>::decode(n, v))
+    throw JsonKeyError("'" + key + "' must be an integer");
+  if (v < lo || v > hi)
+    throw JsonKeyError("'" + key + "' must be in [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "], is " + std::to_string(v));
+  return v;
+}
+
+// A posture or phoneme name: espeak-ng French mnemonics (speech/frontend.hpp's table) and '_'.
+bool is_posture_name(const std::string& s) {
+  static const std::string kLetters = "aAEeiWYyOou@jwHpbmtdnkgNfvszSZrRxhl_~^-";
+  if (s.empty() || s.size() > 64) return false;
+  for (char c : s)
+    if (kLetters.find(c) == std::string::npos) return false;
+  return true;
+}
+
+}  // namespace
+
 Status load_labels(const std::string& path, Labels* out, bool unique_names) {
   Labels l;
+  YAML::Node root;
+  if (Status s = base::read_yaml_file(path, &root); !s.ok()) return s;
   try {
-    YAML::Node root = YAML::LoadFile(path);
-    if (root["scene"]) l.scene = root["scene"].as<std::string>();
-    if (root["fps"]) l.fps = root["fps"].as<double>();
-    if (root["frames"]) l.frames = root["frames"].as<int>();
+    if (!root.IsMap()) return bad(path + ": 'segments' is missing (not a labels file?)");
+    if (root["scene"]) {
+      if (!root["scene"].IsScalar()) return bad(path + ": 'scene' must be a string");
+      l.scene = root["scene"].as<std::string>();
+    }
+    if (root["fps"]) {
+      double fps = 0;
+      if (!root["fps"].IsScalar() || !YAML::convert<double>::decode(root["fps"], fps))
+        return bad(path + ": 'fps' must be a number");
+      if (!(std::isfinite(fps) && fps > 0 && fps <= 10000))
+        return bad(path + ": 'fps' must be a finite number in (0, 10000]");
+      l.fps = fps;
+    }
+    constexpr int kMaxFrame = 100000000;
+    if (root["frames"]) l.frames = yaml_int(root["frames"], "frames", 0, kMaxFrame);
     const YAML::Node segs = root["segments"];
-    if (!segs || !segs.IsSequence()) return bad(path + ": no 'segments' list (not a labels file?)");
-    for (const YAML::Node& n : segs) {
+    if (!segs || !segs.IsSequence())
+      return bad(path + ": 'segments' must be a list (not a labels file?)");
+    for (size_t i = 0; i < segs.size(); ++i) {
+      const YAML::Node n = segs[i];
+      const std::string at = "segments[" + std::to_string(i) + "]";
+      if (!n.IsMap()) return bad(path + ": '" + at + "' must be a map {name, first_frame, ...}");
       Segment s;
+      if (!n["name"] || !n["name"].IsScalar())
+        return bad(path + ": '" + at + ".name' must be a string");
       s.name = n["name"].as<std::string>();
-      s.first_frame = n["first_frame"].as<int>();
-      s.last_frame = n["last_frame"].as<int>();
-      if (n["center"]) s.center = n["center"].as<int>();
+      if (!is_posture_name(s.name))
+        return bad(path + ": '" + at + ".name' \"" + s.name +
+                   "\" is not a posture name (espeak-ng French mnemonics or '_')");
+      s.first_frame = yaml_int(n["first_frame"], at + ".first_frame", 0, kMaxFrame);
+      s.last_frame = yaml_int(n["last_frame"], at + ".last_frame", 0, kMaxFrame);
+      if (s.last_frame < s.first_frame)
+        return bad(path + ": '" + at + ".last_frame' " + std::to_string(s.last_frame) +
+                   " is before 'first_frame' " + std::to_string(s.first_frame));
+      if (l.frames > 0 && s.last_frame >= l.frames)
+        return bad(path + ": '" + at + ".last_frame' " + std::to_string(s.last_frame) +
+                   " is past the last frame ('frames' " + std::to_string(l.frames) + ")");
+      if (n["center"]) {
+        s.center = yaml_int(n["center"], at + ".center", 0, kMaxFrame);
+        if (s.center < s.first_frame || s.center > s.last_frame)
+          return bad(path + ": '" + at + ".center' " + std::to_string(s.center) +
+                     " is outside [first_frame, last_frame]");
+      }
       l.segments.push_back(s);
     }
-  } catch (const YAML::BadFile&) {
-    return Status::Errno(ENOENT, path + ": cannot open");
   } catch (const std::exception& e) {
     return bad(path + ": " + e.what());
   }
   std::string why;
-  if (!l.check(&why, unique_names)) return bad(path + ": inconsistent labels: " + why);
+  if (!l.check(&why, unique_names)) return bad(path + ": 'segments': inconsistent labels: " + why);
   *out = std::move(l);
   return Status::Ok();
 }

@@ -14,6 +14,9 @@
 // points.json: {"format": "mother-points-1", "point_names": [64], "rigid": [64 bools],
 //   "frames": [{"index", "label" | null, "points_in_head": [64 x ([x,y,z] | null)],
 //               "camera_from_head": 4x4 row-major | null}]}
+// load_points refuses (kBadInput, "FILE: 'frames[2].points_in_head[7][1]' must be a finite
+// number"): a missing key, a wrong type, NaN/±inf, arrays of the wrong size (64 points of 3,
+// 4×4 poses, 64 rigid flags), a negative or repeated frame index.
 // Head frame: origin at the upper incisors' edge midpoint, +x forward, +y speaker's left, +z up.
 //
 // Pitfalls: the flat layout is point-major (x0 y0 z0 x1 …); NaN marks a missing coordinate and
@@ -27,8 +30,8 @@
 #include <string>
 #include <vector>
 
-#include "calib/rig.hpp"
 #include "base/status.hpp"
+#include "calib/rig.hpp"
 
 namespace mother::model {
 
@@ -97,6 +100,10 @@ struct Labels {
   // ("inconsistent labels" otherwise). Utterance labels repeat phonemes: unique_names = false.
   bool check(std::string* why, bool unique_names = true) const;
 };
+// Refuses (kBadInput, one line "FILE: 'segments[3].first_frame' must be an integer"): a value of
+// the wrong type, fps not finite in (0, 10000], frames/first/last/center not integers in
+// [0, 1e8], last < first, a range past `frames`, a center outside its range, a name that is not
+// espeak-ng French mnemonics or '_', overlapping ranges and (unique_names) a repeated posture.
 base::Status load_labels(const std::string& path, Labels* labels, bool unique_names = true);
 base::Status save_labels(const std::string& path, const Labels& labels);
 

@@ -33,6 +33,9 @@ std::vector<std::string> split_csv(const std::string& line) {
   return out;
 }
 
+// |value| above this is refused: timestamps and indices must fit int64 (2^63 ≈ 9.2e18).
+constexpr double kMaxMagnitude = 1e18;
+
 // Parses a number; an empty field or nan gives NaN (with *ok true), garbage gives *ok false.
 double parse_number(const std::string& s, bool* ok) {
   *ok = true;
@@ -52,6 +55,7 @@ Status parse_param_csv(const std::string& text, const std::string& name,
   std::string line;
   int line_no = 0;
   std::map<std::string, int> col;
+  size_t header_fields = 0;
   auto where = [&] { return name + ":" + std::to_string(line_no) + ": "; };
   const auto& names = model::parameter_names();
   while (std::getline(in, line)) {
@@ -59,7 +63,12 @@ Status parse_param_csv(const std::string& text, const std::string& name,
     if (line.empty() || line == "\r" || line[0] == '#') continue;
     std::vector<std::string> f = split_csv(line);
     if (col.empty()) {
-      for (size_t i = 0; i < f.size(); ++i) col[f[i]] = int(i);
+      for (size_t i = 0; i < f.size(); ++i) {
+        if (!f[i].empty() && col.count(f[i]))
+          return Status::Error(Status::kBadInput, where() + "column '" + f[i] + "' appears twice");
+        col[f[i]] = int(i);
+      }
+      header_fields = f.size();
       std::string missing;
       for (const std::string& n : names)
         if (!col.count(n)) missing += (missing.empty() ? "" : ", ") + n;
@@ -70,6 +79,10 @@ Status parse_param_csv(const std::string& text, const std::string& name,
                              where() + "the header lacks the column(s) " + missing);
       continue;
     }
+    if (f.size() > header_fields)
+      return Status::Error(Status::kBadInput, where() + "has " + std::to_string(f.size()) +
+                                                  " fields, the header has " +
+                                                  std::to_string(header_fields) + " columns");
     // `required`: must hold a finite number; `present`: the line must have the field (the
     // header's mandatory columns); optional trailing columns may be missing from a line.
     auto field = [&](const std::string& c, double* v, bool required,
@@ -86,8 +99,15 @@ Status parse_param_csv(const std::string& text, const std::string& name,
       if (!ok)
         return Status::Error(Status::kBadInput, where() + "column '" + c + "': '" +
                                                     f[size_t(it->second)] + "' is not a number");
+      if (std::isinf(*v))
+        return Status::Error(
+            Status::kBadInput,
+            where() + "column '" + c + "': '" + f[size_t(it->second)] + "' is not a finite number");
       if (required && !std::isfinite(*v))
         return Status::Error(Status::kBadInput, where() + "column '" + c + "' is empty or nan");
+      if (std::fabs(*v) > kMaxMagnitude)
+        return Status::Error(Status::kBadInput, where() + "column '" + c + "': '" +
+                                                    f[size_t(it->second)] + "' is out of range");
       return Status::Ok();
     };
     ParamSample s;
@@ -101,6 +121,8 @@ Status parse_param_csv(const std::string& text, const std::string& name,
                                                   " is before the previous line's " +
                                                   std::to_string(out->back().timestamp_us));
     if (!(st = field("frame", &v, false, false)).ok()) return st;
+    if (std::isfinite(v) && v < 0)
+      return Status::Error(Status::kBadInput, where() + "column 'frame' is negative");
     s.frame = std::isfinite(v) ? int64_t(std::llround(v)) : int64_t(out->size());
     if (!(st = field("sequence", &v, false, false)).ok()) return st;
     s.sequence = std::isfinite(v) && v >= 0 ? uint64_t(std::llround(v)) : uint64_t(s.frame);

@@ -13,9 +13,13 @@
 // '#' and empty lines are skipped. A parameter written as nan/empty (tracker lost the face)
 // holds the previous line's value (0 on the first line).
 //
-// Pitfalls: timestamps must not decrease (error naming the line); sample_index() works on time
-// relative to the first sample, so a sequence can start at any clock value.
-// Threads: no shared state; any thread may call these, one writer per object at a time.
+// Refused (kBadInput, "name:LINE: column 'c' ..."): an empty file or one without parameter
+// lines, a header lacking a required column or naming one twice, a line with more fields than
+// the header (fewer: only optional trailing columns may be left out), a field that is not a number,
+// ±inf anywhere, |value| > 1e18, a negative frame, an empty/nan timestamp, a timestamp before the
+// previous line's. Pitfalls: timestamps must not decrease (error naming the line); sample_index()
+// works on time relative to the first sample, so a sequence can start at any clock value. Threads:
+// no shared state; any thread may call these, one writer per object at a time.
 #pragma once
 
 #include <Eigen/Core>
@@ -41,7 +45,7 @@ struct ParamSample {
 base::Status load_param_csv(const std::string& path, std::vector<ParamSample>* out);
 // Parses CSV text; `name` is used in error messages ("name:LINE: ...").
 base::Status parse_param_csv(const std::string& text, const std::string& name,
-                                std::vector<ParamSample>* out);
+                             std::vector<ParamSample>* out);
 // Writes the columns load_param_csv reads (frame, sequence, timestamp_us, six parameters and,
 // when has_pose, rx..tz).
 base::Status save_param_csv(const std::string& path, const std::vector<ParamSample>& seq);

@@ -9,6 +9,7 @@
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 
+#include "base/files.hpp"
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
 #include "render/blend.hpp"
@@ -375,62 +376,159 @@ Status TextureSet::save(const std::string& model_path) const {
   return Status();
 }
 
+namespace {
+
+// textures.yaml values: each throws std::runtime_error naming the key (caught by load()).
+[[noreturn]] void refuse(const std::string& key, const std::string& what) {
+  throw std::runtime_error("'" + key + "' " + what);
+}
+const YAML::Node& need(const YAML::Node& n, const std::string& key) {
+  if (!n) refuse(key, "is missing");
+  return n;
+}
+// A sequence of numbers (n < 0: any count). NaN only where `nan_ok`; ±inf never.
+template <typename T>
+std::vector<T> numbers(const YAML::Node& n, const std::string& key, long n_expected,
+                       bool nan_ok = false) {
+  if (!need(n, key).IsSequence()) refuse(key, "must be a list of numbers");
+  if (n_expected >= 0 && n.size() != size_t(n_expected))
+    refuse(key,
+           "must have " + std::to_string(n_expected) + " numbers, has " + std::to_string(n.size()));
+  std::vector<T> v(n.size());
+  for (size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar() || !YAML::convert<T>::decode(n[i], v[i]))
+      refuse(key + "[" + std::to_string(i) + "]", "must be a number");
+    if (std::isinf(double(v[i])) || (!nan_ok && std::isnan(double(v[i]))))
+      refuse(key + "[" + std::to_string(i) + "]", "must be a finite number");
+  }
+  return v;
+}
+double number(const YAML::Node& n, const std::string& key) {
+  double v = 0;
+  if (!need(n, key).IsScalar() || !YAML::convert<double>::decode(n, v))
+    refuse(key, "must be a number");
+  if (!std::isfinite(v)) refuse(key, "must be a finite number");
+  return v;
+}
+int integer(const YAML::Node& n, const std::string& key, int lo, int hi) {
+  int v = 0;
+  if (!need(n, key).IsScalar() || !YAML::convert<int>::decode(n, v))
+    refuse(key, "must be an integer");
+  if (v < lo || v > hi)
+    refuse(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], is " +
+                    std::to_string(v));
+  return v;
+}
+
+}  // namespace
+
 Status TextureSet::load(const std::string& model_path, TextureSet* set) {
   const std::string dir = textures_dir(model_path), file = dir + "/textures.yaml";
   if (!std::filesystem::exists(file))
     return Status::Error(Status::kBadInput, file + ": no textures (run `mother textures`)");
+  // What the model expects (when the model file is there): one uv per mesh vertex, one flag
+  // per mesh triangle. Without it the textures must at least agree with one another.
+  long want_vertices = -1, want_triangles = -1;
+  if (std::filesystem::exists(model_path)) {
+    model::FaceModel m;
+    if (Status ms = model::FaceModel::load(model_path, &m); ms.ok()) {
+      const FaceMesh mesh = FaceMesh::from_model(m);
+      want_vertices = mesh.vertex_count();
+      want_triangles = long(mesh.triangles.size());
+    }
+  }
   TextureSet s;
+  YAML::Node root;
+  if (Status ys = base::read_yaml_file(file, &root); !ys.ok()) return ys;
   try {
-    const YAML::Node root = YAML::LoadFile(file);
-    if (root["format"].as<std::string>("") != "mother-textures-1")
-      throw std::runtime_error("not a mother-textures-1 file");
-    s.k = root["k"].as<std::vector<double>>();
-    s.blend_fit_error_mm = root["blend_fit_error_mm"].as<double>(0);
-    auto vec3 = [](const YAML::Node& n, Eigen::Vector3f* out) {
-      if (n && n.IsSequence() && n.size() == 3)
-        for (int c = 0; c < 3; ++c) (*out)[c] = n[c].as<float>();
+    if (!root.IsMap() || root["format"].as<std::string>("") != "mother-textures-1")
+      refuse("format", "must be mother-textures-1");
+    s.k = numbers<double>(root["k"], "k", -1);
+    for (size_t i = 0; i < s.k.size(); ++i)
+      if (s.k[i] < 0) refuse("k[" + std::to_string(i) + "]", "must be >= 0 (1/mm)");
+    if (root["blend_fit_error_mm"])
+      s.blend_fit_error_mm = number(root["blend_fit_error_mm"], "blend_fit_error_mm");
+    auto vec3 = [](const YAML::Node& n, const char* key, Eigen::Vector3f* out) {
+      if (!n) return;
+      const std::vector<float> c = numbers<float>(n, key, 3);
+      for (int i = 0; i < 3; ++i) {
+        if (c[size_t(i)] < 0 || c[size_t(i)] > 255) refuse(key, "must be BGR values in [0, 255]");
+        (*out)[i] = c[size_t(i)];
+      }
     };
-    vec3(root["teeth_bgr"], &s.teeth_bgr);
-    vec3(root["gums_bgr"], &s.gums_bgr);
-    vec3(root["mouth_bgr"], &s.mouth_bgr);
-    for (const YAML::Node& n : root["textures"]) {
+    vec3(root["teeth_bgr"], "teeth_bgr", &s.teeth_bgr);
+    vec3(root["gums_bgr"], "gums_bgr", &s.gums_bgr);
+    vec3(root["mouth_bgr"], "mouth_bgr", &s.mouth_bgr);
+    const YAML::Node list = root["textures"];
+    if (!list || !list.IsSequence() || list.size() == 0)
+      refuse("textures", "must be a non-empty list");
+    for (size_t ti = 0; ti < list.size(); ++ti) {
+      const YAML::Node n = list[ti];
+      const std::string at = "textures[" + std::to_string(ti) + "]";
+      if (!n.IsMap()) refuse(at, "must be a map");
       Texture t;
+      if (!need(n["posture"], at + ".posture").IsScalar())
+        refuse(at + ".posture", "must be a string");
       t.posture = n["posture"].as<std::string>();
-      t.frame = n["frame"].as<int>();
-      const std::vector<double> p = n["params"].as<std::vector<double>>();
-      if (p.size() != size_t(model::kParams)) throw std::runtime_error("params: need 6 numbers");
+      t.frame = integer(n["frame"], at + ".frame", 0, std::numeric_limits<int>::max());
+      const std::vector<double> p = numbers<double>(n["params"], at + ".params", model::kParams);
       for (int k = 0; k < model::kParams; ++k) t.params[k] = p[size_t(k)];
       if (n["camera_from_head"]) {
-        const std::vector<double> pose = n["camera_from_head"].as<std::vector<double>>();
-        if (pose.size() != 16) throw std::runtime_error("camera_from_head: need 16 numbers");
+        const std::vector<double> pose =
+            numbers<double>(n["camera_from_head"], at + ".camera_from_head", 16);
         for (int r = 0; r < 4; ++r)
           for (int c = 0; c < 4; ++c) t.camera_from_head(r, c) = pose[size_t(4 * r + c)];
       }
-      const std::vector<float> v = n["vertices"].as<std::vector<float>>();
-      if (v.size() % 3) throw std::runtime_error("vertices: not a multiple of 3");
+      const std::vector<float> v = numbers<float>(n["vertices"], at + ".vertices", -1);
+      if (want_vertices < 0 && ti > 0) want_vertices = long(s.textures[0].vertices.size());
+      if (want_vertices >= 0 && long(v.size()) != 3 * want_vertices)
+        refuse(at + ".vertices", "must have 3 x " + std::to_string(want_vertices) +
+                                     " numbers (the model's mesh vertices), has " +
+                                     std::to_string(v.size()));
+      if (v.size() % 3 || v.empty()) refuse(at + ".vertices", "must be a non-empty list of x y z");
       for (size_t i = 0; i + 2 < v.size(); i += 3)
         t.vertices.emplace_back(v[i], v[i + 1], v[i + 2]);
+      const long V = long(t.vertices.size());
       const char* names[2] = {"direct", "mirror"};
       for (int w = 0; w < 2; ++w) {
+        const std::string vk = at + "." + names[w];
         const YAML::Node vn = n[names[w]];
+        if (!need(vn, vk).IsMap()) refuse(vk, "must be a map");
         ViewTexture& vt = t.views[size_t(w)];
+        if (!need(vn["png"], vk + ".png").IsScalar()) refuse(vk + ".png", "must be a file name");
         const std::string png = dir + "/" + vn["png"].as<std::string>();
-        vt.bgr = cv::imread(png, cv::IMREAD_COLOR);
-        if (vt.bgr.empty()) throw std::runtime_error(png + ": cannot read");
-        const std::vector<int> o = vn["origin"].as<std::vector<int>>();
-        if (o.size() != 2) throw std::runtime_error("origin: need 2 numbers");
+        if (!std::filesystem::exists(png)) refuse(vk + ".png", "names a missing file " + png);
+        const cv::Mat raw = cv::imread(png, cv::IMREAD_UNCHANGED);
+        if (raw.empty()) refuse(vk + ".png", "is not a readable image: " + png);
+        if (raw.type() != CV_8UC3)
+          refuse(vk + ".png", "must be an 8-bit 3-channel (BGR) image, " + png + " has " +
+                                  std::to_string(raw.channels()) + " channel(s) of " +
+                                  std::to_string(8 * raw.elemSize1()) + " bits");
+        vt.bgr = raw;
+        const std::vector<int> o = numbers<int>(vn["origin"], vk + ".origin", 2);
+        if (o[0] < 0 || o[1] < 0) refuse(vk + ".origin", "must be >= 0");
         vt.origin = {o[0], o[1]};
-        const std::vector<float> uv = vn["uv"].as<std::vector<float>>();
+        const std::vector<float> uv = numbers<float>(vn["uv"], vk + ".uv", 2 * V, true);
         for (size_t i = 0; i + 1 < uv.size(); i += 2) vt.uv.emplace_back(uv[i], uv[i + 1]);
-        vt.inv_depth = vn["inv_depth"].as<std::vector<float>>();
-        for (int x : vn["triangle_seen"].as<std::vector<int>>()) vt.triangle_seen.push_back(x != 0);
-        if (vt.uv.size() != t.vertices.size() || vt.inv_depth.size() != t.vertices.size())
-          throw std::runtime_error("uv / inv_depth do not match the vertices");
+        vt.inv_depth = numbers<float>(vn["inv_depth"], vk + ".inv_depth", V);
+        for (size_t i = 0; i < vt.inv_depth.size(); ++i)
+          if (vt.inv_depth[i] < 0)
+            refuse(vk + ".inv_depth[" + std::to_string(i) + "]", "must be >= 0");
+        if (want_triangles < 0 && (ti > 0 || w > 0))  // no model: the first view's count
+          want_triangles = long((ti > 0 ? s.textures[0] : t).views[0].triangle_seen.size());
+        const std::vector<int> seen =
+            numbers<int>(vn["triangle_seen"], vk + ".triangle_seen", want_triangles);
+        for (size_t tr = 0; tr < seen.size(); ++tr) {
+          if (seen[tr] != 0 && seen[tr] != 1)
+            refuse(vk + ".triangle_seen[" + std::to_string(tr) + "]", "must be 0 or 1");
+          vt.triangle_seen.push_back(uint8_t(seen[tr]));
+        }
       }
       s.textures.push_back(std::move(t));
     }
-    if (s.textures.empty()) throw std::runtime_error("no textures");
-    if (s.k.size() != s.textures.size()) throw std::runtime_error("k: one per texture");
+    if (s.k.size() != s.textures.size())
+      refuse("k", "must have one value per texture (" + std::to_string(s.textures.size()) +
+                      "), has " + std::to_string(s.k.size()));
   } catch (const std::exception& e) {
     return Status::Error(Status::kBadInput, file + ": " + e.what());
   }

@@ -14,6 +14,7 @@ PKGS=(
   libceres-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth libgl1-mesa-dri mesa-utils ccache
+  clang libfuzzer-14-dev
 )
 
 missing=()

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Sets everything up (packages, build) and runs the whole test suite (CTest + GoogleTest).
+# Sets everything up (packages, build) and runs the whole test suite (CTest + GoogleTest), then
+# the parsers under the sanitizers (scripts/fuzz.sh: replays and a short fixed-seed fuzz).
 # Usage: bash scripts/test.sh   (as root on a fresh Debian 12, or any machine setup.sh prepared)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,3 +13,6 @@ if [ -z "${DISPLAY:-}" ] && command -v Xvfb >/dev/null; then
   export DISPLAY=:97
 fi
 ctest --test-dir build --output-on-failure -j"$(nproc)" --timeout 600
+# Every parser of user files under ASan + UBSan (libFuzzer targets, clang, build-fuzz/): the
+# crashes found before (fuzz/regressions/), the seeds, then 500 inputs each from a fixed seed.
+FUZZ_RUNS=500 bash scripts/fuzz.sh 0

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "base/files.hpp"
 #include "capture/frame.hpp"
 #include "sim/speaker_params.hpp"
 #include "sim/webcam_yaml.hpp"
@@ -372,12 +373,21 @@ bool load_scene(const std::string& path, Scene* out, std::string* why) {
   Scene s;
   s.path = path;
   try {
-    parse(YAML::LoadFile(path), path, &s);
+    YAML::Node root;
+    const base::Status st = base::read_yaml_file(path, &root);  // a directory is refused here
+    if (!st.ok()) {
+      if (why) *why = st.message;
+      return false;
+    }
+    parse(root, path, &s);
   } catch (const KeyError& e) {
     if (why) *why = path + ": " + e.what();
     return false;
   } catch (const YAML::Exception& e) {
     if (why) *why = path + ": " + e.what();
+    return false;
+  } catch (const std::exception& e) {  // a directory given for the file: ios_failure
+    if (why) *why = path + ": cannot read (" + e.what() + ")";
     return false;
   }
   std::string sub;

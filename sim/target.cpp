@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "base/files.hpp"
 #include "sim/rig.hpp"
 
 extern "C" {
@@ -202,7 +203,12 @@ bool save_layout(const std::string& path, const TargetLayout& L, std::string* wh
 bool load_layout(const std::string& path, TargetLayout* out, std::string* why) {
   std::string key = "(file)";
   try {
-    YAML::Node n = YAML::LoadFile(path);
+    YAML::Node n;
+    const base::Status st = base::read_yaml_file(path, &n);  // a directory is refused here
+    if (!st.ok()) {
+      if (why) *why = st.message;
+      return false;
+    }
     TargetLayout L;
     L.plate.clear();
     L.tags.clear();
@@ -257,6 +263,9 @@ bool load_layout(const std::string& path, TargetLayout* out, std::string* why) {
     return true;
   } catch (const YAML::Exception& e) {
     if (why) *why = path + ": key '" + key + "': " + e.what();
+    return false;
+  } catch (const std::exception& e) {  // a directory given for the file: ios_failure
+    if (why) *why = path + ": cannot read (" + e.what() + ")";
     return false;
   }
 }

@@ -265,10 +265,22 @@ YAML::Node flow(const model::Params& p) {
   n.SetStyle(YAML::EmitterStyle::Flow);
   return n;
 }
-bool params_of(const YAML::Node& n, model::Params* p) {
-  if (!n || !n.IsSequence() || n.size() != model::kParams) return false;
-  for (int k = 0; k < model::kParams; ++k) (*p)[k] = n[k].as<double>();
-  return true;
+// Six finite numbers at `key` (throws std::runtime_error naming the key, for load_coartic);
+// `nan_ok`: nan allowed (a statistic with no data), ±inf never.
+model::Params six(const YAML::Node& n, const std::string& key, bool nan_ok = false) {
+  if (!n) throw std::runtime_error("'" + key + "' is missing");
+  if (!n.IsSequence() || n.size() != model::kParams)
+    throw std::runtime_error("'" + key + "' must be a list of 6 numbers");
+  model::Params p;
+  for (int k = 0; k < model::kParams; ++k) {
+    double v = 0;
+    if (!n[k].IsScalar() || !YAML::convert<double>::decode(n[k], v))
+      throw std::runtime_error("'" + key + "[" + std::to_string(k) + "]' must be a number");
+    if (std::isinf(v) || (std::isnan(v) && !nan_ok))
+      throw std::runtime_error("'" + key + "[" + std::to_string(k) + "]' must be finite");
+    p[k] = v;
+  }
+  return p;
 }
 }  // namespace
 
@@ -317,40 +329,62 @@ base::Status load_coartic(const std::string& path, Coartic* out) {
   };
   YAML::Node root;
   if (base::Status s = base::read_yaml_file(path, &root); !s.ok()) return s;
-  if (!root["format"] || root["format"].as<std::string>() != "mother-coartic-1")
-    return bad("not a coartic.yaml (format mother-coartic-1)");
+  if (!root.IsMap() || !root["format"] || !root["format"].IsScalar() ||
+      root["format"].as<std::string>() != "mother-coartic-1")
+    return bad("'format' must be mother-coartic-1 (not a coartic.yaml?)");
   Coartic co;
   try {
-    for (const auto& it : root["vowels"]) {
+    const YAML::Node vowels = root["vowels"];
+    if (vowels && !vowels.IsMap()) return bad("'vowels' must be a map of vowel: {params, count}");
+    for (const auto& it : vowels) {
+      const std::string name = it.first.as<std::string>(), at = "vowels." + name;
+      if (!it.second.IsMap()) return bad("'" + at + "' must be a map {params, count}");
       VowelTarget v;
-      if (!params_of(it.second["params"], &v.params)) return bad("bad vowel params");
-      v.count = it.second["count"].as<int>(0);
-      co.vowels[it.first.as<std::string>()] = v;
+      v.params = six(it.second["params"], at + ".params");
+      if (it.second["count"]) {
+        if (!YAML::convert<int>::decode(it.second["count"], v.count) || v.count < 0)
+          return bad("'" + at + ".count' must be a whole number >= 0");
+      }
+      co.vowels[name] = v;
     }
-    for (const auto& it : root["consonants"]) {
-      const std::string name = it.first.as<std::string>();
+    const YAML::Node consonants = root["consonants"];
+    if (!consonants || !consonants.IsMap()) return bad("'consonants' must be a non-empty map");
+    for (const auto& it : consonants) {
+      const std::string name = it.first.as<std::string>(), at = "consonants." + name;
       const YAML::Node& n = it.second;
+      if (!n.IsMap()) return bad("'" + at + "' must be a map {c, w, sigma_a_s, ...}");
       ConsonantModel cm;
-      model::Params a, r, al;
-      if (!params_of(n["c"], &cm.c) || !params_of(n["w"], &cm.w) ||
-          !params_of(n["sigma_a_s"], &a) || !params_of(n["sigma_r_s"], &r) ||
-          !params_of(n["alpha"], &al))
-        return bad("consonant '" + name + "': c, w, sigma_a_s, sigma_r_s, alpha need 6 values");
+      cm.c = six(n["c"], at + ".c");
+      cm.w = six(n["w"], at + ".w");
+      const model::Params a = six(n["sigma_a_s"], at + ".sigma_a_s");
+      const model::Params r = six(n["sigma_r_s"], at + ".sigma_r_s");
+      const model::Params al = six(n["alpha"], at + ".alpha");
       for (int x = 0; x < model::kParams; ++x) {
-        if (!(a[x] > 0 && r[x] > 0 && al[x] > 0) || cm.w[x] < 0 || cm.w[x] > 1)
-          return bad("consonant '" + name + "': sigma/alpha must be > 0 and w in [0, 1]");
+        const std::string k = "[" + std::to_string(x) + "]";
+        if (!(a[x] > 0)) return bad("'" + at + ".sigma_a_s" + k + "' must be > 0 (seconds)");
+        if (!(r[x] > 0)) return bad("'" + at + ".sigma_r_s" + k + "' must be > 0 (seconds)");
+        if (!(al[x] > 0)) return bad("'" + at + ".alpha" + k + "' must be > 0");
+        if (!(cm.w[x] >= 0 && cm.w[x] <= 1))
+          return bad("'" + at + ".w" + k + "' must be in [0, 1]");
         cm.k[x] = {a[x], r[x], al[x]};
       }
-      cm.offset_s = n["offset_s"].as<double>(0);
-      if (n["tokens"])
+      if (n["offset_s"]) {
+        if (!YAML::convert<double>::decode(n["offset_s"], cm.offset_s) ||
+            !std::isfinite(cm.offset_s) || std::fabs(cm.offset_s) > 10)
+          return bad("'" + at + ".offset_s' must be a finite number of seconds in [-10, 10]");
+      }
+      if (n["tokens"]) {
+        if (!n["tokens"].IsSequence()) return bad("'" + at + ".tokens' must be a list");
         for (const auto& t : n["tokens"]) cm.tokens.push_back(t.as<std::string>());
-      params_of(n["fit_rms"], &cm.fit_rms), params_of(n["k_rms"], &cm.k_rms);
+      }
+      if (n["fit_rms"]) cm.fit_rms = six(n["fit_rms"], at + ".fit_rms", true);
+      if (n["k_rms"]) cm.k_rms = six(n["k_rms"], at + ".k_rms", true);
       co.consonants[name] = cm;
     }
-  } catch (const YAML::Exception& e) {
+  } catch (const std::exception& e) {
     return bad(e.what());
   }
-  if (co.consonants.empty()) return bad("no consonants");
+  if (co.consonants.empty()) return bad("'consonants' must be a non-empty map");
   *out = std::move(co);
   return base::Status::Ok();
 }

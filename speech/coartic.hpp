@@ -130,6 +130,9 @@ std::vector<double> token_emergence(const Token& t, const ConsonantModel& cm, in
 void fill_vowels_from_model(const model::FaceModel& m, Coartic* co);
 
 base::Status save_coartic(const std::string& path, const Coartic& co);
+// Refuses (kBadInput, "FILE: 'consonants.p.w[2]' must be in [0, 1]"): a wrong format, a
+// missing or empty consonant map, a vector that is not 6 numbers, ±inf/nan (nan is allowed in
+// fit_rms / k_rms only), sigma/alpha ≤ 0, w outside [0, 1], |offset_s| > 10 s, count < 0.
 base::Status load_coartic(const std::string& path, Coartic* co);
 
 }  // namespace mother::speech

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace mother::speech {
@@ -72,42 +73,94 @@ base::Status load_track_csv(const std::string& path, Track* track) {
   const int cframe = need("frame"), cseq = need("sequence"), cts = need("timestamp_us");
   if (cframe < 0 && cseq < 0)
     return base::Status::Error(base::Status::kBadInput,
-                                  path + ": needs a 'frame' or 'sequence' column");
+                               path + ": needs a 'frame' or 'sequence' column");
   const char* rot[3] = {"rx", "ry", "rz"};
   const char* tr[3] = {"tx", "ty", "tz"};
+  const int cstatus = need("status");
   Track t;
   int lineno = 1;
+  auto bad_at = [&](const std::string& m) {
+    return base::Status::Error(base::Status::kBadInput,
+                               path + ":" + std::to_string(lineno) + ": " + m);
+  };
+  std::set<int64_t> sequences;
   while (std::getline(f, line)) {
     ++lineno;
     if (line.empty() || line == "\r") continue;
     const std::vector<std::string> v = split_csv(line);
     if (v.size() != head.size())
-      return base::Status::Error(base::Status::kBadInput,
-                                    path + ":" + std::to_string(lineno) + ": " +
-                                        std::to_string(v.size()) + " fields, header has " +
-                                        std::to_string(head.size()));
+      return bad_at(std::to_string(v.size()) + " fields, header has " +
+                    std::to_string(head.size()));
     TrackRow r;
+    if (cstatus >= 0) r.status = v[size_t(cstatus)];
+    const bool lost = r.lost();
+    // A numeric column: a number, finite (nan only on a lost row, where the fit has none).
+    std::string why;
+    auto number = [&](int c, double* x) {
+      const std::string& text = v[size_t(c)];
+      if (!to_double(text, x)) {
+        why = "column '" + head[size_t(c)] + "': '" + text + "' is not a number";
+        return false;
+      }
+      if (std::isinf(*x) || (std::isnan(*x) && !lost)) {
+        why = "column '" + head[size_t(c)] + "': '" + text + "' is not a finite number";
+        return false;
+      }
+      return true;
+    };
+    // An index column: a whole number in [0, 1e15].
+    auto index = [&](int c, int64_t* out) {
+      double x = 0;
+      if (!number(c, &x)) return false;
+      if (!(x >= 0 && x <= 1e15 && x == std::floor(x))) {
+        why = "column '" + head[size_t(c)] + "': '" + v[size_t(c)] +
+              "' must be a whole number in [0, 1e15]";
+        return false;
+      }
+      *out = int64_t(x);
+      return true;
+    };
     double x;
     for (int k = 0; k < model::kParams; ++k) {
-      if (!to_double(v[pcol[k]], &x))
-        return base::Status::Error(
-            base::Status::kBadInput,
-            path + ":" + std::to_string(lineno) + ": bad number '" + v[pcol[k]] + "'");
+      if (!number(pcol[k], &x)) return bad_at(why);
       r.params[k] = x;
     }
-    if (cframe >= 0 && to_double(v[cframe], &x)) r.frame = int64_t(x);
+    if (cframe >= 0 && !index(cframe, &r.frame)) return bad_at(why);
     r.sequence = r.frame;
-    if (cseq >= 0 && to_double(v[cseq], &x)) r.sequence = int64_t(x);
+    if (cseq >= 0 && !index(cseq, &r.sequence)) return bad_at(why);
     if (cframe < 0) r.frame = r.sequence;
-    if (cts >= 0 && to_double(v[cts], &x)) r.timestamp_us = int64_t(x);
-    for (int i = 0; i < 3; ++i) {
-      if (need(rot[i]) >= 0 && to_double(v[need(rot[i])], &x)) r.rot_deg[i] = x;
-      if (need(tr[i]) >= 0 && to_double(v[need(tr[i])], &x)) r.t_mm[i] = x;
+    if (!sequences.insert(r.sequence).second)
+      return bad_at("column '" + std::string(cseq >= 0 ? "sequence" : "frame") +
+                    "': " + std::to_string(r.sequence) + " is repeated");
+    if (cts >= 0) {
+      if (!number(cts, &x) || !std::isfinite(x) || std::fabs(x) > 1e18)
+        return bad_at(why.empty() ? "column 'timestamp_us': '" + v[size_t(cts)] +
+                                        "' is not a finite time in µs"
+                                  : why);
+      r.timestamp_us = int64_t(x);
+      if (!t.rows.empty() && r.timestamp_us < t.rows.back().timestamp_us)
+        return bad_at("column 'timestamp_us': " + std::to_string(r.timestamp_us) +
+                      " is before the previous row's " +
+                      std::to_string(t.rows.back().timestamp_us));
     }
-    if (need("rms") >= 0 && to_double(v[need("rms")], &x)) r.rms = x;
-    if (need("status") >= 0) r.status = v[need("status")];
+    for (int i = 0; i < 3; ++i) {
+      if (need(rot[i]) >= 0) {
+        if (!number(need(rot[i]), &x)) return bad_at(why);
+        r.rot_deg[i] = x;
+      }
+      if (need(tr[i]) >= 0) {
+        if (!number(need(tr[i]), &x)) return bad_at(why);
+        r.t_mm[i] = x;
+      }
+    }
+    if (need("rms") >= 0) {
+      if (!number(need("rms"), &x)) return bad_at(why);
+      r.rms = x;
+    }
     t.rows.push_back(r);
   }
+  if (t.rows.empty())
+    return base::Status::Error(base::Status::kBadInput, path + ": a header but no rows");
   std::stable_sort(t.rows.begin(), t.rows.end(),
                    [](const TrackRow& a, const TrackRow& b) { return a.sequence < b.sequence; });
   // Nominal rate from the timestamps when present (median step), else 25 fps.

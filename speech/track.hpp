@@ -9,6 +9,11 @@
 // (model::parameter_names()), rx, ry, rz (deg, XYZ Euler of camera_from_head), tx, ty, tz (mm),
 // rms_direct, rms_mirror, rms, iterations, status, latency_us. The reader finds columns by name
 // (order free; only frame or sequence and the six parameters are required).
+// Refused (kBadInput, "FILE:LINE: column 'c' ..."): an empty file, a header without rows, a
+// row whose field count differs from the header's, a read column (parameters, pose, rms,
+// frame, sequence, timestamp_us) that is not a number or is ±inf, nan except on a "lost" row,
+// frame/sequence not whole numbers in [0, 1e15], a repeated sequence, a timestamp before the
+// previous row's.
 // Oracle tracks: params = model.fit(truth points_in_head) per truth frame, the pose from the
 // truth's camera_from_head, rms_* = 0, iterations = 0, status "tracking", latency_us = 0 —
 // what a perfect tracker would write; `mother learn-coartic` makes them when given truth JSONs.
