@@ -1,6 +1,7 @@
 #include "calib/rig.hpp"
 
 #include <ceres/jet.h>
+#include <yaml-cpp/yaml.h>
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -247,6 +248,15 @@ base::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_
       if (c == ']' || c == '}') --depth;
       if (depth > kMaxRigNesting)
         return refuse("line " + std::to_string(line) + ": brackets nested too deep");
+    }
+    // ... and it hangs on some syntax errors (an unclosed bracket: fuzz/fuzz_rig): yaml-cpp
+    // checks the syntax first (OpenCV's "%YAML:1.0" header line commented out, lines kept).
+    if (text.rfind("%YAML:", 0) == 0) text.insert(0, "#");
+    try {
+      (void)YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      return refuse("not a readable OpenCV YAML file (line " + std::to_string(e.mark.line + 1) +
+                    ": " + e.msg + ")");
     }
   }
   Rig r;
