@@ -48,9 +48,10 @@ class LabelsDamage : public testing::Test {
     EXPECT_EQ(s.exit_code(), 2) << s.message;
     EXPECT_EQ(s.message.rfind(path + ": ", 0), 0u) << s.message;
     EXPECT_EQ(s.message.find('\n'), std::string::npos) << s.message;
-    if (!key.empty())  // "": the parser refuses it, naming line and column instead of a key
+    if (!key.empty()) {  // "": the parser refuses it, naming line and column instead of a key
       EXPECT_NE(s.message.find("'" + key), std::string::npos)
           << "no '" << key << " in: " << s.message;
+    }
   }
 
   std::string dir_, good_;

@@ -77,9 +77,10 @@ class JsonDamage : public testing::Test {
     EXPECT_EQ(s.exit_code(), 2) << s.message;
     EXPECT_EQ(s.message.rfind(path + ": ", 0), 0u) << s.message;
     EXPECT_EQ(s.message.find('\n'), std::string::npos) << s.message;
-    if (!key.empty())  // "": the parser refuses it, naming line and column instead of a key
+    if (!key.empty()) {  // "": the parser refuses it, naming line and column instead of a key
       EXPECT_NE(s.message.find("'" + key), std::string::npos)
           << "no '" << key << " in: " << s.message;
+    }
   }
   static void points_refused(const std::string& path, const std::string& key) {
     PointsFile pf;
@@ -118,7 +119,9 @@ TEST_F(JsonDamage, TheUndamagedFilesLoad) {
     for (int i = 0; i < kPoints; ++i) {
       const json& px = j["frames"][f]["points_px"]["mirror"][size_t(i)];
       ASSERT_EQ(t.frames[f].mirror_px[size_t(i)].has_value(), !px.is_null());
-      if (!px.is_null()) EXPECT_EQ(t.frames[f].mirror_px[size_t(i)]->x(), px[0].get<double>());
+      if (!px.is_null()) {
+        EXPECT_EQ(t.frames[f].mirror_px[size_t(i)]->x(), px[0].get<double>());
+      }
       EXPECT_EQ(t.frames[f].points.x[size_t(i)].z(),
                 j["frames"][f]["points_in_head"][size_t(i)][2].get<double>());
     }

@@ -54,9 +54,10 @@ class ParamCsvDamage : public ::testing::Test {
     const std::string where = line > 0 ? path + ":" + std::to_string(line) + ": " : path + ": ";
     EXPECT_EQ(s.message.rfind(where, 0), 0u) << s.message;
     EXPECT_EQ(s.message.find('\n'), std::string::npos) << s.message;
-    if (!key.empty())
+    if (!key.empty()) {
       EXPECT_NE(s.message.find("'" + key + "'"), std::string::npos)
           << "no '" << key << "' in: " << s.message;
+    }
   }
 
   std::string dir_;

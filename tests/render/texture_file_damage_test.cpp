@@ -74,9 +74,10 @@ class TextureDamage : public ::testing::Test {
     EXPECT_EQ(s.exit_code(), 2) << s.message;
     EXPECT_EQ(s.message.rfind(file + ": ", 0), 0u) << s.message;
     EXPECT_EQ(s.message.find('\n'), std::string::npos) << s.message;
-    if (!key.empty())
+    if (!key.empty()) {
       EXPECT_NE(s.message.find("'" + key), std::string::npos)
           << "no '" << key << " in: " << s.message;
+    }
   }
   // Drops the last entry of a flow sequence.
   static void drop_last(YAML::Node n) {
