@@ -6,6 +6,8 @@
 #include <optional>
 #include <vector>
 
+#include "calib/refine.hpp"
+
 namespace mother::calib {
 
 bool GridRefineOptions::check(std::string* why) const {
@@ -353,22 +355,10 @@ bool refine_tag_grid(const cv::Mat& linear, const GridRefineOptions& o, int cell
 }
 
 void shift_quad_sides(std::array<cv::Point2f, 4>* corners, double outward_px) {
-  const std::array<cv::Point2f, 4> c = *corners;
-  V2 centre(0, 0);
-  for (const auto& p : c) centre += V2(p.x, p.y) / 4;
-  // Side k runs from corner k to k + 1: its line moved along its outward normal.
-  std::array<Eigen::Vector3d, 4> line;
-  for (int k = 0; k < 4; ++k) {
-    const V2 a(c[k].x, c[k].y), b(c[(k + 1) % 4].x, c[(k + 1) % 4].y);
-    V2 nrm = V2(b.y() - a.y(), a.x() - b.x()).normalized();
-    if (nrm.dot(a - centre) < 0) nrm = -nrm;
-    line[k] = Eigen::Vector3d(nrm.x(), nrm.y(), -nrm.dot(a) - outward_px);
-  }
-  for (int k = 0; k < 4; ++k) {  // corner k is where sides k − 1 and k meet
-    const Eigen::Vector3d p = line[(k + 3) % 4].cross(line[k]);
-    if (std::abs(p.z()) < 1e-12) continue;
-    (*corners)[k] = cv::Point2f(float(p.x() / p.z()), float(p.y() / p.z()));
-  }
+  std::array<cv::Point2d, 4> c;
+  for (int k = 0; k < 4; ++k) c[k] = (*corners)[k];
+  for (int k = 0; k < 4; ++k)  // the calibration's model of the same shift (refine.hpp)
+    (*corners)[k] = cv::Point2f(c[k] + outward_px * detail::corner_bias_direction(c.data(), k));
 }
 
 }  // namespace mother::calib

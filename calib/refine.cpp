@@ -105,7 +105,7 @@ cv::Point2d corner_bias_direction(const cv::Point2d* c, int k) {
 }
 
 cv::Point2d predict_corner(const Params& p, const WorkFrame& f, int view, size_t i) {
-  const double b = *bias_of(const_cast<Params*>(&p), f, view, i / 4);
+  const double b = bias_of(p, f, view, i / 4);
   return reproject(p, f.pose, f.obj[view][i], view == 1) +
          b * corner_bias_direction(&f.px[view][i / 4 * 4], int(i % 4));
 }

@@ -58,6 +58,9 @@ struct Params {
 inline double* bias_of(Params* p, const WorkFrame& f, int v, size_t t) {
   return &p->bias[f.reflected ? 1 : v][f.grid[v][t]];
 }
+inline double bias_of(const Params& p, const WorkFrame& f, int v, size_t t) {
+  return p.bias[f.reflected ? 1 : v][f.grid[v][t]];
+}
 
 // The image shift of a tag's corner k (of its 4 px corners c[0..3], in order around it) when
 // each side moves one px outwards: m with m·n_a = m·n_b = 1 for the sides' outward normals.
