@@ -59,6 +59,7 @@ bool RigidOptions::check(std::string* why) const {
   if (!(min_noise_px > 0) || !(rigid_max_factor >= 1))
     return fail("need min_noise_px > 0, rigid_max_factor ≥ 1");
   if (!(min_seen_share >= 0 && min_seen_share <= 1)) return fail("min_seen_share in [0, 1]");
+  if (min_rigid_set < 3) return fail("min_rigid_set must be ≥ 3 (a head pose needs 3 beads)");
   return true;
 }
 
@@ -69,6 +70,13 @@ std::string RigidReport::table() const {
                 "rigid beads: direct-view noise level %.3f px over %d posed frames (%d rounds)\n",
                 noise_px, frames_posed, rounds);
   t += line;
+  if (held_from > 0) {
+    std::snprintf(line, sizeof line,
+                  "  (the last round's verdict, %d rigid, is too few to pose the head: the set "
+                  "it tested is kept)\n",
+                  held_from);
+    t += line;
+  }
   for (int b = 0; b < kBeads; ++b) {
     if (seen[b] == 0) continue;
     std::snprintf(line, sizeof line,
@@ -173,16 +181,24 @@ Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames, const cal
                 r.rms_px[b] <= o.rigid_noise_factor * r.noise_px &&
                 r.max_px[b] <= o.rigid_max_factor * o.rigid_noise_factor * r.noise_px;
     const bool same = next == rigid;
+    const int n_next = int(std::count(next.begin(), next.end(), true));
+    if (round > 0 && !same && n_next < o.min_rigid_set) {
+      r.held_from = n_next;  // keep `rigid`: the set these poses were fitted on
+      break;
+    }
     rigid = next;
     if (same) break;
   }
   int n = 0;
   for (int b = 0; b < kBeads; ++b) n += rigid[b], r.rigid[b] = rigid[b];
   if (report) *report = r;
-  if (n < 3)
+  // The measurement poses a frame from mo.min_rigid rigid beads: fewer would pose none.
+  const int need = std::max(3, mo.min_rigid);
+  if (n < need)
     return bad("only " + std::to_string(n) +
-               " beads stay rigid with the skull over the corpus: a head pose needs 3 (glue more "
-               "beads on the forehead, nose or temples)");
+               " beads stay rigid with the skull over the corpus: a head pose needs " +
+               std::to_string(need) +
+               " (glue more beads on the forehead, nose or temples, where both views see them)");
   for (int b = 0; b < kBeads; ++b) ref->rigid[b] = rigid[b];
   ref->rigid_known = true;
   return Status::Ok();

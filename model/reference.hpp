@@ -31,7 +31,12 @@
 // refitted on the rigid set and the test repeated until the set holds.
 // Pitfalls: a moving bead that moves less than the noise in every posture of the corpus is
 // called rigid (it is, for this corpus); the corpus must open the jaw and round and spread the
-// lips (the paper's 34 postures do). Needs ≥ 3 rigid beads, else an error says so.
+// lips (the paper's 34 postures do). Needs MeasureOptions::min_rigid (4) rigid beads, else an
+// error says so. Beads are tested on direct/mirror pairs: a rigid bead the mirror rarely pairs
+// (high on the forehead, or hidden behind the nose in profile) is not called rigid, and a face
+// whose rigid beads are mostly of that kind fails here (two of eight webcam speakers of
+// scripts/zoo-figures.sh; docs/notes/speakers.md). Sightings by the direct view alone would
+// rescue them; not done yet.
 #pragma once
 
 #include <Eigen/Core>
@@ -61,6 +66,12 @@ struct RigidOptions {
   double rigid_max_factor = 2.0;    // ... and no frame's beyond this × that limit
   double min_noise_px = 0.05;       // noise level floor, px (noise-free data)
   double min_seen_share = 0.5;      // ... seen in at least this share of the posed frames
+  // A round whose verdict leaves fewer rigid beads than this keeps the set it tested (≥ 3: a
+  // pose; 4 leaves one to spare). A smaller set poses frames that a larger one could not (a pose
+  // needs all but one of them), so a bead paired in only some frames falls below
+  // min_seen_share and the set shrinks round by round: on a face whose rigid beads are mostly
+  // seen by the direct view alone, to two, and no pose.
+  int min_rigid_set = 4;
   bool check(std::string* why) const;
 };
 
@@ -73,13 +84,15 @@ struct RigidReport {
   std::array<bool, kBeads> rigid{};     // the verdict
   double noise_px = 0;                  // the noise level the test used (median of the seed)
   int frames_posed = 0, rounds = 0;
+  int held_from = 0;          // > 0: the set of this round was kept (the next had fewer than
+                              // RigidOptions::min_rigid_set beads), the number it would have had
   std::string table() const;  // one line per bead: rigid or not, and why
 };
 
 // Sets ref->rigid (beads only) from the corpus frames' matched beads (Bead3: triangulation and
 // both views' centres).
-base::Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames,
-                                 const calib::Rig& rig, const MeasureOptions& measure,
-                                 const RigidOptions& options, HeadBeads* ref, RigidReport* report);
+base::Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames, const calib::Rig& rig,
+                              const MeasureOptions& measure, const RigidOptions& options,
+                              HeadBeads* ref, RigidReport* report);
 
 }  // namespace mother::model
