@@ -88,6 +88,12 @@ int run(const Args& a) {
   }
   model::BuildOptions opt;
   opt.leave_one_out = !a.no_loo;
+  // A posture whose frame got no head pose has no beads: left out (a few), named.
+  const std::vector<std::string> dropped = model::drop_thin_postures(&postures, opt);
+  for (const std::string& d : dropped)
+    std::fprintf(stderr, "warning: posture %s left out: too few beads measured (no head pose?)\n",
+                 d.c_str());
+  j["dropped_postures"] = dropped;
   model::FaceModel m;
   model::BuildReport r;
   if (!model::build_model(postures, pf.rigid, opt, &m, &r, &why,

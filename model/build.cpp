@@ -21,6 +21,10 @@ bool BuildOptions::check(std::string* why) const {
     if (why) *why = "min_bead_fraction must be in (0, 1]";
     return false;
   }
+  if (!(max_dropped_share >= 0 && max_dropped_share <= 0.5)) {
+    if (why) *why = "max_dropped_share must be in [0, 0.5]";
+    return false;
+  }
   return pca.check(why);
 }
 
@@ -89,6 +93,36 @@ double leave_one_out(const std::vector<Posture>& ps, const GuidedPcaOptions& opt
   return n ? std::sqrt(sum / n) : -1;
 }
 
+namespace {
+int corpus_bead_count(const std::vector<Posture>& ps) {
+  int n = 0;
+  for (int q = 0; q < kBeads; ++q) {
+    bool seen = false;
+    for (const Posture& p : ps) seen = seen || p.points.valid[q];
+    n += seen;
+  }
+  return n;
+}
+}  // namespace
+
+std::vector<std::string> drop_thin_postures(std::vector<Posture>* postures,
+                                            const BuildOptions& options) {
+  const int corpus_beads = corpus_bead_count(*postures);
+  std::vector<Posture> kept;
+  std::vector<std::string> dropped;
+  for (const Posture& p : *postures) {
+    if (p.points.count_valid(PointGroup::kBead) < options.min_bead_fraction * corpus_beads)
+      dropped.push_back(p.name + " (frame " + std::to_string(p.frame) + ")");
+    else
+      kept.push_back(p);
+  }
+  if (dropped.empty() || dropped.size() > options.max_dropped_share * postures->size() ||
+      int(kept.size()) < kParams + 1)
+    return {};
+  *postures = std::move(kept);
+  return dropped;
+}
+
 bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& rigid,
                  const BuildOptions& options, FaceModel* model, BuildReport* report,
                  std::string* why, const PointSet* chart) {
@@ -103,12 +137,7 @@ bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& 
                 std::to_string(kParams + 1));
   // The share is of the beads the corpus has (measured in some posture), not of the model's 32
   // slots: a speaker wearing fewer beads, or whose reference names fewer, leaves slots empty.
-  int corpus_beads = 0;
-  for (int q = 0; q < kBeads; ++q) {
-    bool seen = false;
-    for (const Posture& p : ps) seen = seen || p.points.valid[q];
-    corpus_beads += seen;
-  }
+  const int corpus_beads = corpus_bead_count(ps);
   for (const Posture& p : ps) {
     const int beads = p.points.count_valid(PointGroup::kBead);
     if (beads < options.min_bead_fraction * corpus_beads)

@@ -38,7 +38,11 @@ struct BuildOptions {
   double min_bead_fraction = 0.4;  // a posture needs at least this share of the corpus's beads (0,
                                    // 1]: an open [a] hides chin beads (15 of 32 seen on a
                                    // re-rendered corpus); the missing ones are imputed
-  bool leave_one_out = true;  // compute loo_rmse_mm (N more guided PCAs)
+  bool leave_one_out = true;       // compute loo_rmse_mm (N more guided PCAs)
+  // drop_thin_postures: postures below min_bead_fraction (a frame the head pose missed, so no
+  // bead measured) are left out, up to this share of the corpus, [0, 0.5]; more is an error
+  // (the labels, the rig or the reference are wrong, not one frame). 0: every posture needed.
+  double max_dropped_share = 0.1;
   bool check(std::string* why) const;
 };
 
@@ -58,6 +62,12 @@ struct BuildReport {
 // (labels null: points.json frames carry them). Fails on labels naming frames not measured.
 bool select_postures(const PointsFile& pf, const Labels* labels, std::vector<Posture>* out,
                      std::string* why);
+
+// Leaves out the postures with fewer than options.min_bead_fraction of the corpus's beads (their
+// names and frames returned, for the user), when they are at most options.max_dropped_share of
+// the postures; otherwise leaves `postures` alone and build_model names the first one.
+std::vector<std::string> drop_thin_postures(std::vector<Posture>* postures,
+                                            const BuildOptions& options);
 
 // A point measured in no posture (e.g. a bead no view sees) cannot be imputed from the data: with
 // a chart (a posture of known points, e.g. the chart that named the beads) it is set to the
