@@ -1,8 +1,8 @@
 // `mother track --source SPEC --rig rig.yaml --model model.yaml [--method gn|seed] [--out
 // track.csv] [--jsonl FILE] [--plot track.png] [--osc [HOST:PORT]] [--mirror] [--truth FILE.json]
-// [--labels FILE.yaml] [--report FILE.json] [--realtime] [--smooth] [--max-frames N]
-// [--view [--screenshot PNG] [--close-at-end]] [--training REC [--training-points
-// P] [--training-labels L]]`:
+// [--labels FILE.yaml] [--report FILE.json] [--realtime] [--rt-priority N] [--smooth]
+// [--max-frames N] [--view [--screenshot PNG] [--close-at-end]] [--training REC
+// [--training-points P] [--training-labels L]]`:
 // analysis-by-synthesis tracking (tracker/) of a live camera, a recording or the fake device.
 // Recordings are replayed as fast as the fit goes, every frame fitted; --realtime paces them like
 // a camera (capture thread + latest-wins slot: the tracker drops what it cannot keep up with).
@@ -16,6 +16,12 @@
 // projected into both views, the six parameter bars, the tracker's fps, RMS and status. q / Esc
 // or closing the window stops the tracking cleanly; every output is still written. Without a
 // display --view fails at once (exit 2) before any work.
+// Latency (apps/track_latency.hpp): with a clock (a camera, or fake:REC --realtime), the report
+// has latency_us (arrival → parameters published), osc_latency_us (→ the VMC send, --osc) and
+// the stages (slot wait, decode, fit, off-CPU, publish); recordings say why they have none.
+// --rt-priority N runs the live capture and tracker threads SCHED_FIFO (other processes then
+// cannot delay a frame on a busy machine; the tracker must keep up with the camera, or it
+// holds a core); the window stays at normal priority.
 #include <time.h>
 
 #include <chrono>
@@ -30,6 +36,7 @@
 #include "apps/out_path.hpp"
 
 #if defined(HAVE_MOTHER_TRACKER)
+#include "apps/track_latency.hpp"
 #include "capture/capture_thread.hpp"
 #include "model/eval_points.hpp"
 #include "model/eval_truth.hpp"
@@ -62,6 +69,7 @@ struct TrackCmd {
   bool view = false, mirror = false, realtime = false, smooth = false, quiet = false;
   bool close_at_end = false;
   int max_frames = 0;
+  int rt_priority = 0;  // live: SCHED_FIFO priority of the capture and tracker threads (0: off)
   int view_frames = 0;  // --view: the window closes after this many frames (0: at q)
   TrackOptions opt;
 };
@@ -194,11 +202,24 @@ int run_track(TrackCmd o) {
   Collected c;
   TrackerThread trk(&ft);
   if (!seed_targets.empty()) trk.set_seed_targets(std::move(seed_targets));
+  // --realtime paces a recording like a camera (so.paced): the fake device then stamps arrivals.
+  const LatencyClock lclock = latency_clock_for(info.kind, o.realtime);
+  if (info.kind == "fake" && lclock.clock >= 0) {
+    // The paced fake stamps its delivery time (like a driver): the outputs keep the
+    // recording's timestamps, the latency uses the delivery time.
+    std::map<uint64_t, int64_t> recorded;
+    if (s = recorded_timestamps(o.source, &recorded); !s.ok())
+      return fail(s.exit_code(), cmd, s.message);
+    trk.set_published_timestamps(std::move(recorded));
+  }
   trk.set_on_exit([&] { feed.close(); });
   trk.set_consumer([&](const TrackResult& r, const cv::Mat& bgr) {
     csv.write(r);
     jsonl.write(r);
-    if (!o.osc.empty()) vmc.send(r);
+    if (!o.osc.empty()) {
+      vmc.send(r);
+      trk.mark_sent();  // osc_latency_us: arrival → the bundle handed to the socket
+    }
     if (o.view) {
       const auto now = std::chrono::steady_clock::now();
       const double dt = std::chrono::duration<double>(now - last_pub).count();
@@ -270,6 +291,7 @@ int run_track(TrackCmd o) {
   capture::CaptureStats cap_stats;
   const bool replay = !o.realtime && (info.kind == "file" || info.kind == "fake");
   base::Status end;
+  int rt_granted = 0;  // the SCHED_FIFO priority the live threads got
   if (replay) {
     if (s = src->start(); !s.ok()) return fail(s.exit_code(), cmd, s.message);
     trk.start_replay(src.get(), uint64_t(o.max_frames));
@@ -278,13 +300,20 @@ int run_track(TrackCmd o) {
     src->stop();
     end = trk.status();
   } else {
-    const int clock = info.kind == "v4l2"        ? CLOCK_MONOTONIC
-                      : info.kind == "libcamera" ? CLOCK_BOOTTIME
-                                                 : -1;
+    const int clock = lclock.clock;
     capture::LatestSlot<capture::Frame> slot;
     capture::CaptureThread cap(std::move(src), &slot);
+    // --rt-priority: the capture and tracker threads inherit SCHED_FIFO from this thread while
+    // it starts them; the window (this thread, its GL threads) stays at normal priority.
+    if (o.rt_priority > 0) {
+      if (const base::Status p = set_thread_rt_priority(o.rt_priority); p.ok())
+        rt_granted = o.rt_priority;
+      else
+        std::cerr << "track: --rt-priority: " << p.message << "; normal priority\n";
+    }
     if (s = cap.start(); !s.ok()) return fail(s.exit_code(), cmd, s.message);
     trk.start_live(&slot, clock, uint64_t(o.max_frames));
+    if (rt_granted) set_thread_rt_priority(0);
     if (o.view) run_window();
     trk.join();
     cap.stop();
@@ -315,6 +344,8 @@ int run_track(TrackCmd o) {
   const Summary dec_cpu = summarise(c.decode_cpu_us);
   rep["fit_fps_tracking"] = fit_trk.mean > 0 ? 1e6 / fit_trk.mean : 0;
   rep["dropped"] = st.dropped;
+  rep["rt_priority"] = rt_granted;
+  add_latency_report(trk.latency(), st, lclock, !o.osc.empty(), !replay, cap_stats, &rep);
   rep["decode_failed"] = st.decode_failed;
   rep["lost_frames"] = st.lost_frames;
   rep["lost"] = st.lost_frames;
@@ -388,6 +419,15 @@ int run_track(TrackCmd o) {
             << " fps) = " << std::setprecision(2)
             << (dec_cpu.median > 0 ? fit_trk.mean / dec_cpu.median : 0) << " x decode "
             << dec_cpu.median / 1000 << " ms\n";
+  if (rep["latency_us"].is_object()) {
+    const nlohmann::json& l = rep["latency_us"];
+    const nlohmann::json& t = rep["latency_tracking_us"];
+    std::cout << "  latency (arrival → published): p50 " << l["p50"].get<double>() / 1000
+              << " ms, p99 " << l["p99"].get<double>() / 1000 << " ms, max "
+              << l["max"].get<double>() / 1000 << " ms; tracking p99 "
+              << t["p99"].get<double>() / 1000 << " ms, " << st.dropped_tracking
+              << " dropped while tracking\n";
+  }
   if (!end.ok() && !end.is_end()) return end.exit_code();
   if (!view_error.empty()) return 2;  // the window could not open (no usable GL display)
   return 0;
@@ -431,6 +471,10 @@ void setup(CLI::App& root, Runner* run) {
   c->add_flag("--realtime", o->realtime, "Pace recordings like a camera (drops frames)");
   c->add_flag("--smooth", o->smooth, "Smooth the published results (off: raw fit)");
   c->add_option("--max-frames", o->max_frames, "Stop after N fitted frames (0: all)");
+  c->add_option("--rt-priority", o->rt_priority,
+                "Live: run the capture and tracker threads SCHED_FIFO at this priority (1..99; "
+                "needs CAP_SYS_NICE; 0: normal): no other process delays a frame")
+      ->check(CLI::Range(0, 99));
   c->add_option("--seed-target", o->seed_target,
                 "seed: stop each frame as soon as its RMS reaches this track CSV's RMS for the "
                 "same frame (seed's time to reach another run's error)");

@@ -34,7 +34,9 @@
 //   is and a buffer is queued (never ahead of the reader). Paced: frame i is due at STREAMON +
 //   (ts_i − ts_first); a due frame finding no queued buffer is dropped, as a driver drops it (a
 //   gap in `sequence`); frames done but not yet dequeued when the device vanishes are lost.
-// - Buffers carry the frames' own timestamps (V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | TSTAMP_SRC_SOE)
+// - Unpaced, buffers carry the frames' own timestamps; paced, each buffer is stamped with its
+//   delivery (due) time on CLOCK_MONOTONIC, spaced as recorded, like a driver's
+//   (V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | TSTAMP_SRC_SOE)
 //   and sequences; frames recorded as corrupt come back with V4L2_BUF_FLAG_ERROR; payloads
 //   larger than the buffer are cut and flagged ERROR.
 // - End of the frames: one empty buffer with V4L2_BUF_FLAG_LAST, then DQBUF fails with EPIPE and

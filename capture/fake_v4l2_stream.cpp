@@ -152,7 +152,15 @@ void FakeV4l2Device::Impl::place(const Frame& frame) {
   b.meta.flags = V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | V4L2_BUF_FLAG_TSTAMP_SRC_SOE |
                  (error ? V4L2_BUF_FLAG_ERROR : 0);
   b.meta.field = V4L2_FIELD_NONE;
+  // Paced, the frame "arrives" at its due time and is stamped with it on CLOCK_MONOTONIC, as a
+  // driver stamps a buffer (steady_clock is CLOCK_MONOTONIC on Linux): frame.timestamp_us − ts0
+  // after STREAMON, so the stamps' differences are the recorded ones. Unpaced, a frame has no
+  // arrival (it is made when asked for): the recorded timestamp, deterministic like a replay.
   int64_t ts = frame.timestamp_us;
+  if (config.paced && have_ts0)
+    ts = std::chrono::duration_cast<std::chrono::microseconds>(stream_start.time_since_epoch())
+             .count() +
+         (frame.timestamp_us - ts0);
   int64_t sec = ts >= 0 ? ts / 1000000 : -((-ts + 999999) / 1000000);
   b.meta.timestamp.tv_sec = sec;
   b.meta.timestamp.tv_usec = ts - sec * 1000000;
