@@ -49,12 +49,18 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # Repository root, so tests and tools find fixtures/ without guessing.
 add_compile_definitions(MOTHER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+# dlib (libdlib-dev): the HOG face detector and 68-point shape predictor of landmarks/. Its CMake
+# config (dlib::dlib, the shared library) brings BLAS, LAPACK, libpng, libjpeg and sqlite3.
+if(NOT MOTHER_FUZZ)
+  find_package(dlib 19.24 REQUIRED CONFIG)
+endif()
+
 # Rooms, in dependency order: base (every room may use it), then capture <- calib <- model <-
-# render <- tracker; speech uses model; sim uses only capture's recording writer and its own
-# code; apps uses all.
-foreach(room base capture calib model render tracker speech sim)
-  if(MOTHER_FUZZ AND room STREQUAL "tracker")
-    continue()  # no parser of its own
+# render <- tracker and capture <- landmarks <- tracker; speech uses model; sim uses only
+# capture's recording writer and its own code; apps uses all.
+foreach(room base capture landmarks calib model render tracker speech sim)
+  if(MOTHER_FUZZ AND room MATCHES "^(tracker|landmarks)$")
+    continue()  # no parser of their own
   endif()
   if(EXISTS ${CMAKE_SOURCE_DIR}/${room}/CMakeLists.txt)
     add_subdirectory(${room})

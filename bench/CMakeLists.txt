@@ -1,7 +1,7 @@
 # Google Benchmark programs: bench/<name>_bench.cpp -> build/bin/mother_bench_<name>.
 file(GLOB BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 set(BENCH_LIBS mother_capture)
-foreach(lib mother_calib mother_model mother_render mother_tracker mother_speech mother_sim)
+foreach(lib mother_landmarks mother_calib mother_model mother_render mother_tracker mother_speech mother_sim)
   if(TARGET ${lib})
     list(APPEND BENCH_LIBS ${lib})
   endif()

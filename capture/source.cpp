@@ -8,6 +8,7 @@
 #include "capture/recording.hpp"
 #include "capture/test_pattern.hpp"
 #include "capture/v4l2_source.hpp"
+#include "capture/video_file.hpp"
 
 namespace mother::capture {
 
@@ -40,6 +41,13 @@ bool is_regular_file(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
+// Recordings, MJPEG and raw files replay bit-exact; other videos (H.264, ...) are decoded.
+Status open_file_source(const std::string& path, const SourceOptions& options,
+                        std::unique_ptr<FrameSource>* out) {
+  if (is_decoded_video_file(path)) return open_video_file_source(path, options, out);
+  return open_replay_source(path, options, out);
+}
+
 }  // namespace
 
 Status open_source(const std::string& spec, const SourceOptions& options,
@@ -50,7 +58,7 @@ Status open_source(const std::string& spec, const SourceOptions& options,
   if (starts_with(spec, "v4l2:")) return open_v4l2_source(spec.substr(5), options, out);
   if (starts_with(spec, "/dev/")) return open_v4l2_source(spec, options, out);
   if (starts_with(spec, "libcamera:")) return open_libcamera_source(spec.substr(10), options, out);
-  if (starts_with(spec, "file:")) return open_replay_source(spec.substr(5), options, out);
+  if (starts_with(spec, "file:")) return open_file_source(spec.substr(5), options, out);
   if (starts_with(spec, "pattern:")) return open_pattern_source(spec.substr(8), options, out);
   if (starts_with(spec, "fake:")) {
     std::string rest = spec.substr(5);
@@ -66,7 +74,7 @@ Status open_source(const std::string& spec, const SourceOptions& options,
     }
     return open_fake_source(rest, opt, out);
   }
-  if (is_regular_file(spec)) return open_replay_source(spec, options, out);
+  if (is_regular_file(spec)) return open_file_source(spec, options, out);
   return Status::Error(Status::kBadInput,
                        "source '" + spec +
                            "': not a known kind (use /dev/videoN, v4l2:/dev/videoN, "

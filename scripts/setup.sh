@@ -15,6 +15,7 @@ PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth libgl1-mesa-dri mesa-utils ccache
   clang libfuzzer-14-dev
+  libdlib-dev libdlib-data
 )
 
 missing=()

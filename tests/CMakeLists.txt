@@ -1,6 +1,6 @@
 # One GoogleTest executable per room: tests/<room>/*_test.cpp -> mother_<room>_tests.
 # Tests find fixtures via MOTHER_SOURCE_DIR and the program via MOTHER_BIN.
-foreach(room capture calib model render tracker speech sim apps)
+foreach(room capture landmarks calib model render tracker speech sim apps)
   file(GLOB ROOM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/*_test.cpp)
   if(NOT ROOM_TESTS)
     continue()

@@ -9,6 +9,6 @@ pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 add_library(mother_tracker STATIC ${TRACKER_SOURCES})
 target_include_directories(mother_tracker PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mother_tracker
-  PUBLIC mother_base mother_render Eigen3::Eigen opencv_core
+  PUBLIC mother_base mother_render mother_landmarks Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_objdetect nlohmann_json::nlohmann_json
           Threads::Threads PkgConfig::LIBLO)

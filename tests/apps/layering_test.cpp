@@ -1,7 +1,8 @@
 // The house's layering (docs/ARCHITECTURE.md): every room may use base/; rooms use only the
-// rooms below them (capture ← calib ← model ← render ← tracker; speech → model and what it
-// uses; sim → capture's frames and recording writer only; apps → all). Checked on the sources'
-// #include lines, so a new include that runs back up the stack fails here, not in review.
+// rooms below them (capture ← calib ← model ← render ← tracker; capture ← landmarks ← tracker;
+// speech → model and what it uses; sim → capture's frames and recording writer only; apps →
+// all). Checked on the sources' #include lines, so a new include that runs back up the stack
+// fails here, not in review.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -21,10 +22,11 @@ namespace {
 const std::map<std::string, std::set<std::string>> kMayUse = {
     {"base", {}},
     {"capture", {}},
+    {"landmarks", {"capture"}},
     {"calib", {"capture"}},
     {"model", {"capture", "calib"}},
     {"render", {"capture", "calib", "model"}},
-    {"tracker", {"capture", "calib", "model", "render"}},
+    {"tracker", {"capture", "landmarks", "calib", "model", "render"}},
     {"speech", {"capture", "calib", "model"}},
     {"sim", {"capture"}},
 };
