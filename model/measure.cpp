@@ -296,7 +296,12 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
   // A calibration reference does not know which beads are rigid: the corpus tells.
   if (!ref.rigid_known) {
     RigidReport rr;
-    Status s = find_rigid_beads(matched, rig, o, RigidOptions{}, &ref, &rr);
+    std::vector<std::vector<cv::Point2d>> direct_blobs;
+    for (const Obs& ob : obs) {
+      direct_blobs.emplace_back();
+      for (const Blob& b : ob.bd) direct_blobs.back().push_back(b.px);
+    }
+    Status s = find_rigid_beads(matched, rig, o, RigidOptions{}, &ref, &rr, &direct_blobs);
     if (log) *log += path + ": " + rr.table();
     if (!s.ok()) return bad(path + ": " + s.message);
   }

@@ -60,6 +60,7 @@ bool RigidOptions::check(std::string* why) const {
     return fail("need min_noise_px > 0, rigid_max_factor ≥ 1");
   if (!(min_seen_share >= 0 && min_seen_share <= 1)) return fail("min_seen_share in [0, 1]");
   if (min_rigid_set < 3) return fail("min_rigid_set must be ≥ 3 (a head pose needs 3 beads)");
+  if (direct_below < 0) return fail("direct_below must be ≥ 0");
   return true;
 }
 
@@ -70,6 +71,10 @@ std::string RigidReport::table() const {
                 "rigid beads: direct-view noise level %.3f px over %d posed frames (%d rounds)\n",
                 noise_px, frames_posed, rounds);
   t += line;
+  if (!direct_fallback.empty()) {
+    t += "  (pairs alone: " + direct_fallback +
+         "; beads the direct view alone sees taken as well)\n";
+  }
   if (held_from > 0) {
     std::snprintf(line, sizeof line,
                   "  (the last round's verdict, %d rigid, is too few to pose the head: the set "
@@ -81,23 +86,27 @@ std::string RigidReport::table() const {
     if (seen[b] == 0) continue;
     std::snprintf(line, sizeof line,
                   "  %s %-6s RMS %.3f px, max %.3f px about its mean offset, in %d "
-                  "frames\n",
+                  "frames (%d by the direct view alone)\n",
                   point_names()[b].c_str(), rigid[b] ? "rigid" : "moves", rms_px[b], max_px[b],
-                  seen[b]);
+                  seen[b], seen_direct_only[b]);
     t += line;
   }
   return t;
 }
 
-Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames, const calib::Rig& rig,
-                        const MeasureOptions& mo, const RigidOptions& o, HeadBeads* ref,
-                        RigidReport* report) {
-  std::string why;
-  if (!o.check(&why)) return bad("rigid options: " + why);
+namespace {
+
+// One analysis: with direct_blobs null, on the pairs alone.
+Status rigid_pass(const std::vector<std::vector<Bead3>>& frames, const calib::Rig& rig,
+                  const MeasureOptions& mo, const RigidOptions& o, HeadBeads* ref,
+                  RigidReport* report, const std::vector<std::vector<cv::Point2d>>* direct_blobs) {
   std::vector<int> named;
   for (int b = 0; b < kBeads; ++b)
     if (ref->valid[b]) named.push_back(b);
   if (named.size() < 3) return bad("fewer than 3 beads in the reference: no head pose");
+  if (direct_blobs && direct_blobs->size() != frames.size())
+    return bad("rigid beads: direct blobs for " + std::to_string(direct_blobs->size()) +
+               " frames, pairs for " + std::to_string(frames.size()));
   // Seed: the highest beads (names are by height, B01 the highest).
   const int n_seed = std::max(4, int(std::ceil(o.seed_share * named.size())));
   std::vector<bool> rigid(kBeads, false);
@@ -111,11 +120,14 @@ Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames, const cal
     int n_rigid = 0;
     for (int b = 0; b < kBeads; ++b) n_rigid += rigid[b];
     MeasureOptions m = mo;
-    m.min_rigid = std::min(mo.min_rigid, std::max(3, n_rigid - 1));
+    // A pose from the pairs needs all but one rigid bead paired, at least 3; with the direct
+    // view's sightings (beads the mirror does not pair), 3 paired, the rest from the direct view.
+    m.min_rigid = direct_blobs ? 3 : std::min(mo.min_rigid, std::max(3, n_rigid - 1));
     std::array<double, kBeads> s2{};
     std::array<std::vector<Eigen::Vector2d>, kBeads> res;
     std::optional<Eigen::Matrix4d> prev;
-    for (const std::vector<Bead3>& beads : frames) {
+    for (size_t fi = 0; fi < frames.size(); ++fi) {
+      const std::vector<Bead3>& beads = frames[fi];
       std::vector<Eigen::Vector3d> P;
       for (const Bead3& b : beads) P.push_back(b.x_in_camera);
       Eigen::Matrix4d cfh;
@@ -134,24 +146,69 @@ Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames, const cal
         }
         if (at[b] >= 0) used[at[b]] = true;
       }
+      // Beads no pair holds, seen by the direct view alone (high on the forehead, or hidden from
+      // the mirror by the nose): the direct blob nearest the bead's projection, within gate_mm
+      // at the bead's depth, when no other bead's projection is nearer to that blob.
+      std::array<cv::Point2d, kBeads> direct_only;
+      std::array<bool, kBeads> has_direct_only{};
+      if (direct_blobs) {
+        const std::vector<cv::Point2d>& blobs = (*direct_blobs)[fi];
+        std::array<cv::Point2d, kBeads> proj;
+        std::array<bool, kBeads> proj_ok{};
+        for (int b : named) {
+          const Eigen::Vector3d xc = apply_transform(cfh, ref->x[b]);
+          const calib::Rig::Projection pr = rig.project(xc);
+          proj_ok[b] = pr.direct_valid && xc.z() > 1;
+          if (proj_ok[b]) proj[b] = pr.direct;
+        }
+        for (int b : named) {
+          if (at[b] >= 0 || !proj_ok[b]) continue;
+          const Eigen::Vector3d xc = apply_transform(cfh, ref->x[b]);
+          const double gate_px = o.gate_mm * rig.K(0, 0) / xc.z();
+          int best = -1;
+          double bd = gate_px;
+          for (int j = 0; j < int(blobs.size()); ++j) {
+            const double d = cv::norm(blobs[j] - proj[b]);
+            if (d < bd) bd = d, best = j;
+          }
+          if (best < 0) continue;
+          bool nearer_other = false;
+          for (int c : named)
+            nearer_other =
+                nearer_other || (c != b && proj_ok[c] && cv::norm(blobs[best] - proj[c]) < bd);
+          if (nearer_other) continue;
+          direct_only[b] = blobs[best], has_direct_only[b] = true;
+        }
+      }
       // The pose refitted on the rigid beads' pixels in both views (the mirror's weighed down:
-      // its oblique profile centres carry per-bead biases, model/measure.hpp mirror_weight).
+      // its oblique profile centres carry per-bead biases, model/measure.hpp mirror_weight), and
+      // on the direct view alone for those no pair holds.
       std::vector<Eigen::Vector3d> obj;
-      std::vector<cv::Point2d> dpx, mpx;
-      for (int b : named)
-        if (rigid[b] && at[b] >= 0)
-          obj.push_back(ref->x[b]), dpx.push_back(beads[at[b]].direct),
-              mpx.push_back(beads[at[b]].mirror);
-      if (obj.size() >= 3) cfh = head_pose_from_pixels(rig, cfh, obj, dpx, mpx, mo.mirror_weight);
+      std::vector<cv::Point2d> px;
+      std::vector<bool> in_mirror;
+      int n_obj = 0;
+      for (int b : named) {
+        if (!rigid[b]) continue;
+        if (at[b] >= 0) {
+          obj.push_back(ref->x[b]), px.push_back(beads[at[b]].direct), in_mirror.push_back(false);
+          obj.push_back(ref->x[b]), px.push_back(beads[at[b]].mirror), in_mirror.push_back(true);
+          ++n_obj;
+        } else if (has_direct_only[b]) {
+          obj.push_back(ref->x[b]), px.push_back(direct_only[b]), in_mirror.push_back(false);
+          ++n_obj;
+        }
+      }
+      if (n_obj >= 3) cfh = pose_from_pixels(rig, cfh, obj, px, in_mirror, mo.mirror_weight);
       ++r.frames_posed;
       // Displacement in the direct view, px: the view whose centres are unbiased (0.05 px); a
       // bead moving with the jaw or lips moves there by a pixel or more between postures.
       for (int b : named) {
-        if (at[b] < 0) continue;
+        if (at[b] < 0 && !has_direct_only[b]) continue;
         const calib::Rig::Projection pr = rig.project(apply_transform(cfh, ref->x[b]));
         if (!pr.direct_valid) continue;
-        const cv::Point2d d = beads[at[b]].direct - pr.direct;
+        const cv::Point2d d = (at[b] >= 0 ? beads[at[b]].direct : direct_only[b]) - pr.direct;
         ++r.seen[b];
+        r.seen_direct_only[b] += at[b] < 0;
         res[b].push_back({d.x, d.y});
       }
     }
@@ -202,6 +259,33 @@ Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames, const cal
   for (int b = 0; b < kBeads; ++b) ref->rigid[b] = rigid[b];
   ref->rigid_known = true;
   return Status::Ok();
+}
+
+}  // namespace
+
+Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames, const calib::Rig& rig,
+                        const MeasureOptions& mo, const RigidOptions& o, HeadBeads* ref,
+                        RigidReport* report,
+                        const std::vector<std::vector<cv::Point2d>>* direct_blobs) {
+  std::string why;
+  if (!o.check(&why)) return bad("rigid options: " + why);
+  HeadBeads first = *ref;
+  RigidReport r;
+  Status s = rigid_pass(frames, rig, mo, o, &first, &r, nullptr);
+  int n = 0;
+  for (int b = 0; b < kBeads; ++b) n += first.rigid[b];
+  if (direct_blobs && (!s.ok() || n < o.direct_below)) {
+    HeadBeads second = *ref;
+    RigidReport r2;
+    const Status s2 = rigid_pass(frames, rig, mo, o, &second, &r2, direct_blobs);
+    r2.direct_fallback = s.ok() ? std::to_string(n) + " rigid" : s.message;
+    if (report) *report = r2;
+    if (s2.ok()) *ref = second;
+    return s2;
+  }
+  if (report) *report = r;
+  if (s.ok()) *ref = first;
+  return s;
 }
 
 }  // namespace mother::model

@@ -32,11 +32,11 @@
 // Pitfalls: a moving bead that moves less than the noise in every posture of the corpus is
 // called rigid (it is, for this corpus); the corpus must open the jaw and round and spread the
 // lips (the paper's 34 postures do). Needs MeasureOptions::min_rigid (4) rigid beads, else an
-// error says so. Beads are tested on direct/mirror pairs: a rigid bead the mirror rarely pairs
-// (high on the forehead, or hidden behind the nose in profile) is not called rigid, and a face
-// whose rigid beads are mostly of that kind fails here (two of eight webcam speakers of
-// scripts/zoo-figures.sh; docs/notes/speakers.md). Sightings by the direct view alone would
-// rescue them; not done yet.
+// error says so. The poses come from direct/mirror pairs (triplets of the seed): a frame needs
+// four seed beads paired. Given the direct view's blobs, beads the mirror does not pair (high on
+// the forehead, hidden from the mirror by the nose) are tested — and pose the head — on the
+// direct view alone; without them such a face has too few rigid beads (speakers 1003 and 1007
+// of scripts/zoo-figures.sh; docs/notes/speakers.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -72,27 +72,38 @@ struct RigidOptions {
   // min_seen_share and the set shrinks round by round: on a face whose rigid beads are mostly
   // seen by the direct view alone, to two, and no pose.
   int min_rigid_set = 4;
+  // Pairs alone first; with fewer rigid beads than this (or none that pose the head), the test
+  // again with the beads the direct view alone sees (find_rigid_beads' direct_blobs). Not
+  // always: the direct view sees no motion in depth, so a cheek bead moving only in depth would
+  // pass; where pairs give enough, they decide.
+  int direct_below = 6;
   bool check(std::string* why) const;
 };
 
 struct RigidReport {
-  std::array<int, kBeads> seen{};       // posed frames the bead was found in
-  std::array<double, kBeads> rms_px{};  // scatter (RMS about the mean) of the direct-view
+  std::array<int, kBeads> seen{};              // posed frames the bead was found in
+  std::array<int, kBeads> seen_direct_only{};  // ... of which by the direct view alone
+  std::array<double, kBeads> rms_px{};         // scatter (RMS about the mean) of the direct-view
                                         // residual of the calibration position carried by the
                                         // frame's head pose, px
   std::array<double, kBeads> max_px{};  // largest deviation from the mean residual
   std::array<bool, kBeads> rigid{};     // the verdict
   double noise_px = 0;                  // the noise level the test used (median of the seed)
   int frames_posed = 0, rounds = 0;
-  int held_from = 0;          // > 0: the set of this round was kept (the next had fewer than
-                              // RigidOptions::min_rigid_set beads), the number it would have had
-  std::string table() const;  // one line per bead: rigid or not, and why
+  int held_from = 0;            // > 0: the set of this round was kept (the next had fewer than
+                                // RigidOptions::min_rigid_set beads), the number it would have had
+  std::string direct_fallback;  // non-empty: why the direct-view sightings were taken too
+  std::string table() const;    // one line per bead: rigid or not, and why
 };
 
 // Sets ref->rigid (beads only) from the corpus frames' matched beads (Bead3: triangulation and
-// both views' centres).
+// both views' centres). direct_blobs (optional, one list per frame, full-frame px): the direct
+// view's blob centres; when the pairs alone give fewer than options.direct_below rigid beads,
+// the test is redone with a bead no pair holds still seen — the blob nearest its projection
+// within gate_mm, if no other bead projects nearer — in the test and in the pose.
 base::Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames, const calib::Rig& rig,
                               const MeasureOptions& measure, const RigidOptions& options,
-                              HeadBeads* ref, RigidReport* report);
+                              HeadBeads* ref, RigidReport* report,
+                              const std::vector<std::vector<cv::Point2d>>* direct_blobs = nullptr);
 
 }  // namespace mother::model

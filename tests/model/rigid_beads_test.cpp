@@ -29,8 +29,9 @@ Eigen::Matrix4d head_pose(double yaw_deg, const Eigen::Vector3d& t) {
 }
 
 struct Session {
-  HeadBeads ref;                           // calibration positions, highest first
-  std::vector<std::vector<Bead3>> frames;  // the corpus's pairs
+  HeadBeads ref;                                       // calibration positions, highest first
+  std::vector<std::vector<Bead3>> frames;              // the corpus's pairs
+  std::vector<std::vector<cv::Point2d>> direct_blobs;  // every bead the direct view sees
 };
 
 // The synthetic face's 12 highest beads over 30 postures: the `rigid` highest are rigid, the rest
@@ -54,6 +55,7 @@ Session make_session(int rigid, double move_mm, std::vector<std::pair<int, int>>
     const Eigen::Matrix4d cfh =
         head_pose(2 * std::sin(0.3 * k), {-118 + std::cos(0.2 * k), 28, 470});
     std::vector<Bead3> beads;
+    s.direct_blobs.emplace_back();
     for (int i = 0; i < n; ++i) {
       Eigen::Vector3d x = s.ref.x[i];
       if (i >= rigid)
@@ -62,10 +64,13 @@ Session make_session(int rigid, double move_mm, std::vector<std::pair<int, int>>
       const calib::Rig::Projection pr = rig.project(xc);
       bool gone = false;
       for (const auto& [bead, from] : hidden) gone = gone || (i == bead && k >= from);
-      if (!pr.direct_valid || !pr.mirror_valid || gone) continue;
+      if (!pr.direct_valid) continue;
+      const cv::Point2d direct = pr.direct + cv::Point2d(g(rng), g(rng));
+      s.direct_blobs.back().push_back(direct);
+      if (!pr.mirror_valid || gone) continue;
       Bead3 b;
       b.x_in_camera = xc;
-      b.direct = pr.direct + cv::Point2d(g(rng), g(rng));
+      b.direct = direct;
       b.mirror = pr.mirror;
       beads.push_back(b);
     }
@@ -118,6 +123,31 @@ TEST(RigidBeads, ARoundThatWouldLeaveTooFewToPoseKeepsTheSetItTested) {
   const base::Status st = find_rigid_beads(t.frames, rig, {}, o, &t.ref, &r);
   EXPECT_FALSE(st.ok());
   EXPECT_NE(st.message.find("only 3 beads stay rigid"), std::string::npos) << st.message;
+}
+
+// Two of the five rigid beads are never paired (the mirror does not see them): the pairs alone
+// leave three rigid, too few; the direct view's blobs find all five.
+TEST(RigidBeads, BeadsTheMirrorNeverPairsAreTestedOnTheDirectView) {
+  const calib::Rig rig = test::synthetic_rig();
+  RigidOptions o;
+  o.rigid_noise_factor = 5;  // as in the clean test (the synthetic face's narrow seed)
+  RigidReport r;
+  Session s = make_session(5, 1.5, {{3, 0}, {4, 0}});
+  EXPECT_FALSE(find_rigid_beads(s.frames, rig, {}, o, &s.ref, &r).ok()) << r.table();
+  const base::Status st = find_rigid_beads(s.frames, rig, {}, o, &s.ref, &r, &s.direct_blobs);
+  ASSERT_TRUE(st.ok()) << st.message << "\n" << r.table();
+  for (int i = 0; i < 12; ++i)
+    EXPECT_EQ(s.ref.rigid[i], i < 5) << "bead " << i << "\n" << r.table();
+  EXPECT_EQ(r.seen_direct_only[3], 30) << r.table();
+  EXPECT_EQ(r.seen_direct_only[0], 0);
+  EXPECT_FALSE(r.direct_fallback.empty());
+  EXPECT_NE(r.table().find("direct view alone sees"), std::string::npos) << r.table();
+  // Enough from the pairs: the direct view is not consulted (it cannot see motion in depth).
+  Session t = make_session(5, 1.5);
+  o.direct_below = 5;
+  ASSERT_TRUE(find_rigid_beads(t.frames, rig, {}, o, &t.ref, &r, &t.direct_blobs).ok());
+  EXPECT_TRUE(r.direct_fallback.empty());
+  EXPECT_EQ(count_rigid(t.ref), 5);
 }
 
 }  // namespace
