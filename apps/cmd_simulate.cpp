@@ -1,6 +1,8 @@
 // `mother simulate SCENE.yaml --out FILE.mkv --truth FILE.json ...`: renders a simulated
 // recording of the virtual speaker in the virtual rig, with its ground truth (sim/).
-// `--speaker N` and `--beads K` override the scene's speaker.id and speaker.beads_count.
+// `--speaker N` and `--beads K` override the scene's speaker.id and speaker.beads_count;
+// `--natural` takes the beads and the make-up off (speaker.natural), `--no-mirror` the mirror
+// (camera.mirror: false: the whole frame is one direct view, the head centred).
 #include <climits>
 #include <iostream>
 #include <memory>
@@ -21,6 +23,7 @@ struct SimulateArgs {
   int64_t speaker = INT64_MIN;  // unset
   int beads = INT_MIN;          // unset
   bool quiet = false;
+  bool natural = false, no_mirror = false;
 };
 
 int run_simulate(const SimulateArgs& a) {
@@ -79,6 +82,8 @@ int run_simulate(const SimulateArgs& a) {
                             " (speaker.beads_count)");
     scene.speaker.beads_count = a.beads;
   }
+  if (a.natural) scene.make_natural();
+  if (a.no_mirror) scene.remove_mirror();
   if (!scene.check(&why)) return apps::fail(2, cmd, a.scene + " (with options): " + why);
   sim::SimulateOptions o;
   o.out = a.out;
@@ -121,6 +126,10 @@ void setup(CLI::App& root, mother::apps::Runner* run) {
       ->check(CLI::Range(1, 16));
   cmd->add_option("--write-layout", a->write_layout,
                   "Write the standard bite-plane target layout YAML");
+  cmd->add_flag("--natural", a->natural,
+                "A bare face: no beads, the speaker's own lip colour (speaker.natural)");
+  cmd->add_flag("--no-mirror", a->no_mirror,
+                "No mirror: the whole frame is one direct view (camera.mirror: false)");
   cmd->add_flag("--quiet", a->quiet, "No progress line");
   *run = [a] { return run_simulate(*a); };
 }

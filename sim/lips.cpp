@@ -40,8 +40,17 @@ Eigen::Vector2f catmull_rom(const Eigen::Vector2f& p0, const Eigen::Vector2f& p1
 Lips build_lips(bool makeup, const SpeakerParams& sp) {
   Lips lips;
   Mesh& m = lips.mesh;
-  const Eigen::Vector3f blue = sp.lip_rgb, natural(0.55f, 0.22f, 0.22f),
+  const Eigen::Vector3f blue = sp.lip_rgb, natural = sp.natural_lip_rgb,
                         mucosa(0.45f, 0.13f, 0.15f);
+  // Natural lips: the vermilion border is a soft, low-contrast edge, as on real faces: the
+  // border ring is mostly the skin's colour, a little lighter (the "white roll" of the
+  // vermilion border), and the lip colour takes over by the anterior ring (k = 3), ~3 mm in.
+  // Make-up is painted to the border: a sharp edge (the paper's, and what lip measurement uses).
+  const Eigen::Vector3f roll = (1.08f * sp.skin_rgb.cast<float>()).cwiseMin(1.f);
+  auto natural_at = [&](int k) {
+    const float w = k == 0 ? 0.25f : k == 1 ? 0.55f : k == 2 ? 0.85f : k >= 22 ? 0.1f : 1.f;
+    return Eigen::Vector3f(roll + w * (natural - roll));
+  };
   for (int lower = 0; lower < 2; ++lower) {
     const auto& cps = lower ? kLower : kUpper;
     for (int col = 0; col < kLipCols; ++col) {
@@ -63,7 +72,7 @@ Lips build_lips(bool makeup, const SpeakerParams& sp) {
         const Eigen::Vector3f rest(q.x(), y, q.y());
         m.positions.push_back(rest);
         const bool vermilion = k <= 13 || k >= 22;
-        m.colors.push_back(vermilion ? (makeup ? blue : natural) : mucosa);
+        m.colors.push_back(vermilion ? (makeup ? blue : natural_at(k)) : mucosa);
         FaceWeights w = skin_face_weights(rest);
         w.prot *= ring_value(kEvert, k);
         const float corner = smoothstep(0.5f, 1.f, as);

@@ -38,7 +38,8 @@ struct Lips {
   static float column_s(int col) { return -1.f + 2.f * col / (kLipCols - 1); }
 };
 
-// The lips of speaker `p` (make-up shade, cupid's bow; width and thickness come from the warp).
+// The lips of speaker `p` (make-up shade or, with makeup false, the speaker's own lip colour
+// with a soft vermilion border; cupid's bow; width and thickness come from the warp).
 Lips build_lips(bool makeup, const SpeakerParams& p = {});
 
 // Writes the posed lip vertices (lips.mesh.vertex_count() of them) to `out`.

@@ -116,6 +116,11 @@ void Rig::update() {
   const double t = mirror_distance / mirror_normal.dot(ray);
   const Eigen::Vector3d edge = t * ray;
   mirror_center = edge + 0.5 * mirror.width_mm * mirror_axis_h;
+  if (!mirror.enabled) {
+    if (direct.w == 0) direct = {0, 0, camera.width, camera.height};
+    mirror_view = {};
+    return;
+  }
   if (direct.w == 0) direct = {0, 0, camera.width / 2, camera.height};
   if (mirror_view.w == 0)
     mirror_view = {camera.width / 2, 0, camera.width - camera.width / 2, camera.height};
@@ -133,6 +138,7 @@ Eigen::Matrix4d Rig::reflection() const {
 }
 
 bool Rig::through_mirror(const Eigen::Vector3d& x_seen, Eigen::Vector3d* hit) const {
+  if (!mirror.enabled) return false;
   const double nd = mirror_normal.dot(x_seen);
   if (!(nd > mirror_distance)) return false;  // the point must lie behind the mirror plane
   const Eigen::Vector3d p = x_seen * (mirror_distance / nd);

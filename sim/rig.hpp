@@ -18,6 +18,12 @@
 // `mirror.inner_edge_u`; a reflected point is visible only where the ray to it crosses the
 // plane inside that rectangle.
 //
+// No mirror (`mirror.enabled = false`, a scene's `camera: {mirror: false}`): the frame is one
+// direct view: update() makes the default split the whole frame and mirror_view empty (w = 0,
+// contains() false everywhere); through_mirror() is false, so nothing is seen by reflection.
+// reflect() still computes the (unused) plane's reflection: callers that loop over both views
+// must ask has_mirror() first.
+//
 // Pitfalls: call update() after changing any option (check() does not). Lights are fixed in the
 // camera frame: turning the head changes its shading.
 // Threads: no shared state; any thread may call these, one writer per object at a time.
@@ -35,6 +41,7 @@
 namespace mother::sim {
 
 struct MirrorOptions {
+  bool enabled = true;        // false: a plain webcam, no mirror (the whole frame is one view)
   double angle_deg = 45;      // mirror plane vs optical axis, 30..60 (45: 90° between views)
   double distance_mm = 450;   // d of n·x = d, 150..3000: moves the mirror image sideways
   double width_mm = 300;      // rectangle size in the plane (horizontal extent)
@@ -131,6 +138,7 @@ struct Rig {
   bool check(std::string* why) const;
   // Derives the mirror plane and rectangle and the default split. Idempotent.
   void update();
+  bool has_mirror() const { return mirror.enabled; }
 
   // Derived by update().
   Eigen::Vector3d mirror_normal{1, 0, 0};  // n

@@ -54,11 +54,12 @@ RigRenderer::RigRenderer(const Rig& rig_in, int threads) : rig_(rig_in) {
   m.view.cy = ss_ * (cam.cy - m.oy + 0.5) - 0.5;
   m.direct.resize(ws, hs);
   m.mirror.resize(ws, hs);
-  // Where the mirror rectangle is seen directly, and how far.
+  // Where the mirror rectangle is seen directly, and how far (nowhere without a mirror: the
+  // box stays empty, so accumulate() renders the direct pass only).
   m.init_iz.assign(size_t(ws) * hs, 0.f);
   m.init_id.assign(size_t(ws) * hs, kIdNothing);
   m.mx0 = ws, m.my0 = hs, m.mx1 = 0, m.my1 = 0;
-  for (int y = 0; y < hs; ++y)
+  for (int y = 0; y < hs && rig_.has_mirror(); ++y)
     for (int x = 0; x < ws; ++x) {
       const Eigen::Vector3d ray((x - m.view.cx) / m.view.fx, (y - m.view.cy) / m.view.fy, 1);
       const double nr = rig_.mirror_normal.dot(ray);

@@ -24,7 +24,9 @@
 // (docs/notes/sim.md).
 // Composite: where the mirror rectangle is the nearest thing seen directly, the pixel shows the
 // mirror pass × reflectance × tint; elsewhere the direct pass; where nothing was drawn, a
-// lightly textured grey wall (back wall directly, side wall in the mirror).
+// lightly textured grey wall (back wall directly, side wall in the mirror). Without a mirror
+// (Rig::has_mirror() false) there is no mirror rectangle: the direct pass only, over the whole
+// frame, and visible_mirror() is false for every point.
 //
 // Camera and room: with rig.webcam.enabled (every preset but `clean`) finish() hands the linear
 // image to sim::WebcamSensor (noise, fixed pattern, exposure drift, flicker, white balance,

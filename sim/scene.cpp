@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -205,12 +206,16 @@ void parse_script(const Map& top, Scene* s) {
     if (!p.IsSequence() || p.size() == 0) throw KeyError("motion.postures", "expected a list");
     for (size_t i = 0; i < p.size(); ++i) {
       const std::string k = "motion.postures[" + std::to_string(i) + "]";
-      Map pm(p[i], k, {"name", "phoneme", "utterance", "at", "articulators", "frames", "center"});
+      Map pm(
+          p[i], k,
+          {"name", "phoneme", "utterance", "at", "articulators", "frames", "center", "turn_deg"});
       Posture pos;
       pm.get("name", &pos.name);
       pm.get("phoneme", &pos.phoneme);
       pm.get("frames", &pos.frames);
       pm.get("center", &pos.center);
+      pm.get("turn_deg", &pos.turn_deg);
+      if (!(std::abs(pos.turn_deg) <= 90)) throw KeyError(pm.key("turn_deg"), "not in -90..90");
       if (pos.frames < 1 || pos.frames > 10000) throw KeyError(pm.key("frames"), "not in 1..10000");
       const auto& known = known_phonemes();
       if (pm.has("utterance")) {
@@ -268,8 +273,8 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
   parse_rig(top, &s->rig);
   if (top.has("speaker")) {
     Map m(top.node("speaker"), "speaker",
-          {"id", "beads_count", "seed", "bead_diameter_mm", "beads", "lip_makeup", "texture_size",
-           "wrinkle_strength"});
+          {"id", "beads_count", "seed", "bead_diameter_mm", "beads", "lip_makeup", "natural",
+           "texture_size", "wrinkle_strength"});
     m.get("id", &s->speaker.id);
     m.get("beads_count", &s->speaker.beads_count);
     if (s->speaker.id < 0) throw KeyError("speaker.id", "must be >= 0");
@@ -280,6 +285,15 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
     m.get("bead_diameter_mm", &s->speaker.bead_diameter_mm);
     m.get("beads", &s->speaker.beads);
     m.get("lip_makeup", &s->speaker.lip_makeup);
+    bool natural = false;
+    m.get("natural", &natural);
+    if (natural) {
+      if (s->speaker.beads && m.has("beads"))
+        throw KeyError("speaker.natural", "a natural speaker wears no beads (speaker.beads: true)");
+      if (s->speaker.lip_makeup && m.has("lip_makeup"))
+        throw KeyError("speaker.natural", "a natural speaker wears no make-up (lip_makeup: true)");
+      s->make_natural();
+    }
     m.get("texture_size", &s->speaker.texture_size);
     m.get("wrinkle_strength", &s->speaker.wrinkle_strength);
   }
@@ -322,6 +336,7 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
     std::array<double, 3> p{s->head_position_mm.x(), s->head_position_mm.y(),
                             s->head_position_mm.z()};
     m.get_array("position_mm", &p);
+    s->head_position_given = m.has("position_mm");
     s->head_position_mm = Eigen::Vector3d(p[0], p[1], p[2]);
     m.get("yaw_deg", &s->head_yaw_deg);
     m.get("pitch_deg", &s->head_pitch_deg);
@@ -364,6 +379,7 @@ void parse(const YAML::Node& root, const std::string& path, Scene* s) {
     std::string key, what;
     if (!parse_camera_blocks(root, &s->rig, &s->occluder, &key, &what)) throw KeyError(key, what);
   }
+  if (!s->rig.has_mirror()) s->remove_mirror();
   parse_script(top, s);
 }
 
@@ -425,9 +441,11 @@ bool Scene::check(std::string* why) const {
     return true;
   };
   if (!finite(target_articulators)) e << "target.articulators must be finite; ";
-  for (const Posture& p : postures)
+  for (const Posture& p : postures) {
     if (!finite(p.articulators))
       e << "motion.postures '" << p.name << "': articulators not finite; ";
+    if (!(std::abs(p.turn_deg) <= 90)) e << "motion.postures '" << p.name << "': turn_deg; ";
+  }
   if (occluder.enabled && !occluder.check(&sub)) e << sub << "; ";
   if (ramp.enabled && (ramp.first_frame < 0 || ramp.last_frame < ramp.first_frame ||
                        ramp.key_intensity < 0 || ramp.key_intensity > 4))
@@ -435,6 +453,13 @@ bool Scene::check(std::string* why) const {
   if (e.tellp() == 0) return true;
   if (why) *why = e.str().substr(0, e.str().size() - 2);
   return false;
+}
+
+void Scene::remove_mirror() {
+  rig.mirror.enabled = false;
+  rig.direct = {};
+  rig.mirror_view = {};
+  if (!head_position_given) head_position_mm.x() = 0;
 }
 
 int Scene::frame_count() const {
@@ -503,6 +528,21 @@ Eigen::Matrix4d Scene::camera_from_head(double index) const {
   base.col(1) = up.cross(fwd);
   // Smooth random motion: per degree of freedom a sum of three sines, |value| ≤ amplitude.
   double dof[6] = {head_roll_deg, head_pitch_deg, head_yaw_deg, 0, 0, 0};
+  // A posture's head turn (Posture::turn_deg): one sine period over its frames, 0 at both ends
+  // (the last frame included), so the head is continuous at the posture's boundaries.
+  if (!postures.empty()) {
+    int start = 0;
+    for (const Posture& p : postures) {
+      if (index < start + p.frames || &p == &postures.back()) {
+        if (p.turn_deg != 0) {
+          const double phase = std::clamp((index - start) / std::max(1, p.frames - 1), 0.0, 1.0);
+          dof[2] += p.turn_deg * std::sin(2 * M_PI * phase);
+        }
+        break;
+      }
+      start += p.frames;
+    }
+  }
   if (head_motion.scale > 0) {
     uint64_t st = head_motion.seed ? head_motion.seed : seed * 7919 + 17;
     auto rnd = [&st] {

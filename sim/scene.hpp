@@ -13,15 +13,20 @@
 //   rig: {size: [W, H], fps, K: [[fx,0,cx],[0,fy,cy],[0,0,1]], dist: [k1,k2,p1,p2,k3],
 //         mirror: {angle_deg, distance_mm, width_mm, height_mm, inner_edge_u, reflectance,
 //                  tint: [r,g,b]}, split: {direct: [x,y,w,h], mirror: [x,y,w,h]}}
-//   speaker: {id, beads_count, seed, bead_diameter_mm, beads, lip_makeup, texture_size,
+//   speaker: {id, beads_count, seed, bead_diameter_mm, beads, lip_makeup, natural, texture_size,
 //             wrinkle_strength}   (id: 0 the base speaker, N > 0 another person, see
 //             sim/speaker.hpp; beads_count 20..40; the speaker's habits scale the script)
+//     natural: true — a bare face: no beads rendered and the speaker's own lip colour instead of
+//             the blue make-up (= beads: false, lip_makeup: false; giving either as true with it
+//             is refused). The truth keeps every point: the beads' positions stay points on the
+//             face (B01..BK, where the bead centres would be), flagged "beads_visible": false.
 //   lights: {ambient, shininess, key: {direction: [x,y,z], color: [r,g,b], intensity},
 //            fill: {...}, ramp: {key_intensity: I, first_frame, last_frame}}
 //   sensor: {noise_sigma, format: MJPG|YUYV, jpeg_quality, blur_subframes, shutter, exposure,
 //            supersample, optics_blur_px}
 //   head: {position_mm: [x,y,z], yaw_deg, pitch_deg, roll_deg}   (camera frame; the head
-//         faces the camera centre, then these rotations apply)
+//         faces the camera centre, then these rotations apply; default position (-118, 28, 470),
+//         in the image's left half, or (0, 28, 470), centred, without a mirror)
 //   head_motion: {scale, rotation_deg: [roll,pitch,yaw], translation_mm: [x,y,z], seed}
 //   target: {layout: PATH (relative to the scene file), articulators: {...}}
 //   camera: the webcam (sim/webcam.hpp: model, presets; no block = preset webcam)
@@ -43,6 +48,9 @@
 //             smoother blur, slower), max_subframes (1..15, 7; 1 = no motion blur)
 //     rolling_shutter_ms (0..1000/fps, 0: readout time, top row first; > 0 costs ≥ 3 renders)
 //     jpeg_quality (50..95, 75: overrides sensor.jpeg_quality), format (MJPG | YUYV)
+//     mirror (bool, true; any preset): false = a plain webcam, no mirror: the whole frame is one
+//             direct view (Scene::remove_mirror: split reset, head centred unless head.position_mm
+//             is given; the truth's rig then has "mirror": null and split.mirror null)
 //     sensor.noise_sigma and sensor.blur_subframes/shutter only act with the clean preset.
 //   room: {enabled, seed, door, shelf, window (bools), window_light (0..3, 0.6), paint: [r,g,b]
 //          0..1} — the procedural room behind the speaker (sim/room.hpp); on with webcam presets
@@ -56,7 +64,8 @@
 //   motion: exactly one of
 //     utterance: "_ apa ipi upu _"   (+ tempo)           — sim::parse_utterance
 //     phonemes: [[a, 0.2], [p, 0.1], ...]               — explicit durations, seconds
-//     postures: [{name, phoneme | utterance + at | articulators: {...}, frames, center}]
+//     postures: [{name, phoneme | utterance + at | articulators: {...}, frames, center,
+//                 turn_deg}]   (turn_deg: a head turn over the posture, see Posture)
 //
 // Pitfalls: head_motion.scale 0 gives a perfectly still head (the corpus scene). Frame times
 // are index / fps; the script is sampled at each frame's time (sub-frames for motion blur at
@@ -91,6 +100,11 @@ struct Posture {
   Articulators articulators;  // what the speaker holds
   int frames = 3;
   bool center = true;  // label the central frame
+  // Head turn over the posture (an enrolment's slow turn), degrees, -90..90; 0 = none. The yaw
+  // goes 0 → +turn_deg → −turn_deg → 0 as one sine period over the posture's frames (+: toward
+  // the speaker's left, about the head's z axis through the neck pivot), on top of head.yaw_deg
+  // and head_motion.
+  double turn_deg = 0;
 };
 
 struct LightRamp {
@@ -116,6 +130,7 @@ struct Scene {
   Lighting lights() const { return rig.lights; }
   LightRamp ramp;
   Eigen::Vector3d head_position_mm{-118, 28, 470};  // head-frame origin, camera frame
+  bool head_position_given = false;                 // head.position_mm was in the file
   double head_yaw_deg = 0, head_pitch_deg = -4, head_roll_deg = 0;
   HeadMotion head_motion;
   OccluderOptions occluder;  // `occluder:` (sim/occluder.hpp); off unless given
@@ -129,6 +144,13 @@ struct Scene {
   std::vector<Posture> postures;
 
   bool check(std::string* why) const;
+  // A camera without the mirror (`camera: {mirror: false}`, `mother simulate --no-mirror`): the
+  // rig's mirror off, the split reset (the whole frame is the direct view) and, unless the file
+  // gave head.position_mm, the head centred in front of the camera (x = 0) where a webcam user
+  // sits, instead of the image-left place that leaves the right half to the mirror.
+  void remove_mirror();
+  // The speaker without beads or make-up (`speaker: {natural: true}`, `--natural`).
+  void make_natural() { speaker.beads = speaker.lip_makeup = false; }
   int frame_count() const;
   double frame_time_s(double index) const { return index / rig.fps; }
   ScriptFrame script_at(double index) const;

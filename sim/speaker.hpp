@@ -59,10 +59,19 @@
 //   eye colour                      dark brown, brown, hazel, green, blue, grey (3 3 1.5 1 1.5 1)
 //   lip make-up shade (linear RGB)  r 0.02 .. 0.16, g 0.03 .. 0.20, b 0.35 .. 0.75, kept when
 //                                   sRGB blueness (b - max(r,g)) / (r+g+b) >= 0.25 (base 0.28)
+//   natural lip colour (linear RGB) skin tone × (r 0.60 .. 0.85, g 0.30 .. 0.45, b 0.36 .. 0.54):
+//                                   no make-up (lip_makeup false); always darker and redder than
+//                                   the skin (red/green ≥ 1.33 × the skin's); base × (0.72,
+//                                   0.37, 0.45) = (0.432, 0.148, 0.14)
 //   beads                           random sites (sim/speaker_beads.hpp); also for id 0 when
 //                                   beads_count != 32
 // Habits apply to the script's articulators (Scene::script_at), so the truth reports what the
 // speaker did. Speaker 0 with 32 beads renders exactly as before speakers existed.
+//
+// A natural speaker (beads false and lip_makeup false; a scene's `speaker: {natural: true}`):
+// a bare face. No bead is drawn, but the truth points are the same (B01..BK where the bead
+// centres would be: a natural render's truth equals the beaded one's, point for point). The
+// lips wear their own colour with a soft, low-contrast vermilion border (sim/lips.cpp).
 //
 // Pitfalls: this is *not* a linear blend-shape model: the pipeline must learn one from images.
 // Nuisance motions (asymmetry, cheek puff, blink) are deliberately outside any 6-parameter
@@ -118,10 +127,12 @@ struct SpeakerOptions {
   float bead_diameter_mm = 3.0f;    // 2..5; the paper's green beads
   bool beads = true;                // glue the beads on (false: truth points only)
   bool lip_makeup = true;           // blue lips (the paper's make-up); false: natural lip colour
+                                    // (SpeakerParams::natural_lip_rgb, a soft border)
   int texture_size = 1024;          // skin texture side in texels, 256..4096: detail vs memory
   float wrinkle_strength = 1.0f;    // naso-genian wrinkle depth/darkening scale, 0..2
 
   bool check(std::string* why) const;
+  bool natural() const { return !beads && !lip_makeup; }  // a bare face
 };
 
 struct SpeakerParams;  // sim/speaker_params.hpp

@@ -118,6 +118,14 @@ SpeakerParams SpeakerParams::draw(int64_t id) {
       break;
     }
   }
+  // The lips' own colour, relative to the skin: a little darker in red, much darker in green and
+  // blue (blood under a thinner epidermis): in CIELAB about 8..15 lower L* and 5..15 higher a*
+  // than the skin, as measured on real faces. Drawn after everything else so that the values
+  // above stay those of before natural speakers. Red/green ≥ 0.60 / 0.45 = 1.33 × the skin's:
+  // the lips are always redder than the skin, by a margin that varies as on real faces.
+  const float lr = r.uniform(0.60f, 0.85f), lg = r.uniform(0.30f, 0.45f),
+              lb = r.uniform(0.36f, 0.54f);
+  p.natural_lip_rgb = skin.cwiseProduct(Eigen::Vector3f(lr, lg, lb));
   return p;
 }
 

@@ -11,7 +11,8 @@
 //     features travel with the tissue), and feature gains used while the skin is built;
 //   - articulation: per-articulator gains and offsets (apply_habits) on what the script asks for:
 //     how far this speaker's jaw opens for [a], how much the lips round for [u], ...;
-//   - look: skin tone and texture, hair, eye colour, the lip make-up shade.
+//   - look: skin tone and texture, hair, eye colour, the lip make-up shade and the lips' own
+//     colour (drawn last: the draws before it are those of before natural speakers).
 // Every default member value is the base speaker's (id 0): with them the head code computes
 // exactly what it did before there were several speakers (byte-identical renders).
 //
@@ -63,6 +64,9 @@ struct SpeakerParams {
   float hairline_mm = 0;                          // + recedes (higher forehead)
   Eigen::Vector3f iris_rgb{0.22f, 0.14f, 0.07f};
   Eigen::Vector3f lip_rgb{0.05f, 0.12f, 0.55f};  // make-up shade
+  // The lips' own colour (natural speakers, no make-up): the skin tone × per-channel factors
+  // (sim/speaker.hpp gives their ranges). The base speaker's: its skin × (0.72, 0.37, 0.45).
+  Eigen::Vector3f natural_lip_rgb{0.432f, 0.148f, 0.14f};
 
   bool is_base() const { return id == 0; }
   // Draws speaker `id` (> 0) from the documented ranges; id 0 returns the base.

@@ -50,6 +50,9 @@ void TruthWriter::set_speaker(const Speaker& s) {
   beads_count_ = s.bead_count();
   bead_diameter_mm_ = s.options().bead_diameter_mm;
   speaker_fields_ = s.params().fields();
+  beads_visible_ = s.options().beads;
+  lip_makeup_ = s.options().lip_makeup;
+  natural_lip_rgb_ = s.params().natural_lip_rgb;
 }
 
 void TruthWriter::add(const TruthFrame& f) { frames_.push_back(f); }
@@ -66,20 +69,36 @@ std::string TruthWriter::to_json() const {
   rig["image_size"] = {c.width, c.height};
   rig["K"] = {{c.fx, 0.0, c.cx}, {0.0, c.fy, c.cy}, {0.0, 0.0, 1.0}};
   rig["dist"] = {c.k1, c.k2, c.p1, c.p2, c.k3};
-  rig["split"] = {
-      {"direct", {rig_.direct.x, rig_.direct.y, rig_.direct.w, rig_.direct.h}},
-      {"mirror", {rig_.mirror_view.x, rig_.mirror_view.y, rig_.mirror_view.w, rig_.mirror_view.h}}};
-  rig["mirror"] = {
-      {"normal", {rig_.mirror_normal.x(), rig_.mirror_normal.y(), rig_.mirror_normal.z()}},
-      {"distance_mm", rig_.mirror_distance},
-      {"angle_deg", rig_.mirror.angle_deg},
-      {"reflectance", rig_.mirror.reflectance},
-      {"center_mm", {rig_.mirror_center.x(), rig_.mirror_center.y(), rig_.mirror_center.z()}},
-      {"size_mm", {rig_.mirror.width_mm, rig_.mirror.height_mm}}};
+  if (!rig_.has_mirror()) {
+    // Monocular: the whole frame (or the scene's rectangle) is the direct view; no mirror.
+    rig["split"] = {{"direct", {rig_.direct.x, rig_.direct.y, rig_.direct.w, rig_.direct.h}},
+                    {"mirror", nullptr}};
+    rig["mirror"] = nullptr;
+  } else {
+    rig["split"] = {
+        {"direct", {rig_.direct.x, rig_.direct.y, rig_.direct.w, rig_.direct.h}},
+        {"mirror",
+         {rig_.mirror_view.x, rig_.mirror_view.y, rig_.mirror_view.w, rig_.mirror_view.h}}};
+    rig["mirror"] = {
+        {"normal", {rig_.mirror_normal.x(), rig_.mirror_normal.y(), rig_.mirror_normal.z()}},
+        {"distance_mm", rig_.mirror_distance},
+        {"angle_deg", rig_.mirror.angle_deg},
+        {"reflectance", rig_.mirror.reflectance},
+        {"center_mm", {rig_.mirror_center.x(), rig_.mirror_center.y(), rig_.mirror_center.z()}},
+        {"size_mm", {rig_.mirror.width_mm, rig_.mirror.height_mm}}};
+  }
   rig["fps"] = rig_.fps;
   j["rig"] = rig;
   j["point_names"] = names_;
   j["rigid"] = rigid_;
+  // Only when false, so the truths of beaded, made-up speakers keep their bytes.
+  if (!beads_visible_) j["beads_visible"] = false;
+  if (!lip_makeup_) {
+    j["lip_makeup"] = false;
+    j["natural_lip_rgb"] = {round_to(natural_lip_rgb_.x(), 1e5),
+                            round_to(natural_lip_rgb_.y(), 1e5),
+                            round_to(natural_lip_rgb_.z(), 1e5)};
+  }
   if (described_) {
     json sp;
     sp["id"] = speaker_id_;

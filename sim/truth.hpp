@@ -10,6 +10,8 @@
 // Truth JSON (mm, pixels in the full frame, transforms b_from_a as 4x4 row-major arrays):
 //   {"scene", "seed", "fps", "head_frame": "...", "rig": {image_size, K, dist, split, mirror},
 //    "point_names": [P], "rigid": [P bools], "articulator_names": [...],
+//    "beads_visible": false, "lip_makeup": false, "natural_lip_rgb": [r, g, b]  (each only when
+//                false: no beads drawn / the lips' own colour; absent = true, older truths),
 //    "target_from_head" (calibration scenes),
 //    "speaker": {id, beads_count, bead_diameter_mm, shape: {...}, lips: {...}, jaw: {...},
 //                articulation: {gain: {...}, offset: {...}}, look: {...}}  (absent for the
@@ -21,6 +23,12 @@
 // with K beads the names are B01..BK, L01..L30, UT, LT.
 // A point's mirror pixel is camera.project(reflect(camera_from_head · x)); null when hidden
 // (outside the view's split rectangle, behind the camera, occluded, or outside the mirror).
+// No mirror (Rig::has_mirror() false): "rig": {..., "split": {"direct": [0, 0, W, H] (the whole
+// frame, or what the scene gave), "mirror": null}, "mirror": null}, and every frame's
+// points_px.mirror is P nulls (the array stays, so a reader of points_px needs no change).
+// A loader must take a null mirror as "monocular": no plane, no mirror view, no triangulation.
+// Beads not drawn ("beads_visible": false): B01..BK are still where the bead centres would be
+// (one bead radius off the skin) and their pixels are reported where the skin under them is seen.
 // Numbers keep 4 decimals (pixels, mm) and 8 for rotations: far below any error we measure.
 //
 // Labels YAML: {scene, fps, frames, segments: [{name, first_frame, last_frame, center?}],
@@ -83,6 +91,8 @@ class TruthWriter {
   std::vector<std::string> names_ = Speaker::point_names();
   std::vector<bool> rigid_ = Speaker::rigid_points();
   bool described_ = false;  // write the `speaker` object
+  bool beads_visible_ = true, lip_makeup_ = true;
+  Eigen::Vector3f natural_lip_rgb_ = Eigen::Vector3f::Zero();
   int64_t speaker_id_ = 0;
   int beads_count_ = kDefaultBeads;
   double bead_diameter_mm_ = 0;

@@ -26,7 +26,8 @@ double max_motion_px(const Rig& rig, const Points& pa, const Eigen::Matrix4d& ca
     Eigen::Vector2d ua, ub;
     if (rig.camera.project(xa, &ua) && rig.camera.project(xb, &ub))
       m = std::max(m, (ua - ub).norm());
-    if (rig.camera.project(rig.reflect(xa), &ua) && rig.camera.project(rig.reflect(xb), &ub))
+    if (rig.has_mirror() && rig.camera.project(rig.reflect(xa), &ua) &&
+        rig.camera.project(rig.reflect(xb), &ub))
       m = std::max(m, (ua - ub).norm());
   }
   return m;

@@ -97,7 +97,9 @@ void parse(const YAML::Node& root, Rig* rig, OccluderOptions* occ) {
              "ae_drift",     "ae_period_s", "flicker_hz",     "flicker_depth", "electrons_at_white",
              "read_noise_e", "prnu",        "dsnu_e",         "wb_gain",       "vignetting",
              "defocus_px",   "sharpen",     "motion_step_px", "max_subframes", "rolling_shutter_ms",
-             "jpeg_quality", "format"});
+             "jpeg_quality", "format",      "mirror"});
+    // The mirror is the rig's, not the sensor's: it stays with any preset (clean included).
+    b.flag("mirror", &rig->mirror.enabled);
     WebcamOptions& o = rig->webcam;
     if (b.has("seed")) {
       const double v = b.as<double>("seed");
