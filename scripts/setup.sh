@@ -16,6 +16,7 @@ PKGS=(
   xvfb xauth libgl1-mesa-dri mesa-utils ccache
   clang libfuzzer-14-dev
   libdlib-dev libdlib-data
+  libtinygltf-dev
 )
 
 missing=()
@@ -30,6 +31,23 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 else
   echo "setup: all packages present"
+fi
+
+# The Khronos glTF validator (a JS library; scripts/gltf-validate.js is its command line) for
+# `mother export`'s tests, which skip without it.
+# node/npm from Debian only when missing (a nodesource node ships its own npm, which Debian's
+# npm package would conflict with).
+SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+if ! command -v npm > /dev/null; then
+  echo "setup: installing nodejs npm"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get install -y -q --no-install-recommends nodejs npm ||
+    echo "setup: no nodejs/npm: the glTF validator tests will skip"
+fi
+if ! [ -d "$(npm root -g 2>/dev/null)/gltf-validator" ]; then
+  echo "setup: installing the glTF validator (npm install -g gltf-validator)"
+  $SUDO npm install -g gltf-validator ||
+    echo "setup: npm install failed: the glTF validator tests will skip"
 fi
 
 [ "${1:-}" = "--no-build" ] && exit 0
