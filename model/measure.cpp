@@ -293,6 +293,11 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     }
     if (!s.is_end()) return s;
   }
+  if (log && o.min_skin_share == 0) {
+    std::vector<int> counts;
+    for (const Obs& ob : obs) counts.push_back(int(ob.bd.size()));
+    *log += background_blob_warning(path, counts, ref);
+  }
   // A calibration reference does not know which beads are rigid: the corpus tells.
   if (!ref.rigid_known) {
     RigidReport rr;

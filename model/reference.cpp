@@ -288,4 +288,18 @@ Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames, const cal
   return s;
 }
 
+std::string background_blob_warning(const std::string& path, std::vector<int> counts,
+                                    const HeadBeads& ref) {
+  if (counts.empty()) return "";
+  std::nth_element(counts.begin(), counts.begin() + counts.size() / 2, counts.end());
+  const int median_count = counts[counts.size() / 2];
+  int n_ref = 0;
+  for (int b = 0; b < kBeads; ++b) n_ref += ref.valid[b];
+  if (median_count <= 1.5 * std::max(n_ref, 1)) return "";
+  return path + ": warning: " + std::to_string(median_count) +
+         " green blobs in a median frame's direct view for " + std::to_string(n_ref) +
+         " beads: the room behind the speaker? --min-skin-share 0.4 keeps only blobs ringed by "
+         "skin\n";
+}
+
 }  // namespace mother::model

@@ -106,4 +106,11 @@ base::Status find_rigid_beads(const std::vector<std::vector<Bead3>>& frames, con
                               HeadBeads* ref, RigidReport* report,
                               const std::vector<std::vector<cv::Point2d>>* direct_blobs = nullptr);
 
+// A room behind the speaker (green book spines, plants) shows as many more direct-view blobs
+// than the face has beads: a warning line naming `path` and the option that filters them
+// (MeasureOptions::min_skin_share) when the median frame has over 1.5 × the reference's beads;
+// empty otherwise. counts: direct-view blobs per frame.
+std::string background_blob_warning(const std::string& path, std::vector<int> counts,
+                                    const HeadBeads& ref);
+
 }  // namespace mother::model

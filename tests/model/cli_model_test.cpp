@@ -94,8 +94,15 @@ TEST(Cli, BadInputExitsTwoWithTheReason) {
   ASSERT_TRUE(save_points(d + "/few.json", synthetic_points(5)).ok());
   EXPECT_EQ(sh("build-model " + d + "/few.json --out " + d + "/m.yaml", &out), 2);
   EXPECT_NE(out.find("at least 7"), std::string::npos) << out;
+  // One posture of 20 without beads (a frame the head pose missed) is left out and named; three
+  // (15 % > BuildOptions::max_dropped_share) are an error naming the first.
   PointsFile pf = synthetic_points(20);
   for (int b = 0; b < 25; ++b) pf.frames[4].points.valid[b] = false;
+  ASSERT_TRUE(save_points(d + "/hole.json", pf).ok());
+  EXPECT_EQ(sh("build-model " + d + "/hole.json --out " + d + "/m.yaml", &out), 0) << out;
+  EXPECT_NE(out.find("posture P4 (frame 4) left out"), std::string::npos) << out;
+  for (int f : {9, 14})
+    for (int b = 0; b < 25; ++b) pf.frames[size_t(f)].points.valid[b] = false;
   ASSERT_TRUE(save_points(d + "/holes.json", pf).ok());
   EXPECT_EQ(sh("build-model " + d + "/holes.json --out " + d + "/m.yaml", &out), 2);
   EXPECT_NE(out.find("'P4'"), std::string::npos) << out;

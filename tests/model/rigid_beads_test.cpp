@@ -150,5 +150,16 @@ TEST(RigidBeads, BeadsTheMirrorNeverPairsAreTestedOnTheDirectView) {
   EXPECT_EQ(count_rigid(t.ref), 5);
 }
 
+TEST(BackgroundBlobs, AWarningWhenTheDirectViewHasFarMoreBlobsThanBeads) {
+  HeadBeads ref;
+  ref.valid.fill(false);
+  for (int b = 0; b < 24; ++b) ref.valid[b] = true;
+  EXPECT_EQ(background_blob_warning("c.mkv", {20, 25, 30, 24}, ref), "");
+  const std::string w = background_blob_warning("c.mkv", {90, 95, 20, 96, 97}, ref);
+  EXPECT_NE(w.find("c.mkv: warning: 95 green blobs"), std::string::npos) << w;
+  EXPECT_NE(w.find("--min-skin-share"), std::string::npos) << w;
+  EXPECT_EQ(background_blob_warning("c.mkv", {}, ref), "");
+}
+
 }  // namespace
 }  // namespace mother::model
