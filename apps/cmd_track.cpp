@@ -2,8 +2,15 @@
 // track.csv] [--jsonl FILE] [--plot track.png] [--osc [HOST:PORT]] [--mirror] [--truth FILE.json]
 // [--labels FILE.yaml] [--report FILE.json] [--realtime] [--rt-priority N] [--smooth]
 // [--max-frames N] [--view [--screenshot PNG] [--close-at-end]] [--training REC
-// [--training-points P] [--training-labels L]]`:
+// [--training-points P] [--training-labels L]] [--no-mirror]`:
 // analysis-by-synthesis tracking (tracker/) of a live camera, a recording or the fake device.
+// --no-mirror: a camera without a mirror (an ordinary webcam): the rig's mirror is dropped
+// (calib::Rig::without_mirror: K and dist kept, the whole frame one direct view, nothing split);
+// the rig may then also be intrinsics-only (calibrate --intrinsics-only). A monocular rig.yaml
+// (`mirror: none`) implies it. The first frame starts from the neutral texture's stored pose
+// turned to the middle of the picture (tracker/monocular.hpp; the two-view default triangulates
+// it through the mirror), so frame 0 reports `recovered`; depth then comes from the face's size
+// in the one view: weaker than with the mirror (docs/notes/natural.md).
 // Recordings are replayed as fast as the fit goes, every frame fitted; --realtime paces them like
 // a camera (capture thread + latest-wins slot: the tracker drops what it cannot keep up with).
 // With --truth (a simulator truth JSON), the report adds the errors against it and the
@@ -51,6 +58,7 @@
 #include "speech/track.hpp"
 #include "tracker/evaluation.hpp"
 #include "tracker/frame_tracker.hpp"
+#include "tracker/monocular.hpp"
 #include "tracker/plot.hpp"
 #include "tracker/segments.hpp"
 #include "tracker/tracker_thread.hpp"
@@ -67,6 +75,7 @@ struct TrackCmd {
   std::string screenshot, training, training_points, training_labels;
   std::string seed_target;  // a track CSV: seed stops at its per-frame RMS (time to target)
   bool view = false, mirror = false, realtime = false, smooth = false, quiet = false;
+  bool no_mirror = false;  // the camera has no mirror: drop the rig's (monocular tracking)
   bool close_at_end = false;
   int max_frames = 0;
   int rt_priority = 0;  // live: SCHED_FIFO priority of the capture and tracker threads (0: off)
@@ -104,7 +113,17 @@ int run_track(TrackCmd o) {
     return fail(2, cmd, "--training-points and --training-labels need --training REC");
   calib::Rig rig;
   base::Status s;
-  if (!(s = calib::Rig::load(o.rig, &rig)).ok()) return fail(2, cmd, s.message);
+  if (!(s = calib::Rig::load(o.rig, &rig, /*allow_intrinsics_only=*/o.no_mirror,
+                             /*allow_monocular=*/true))
+           .ok())
+    return fail(2, cmd, s.message);
+  if (o.no_mirror && rig.has_mirror()) {
+    rig = rig.without_mirror();
+    if (!o.quiet)
+      std::cerr << "track: --no-mirror: " << o.rig << "'s mirror dropped, the whole "
+                << rig.image_size.width << "x" << rig.image_size.height
+                << " frame is one direct view\n";
+  }
   model::FaceModel model;
   if (s = model::FaceModel::load(o.model, &model); !s.ok()) return fail(2, cmd, s.message);
   render::TextureSet textures;
@@ -178,6 +197,16 @@ int run_track(TrackCmd o) {
       return fail(2, cmd, "--seed-target " + o.seed_target + ": no tracked row with an RMS");
   }
   FrameTracker ft(model, mesh, textures, rig, o.opt);
+  // Without a mirror the training pose cannot be triangulated (FrameTracker's default start):
+  // the neutral texture's stored pose turned to the middle of the picture instead
+  // (tracker/monocular.hpp), the first frame still re-initialised from it (reset: face
+  // detection, candidates, settling), so it reports `recovered` rather than `tracking`.
+  Eigen::Isometry3d start;
+  if (!rig.has_mirror() && !textures.textures.empty() &&
+      monocular_start_pose(textures.textures[0], &start)) {
+    ft.set_initial_pose(start);
+    ft.reset();
+  }
   CsvWriter csv;
   JsonlWriter jsonl;
   VmcSender vmc;
@@ -335,6 +364,7 @@ int run_track(TrackCmd o) {
   nlohmann::json rep;
   rep["source"] = o.source;
   rep["method"] = method_name(o.opt.method);
+  rep["monocular"] = !rig.has_mirror();  // one direct view (--no-mirror or a 'mirror: none' rig)
   rep["frames"] = st.fitted;
   rep["ms_per_frame"] = {{"median", fit.median / 1000}, {"p95", fit.p95 / 1000}};
   rep["fps"] = wall_s > 0 ? double(st.fitted) / wall_s : 0;
@@ -463,6 +493,9 @@ void setup(CLI::App& root, Runner* run) {
       ->expected(0, 1)
       ->default_str("127.0.0.1:39539");
   c->add_flag("--mirror", o->mirror, "VMC: the avatar mirrors the speaker");
+  c->add_flag("--no-mirror", o->no_mirror,
+              "The camera has no mirror (a webcam): drop the rig's mirror (K and dist kept) and "
+              "fit the whole frame as one direct view; implied by a rig.yaml with 'mirror: none'");
   c->add_option("--truth", o->truth,
                 "Evaluation only: the simulator's truth JSON; adds errors against it and "
                 "reference errors to the report (the track itself does not change)");

@@ -35,6 +35,13 @@ Status detect_recording(const std::string& path, TagDetector* detector,
       std::string why;
       if (!g.check(gray.cols, gray.rows, &why))
         return Status::Error(Status::kBadInput, path + ": " + why);
+      // Calibration is two-view: the mirror plane comes from the tags seen in the mirror.
+      if (!g.has_mirror())
+        return Status::Error(Status::kBadInput,
+                             path +
+                                 ": the split has no mirror view; a camera without a mirror "
+                                 "needs its intrinsics only (calibrate --intrinsics-only on a "
+                                 "grid), then track --no-mirror");
       splitter = std::make_unique<capture::MirrorSplit>(g);
       *size = gray.size();
     }

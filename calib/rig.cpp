@@ -11,6 +11,7 @@
 #include <opencv2/calib3d.hpp>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 #include "calib/camera_model.hpp"
 
@@ -26,6 +27,25 @@ void intr_of(const cv::Matx33d& K, double out[4]) {
 }
 
 }  // namespace
+
+Rig Rig::make_monocular(cv::Size image_size, const cv::Matx33d& K, const cv::Vec<double, 5>& dist) {
+  Rig r;
+  r.image_size = image_size;
+  r.K = K;
+  r.dist = dist;
+  r.monocular = true;
+  r.split = capture::SplitGeometry::whole(image_size.width, image_size.height);
+  return r;
+}
+
+Rig Rig::without_mirror() const {
+  Rig r = make_monocular(image_size, K, dist);
+  r.rms_direct_px = rms_direct_px;
+  r.rms_all_px = rms_direct_px;  // the direct view's residual is all there is
+  r.frames_used = frames_used;
+  r.date = date;
+  return r;
+}
 
 Eigen::Vector3d Rig::reflect(const Eigen::Vector3d& x) const {
   Eigen::Vector3d out;
@@ -49,6 +69,7 @@ Rig::Projection Rig::project(const Eigen::Vector3d& x) const {
     p.direct = {uv[0], uv[1]};
     p.direct_valid = split.direct.contains(uv[0], uv[1]);
   }
+  if (monocular) return p;
   Eigen::Vector3d xr = reflect(x);
   if (xr.z() > 1e-6 && mirror_normal.dot(x) < mirror_distance_mm) {
     project_pinhole(intr, dist.val, xr.data(), uv);
@@ -67,6 +88,7 @@ cv::Point2d Rig::undistort(cv::Point2d px) const {
 
 Rig::Triangulation Rig::triangulate(cv::Point2d direct_px, cv::Point2d mirror_px) const {
   Triangulation t;
+  if (monocular) return t;  // one view: depth is not observable from two pixels
   const cv::Point2d a = undistort(direct_px), b = undistort(mirror_px);
   // Linear start: rows of x × (P X) = 0 for both cameras (normalised coordinates, so K drops).
   Eigen::Matrix<double, 3, 4> P = Eigen::Matrix<double, 3, 4>::Zero();
@@ -146,7 +168,9 @@ bool Rig::check(std::string* why) const {
     if (!(std::abs(dist[i]) <= kMaxDistortion))
       return bad("'dist' must be 5 finite coefficients of magnitude <= " +
                  std::to_string(int(kMaxDistortion)) + " (entry " + std::to_string(i) + ")");
-  if (!intrinsics_only) {
+  if (monocular && intrinsics_only)
+    return bad("'mirror: none' (a monocular rig) and 'intrinsics_only' exclude each other");
+  if (!intrinsics_only && !monocular) {
     if (!(mirror_normal.allFinite() && std::abs(mirror_normal.norm() - 1) < 1e-3))
       return bad("'mirror_normal' must be a unit vector");
     if (!(mirror_distance_mm > 0 && mirror_distance_mm < 1e5))
@@ -155,14 +179,18 @@ bool Rig::check(std::string* why) const {
   for (double r : {rms_direct_px, rms_mirror_px, rms_all_px})
     if (!(r >= 0 && std::isfinite(r))) return bad("'rms_*_px' must be finite numbers >= 0");
   if (frames_used < 0) return bad("'frames_used' must be >= 0");
+  if (monocular && split.mirror != capture::PixelRect{})
+    return bad("'split_mirror' must be absent in a monocular rig ('mirror: none')");
   // In 64 bits: x + w of a damaged file may overflow an int.
   for (const auto& [rect, key] :
-       {std::pair{&split.direct, "split_direct"}, std::pair{&split.mirror, "split_mirror"}})
+       {std::pair{&split.direct, "split_direct"}, std::pair{&split.mirror, "split_mirror"}}) {
+    if (rect == &split.mirror && monocular) continue;
     if (!(rect->x >= 0 && rect->y >= 0 && rect->w > 0 && rect->h > 0 &&
           int64_t(rect->x) + rect->w <= W && int64_t(rect->y) + rect->h <= H))
       return bad(std::string("'") + key +
                  "' [x, y, w, h] must be a non-empty rectangle inside the " + std::to_string(W) +
                  "x" + std::to_string(H) + " image");
+  }
   std::string w;
   if (!split.check(W, H, &w)) return bad(w);
   return true;
@@ -175,6 +203,13 @@ base::Status Rig::save(const std::string& path) const {
     fs << "image_width" << image_size.width << "image_height" << image_size.height;
     fs << "K" << cv::Mat(K) << "dist" << cv::Mat(dist).reshape(1, 1);
     auto rect = [](const capture::PixelRect& r) { return std::vector<int>{r.x, r.y, r.w, r.h}; };
+    if (monocular) {  // no mirror keys at all: nothing stale for a reader to trust
+      fs << "split_direct" << rect(split.direct) << "mirror"
+         << "none";
+      fs << "rms_direct_px" << rms_direct_px << "rms_all_px" << rms_all_px;
+      fs << "frames_used" << frames_used << "date" << date;
+      return base::Status::Ok();
+    }
     fs << "split_direct" << rect(split.direct) << "split_mirror" << rect(split.mirror);
     fs << "split_flip_mirror" << int(split.flip_mirror);
     fs << "mirror_normal"
@@ -227,7 +262,8 @@ std::string parse_error(const cv::Exception& e, const std::string& path) {
 
 }  // namespace
 
-base::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_only) {
+base::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_only,
+                       bool allow_monocular) {
   using base::Status;
   auto refuse = [&](const std::string& m) {
     return Status::Error(Status::kBadInput, path + ": " + m);
@@ -270,10 +306,25 @@ base::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_
       return refuse("not a readable OpenCV YAML file (syntax error)");
     }
     if (!fs.isOpened()) return refuse("cannot open as a rig file");
-    for (const char* k : {"image_width", "image_height", "K", "dist", "split_direct",
-                          "split_mirror", "mirror_normal", "mirror_distance_mm"})
+    // `mirror: none`: a monocular rig (no mirror keys); absent: the two-view rig of before.
+    if (!fs["mirror"].empty()) {
+      if (!fs["mirror"].isString() || std::string(fs["mirror"]) != "none")
+        return refuse("'mirror' must be 'none' (a camera without a mirror) or absent");
+      r.monocular = true;
+      for (const char* k : {"split_mirror", "split_flip_mirror", "mirror_normal",
+                            "mirror_distance_mm", "rms_mirror_px", "intrinsics_only"})
+        if (!fs[k].empty())
+          return refuse(std::string("'mirror: none' (no mirror) contradicts '") + k + "'");
+    }
+    std::vector<const char*> required{"image_width", "image_height", "K", "dist", "split_direct"};
+    std::vector<const char*> numbers{"image_width", "image_height"};
+    if (!r.monocular) {
+      required.insert(required.end(), {"split_mirror", "mirror_normal", "mirror_distance_mm"});
+      numbers.push_back("mirror_distance_mm");
+    }
+    for (const char* k : required)
       if (fs[k].empty()) return refuse(std::string("missing '") + k + "' (not a rig file?)");
-    for (const char* k : {"image_width", "image_height", "mirror_distance_mm"})
+    for (const char* k : numbers)
       if (!fs[k].isReal() && !fs[k].isInt())
         return refuse(std::string("'") + k + "' must be a number");
     read_key(fs, "image_width", "an integer", &r.image_size.width);
@@ -299,17 +350,19 @@ base::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_
     for (int i = 0; i < 5; ++i) r.dist[i] = dist.at<double>(int(i));
     std::vector<int> a, b;
     read_key(fs, "split_direct", "[x, y, w, h]", &a);
-    read_key(fs, "split_mirror", "[x, y, w, h]", &b);
     if (a.size() != 4) return refuse("'split_direct' must be [x, y, w, h]");
-    if (b.size() != 4) return refuse("'split_mirror' must be [x, y, w, h]");
     r.split.direct = {a[0], a[1], a[2], a[3]};
-    r.split.mirror = {b[0], b[1], b[2], b[3]};
-    if (!fs["split_flip_mirror"].empty()) r.split.flip_mirror = int(fs["split_flip_mirror"]) != 0;
-    std::vector<double> n;
-    read_key(fs, "mirror_normal", "[nx, ny, nz]", &n);
-    if (n.size() != 3) return refuse("'mirror_normal' needs 3 values");
-    r.mirror_normal = Eigen::Vector3d(n[0], n[1], n[2]);
-    read_key(fs, "mirror_distance_mm", "a number", &r.mirror_distance_mm);
+    if (!r.monocular) {
+      read_key(fs, "split_mirror", "[x, y, w, h]", &b);
+      if (b.size() != 4) return refuse("'split_mirror' must be [x, y, w, h]");
+      r.split.mirror = {b[0], b[1], b[2], b[3]};
+      if (!fs["split_flip_mirror"].empty()) r.split.flip_mirror = int(fs["split_flip_mirror"]) != 0;
+      std::vector<double> n;
+      read_key(fs, "mirror_normal", "[nx, ny, nz]", &n);
+      if (n.size() != 3) return refuse("'mirror_normal' needs 3 values");
+      r.mirror_normal = Eigen::Vector3d(n[0], n[1], n[2]);
+      read_key(fs, "mirror_distance_mm", "a number", &r.mirror_distance_mm);
+    }
     if (!fs["rms_direct_px"].empty()) read_key(fs, "rms_direct_px", "a number", &r.rms_direct_px);
     if (!fs["rms_mirror_px"].empty()) read_key(fs, "rms_mirror_px", "a number", &r.rms_mirror_px);
     if (!fs["rms_all_px"].empty()) read_key(fs, "rms_all_px", "a number", &r.rms_all_px);
@@ -327,11 +380,15 @@ base::Status Rig::load(const std::string& path, Rig* rig, bool allow_intrinsics_
     return refuse(
         "holds intrinsics only (a grid session, calibrate --intrinsics-only), no mirror: "
         "calibrate the rig with `mother calibrate REC --layout L --intrinsics " +
-        path + "`");
+        path + "`, or track without a mirror (`mother track --no-mirror`)");
   std::string why;
   if (!r.check(&why)) return refuse(why);
+  if (r.monocular && !allow_monocular)
+    return refuse(
+        "a camera without a mirror ('mirror: none'): this step needs the mirror's two views "
+        "(a two-view rig from `mother calibrate`); only `mother track` takes a monocular rig");
   // Saved to 16 digits, a hand-edited file to fewer: unit again to the last bit.
-  if (!r.intrinsics_only) r.mirror_normal.normalize();
+  if (!r.intrinsics_only && !r.monocular) r.mirror_normal.normalize();
   *rig = r;
   return base::Status::Ok();
 }

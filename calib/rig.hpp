@@ -1,5 +1,6 @@
 // calib/rig.hpp — the calibrated mirror rig: one camera (K, OpenCV distortion) and a planar
-// mirror n·x = d, plus the split of each frame into a direct and a mirror view.
+// mirror n·x = d, plus the split of each frame into a direct and a mirror view — or a monocular
+// rig (an ordinary webcam, no mirror): the whole frame is one direct view.
 //
 //   calib::Rig rig;
 //   base::Status s = calib::Rig::load("rig.yaml", &rig);      // written by `mother calibrate`
@@ -15,6 +16,16 @@
 // same K and distortion, in full-frame pixels: the mirror view is a virtual camera posed as the
 // reflection of the real one (det −1), so the direct↔mirror "stereo" has 3 degrees of freedom.
 //
+// Monocular (`monocular`, has_mirror() false): no plane, split.direct the whole frame,
+// split.mirror the empty rectangle {0, 0, 0, 0}; project() never gives a mirror pixel
+// (mirror_valid false) and triangulate() returns ok = false. Make one from the intrinsics
+// (Rig::make_monocular) or from a two-view rig of the same camera (without_mirror: K and dist
+// kept). Its rig.yaml says `mirror: none` and has no split_mirror / mirror_normal /
+// mirror_distance_mm keys (a file with `mirror: none` and any of them is refused):
+//
+//   calib::Rig mono = calib::Rig::make_monocular({640, 480}, K, dist);
+//   mono.save("webcam.yaml");              // image_width … dist, split_direct, mirror: none, …
+//
 // Pitfalls: mirror pixels are full-frame pixels of the *unflipped* frame (ViewMap::to_full undoes
 // the flip used for detection). Validity only means "in front of the camera (and of the mirror)
 // and inside the view's split rectangle"; the finite mirror frame may still hide a point.
@@ -25,8 +36,8 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "capture/split.hpp"
 #include "base/status.hpp"
+#include "capture/split.hpp"
 
 namespace mother::calib {
 
@@ -45,7 +56,18 @@ struct Rig {
   int frames_used = 0;                                          // frames the calibration used
   bool intrinsics_only = false;  // from a grid session (calibrate --intrinsics-only): K and dist
                                  // only, the mirror is not calibrated (use it as --intrinsics)
+  bool monocular = false;        // no mirror: one direct view (split.direct), no plane; the
+                                 // mirror_* fields and split.mirror are unused ({0, 0, 0, 0})
   std::string date;              // ISO 8601 UTC, when calibrated
+
+  bool has_mirror() const { return !monocular; }
+  // A monocular rig of a camera with intrinsics K and distortion `dist` at `image_size`.
+  static Rig make_monocular(cv::Size image_size, const cv::Matx33d& K,
+                            const cv::Vec<double, 5>& dist);
+  // This camera without its mirror (the mirror taken away, the camera left where it is): K,
+  // dist, image size, date, frames_used and rms_direct_px kept; split.direct = the whole frame.
+  // Also from an intrinsics-only rig (a grid session): that is all a monocular rig needs.
+  Rig without_mirror() const;
 
   struct Projection {
     cv::Point2d direct, mirror;  // full-frame pixels
@@ -60,6 +82,7 @@ struct Rig {
 
   Projection project(const Eigen::Vector3d& x_in_camera) const;
   // DLT on undistorted points (P = K[I|0], P' = K[I|0]·D), then Gauss–Newton on pixel error.
+  // A monocular rig has no second view: ok = false.
   Triangulation triangulate(cv::Point2d direct_px, cv::Point2d mirror_px) const;
 
   Eigen::Vector3d reflect(const Eigen::Vector3d& x) const;
@@ -69,13 +92,17 @@ struct Rig {
 
   // Finite numbers; focal lengths in kMin/kMaxFocalPerWidth × width, principal point inside the
   // image, K's last row [0 0 1], |dist| ≤ kMaxDistortion, a unit mirror normal and d > 0 (unless
-  // intrinsics_only), split rectangles inside the image. `why` names the rig.yaml key.
+  // intrinsics_only or monocular), split rectangles inside the image (monocular: split.mirror
+  // exactly {0, 0, 0, 0}, not intrinsics_only). `why` names the rig.yaml key.
   bool check(std::string* why) const;
   // OpenCV FileStorage YAML. load() checks the contents and names the file in errors; it refuses
-  // an intrinsics-only file (no mirror) unless allow_intrinsics_only.
+  // an intrinsics-only file (no mirror) unless allow_intrinsics_only, and a monocular one
+  // (`mirror: none`) unless allow_monocular: the steps that need the mirror's second view
+  // (calibrate, measure, build-model, textures) keep refusing it with a message that says so.
+  // A two-view rig's file has the same keys and bytes as before monocular rigs existed.
   base::Status save(const std::string& path) const;
-  static base::Status load(const std::string& path, Rig* rig,
-                              bool allow_intrinsics_only = false);
+  static base::Status load(const std::string& path, Rig* rig, bool allow_intrinsics_only = false,
+                           bool allow_monocular = false);
 };
 
 }  // namespace mother::calib

@@ -13,6 +13,13 @@ SplitGeometry SplitGeometry::halves(int width, int height) {
   return g;
 }
 
+SplitGeometry SplitGeometry::whole(int width, int height) {
+  SplitGeometry g;
+  g.direct = {0, 0, width, height};
+  g.mirror = {};
+  return g;
+}
+
 bool SplitGeometry::check(int width, int height, std::string* why) const {
   auto inside = [&](const PixelRect& r, const char* name) {
     if (r.w > 0 && r.h > 0 && r.x >= 0 && r.y >= 0 && r.x + r.w <= width && r.y + r.h <= height)
@@ -24,7 +31,7 @@ bool SplitGeometry::check(int width, int height, std::string* why) const {
              " frame";
     return false;
   };
-  return inside(direct, "direct") && inside(mirror, "mirror");
+  return inside(direct, "direct") && (!has_mirror() || inside(mirror, "mirror"));
 }
 
 MirrorSplit::MirrorSplit(const SplitGeometry& g)
@@ -37,6 +44,10 @@ void MirrorSplit::split(const cv::Mat& full, cv::Mat* direct, cv::Mat* mirror) c
 }
 
 void MirrorSplit::mirror_view(const cv::Mat& full, cv::Mat* mirror) const {
+  if (!geometry_.has_mirror()) {
+    mirror->release();
+    return;
+  }
   const PixelRect& m = geometry_.mirror;
   cv::Mat roi = full(cv::Rect(m.x, m.y, m.w, m.h));
   if (geometry_.flip_mirror)

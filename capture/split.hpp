@@ -12,6 +12,13 @@
 //   split.split(bgr, &direct, &mirror);       // direct: a no-copy ROI; mirror: flipped copy
 //   cv::Point2d p_full = split.map(ViewKind::kMirror).to_full({10.5, 20.25});
 //
+// Without a mirror (an ordinary webcam: SplitGeometry::whole, has_mirror() false) the mirror
+// rectangle is the empty {0, 0, 0, 0}: the whole frame is the direct view, MirrorSplit gives an
+// empty mirror Mat and no mirror pixels exist (map(kMirror) must not be used).
+//
+//   MirrorSplit mono(SplitGeometry::whole(640, 480));
+//   mono.split(bgr, &direct, &mirror);        // direct: the whole frame; mirror.empty()
+//
 // Conventions: pixel centres at integer coordinates (OpenCV's). A flipped view maps x_view to
 // x_full = roi.x + roi.w − 1 − x_view, so view pixel (0, y) is the full-frame pixel at the ROI's
 // right edge. Pitfalls: the direct view shares memory with the full frame (clone it to keep it
@@ -42,7 +49,12 @@ struct SplitGeometry {
 
   // Left half direct, right half mirror (odd widths: the extra column goes to the mirror).
   static SplitGeometry halves(int width, int height);
-  // Both rectangles non-empty and inside a width×height frame. They may overlap.
+  // No mirror: the whole frame direct, the mirror rectangle {0, 0, 0, 0}.
+  static SplitGeometry whole(int width, int height);
+  // False when the mirror rectangle is exactly {0, 0, 0, 0} (a monocular camera).
+  bool has_mirror() const { return !(mirror == PixelRect{}); }
+  // The direct rectangle non-empty and inside a width×height frame; so is the mirror one unless
+  // it is {0, 0, 0, 0} (no mirror; any other empty rectangle is refused). They may overlap.
   bool check(int width, int height, std::string* why) const;
 };
 
@@ -66,9 +78,10 @@ class MirrorSplit {
   explicit MirrorSplit(const SplitGeometry& geometry);
 
   // *direct becomes an ROI header into `full` (no copy); *mirror is written into its own buffer
-  // (allocated on the first call, reused after). `full` must contain both rectangles.
+  // (allocated on the first call, reused after). `full` must contain both rectangles. Without
+  // a mirror (has_mirror() false) *mirror is released: empty.
   void split(const cv::Mat& full, cv::Mat* direct, cv::Mat* mirror) const;
-  // The mirror view only (e.g. for a detector), flipped as configured.
+  // The mirror view only (e.g. for a detector), flipped as configured; empty without a mirror.
   void mirror_view(const cv::Mat& full, cv::Mat* mirror) const;
 
   const ViewMap& map(ViewKind v) const { return v == ViewKind::kDirect ? direct_ : mirror_; }

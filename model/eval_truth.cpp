@@ -52,14 +52,26 @@ Status load_truth(const std::string& path, Truth* out) {
       return capture::PixelRect{x[0], x[1], x[2], x[3]};
     };
     t.rig.split.direct = rect("direct");
-    t.rig.split.mirror = rect("mirror");
+    // A camera without a mirror (sim's `camera: {mirror: false}`): "rig.mirror": null and
+    // "rig.split.mirror": null, both or neither — a monocular rig, no plane, no mirror view.
+    const bool no_split_mirror = split.contains("mirror") && split["mirror"].is_null();
+    if (!no_split_mirror) t.rig.split.mirror = rect("mirror");
     const json& mirror = j_at(r, "mirror", "rig.mirror");
-    j_numbers(j_at(mirror, "normal", "rig.mirror.normal"), "rig.mirror.normal", 3, v);
-    const Eigen::Vector3d n(v[0], v[1], v[2]);
-    if (!(n.norm() > 1e-9)) return bad(path + ": 'rig.mirror.normal' must not be zero");
-    t.rig.mirror_normal = n.normalized();
-    t.rig.mirror_distance_mm =
-        j_number(j_at(mirror, "distance_mm", "rig.mirror.distance_mm"), "rig.mirror.distance_mm");
+    if (mirror.is_null() != no_split_mirror)
+      return bad(path + ": 'rig.mirror' and 'rig.split.mirror' must both be null (no mirror) " +
+                 "or neither");
+    if (mirror.is_null()) {
+      const capture::PixelRect direct = t.rig.split.direct;
+      t.rig = calib::Rig::make_monocular(t.rig.image_size, t.rig.K, t.rig.dist);
+      t.rig.split.direct = direct;
+    } else {
+      j_numbers(j_at(mirror, "normal", "rig.mirror.normal"), "rig.mirror.normal", 3, v);
+      const Eigen::Vector3d n(v[0], v[1], v[2]);
+      if (!(n.norm() > 1e-9)) return bad(path + ": 'rig.mirror.normal' must not be zero");
+      t.rig.mirror_normal = n.normalized();
+      t.rig.mirror_distance_mm =
+          j_number(j_at(mirror, "distance_mm", "rig.mirror.distance_mm"), "rig.mirror.distance_mm");
+    }
     const json& names = j_array(j_at(j, "point_names", "point_names"), "point_names", kPoints);
     for (size_t i = 0; i < names.size(); ++i) {
       if (!names[i].is_string())

@@ -298,6 +298,20 @@ void Synthesizer::run(const model::Params& params, const Eigen::Isometry3d& came
   const int W = m.rig.image_size.width, H = m.rig.image_size.height;
   const auto parts = m.parts.all();
   for (int view = 0; view < 2; ++view) {
+    if (view == kMirror && !m.rig.has_mirror()) {
+      // A camera without a mirror (calib::Rig::monocular): nothing is seen there, and there is
+      // no plane to reflect through. With images, an empty picture: no pixel is the face's.
+      ViewSynthesis& vs = out->view[size_t(view)];
+      vs.samples.clear();
+      vs.roi = cv::Rect();
+      if (options_.images) {
+        vs.bgr.create(H, W, CV_8UC3);
+        vs.mask.create(H, W, CV_8U);
+        std::memset(vs.bgr.data, 0, vs.bgr.total() * vs.bgr.elemSize());
+        std::memset(vs.mask.data, 0, vs.mask.total());
+      }
+      continue;
+    }
     const ViewCamera cam = ViewCamera::of(m.rig, view, camera_from_head);
     auto& vv = m.vv[size_t(view)];
     auto& vp = m.vp[size_t(view)];

@@ -21,7 +21,9 @@
 // call and from frame to frame; a sample is reported in a view only where its triangle faces the
 // view and the sample is not occluded (z-buffer at `zbuffer_scale` of the view).
 // The mirror view is the camera's image of the reflected face (Rig::reflect): the derivative
-// d_px_d_x includes the reflection.
+// d_px_d_x includes the reflection. A rig without a mirror (calib::Rig::has_mirror() false)
+// gets the direct view only: view[kMirror] has no samples (and, with images, an all-zero
+// picture and mask), and its pass is skipped.
 //
 // Pitfalls: pixels are full-frame pixels of the unflipped frame, like calib::Rig. The derivative
 // is with respect to the sample's position in the *head* frame; chain it with the mesh basis for

@@ -47,8 +47,9 @@ FaceLocator::Detection FaceLocator::detect(const cv::Mat& bgr, const calib::Rig&
       d.direct_box = cv::Rect2d(b.x + dr.x, b.y + dr.y, b.width, b.height);
     }
   }
-  // Mirror view, profile: unflipped as recorded and flipped, the larger wins.
-  const cv::Rect mr = clip(rig.split.mirror, grey_.size());
+  // Mirror view, profile: unflipped as recorded and flipped, the larger wins. A monocular rig
+  // has none (its split.mirror is the empty rectangle): depth from the direct box below.
+  const cv::Rect mr = rig.has_mirror() ? clip(rig.split.mirror, grey_.size()) : cv::Rect();
   if (mr.area() > 0) {
     cv::equalizeHist(grey_(mr), view_);
     cv::flip(view_, flipped_, 1);

@@ -10,7 +10,8 @@
 // The box centres are not one physical point (frontal: between the eyes and the mouth; profile:
 // the cheek), so the triangulated point is a rough "face centre": the tracker learns where it
 // lies in the head frame on well-tracked frames (FaceAnchor) and uses that to place the head.
-// With the direct view only, depth comes from the box width (learned too, else a 140 mm face).
+// With the direct view only, depth comes from the box width (learned too, else a 140 mm face):
+// always so with a monocular rig (calib::Rig::has_mirror() false), whose mirror is not searched.
 //
 // Pitfalls: the profile cascade detects faces turned one way: the mirror view is tried as is and
 // flipped. Detection costs tens of milliseconds: only run it when the track is lost.
@@ -22,8 +23,8 @@
 #include <opencv2/objdetect.hpp>
 #include <string>
 
-#include "calib/rig.hpp"
 #include "base/status.hpp"
+#include "calib/rig.hpp"
 
 namespace mother::tracker {
 

@@ -121,6 +121,7 @@ void FrameFitter::synthesise(const FitState& s) {
       bt.reserve(int(samples.size() / size_t(L->stride)) + 1);  // no-op: sized at construction
       bt.n = 0;
     }
+    if (v == render::kMirror && !rig_.has_mirror()) continue;  // monocular: no mirror samples
     const Eigen::Matrix3f Rc = s.camera_from_head.linear().cast<float>();
     const Eigen::Vector3f centre =
         render::ViewCamera::of(rig_, v, s.camera_from_head).centre_in_head;
@@ -208,6 +209,7 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
   const int W = L.grey.cols, H = L.grey.rows;
   double rho_sum = 0, art_count = 0, art_weight = 0;
   for (int v = 0; v < 2; ++v) {
+    if (v == render::kMirror && !rig_.has_mirror()) continue;  // monocular: n[1] stays 0
     Batch& bt = L.batch[size_t(v)];
     // Between syntheses the visible samples and their colours are held; only their geometry
     // follows the state (x_head is linear in p, the projection is re-evaluated).
