@@ -22,6 +22,7 @@ extern "C" {
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -274,7 +275,15 @@ struct RecordingReader::Impl {
   libav::FramePtr decoded{av_frame_alloc()};
   libav::PacketPtr pkt{av_packet_alloc()};
   bool draining = false;
-  uint64_t index = 0;  // frames returned so far
+  uint64_t index = 0;   // frames returned so far
+  int64_t last_ts = 0;  // the previous frame's timestamp, µs (index > 0)
+
+  // A frame without a timestamp (a decoder's flushed last frame): the previous one plus one
+  // frame interval (1 µs without a frame rate); frame 0 at 0.
+  int64_t timestamp_after_last() const {
+    if (index == 0) return 0;
+    return last_ts + (info.fps > 0 ? std::max<int64_t>(1, std::llround(1e6 / info.fps)) : 1);
+  }
   int64_t segment_end = -1;
   Status failed;  // sticky: after damage every read() repeats it
 
@@ -418,17 +427,28 @@ Status RecordingReader::open(const std::string& path) {
     }
   }
 
-  // Mean frame rate: from the cue index when there is one (one cue per frame in recordings),
-  // else what the file declares.
-  int entries = avformat_index_get_entries_count(vs);
-  if (entries >= 2) {
+  // Mean frame rate. Recordings: from the cue index when the demuxer has loaded one (one cue
+  // per frame), else what the file declares. Other files: what the stream declares (their
+  // index, when there is one, may hold only keyframes: an .mpg's few entries made a 25 fps clip
+  // read as 9 fps), the index last.
+  auto from_index = [&]() -> double {
+    const int entries = avformat_index_get_entries_count(vs);
+    if (entries < 2) return 0;
     const AVIndexEntry* a = avformat_index_get_entry(vs, 0);
     const AVIndexEntry* b = avformat_index_get_entry(vs, entries - 1);
-    double span = double(b->timestamp - a->timestamp) * av_q2d(vs->time_base);
-    if (span > 0) inf.fps = (entries - 1) / span;
+    const double span = double(b->timestamp - a->timestamp) * av_q2d(vs->time_base);
+    return span > 0 ? (entries - 1) / span : 0;
+  };
+  auto rate = [](AVRational q) { return q.num > 0 && q.den > 0 ? av_q2d(q) : 0.0; };
+  if (m.mother) {
+    inf.fps = from_index();
+    if (inf.fps <= 0) inf.fps = rate(vs->avg_frame_rate);
+    if (inf.fps <= 0) inf.fps = std::atof(get("mother_fps").c_str());
+  } else {
+    inf.fps = rate(vs->avg_frame_rate);
+    if (inf.fps <= 0) inf.fps = rate(vs->r_frame_rate);
+    if (inf.fps <= 0) inf.fps = from_index();
   }
-  if (inf.fps <= 0 && vs->avg_frame_rate.num > 0) inf.fps = av_q2d(vs->avg_frame_rate);
-  if (inf.fps <= 0 && m.mother) inf.fps = std::atof(get("mother_fps").c_str());
   inf.buffer_count = 0;
   m.segment_end = is_mkv ? libav::matroska_segment_end(path) : -1;
   return Status::Ok();
@@ -465,13 +485,15 @@ Status RecordingReader::Impl::fill_from_packet(Frame* f) {
     f->corrupt = corrupt != 0;
   } else {
     f->sequence = index;
-    f->timestamp_us = pts == AV_NOPTS_VALUE ? 0 : av_rescale_q(pts, vs->time_base, kMicros);
+    f->timestamp_us =
+        pts == AV_NOPTS_VALUE ? timestamp_after_last() : av_rescale_q(pts, vs->time_base, kMicros);
     f->corrupt = false;
     size_t want = image_bytes(info.fourcc, info.width, info.height, info.stride);
     if (want && size_t(p->size) != want)
       return fail("raw frame of " + std::to_string(p->size) + " bytes, expected " +
                   std::to_string(want));
   }
+  last_ts = f->timestamp_us;
   ++index;
   return Status::Ok();
 }
@@ -499,11 +521,11 @@ Status RecordingReader::Impl::read_decoded(Frame* f) {
       sws_scale(sws.get(), d->data, d->linesize, 0, d->height, dst, dst_stride);
       int64_t pts = d->best_effort_timestamp;
       f->timestamp_us = pts != AV_NOPTS_VALUE ? av_rescale_q(pts, vs->time_base, kMicros)
-                        : info.fps > 0        ? int64_t(std::llround(index * 1e6 / info.fps))
-                                              : int64_t(index);
+                                              : timestamp_after_last();
       f->sequence = index;
       f->corrupt = (d->flags & AV_FRAME_FLAG_CORRUPT) != 0;
       av_frame_unref(decoded.get());
+      last_ts = f->timestamp_us;
       ++index;
       return Status::Ok();
     }

@@ -7,7 +7,9 @@
 # (arrival → parameters published) p50/p95/p99/max over every frame, p99 on the tracking frames
 # (not the first frame's face search), what is beyond the fit there (wait + decode + hand-off:
 # the goal is p99 ≤ 2 ms + the fit), the fit, the slot wait, the time the tracker
-# thread was off the CPU, the outputs, OSC, and drops (all / while tracking; goal 0 at 60 fps).
+# thread was off the CPU, the outputs, OSC, drops (all / while tracking; goal 0 at 60 fps), and
+# the process's CPU time over the run (user + system, every thread: with --view, the window's
+# and llvmpipe's too).
 #
 # Recordings: `mother simulate fixtures/scenes/apa-ipi-upu.yaml --fps F` renders the fixture's
 # scene (6.76 s of [apa] [ipi] [upu]) at 30 and at 60 fps — real 30 and 60 fps recordings (the
@@ -55,10 +57,12 @@ for f in $FPS; do
       echo "=== $name" >&2
       if [ "$v" = on ]; then
         # shellcheck disable=SC2086
-        xvfb-run -a "$BIN" "${args[@]}" --view --close-at-end ${TRACK_ARGS:-} >"$OUT/$name.log" 2>&1
+        xvfb-run -a /usr/bin/time -f "%U %S %e" -o "$OUT/$name.time" \
+          "$BIN" "${args[@]}" --view --close-at-end ${TRACK_ARGS:-} >"$OUT/$name.log" 2>&1
       else
         # shellcheck disable=SC2086
-        "$BIN" "${args[@]}" ${TRACK_ARGS:-} >"$OUT/$name.log" 2>&1
+        /usr/bin/time -f "%U %S %e" -o "$OUT/$name.time" \
+          "$BIN" "${args[@]}" ${TRACK_ARGS:-} >"$OUT/$name.log" 2>&1
       fi
     done
   done
@@ -69,7 +73,7 @@ import json, sys
 out, runs = sys.argv[1], sys.argv[2:]
 ms = lambda us: "%.2f" % (us / 1000.0)
 hdr = ("fps view prio frames | p50 p95 p99 max | trk_p99 beyond_fit_p99 | fit_p50 fit_p99 | "
-       "wait_p99 offcpu_p99 publish_p99 osc_p99 | drops trk_drops | goal")
+       "wait_p99 offcpu_p99 publish_p99 osc_p99 | drops trk_drops | cpu_s wall_s | goal")
 print("latency, ms (arrival on the fake device -> parameters published); load: "
       + open("/proc/loadavg").read().split()[0])
 print(hdr)
@@ -82,12 +86,17 @@ for name in runs:
     l, t, b = r["latency_us"], r["latency_tracking_us"], r["latency_tracking_beyond_fit_us"]
     s, o = r["latency_stages_us"], r["osc_latency_us"]
     # The goal: p99 <= 2 ms + the fit (on the tracking frames), no drops while tracking at 60.
+    try:  # the process's CPU (user + system) and wall time, s
+        u, sy, wall = (float(x) for x in open("%s/%s.time" % (out, name)).read().split()[-3:])
+        cpu = "%.2f %.2f" % (u + sy, wall)
+    except (OSError, ValueError):
+        cpu = "- -"
     ok = b["p99"] <= 2000 and (fps != "60" or r["dropped_tracking"] == 0)
     why = [] if ok else (["beyond_fit"] if b["p99"] > 2000 else []) + \
         (["drops"] if fps == "60" and r["dropped_tracking"] else [])
-    print("%s %s %s %d | %s %s %s %s | %s %s | %s %s | %s %s %s %s | %d %d | %s" % (
+    print("%s %s %s %d | %s %s %s %s | %s %s | %s %s | %s %s %s %s | %d %d | %s | %s" % (
         fps, view, prio, r["frames"], ms(l["p50"]), ms(l["p95"]), ms(l["p99"]), ms(l["max"]),
         ms(t["p99"]), ms(b["p99"]), ms(s["fit"]["p50"]), ms(s["fit"]["p99"]),
         ms(s["wait"]["p99"]), ms(s["off_cpu"]["p99"]), ms(s["publish"]["p99"]), ms(o["p99"]),
-        r["dropped"], r["dropped_tracking"], "ok" if ok else "MISS " + ",".join(why)))
+        r["dropped"], r["dropped_tracking"], cpu, "ok" if ok else "MISS " + ",".join(why)))
 PY

@@ -1,11 +1,15 @@
 #include "tracker/frame_tracker.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <system_error>
 
 #include "base/clock.hpp"
 
@@ -50,6 +54,83 @@ FrameTracker::FrameTracker(const model::FaceModel& model, const render::FaceMesh
   for (int i = 0; i < model::kBeads; ++i)
     if (mean.valid[i]) anchor_in_head_ += mean.x[i], ++n;
   if (n) anchor_in_head_ /= n;
+  if (locator_.loaded()) {
+    try {
+      worker_ = std::thread(&FrameTracker::anchor_worker, this);
+    } catch (const std::system_error&) {
+      // No thread to be had: the re-learning detections run inline, as without the worker.
+    }
+  }
+}
+
+FrameTracker::~FrameTracker() {
+  if (!worker_.joinable()) return;
+  {
+    const std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  worker_.join();
+}
+
+void FrameTracker::anchor_worker() {
+  // Below the tracker in the kernel's eyes (a thread's nice value is its own on Linux): the
+  // detection may take the time it needs, the fits come first. Failing to lower it is harmless.
+  setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
+  std::unique_lock<std::mutex> lock(mu_);
+  for (;;) {
+    cv_.wait(lock, [this] { return job_todo_ || stop_; });
+    if (stop_) return;
+    lock.unlock();
+    FaceLocator::Detection d;
+    try {
+      d = locator_.detect(job_bgr_, rig_, job_width_times_depth_);
+    } catch (...) {  // an OpenCV error stays here: no anchor learned from this frame
+      d = FaceLocator::Detection();
+    }
+    lock.lock();
+    job_result_ = d;
+    job_todo_ = false;
+    job_done_ = true;
+    cv_.notify_all();
+  }
+}
+
+void FrameTracker::start_anchor_job(const cv::Mat& bgr) {
+  bgr.copyTo(job_bgr_);  // same size and type as the buffer made on the first frame: no allocation
+  job_pose_ = state_.camera_from_head;
+  job_width_times_depth_ = width_times_depth_;
+  job_pending_ = true;
+  job_age_ = 0;
+  {
+    const std::lock_guard<std::mutex> lock(mu_);
+    job_todo_ = true;
+  }
+  cv_.notify_all();
+}
+
+void FrameTracker::finish_anchor_job() {
+  if (!job_pending_) return;
+  FaceLocator::Detection d;
+  {
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait(lock, [this] { return job_done_; });
+    job_done_ = false;
+    d = job_result_;
+  }
+  job_pending_ = false;
+  ++anchor_counts_.worker_runs;
+  learn_anchor(d, job_pose_);
+}
+
+void FrameTracker::learn_anchor(const FaceLocator::Detection& d,
+                                const Eigen::Isometry3d& camera_from_head) {
+  if (!d.has_point || !d.direct) return;
+  const Eigen::Vector3d c = camera_from_head * anchor_in_head_;
+  // Depth of the face centre times the box width: depth from a box alone next time.
+  width_times_depth_ = d.direct_box.width * c.z();
+  if (d.mirror) anchor_in_head_ = camera_from_head.inverse() * d.point_in_camera;
+  anchor_known_ = true;
 }
 
 void FrameTracker::set_initial_pose(const Eigen::Isometry3d& camera_from_head) {
@@ -82,9 +163,12 @@ bool FrameTracker::is_bad(const FitStats& st) const {
 }
 
 void FrameTracker::reinitialise(const cv::Mat& bgr) {
+  // The anchor as an inline detection would have left it, and the locator back from the worker.
+  finish_anchor_job();
   std::vector<Eigen::Isometry3d> bases = {last_good_.camera_from_head};
   if (locator_.loaded()) {
     const FaceLocator::Detection d = locator_.detect(bgr, rig_, width_times_depth_);
+    if (use_worker_) reinit_detection_ = d, have_reinit_detection_ = true;
     if (d.has_point) {
       Eigen::Isometry3d p = last_good_.camera_from_head;
       p.translation() = d.point_in_camera - p.linear() * anchor_in_head_;
@@ -126,6 +210,12 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
   const base::Stopwatch wall;
   const double cpu0 = thread_cpu_us();
   fitter_.set_frame(bgr);
+  have_reinit_detection_ = false;
+  if (job_pending_ && ++job_age_ >= kAnchorPickupFrames) finish_anchor_job();
+  // The worker's frame buffer, made once (on the first frame, which allocates anyway).
+  if (use_worker_ && worker_.joinable() && !job_pending_ &&
+      (job_bgr_.size() != bgr.size() || job_bgr_.type() != bgr.type()))
+    job_bgr_.create(bgr.size(), bgr.type());
   const bool was_lost = lost_;
   if (lost_) reinitialise(bgr);
   // From a re-initialisation the shading is held (at 0) until the pose has settled.
@@ -195,16 +285,20 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
   first_ = false;
   if (!bad) {
     last_good_ = state_;
-    // Learn the detector's anchor once in a while on good frames (costs a detection).
-    if (locator_.loaded() && (!anchor_known_ || ++frames_since_anchor_ > 250)) {
+    // Learn the detector's anchor once in a while on good frames (costs a detection): the
+    // re-initialisation's of this frame if there was one, else on the worker (one at a time; a
+    // detection that found no face is tried again on the good frame after it is applied).
+    if (locator_.loaded() && (!anchor_known_ || ++frames_since_anchor_ > 250) && !job_pending_) {
       frames_since_anchor_ = 0;
-      const FaceLocator::Detection d = locator_.detect(bgr, rig_, width_times_depth_);
-      if (d.has_point && d.direct) {
-        const Eigen::Vector3d c = state_.camera_from_head * anchor_in_head_;
-        // Depth of the face centre times the box width: depth from a box alone next time.
-        width_times_depth_ = d.direct_box.width * c.z();
-        if (d.mirror) anchor_in_head_ = state_.camera_from_head.inverse() * d.point_in_camera;
-        anchor_known_ = true;
+      if (have_reinit_detection_) {
+        ++anchor_counts_.reused;
+        learn_anchor(reinit_detection_, state_.camera_from_head);
+      } else if (use_worker_ && worker_.joinable() && job_bgr_.size() == bgr.size() &&
+                 job_bgr_.type() == bgr.type()) {
+        start_anchor_job(bgr);
+      } else {
+        ++anchor_counts_.inline_runs;
+        learn_anchor(locator_.detect(bgr, rig_, width_times_depth_), state_.camera_from_head);
       }
     }
   } else if (state_.params.cwiseAbs().maxCoeff() > options_.max_abs_param ||
