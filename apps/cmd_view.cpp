@@ -1,11 +1,13 @@
 // `mother view --model model.yaml [--params FILE.csv] [--mirror|--no-mirror]
-//  [--screenshot OUT.png --frames N] [--video OUT.mp4] [--pngs DIR]`: the avatar window — the
-// textured talking head (render/avatar_window.hpp) playing a parameter CSV (the tracker's or
-// `mother say`'s columns) at its timestamps, or the neutral posture without --params. Keys:
-// space pause, m mirror, s screenshot, q/Esc quit. --frames N renders N frames as fast as
-// possible and prints the frame rate; with --screenshot it saves the last one. --video and
-// --pngs render the whole sequence offscreen at --fps (OpenGL, or the CPU synthesis when there
-// is no display). The model's textures (<model>.textures/, `mother textures`) are required.
+//  [--screenshot OUT.png --frames N] [--video OUT.mp4] [--pngs DIR] [--no-overlay] [--measured]`:
+// the avatar window — the textured talking head (render/avatar_window.hpp: the symmetric face
+// with cleaned textures; --measured: the measured half face with its beads and make-up) playing
+// a parameter CSV (the tracker's or `mother say`'s columns) at its timestamps, or the neutral
+// posture without --params. Keys: space pause, m mirror, s screenshot, q/Esc quit. --frames N
+// renders N frames as fast as possible and prints the frame rate; with --screenshot it saves the
+// last one. --video and --pngs render the whole sequence offscreen at --fps (OpenGL, or the CPU
+// synthesis when there is no display; the offscreen renderer draws the measured half face for
+// now). The model's textures (<model>.textures/, `mother textures`) are required.
 #if HAVE_MOTHER_RENDER
 #include <cstdio>
 #include <iostream>
@@ -133,6 +135,9 @@ void setup(CLI::App& root, Runner* run) {
                 "Turn the virtual camera toward the speaker's left, degrees");
   c->add_option("--fov", o->window.camera.fov_deg, "Vertical field of view, degrees");
   c->add_flag("!--no-overlay", o->window.overlay, "Hide the parameter bars and fps");
+  c->add_flag("!--measured", o->window.avatar_face,
+              "Show the measured half face with its real textures (beads, make-up) instead of "
+              "the symmetric, cleaned avatar face");
   c->add_flag("!--no-loop", o->window.loop, "Stop on the last posture instead of replaying");
   *run = [o] { return run_view(*o); };
 }

@@ -39,6 +39,7 @@ AvatarCamera AvatarCamera::frontal(const model::FaceModel& model, const AvatarCa
     hi = hi.cwiseMax(mean.x[size_t(i)]);
   }
   if (lo.x() > hi.x()) lo = Eigen::Vector3d(-50, -60, -80), hi = Eigen::Vector3d(10, 60, 40);
+  if (o.symmetric) hi.y() = std::max(std::abs(lo.y()), std::abs(hi.y())), lo.y() = -hi.y();
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
   // Viewing direction: from the face toward the camera.
   const double yaw = o.yaw_deg * M_PI / 180, pitch = o.pitch_deg * M_PI / 180;

@@ -9,7 +9,9 @@
 //
 // Axes: camera_from_head uses OpenCV's axes (x right, y down, z forward, mm); the camera sits on
 // the head's +x axis (in front of the face; `yaw_deg` turns it about +z toward the speaker's
-// left, where the mesh has beads), looking at the centre of the mean mesh's bounding box, +z up.
+// left, where the mesh has beads), looking at the centre of the mean mesh's bounding box, +z up
+// (with `symmetric`, the box widened to its mirror image about y = 0, so the centre is on the
+// midline).
 // Without mirroring the speaker's left is on the image's right (as someone facing them sees it);
 // `mirror` (the default, a selfie view) flips the picture left-right.
 // Pixel convention: OpenCV's (pixel centres at integers), principal point (W−1)/2, (H−1)/2, so a
@@ -30,13 +32,15 @@
 namespace mother::render {
 
 struct AvatarCameraOptions {
-  int width = 640;       // image width, pixels (even, 16–4096)
-  int height = 480;      // image height, pixels (even, 16–4096)
-  double fov_deg = 20;   // vertical field of view, degrees (5–90); narrow = less perspective
-  double fill = 0.80;    // fraction of the image height the face's bounding box spans (0.1–1)
-  double yaw_deg = 0;    // camera turned about the head's +z axis toward the speaker's left
-  double pitch_deg = 0;  // camera raised above the face (looking down), degrees
-  bool mirror = true;    // selfie view: flip left-right
+  int width = 640;         // image width, pixels (even, 16–4096)
+  int height = 480;        // image height, pixels (even, 16–4096)
+  double fov_deg = 20;     // vertical field of view, degrees (5–90); narrow = less perspective
+  double fill = 0.80;      // fraction of the image height the face's bounding box spans (0.1–1)
+  double yaw_deg = 0;      // camera turned about the head's +z axis toward the speaker's left
+  double pitch_deg = 0;    // camera raised above the face (looking down), degrees
+  bool mirror = true;      // selfie view: flip left-right
+  bool symmetric = false;  // frame the face's box and its mirror image about y = 0 (the avatar
+                           // face, render/avatar_face.hpp): the camera then sits on the midline
   bool check(std::string* why) const;
 };
 

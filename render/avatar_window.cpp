@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "render/avatar_face.hpp"
 #include "render/face_mesh.hpp"
 #include "render/gl_avatar.hpp"
 #include "render/gl_context.hpp"
@@ -35,11 +36,13 @@ namespace {
 
 struct Keys {
   bool pause = false, mirror_toggle = false, shot = false, quit = false;
+  bool redraw = false;  // a key, an expose or a resize: the next tick draws even without news
 };
 
 void on_key(GLFWwindow* w, int key, int, int action, int) {
   if (action != GLFW_PRESS) return;
   Keys* k = static_cast<Keys*>(glfwGetWindowUserPointer(w));
+  k->redraw = true;
   switch (key) {
     case GLFW_KEY_SPACE:
       k->pause = !k->pause;
@@ -57,6 +60,17 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
     default:
       break;
   }
+}
+
+void on_damage(GLFWwindow* w) { static_cast<Keys*>(glfwGetWindowUserPointer(w))->redraw = true; }
+void on_resize(GLFWwindow* w, int, int) { on_damage(w); }
+
+// The display's refresh period, s: the primary monitor's rate, else 60 Hz (Xvfb may say 0).
+double display_period_s() {
+  GLFWmonitor* mon = glfwGetPrimaryMonitor();
+  const GLFWvidmode* mode = mon ? glfwGetVideoMode(mon) : nullptr;
+  const int hz = mode ? mode->refreshRate : 0;
+  return 1.0 / (hz >= 24 && hz <= 240 ? hz : 60);
 }
 
 std::string next_screenshot_name(const std::string& base, int n) {
@@ -91,8 +105,19 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
     return Status::Error(Status::kBadInput, "view: the model has no textures");
   if (seq && seq->empty()) return Status::Error(EINVAL, "view: the parameter sequence is empty");
   AvatarWindowStats st;
-  const FaceMesh mesh = FaceMesh::from_model(model);
-  const AvatarCamera camera = AvatarCamera::frontal(model, o.camera);
+  const FaceMesh half = FaceMesh::from_model(model);
+  // The avatar's look: the symmetric face with cleaned textures (render/avatar_face.hpp), seen
+  // from the midline; or the measured half face with the real textures.
+  AvatarFace face;
+  AvatarCameraOptions co_cam = o.camera;
+  if (o.avatar_face) {
+    Status fs = build_avatar_face(model, half, textures, {}, &face);
+    if (!fs.ok()) return fs;
+    co_cam.symmetric = true;
+  }
+  const FaceMesh& mesh = o.avatar_face ? face.mesh : half;
+  const TextureSet& tex = o.avatar_face ? face.textures : textures;
+  const AvatarCamera camera = AvatarCamera::frontal(model, co_cam);
   GlAvatarOptions go;
   go.textures = o.textures;
   go.background_bgr = o.background_bgr;
@@ -107,18 +132,29 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
   Status s = GlContext::create(co, &gl);
   if (!s.ok()) return s;
   std::unique_ptr<GlAvatarRenderer> r;
-  s = GlAvatarRenderer::create(model, mesh, textures, camera, go, &r);
+  s = GlAvatarRenderer::create(model, mesh, tex, camera, go, &r);
   if (!s.ok()) return s;
   st.backend = gl->renderer() + ", " + gl->version();
   Keys keys;
   glfwSetWindowUserPointer(gl->window(), &keys);
   glfwSetKeyCallback(gl->window(), on_key);
+  glfwSetWindowRefreshCallback(gl->window(), on_damage);
+  glfwSetFramebufferSizeCallback(gl->window(), on_resize);
 
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  auto last = start, first_done = start;
+  auto last = start, first_done = start, last_draw = start;
   double play_s = 0;  // playback position, seconds (frozen while paused)
-  double fps = 0;     // exponential average of the display rate
+  double fps = 0;     // exponential average of the drawing rate
+  // Pacing (interactive runs; a counted run draws as fast as it can): one pass per display
+  // tick at most — where vsync takes no effect (Xvfb, llvmpipe) the loop would otherwise draw
+  // as fast as the renderer goes and take CPU from the tracker — and, live, a draw only when
+  // the feed has news (or a key, an expose, a resize; once a second for the overlay). Ticks are
+  // 0.95 of the display period after the previous pass began: with vsync the swap already
+  // paces passes at the period, so the wait adds nothing to it.
+  const bool paced = o.frames == 0;
+  const double period_s = display_period_s();
+  auto next_pass = start;
   int shots = 0;
   AvatarUpdate live;
   bool have_live = false;
@@ -129,11 +165,17 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
   const int scale = o.camera.width >= 480 ? 2 : 1;
   for (;;) {
     glfwPollEvents();
+    while (paced && !keys.quit && !glfwWindowShouldClose(gl->window())) {
+      const double left = std::chrono::duration<double>(next_pass - Clock::now()).count();
+      if (left <= 0) break;
+      glfwWaitEventsTimeout(left);  // returns early on events; keys are handled at the tick
+    }
     if (keys.quit || glfwWindowShouldClose(gl->window())) break;
     const auto now = Clock::now();
+    next_pass = now + std::chrono::duration_cast<Clock::duration>(
+                          std::chrono::duration<double>(0.95 * period_s));
     const double dt = std::chrono::duration<double>(now - last).count();
     last = now;
-    if (st.frames > 0 && dt > 0) fps = fps == 0 ? 1 / dt : 0.9 * fps + 0.1 / dt;
     if (keys.mirror_toggle) {
       r->set_mirror(!r->mirror());
       keys.mirror_toggle = false;
@@ -141,10 +183,12 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
     if (!keys.pause) play_s += dt;
 
     bool feed_ended = false;  // the producer closed the feed and its last update is drawn now
+    bool news = false;        // an update was taken on this pass
     if (feed) {
       const bool closed = feed->closed();  // before take: an update pushed before close is taken
       if (!keys.pause && feed->take(&live)) {
         have_live = true;
+        news = true;
         ++st.updates;
         r->set_panel_image(live.camera_bgr);
       }
@@ -156,6 +200,15 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
       if (o.loop && dur > 0 && t > dur) t = std::fmod(t, dur);
       params = (*seq)[sample_index(*seq, int64_t(std::llround(t * 1e6)))].params;
     }
+
+    if (paced && feed && !news && !keys.redraw && !feed_ended && st.frames > 0 &&
+        std::chrono::duration<double>(now - last_draw).count() < 1.0)
+      continue;  // nothing new to show: the window keeps its last picture
+    keys.redraw = false;
+    const double since_draw = std::chrono::duration<double>(now - last_draw).count();
+    last_draw = now;
+    if (st.frames > 0 && since_draw > 0)
+      fps = fps == 0 ? 1 / since_draw : 0.9 * fps + 0.1 / since_draw;
 
     ov.clear();
     if (o.overlay) {

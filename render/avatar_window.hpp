@@ -1,5 +1,6 @@
 // render/avatar_window.hpp — the avatar window (`mother view`, `mother track --view`): the
-// textured talking head seen from a virtual camera in front of the face, mirrored by default
+// textured talking head seen from a virtual camera in front of the face (by default the
+// symmetric avatar face of render/avatar_face.hpp, seen from the midline), mirrored by default
 // (selfie view), an overlay with the six parameters as bars and the fps, playing a parameter
 // sequence at its timestamps or driven live through an AvatarFeed (then the camera frame is
 // shown beside the avatar, with the tracker's fitted points drawn over it).
@@ -41,6 +42,9 @@ struct AvatarWindowOptions {
   AvatarCameraOptions camera;                  // avatar picture size, field of view, mirror
   int textures = 5;                            // 1 (neutral only) or 5 (blended)
   bool overlay = true;                         // parameter bars and fps
+  bool avatar_face = true;                     // the symmetric face, beads and make-up cleaned
+                                               // (render/avatar_face.hpp); false: the measured
+                                               // half face with its real textures
   bool loop = true;                            // replay the sequence when it ends
   int frames = 0;                              // > 0: quit after this many frames (benchmark,
                                                // screenshot); 0: run until the user quits
@@ -67,8 +71,8 @@ struct AvatarWindowStats {
 };
 
 base::Status run_avatar_window(const model::FaceModel& model, const TextureSet& textures,
-                                  const AvatarWindowOptions& options,
-                                  const std::vector<ParamSample>* sequence, AvatarFeed* feed,
-                                  AvatarWindowStats* stats);
+                               const AvatarWindowOptions& options,
+                               const std::vector<ParamSample>* sequence, AvatarFeed* feed,
+                               AvatarWindowStats* stats);
 
 }  // namespace mother::render

@@ -195,7 +195,7 @@ TEST_F(GlView, ScreenshotOfTheViewCommandMatchesCpuAndFollowsTheJaw) {
     int code = 0;
     const std::string out = run(std::string(MOTHER_BIN) + " view --model " + model_path_ +
                                     " --params " + dir_ + (i ? "/open.csv" : "/neutral.csv") +
-                                    " --frames 3 --screenshot " + png + " --no-overlay",
+                                    " --frames 3 --screenshot " + png + " --no-overlay --measured",
                                 &code);
     ASSERT_EQ(code, 0) << out;
     EXPECT_NE(out.find("frames: 3"), std::string::npos) << out;

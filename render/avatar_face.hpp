@@ -1,0 +1,117 @@
+// render/avatar_face.hpp — the avatar's face: the measured half face completed by symmetry about
+// the mid-sagittal plane, with textures cleaned of the green beads and the blue lip make-up.
+// For the avatar's look only (`mother view`, `mother track --view`); the tracker's synthesis
+// keeps the half mesh and the real textures.
+//
+//   render::FaceMesh half = render::FaceMesh::from_model(model);
+//   render::AvatarFace face;
+//   base::Status s = render::build_avatar_face(model, half, textures, {}, &face);
+//   // face.mesh / face.textures go wherever a (mesh, textures) pair goes: GlAvatarRenderer,
+//   // Synthesizer, MouthParts::build — the half's vertices keep their indices.
+//
+// Mesh (head frame: the plane is y = 0). The full mesh's vertices are the half's, same indices
+// (so blending, which reads the first 64, and the mouth parts, which read the lip vertices, are
+// unchanged), then one vertex per mirrored vertex. Per half-mesh vertex its mirror is:
+//  - a lip vertex (the lips are measured whole, corner to corner): its partner in the lip grid,
+//    column c ↔ lip_cols − c (the middle column is its own mirror);
+//  - a bead (or UT/LT): itself when |y| < seam_tolerance_mm at the mean posture (welded on the
+//    seam), else a new vertex with y negated in the mean and in the basis (still linear in the
+//    parameters: vertices(p) = mean + basis · p).
+// Triangles: the lip quads stay as they are; the sewing band and the skin keep the triangles
+// whose centroid (mean posture) has y ≥ 0 and drop the others (the few right-side sewing
+// triangles the half mesh has), and each kept one is mirrored with its winding flipped, unless
+// it lies on the seam (all three corners their own mirrors). A mirrored triangle's corners are
+// new vertices — even where the mirror is a lip vertex (then placed exactly on it) — because a
+// mirrored corner samples the texture at the *original* corner's texture coordinates: the
+// texture is blended across the seam by construction (seam vertices are shared, same uv).
+// Seam notches: where the half's border leaves a seam vertex over (up to four) vertices within
+// notch_width_mm of the midline — to the next seam vertex, or out to the outline — the two
+// halves would touch only at the seam vertex; a strip of triangles between that border chain
+// and its mirror image closes the diamond- or V-shaped hole (the border's texture, stretched
+// across the midline).
+//
+// Textures (`clean_textures`, also applied by build_avatar_face): per texture view,
+//  - beads: a disc of the bead's image radius (bead_diameter_mm at the view's px/mm, measured
+//    from the crop's seen triangles) + bead_margin_px around every bead seen in the view, grown
+//    by the greenish pixels near it, is inpainted (a harmonic fill from the disc's surroundings);
+//  - lips: inside the seen lip triangles (dilated by lip_margin_px), pixels with blueness
+//    (b − max(r,g))/(r+g+b) ≥ min_blueness take the chroma of `lip_bgr` (CIE Lab a*, b*), their
+//    own lightness kept (so the shading stays); from min_blueness/2 up the change fades in, and
+//    its weight is spread by a small blur for a soft edge. Teeth, tongue and the inner mouth are
+//    not in the lip triangles (and not blue): untouched.
+// Triangles a texture saw in neither view (fill_unseen) take that texture's direct projection.
+// The result is a copy in memory; the model's files stay as they are (the tracker needs them).
+//
+// Pitfalls: the mirrored half of a face is the measured half's mirror image, asymmetries
+// included (a lopsided smile is mirrored too). A model without beads or make-up (natural
+// models) keeps its own colours: nothing is green or blue enough to be touched.
+// Threads: no shared state; any thread may call these, one writer per object at a time.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "base/status.hpp"
+#include "model/face_model.hpp"
+#include "render/face_mesh.hpp"
+#include "render/texture.hpp"
+
+namespace mother::render {
+
+struct AvatarFaceOptions {
+  double seam_tolerance_mm = 2.0;  // beads with |y| below this are on the seam (welded, their
+                                   // own mirror), mm, (0, 10]; the corpus's midline beads are
+                                   // within 0.5 mm, the nearest off-midline ones ≥ 8 mm away
+  double notch_width_mm = 15;      // a border chain between two seam vertices whose vertices
+                                   // stay within this of the midline is a notch to close, mm
+  bool fill_unseen = true;         // draw triangles a texture saw in neither view (under the
+                                   // nose) from its direct projection; false: left out (holes)
+  bool clean = true;               // inpaint the beads, recolour the make-up
+  double bead_diameter_mm = 5;     // upper bound of the beads' size (the paper's 2–5 mm), mm
+  double bead_margin_px = 2;       // added to the bead's image radius, pixels (blur, halo)
+  double min_blueness = 0.12;      // model/lips.hpp LipOptions::min_blueness: make-up above it
+  double lip_margin_px = 3;        // the lip region's dilation, pixels (contour, soft edge)
+  Eigen::Vector3f lip_bgr{98, 104, 181};  // natural lip colour, BGR 0–255: a muted rose
+                                          // (sRGB 181, 104, 98), only its chroma is used
+  bool check(std::string* why) const;
+};
+
+struct AvatarFaceStats {
+  int half_vertices = 0, half_triangles = 0;
+  int seam_vertices = 0;        // beads welded on the seam (+ the lips' middle column)
+  int added_vertices = 0;       // vertices of the mirrored triangles
+  int dropped_triangles = 0;    // right-side sewing/skin triangles of the half mesh
+  int mirrored_triangles = 0;   // added by mirroring
+  int seam_triangles = 0;       // kept, not mirrored: all three corners on the seam
+  int crossing_triangles = 0;   // kept ones with a corner beyond the seam (y < −tolerance)
+  int seam_notches = 0;         // border edges whose gap to their mirror image is closed
+  int seam_fill_triangles = 0;  // triangles closing them
+  int unseen_filled = 0;        // (texture, triangle) pairs drawn from the direct projection
+  int beads_inpainted = 0;      // bead discs, over all texture views
+  int inpainted_pixels = 0;     // over all texture views
+  int recoloured_pixels = 0;    // lip pixels whose chroma changed (weight > 0)
+};
+
+struct AvatarFace {
+  FaceMesh mesh;            // the full mesh (see the header comment)
+  std::vector<int> source;  // per vertex: the half-mesh vertex whose texture coordinates it uses
+  std::vector<int> triangle_source;    // per triangle: the half-mesh triangle it copies
+  std::vector<uint8_t> triangle_kind;  // per triangle: 0 the half's, 1 a mirror image,
+                                       // 2 closing a seam notch
+  TextureSet textures;  // cleaned crops; per-vertex/per-triangle entries for the full mesh
+  AvatarFaceStats stats;
+};
+
+// The symmetric mesh and its textures. kBadInput when the texture set does not fit the mesh
+// (per-vertex or per-triangle sizes), EINVAL for bad options.
+base::Status build_avatar_face(const model::FaceModel& model, const FaceMesh& half,
+                               const TextureSet& textures, const AvatarFaceOptions& options,
+                               AvatarFace* out);
+
+// Cleans `set`'s crops in place (beads inpainted, make-up recoloured), on the half mesh it was
+// captured on; `stats` (may be null) gets the counts.
+base::Status clean_textures(const FaceMesh& half, const AvatarFaceOptions& options, TextureSet* set,
+                            AvatarFaceStats* stats);
+
+}  // namespace mother::render
