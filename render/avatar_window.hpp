@@ -16,6 +16,10 @@
 // mother-view-NNN.png in the working directory), q or Esc quit. Closing the window quits.
 // With frames > 0 the window renders that many frames as fast as it can (no vsync), writes
 // options.screenshot of the last one and returns: st.fps is then the renderer's throughput.
+// Otherwise the window draws at most at the display rate (60 Hz when GLFW reports none, as under
+// Xvfb) and, live, only when the feed has a new result, a key was pressed or once a second: a
+// window without vsync would otherwise redraw as fast as software GL allows and take the
+// tracker's CPU.
 // Live, the camera panel shows the update's frame letterboxed at the right, its overlay_px /
 // overlay_edges drawn over it (render/avatar_mesh_overlay.hpp makes the fitted mesh's) and a
 // status line (tracker fps, sequence, RMS, status).

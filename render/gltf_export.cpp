@@ -483,7 +483,10 @@ Status build_glb(const model::FaceModel& model, const TextureSet* textures,
         if (g == groups.end()) g = groups.insert(groups.end(), {c, {}});
         g->second.push_back(part.triangles[t]);
       }
-      for (const auto& [colour, tris] : groups) {
+      for (const auto& group : groups) {
+        // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+        const Eigen::Vector3f& colour = group.first;
+        const std::vector<std::array<int, 3>>& tris = group.second;
         auto mt = std::find_if(materials.begin(), materials.end(),
                                [&](auto& x) { return x.first == colour; });
         if (mt == materials.end()) {

@@ -14,7 +14,8 @@
 // always so with a monocular rig (calib::Rig::has_mirror() false), whose mirror is not searched.
 //
 // Pitfalls: the profile cascade detects faces turned one way: the mirror view is tried as is and
-// flipped. Detection costs tens of milliseconds: only run it when the track is lost.
+// flipped. Detection costs tens of milliseconds: run it when the track is lost, and off the
+// per-frame path otherwise (FrameTracker re-learns its anchor on a worker thread).
 // Threads: a FaceLocator (its cascades) is used by one thread at a time (the tracker's).
 #pragma once
 
