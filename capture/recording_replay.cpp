@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "capture/recording.hpp"
+#include "capture/replay_pacer.hpp"
 
 namespace mother::capture {
 
@@ -59,8 +60,6 @@ Status summarize_recording(const std::string& path, RecordingSummary* summary) {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 // Replays a recording as a FrameSource. With `loop`, every pass shifts sequences and
 // timestamps past the previous pass so consumers see one continuous stream.
 class ReplaySource : public FrameSource {
@@ -80,7 +79,7 @@ class ReplaySource : public FrameSource {
 
   Status start() override {
     started_ = true;
-    have_start_ = false;
+    pacer_.restart();
     return Status::Ok();
   }
 
@@ -91,18 +90,8 @@ class ReplaySource : public FrameSource {
       if (!s.ok()) return s;
     }
     if (options_.paced) {
-      if (!have_start_) {
-        have_start_ = true;
-        wall0_ = Clock::now();
-        pts0_ = pending_.timestamp_us;
-      }
-      Clock::time_point due = wall0_ + std::chrono::microseconds(pending_.timestamp_us - pts0_);
-      Clock::time_point limit = Clock::now() + std::chrono::milliseconds(std::max(timeout_ms, 0));
-      if (due > limit) {
-        std::this_thread::sleep_until(limit);
-        return Status::Error(ETIMEDOUT, path_ + ": next frame not due yet");
-      }
-      std::this_thread::sleep_until(due);
+      Status w = pacer_.wait(pending_.timestamp_us, timeout_ms, path_);
+      if (!w.ok()) return w;
     }
     std::swap(*frame, pending_);
     pending_valid_ = false;
@@ -164,9 +153,7 @@ class ReplaySource : public FrameSource {
   Frame pending_;
   bool pending_valid_ = false;
   bool started_ = false;
-  bool have_start_ = false;
-  Clock::time_point wall0_;
-  int64_t pts0_ = 0;
+  ReplayPacer pacer_;
   bool have_last_ = false;
   uint64_t last_seq_ = 0;
   int64_t last_ts_ = 0;

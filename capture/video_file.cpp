@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "capture/libav_util.hpp"
+#include "capture/replay_pacer.hpp"
 
 namespace mother::capture {
 
@@ -16,7 +17,6 @@ namespace {
 
 using libav::error_string;
 using libav::LogCapture;
-using Clock = std::chrono::steady_clock;
 
 constexpr AVRational kMicros = {1, 1000000};
 
@@ -118,7 +118,7 @@ class VideoFileSource : public FrameSource {
 
   Status start() override {
     started_ = true;
-    have_start_ = false;
+    pacer_.restart();
     return Status::Ok();
   }
 
@@ -129,18 +129,8 @@ class VideoFileSource : public FrameSource {
       if (!s.ok()) return s;
     }
     if (options_.paced) {
-      if (!have_start_) {
-        have_start_ = true;
-        wall0_ = Clock::now();
-        pts0_ = pending_.timestamp_us;
-      }
-      Clock::time_point due = wall0_ + std::chrono::microseconds(pending_.timestamp_us - pts0_);
-      Clock::time_point limit = Clock::now() + std::chrono::milliseconds(std::max(timeout_ms, 0));
-      if (due > limit) {
-        std::this_thread::sleep_until(limit);
-        return Status::Error(ETIMEDOUT, path_ + ": next frame not due yet");
-      }
-      std::this_thread::sleep_until(due);
+      Status w = pacer_.wait(pending_.timestamp_us, timeout_ms, path_);
+      if (!w.ok()) return w;
     }
     std::swap(*frame, pending_);
     pending_valid_ = false;
@@ -270,9 +260,7 @@ class VideoFileSource : public FrameSource {
   Frame pending_;
   bool pending_valid_ = false;
   bool started_ = false;
-  bool have_start_ = false;
-  Clock::time_point wall0_;
-  int64_t pts0_ = 0;
+  ReplayPacer pacer_;
   bool have_last_ = false;
   int64_t last_ts_ = 0;
   uint64_t seq_base_ = 0;  // loop: sequences and timestamps of earlier passes
