@@ -2,13 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <set>
 
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
-#include "model/eval_truth.hpp"
 #include "model/chroma_restore.hpp"
+#include "model/eval_truth.hpp"
 
 namespace mother::model::test {
 
@@ -30,6 +31,18 @@ base::Status write_bgr_recording(const std::string& path, const std::vector<cv::
   }
   if (!s.ok()) return s;
   return w.close();
+}
+
+Eigen::Matrix4d facing_head_pose(double yaw_deg, const Eigen::Vector3d& t) {
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d(0, 0, -1);
+  R.col(1) = Eigen::Vector3d(1, 0, 0);
+  R.col(2) = Eigen::Vector3d(0, -1, 0);
+  R = R * Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = R;
+  T.topRightCorner<3, 1>() = t;
+  return T;
 }
 
 calib::Rig synthetic_rig() {

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "calib/rig.hpp"
 #include "base/status.hpp"
+#include "calib/rig.hpp"
 #include "model/eval_truth.hpp"
 #include "model/measure.hpp"
 
@@ -26,6 +26,10 @@ inline const std::string kFixtureDir = std::string(MOTHER_SOURCE_DIR) + "/fixtur
 
 // 640×480, fx 650, fy 652, mild distortion, a 45° mirror at 450 mm (the fixtures' rig).
 calib::Rig synthetic_rig();
+
+// camera_from_head of a speaker facing the camera (head +x → camera −z, +y → +x, +z → −y),
+// turned by yaw_deg about the head's vertical axis, the head frame's origin at t (camera, mm).
+Eigen::Matrix4d facing_head_pose(double yaw_deg, const Eigen::Vector3d& t);
 
 // Calls fn(frame, its truth, the whole truth) for every central frame of fixtures/corpus.mkv's
 // labelled segments, decoded as `mother measure` decodes them (MeasureOptions' jpeg_restore);

@@ -15,19 +15,6 @@
 namespace mother::model {
 namespace {
 
-// Speaker facing the camera: head +x → camera −z, +y (speaker's left) → camera +x, +z → −y.
-Eigen::Matrix4d head_pose(double yaw_deg, const Eigen::Vector3d& t) {
-  Eigen::Matrix3d R;
-  R.col(0) = Eigen::Vector3d(0, 0, -1);
-  R.col(1) = Eigen::Vector3d(1, 0, 0);
-  R.col(2) = Eigen::Vector3d(0, -1, 0);
-  R = R * Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.topLeftCorner<3, 3>() = R;
-  T.topRightCorner<3, 1>() = t;
-  return T;
-}
-
 // Grey frame with anti-aliased green discs (3 mm beads) where the rig sees each bead.
 cv::Mat draw(const calib::Rig& rig, const PointSet& p, const Eigen::Matrix4d& cfh) {
   cv::Mat img(480, 640, CV_8UC3, cv::Scalar(150, 160, 175));
@@ -51,7 +38,7 @@ cv::Mat draw(const calib::Rig& rig, const PointSet& p, const Eigen::Matrix4d& cf
 TEST(Measure, BeadsTriangulatedFromBothViewsWithinATenthOfAMillimetre) {
   const calib::Rig rig = test::synthetic_rig();
   const PointSet p = synth::face({});
-  const Eigen::Matrix4d cfh = head_pose(0, {-118, 28, 470});
+  const Eigen::Matrix4d cfh = test::facing_head_pose(0, {-118, 28, 470});
   const cv::Mat img = draw(rig, p, cfh);
   MeasureOptions o;
   const auto d = detect_beads(img, rig.split.direct, o), m = detect_beads(img, rig.split.mirror, o);
@@ -88,7 +75,8 @@ TEST(Measure, HeadPoseAndLabelsAcrossPosturesFromARecording) {
   std::vector<Eigen::Matrix4d> poses;
   std::vector<cv::Mat> images;
   for (int i = 0; i < 4; ++i) {
-    poses.push_back(head_pose(3.0 * i - 4, Eigen::Vector3d(-118 + 3 * i, 28 - i, 470 + 4 * i)));
+    poses.push_back(
+        test::facing_head_pose(3.0 * i - 4, Eigen::Vector3d(-118 + 3 * i, 28 - i, 470 + 4 * i)));
     images.push_back(draw(rig, synth::face(hs[i]), poses.back()));
   }
   ASSERT_TRUE(test::write_bgr_recording(path, images).ok());
@@ -127,7 +115,7 @@ TEST(Measure, HeadPoseAndLabelsAcrossPosturesFromARecording) {
 
 TEST(Measure, FitRigidRecoversATransform) {
   std::vector<Eigen::Vector3d> a, b;
-  const Eigen::Matrix4d T = head_pose(17, {5, -3, 400});
+  const Eigen::Matrix4d T = test::facing_head_pose(17, {5, -3, 400});
   for (int i = 0; i < 6; ++i) {
     a.push_back(Eigen::Vector3d(i * 7.0, (i * i) % 5 * 3.0, (i % 3) * 11.0));
     b.push_back(T.topLeftCorner<3, 3>() * a.back() + T.topRightCorner<3, 1>());

@@ -15,19 +15,6 @@
 namespace mother::model {
 namespace {
 
-// Speaker facing the camera: head +x → camera −z, +y (speaker's left) → camera +x, +z → −y.
-Eigen::Matrix4d head_pose(double yaw_deg, const Eigen::Vector3d& t) {
-  Eigen::Matrix3d R;
-  R.col(0) = Eigen::Vector3d(0, 0, -1);
-  R.col(1) = Eigen::Vector3d(1, 0, 0);
-  R.col(2) = Eigen::Vector3d(0, -1, 0);
-  R = R * Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.topLeftCorner<3, 3>() = R;
-  T.topRightCorner<3, 1>() = t;
-  return T;
-}
-
 struct Session {
   HeadBeads ref;                                       // calibration positions, highest first
   std::vector<std::vector<Bead3>> frames;              // the corpus's pairs
@@ -53,7 +40,7 @@ Session make_session(int rigid, double move_mm, std::vector<std::pair<int, int>>
   std::normal_distribution<double> g(0, 0.05);
   for (int k = 0; k < 30; ++k) {
     const Eigen::Matrix4d cfh =
-        head_pose(2 * std::sin(0.3 * k), {-118 + std::cos(0.2 * k), 28, 470});
+        test::facing_head_pose(2 * std::sin(0.3 * k), {-118 + std::cos(0.2 * k), 28, 470});
     std::vector<Bead3> beads;
     s.direct_blobs.emplace_back();
     for (int i = 0; i < n; ++i) {
