@@ -168,7 +168,7 @@ int run(const Args& a) {
       r.params = syn.final[i];
       t.rows.push_back(r);
     }
-    s = speech::save_track_csv(a.params, t);
+    s = speech::save_track_csv(a.params, t, &m);
     if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
     wrote.push_back(a.params);
   }

@@ -99,6 +99,15 @@ int run_pipeline(const PipelineOptions& o, std::string* table) {
        {"resynth", F("corpus.mkv"), "--model", O("model.yaml"), "--rig", O("rig.yaml"), "--labels",
         F("corpus.labels.yaml"), "--points", O("model.points.json"), "--textures", "5", "--report",
         O("resynth.json"), "--out", O("resynth")}},
+      // Held-out postures (the 8 consonants in [e_e] and [o_o], not in the corpus): their
+      // points measured by resynth itself with the model's bead reference, synthesised with
+      // the 5 blended textures and with the neutral one alone (the paper's Table 1 comparison).
+      {"held-out resynthesis",
+       {"resynth", F("heldout.mkv"), "--model", O("model.yaml"), "--rig", O("rig.yaml"), "--labels",
+        F("heldout.labels.yaml"), "--textures", "5", "--report", O("resynth-heldout.json")}},
+      {"held-out, 1 texture",
+       {"resynth", F("heldout.mkv"), "--model", O("model.yaml"), "--rig", O("rig.yaml"), "--labels",
+        F("heldout.labels.yaml"), "--textures", "1", "--report", O("resynth-heldout-1.json")}},
       {"model show", {"model", "show", O("model.yaml"), "--out", O("model")}},
       {"track",
        {"track", "--source", F("apa-ipi-upu.mkv"), "--rig", O("rig.yaml"), "--model",
@@ -166,6 +175,19 @@ int run_pipeline(const PipelineOptions& o, std::string* table) {
       "paper 97.7");
   row("resynthesis RMS, 34 training frames (grey)", figure(out / "resynth.json", "/mean", 2),
       "paper 10");
+  {
+    const fs::path h5 = out / "resynth-heldout.json", h1 = out / "resynth-heldout-1.json";
+    row("resynthesis RMS, held-out, 5 textures", figure(h5, "/mean", 2), "");
+    row("resynthesis RMS, held-out, 1 texture", figure(h1, "/mean", 2), "");
+    const std::string a = figure(h5, "/mean", 6), b = figure(h1, "/mean", 6);
+    std::string ratio = "—";
+    if (a != "—" && b != "—" && std::stod(b) > 0) {
+      std::ostringstream os;
+      os << std::fixed << std::setprecision(3) << std::stod(a) / std::stod(b);
+      ratio = os.str();
+    }
+    row("  5 textures / 1 texture", ratio, "< 0.9");
+  }
   row("leave-one-out reconstruction (mm)", figure(model, "/loo_rmse_mm", 3), "<= 1");
   row("tracking RMS, mean (grey levels)", figure(track, "/rms/mean", 2), "paper 12.8");
   row("tracking RMS at the oracle posture", figure(track, "/rms_oracle", 2), "paper 10");

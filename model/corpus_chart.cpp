@@ -14,7 +14,7 @@
 namespace mother::model {
 
 base::Status read_restored(const std::string& path, int index, const ChromaRestoreOptions& o,
-                              cv::Mat* bgr) {
+                           cv::Mat* bgr) {
   capture::RecordingReader reader;
   base::Status s = reader.open(path);
   if (!s.ok()) return s;
@@ -22,8 +22,7 @@ base::Status read_restored(const std::string& path, int index, const ChromaResto
   capture::Frame f;
   for (int i = 0; (s = reader.read(&f)).ok(); ++i)
     if (i == index) return decode_restored(dec, f, o, bgr);
-  return base::Status::Error(base::Status::kBadInput,
-                                path + ": no frame " + std::to_string(index));
+  return base::Status::Error(base::Status::kBadInput, path + ": no frame " + std::to_string(index));
 }
 
 int rebase_prior(const std::vector<BeadFrame>& frames, const CorpusLabels& cl, HeadBeads* ref,
@@ -129,7 +128,6 @@ void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& f
 
 bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen::Vector4d>& generic,
                const LipChart* lips, Eigen::Vector3d* lt_out, std::string* log) {
-  LtFromTeeth lt = lt_from_teeth(teeth, LtFromTeethOptions{});
   char line[256];
   // The generic lip shape's LT: the fallback, and the check of the teeth's answer.
   std::optional<Eigen::Vector3d> from_lips;
@@ -144,6 +142,8 @@ bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen:
       }
     from_lips = x;
   }
+  // The teeth's rays weighed against the lip shape's LT where there is one (lt_from_teeth).
+  LtFromTeeth lt = lt_from_teeth(teeth, LtFromTeethOptions{}, from_lips ? &*from_lips : nullptr);
   // Rays that barely turn cross far along their direction: a consistent but wrong depth. The
   // lower teeth sit behind the lower lip, so an answer far from where the lips put LT is refused.
   constexpr double kMaxFromLipsMm = 6;
@@ -157,8 +157,9 @@ bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen:
     *lt_out = lt.lt_in_chart;
     std::snprintf(line, sizeof line,
                   "LT from the lower teeth's edge in %d of %d frames (rays %.2f mm RMS from it, "
-                  "jaw turning %.1f deg)",
-                  lt.used, lt.seen, lt.rms_mm, lt.spread_deg);
+                  "jaw turning %.1f deg)%s",
+                  lt.used, lt.seen, lt.rms_mm, lt.spread_deg,
+                  from_lips ? ", weighed against the lip shape's LT" : "");
     *log = line;
     return true;
   }
@@ -172,10 +173,10 @@ bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen:
   return true;
 }
 
-int median_lip_chart(const std::string& path, const std::vector<int>& frames,
-                     const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
-                     const calib::Rig& rig, const JawChart& jaw,
-                     const ChromaRestoreOptions& restore, const LipOptions& lo, LipChart* out) {
+int central_lip_chart(const std::string& path, const std::vector<int>& frames,
+                      const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
+                      const calib::Rig& rig, const JawChart& jaw,
+                      const ChromaRestoreOptions& restore, const LipOptions& lo, LipChart* out) {
   std::vector<LipChart> charts;
   capture::RecordingReader reader;
   if (!reader.open(path).ok()) return 0;
@@ -198,12 +199,20 @@ int median_lip_chart(const std::string& path, const std::vector<int>& frames,
     charts.push_back(c);
   }
   if (charts.empty()) return 0;
+  // Per point and coordinate the interquartile mean (the mean of the middle half): as robust as
+  // the median to the odd frame whose fit went wrong, but where the frames' charts spread
+  // widely (a speaker whose lips the generic shape fits poorly) the median jumps between
+  // neighbouring values when one frame more or less is usable — 2 mm of upper-lip depth on a
+  // webcam session for one frame of 28.
   for (int p = 0; p < kLipPoints; ++p)
     for (int a = 0; a < 3; ++a) {
       std::vector<double> v;
       for (const LipChart& c : charts) v.push_back(c[p][a]);
-      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      (*out)[p][a] = v[v.size() / 2];
+      std::sort(v.begin(), v.end());
+      const size_t lo = v.size() / 4, hi = std::max(lo + 1, v.size() - v.size() / 4);
+      double sum = 0;
+      for (size_t i = lo; i < hi; ++i) sum += v[i];
+      (*out)[p][a] = sum / double(hi - lo);
     }
   return int(charts.size());
 }

@@ -36,8 +36,8 @@
 namespace mother::model {
 
 // Frame `index` of a recording, decoded as the measurement decodes (chroma restored).
-base::Status read_restored(const std::string& path, int index,
-                              const ChromaRestoreOptions& options, cv::Mat* bgr);
+base::Status read_restored(const std::string& path, int index, const ChromaRestoreOptions& options,
+                           cv::Mat* bgr);
 
 // Returns k0 (an index into frames), −1 when no frame was named.
 // A free candidate is refused when a rival sharing a blob has a residual within
@@ -57,23 +57,27 @@ void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& f
                    const LipOptions& lip_options, const IncisorOptions& incisor_options,
                    CorpusCharts* out, std::string* log);
 
-// The lip chart as the median over several frames of the corpus: each frame's chart from its
-// image (lip_chart_from_image), its lower lip carried back to the chart posture by the jaw's
-// motion (chin beads), the median per point and coordinate. Why: the generic shape is linear in
-// the width; one posture placed by it (the fixture's chart posture is [f], the lower lip tucked
-// under the incisors) carries that posture's departure from the shape into every frame, and the
-// median over the corpus's postures is a typical lip. `frames`: recording frame indices; `cfh`,
-// `points`: their head poses and named beads (head frame). Returns the frames used (0: none).
-int median_lip_chart(const std::string& path, const std::vector<int>& frames,
-                     const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
-                     const calib::Rig& rig, const JawChart& jaw,
-                     const ChromaRestoreOptions& restore, const LipOptions& lip_options,
-                     LipChart* out);
+// The lip chart as the centre of several frames' charts: each frame's chart from its image
+// (lip_chart_from_image), its lower lip carried back to the chart posture by the jaw's motion
+// (chin beads), the interquartile mean per point and coordinate. Why: the generic shape is
+// linear in the width; one posture placed by it (the fixture's chart posture is [f], the lower
+// lip tucked under the incisors) carries that posture's departure from the shape into every
+// frame, and the centre over the corpus's postures is a typical lip. The interquartile mean
+// rather than the median: where the charts spread widely the median jumps between neighbours
+// with one usable frame more or less (2 mm of upper-lip depth on a webcam session). `frames`:
+// recording frame indices; `cfh`, `points`: their head poses and named beads (head frame). Returns
+// the frames used (0: none).
+int central_lip_chart(const std::string& path, const std::vector<int>& frames,
+                      const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
+                      const calib::Rig& rig, const JawChart& jaw,
+                      const ChromaRestoreOptions& restore, const LipOptions& lip_options,
+                      LipChart* out);
 
-// LT's chart position: from the lower teeth's rays (lt_from_teeth), else — the teeth showed too
-// rarely — the generic lip shape's LT against each frame's lower lip carried back to the chart
-// by the jaw (`generic`: homogeneous, chart frame), median per coordinate (a few tenths of a mm
-// to a mm less certain). lips null: no fallback. Fills *log with what was used.
+// LT's chart position: the generic lip shape's LT against each frame's lower lip carried back to
+// the chart by the jaw (`generic`: homogeneous, chart frame; median per coordinate) is the
+// prior, and the lower teeth's rays (lt_from_teeth with that prior) refine it where the teeth
+// show in at least 4 agreeing frames; else the prior alone. lips null: the rays alone, or no LT.
+// Fills *log with what was used.
 bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen::Vector4d>& generic,
                const LipChart* lips, Eigen::Vector3d* lt, std::string* log);
 

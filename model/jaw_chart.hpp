@@ -18,9 +18,12 @@
 // chart to frame k (jaw_from_chin). The jaw turns by up to 20° between the corpus's postures, so
 // the rays, nearly parallel in the head frame, cross once carried into the jaw's frame: linear
 // least squares for x, then the frames farther than outlier_mm from the solution dropped
-// (another bright run: the upper teeth, a highlight) and the solve redone.
-// Pitfalls: needs the teeth to show at several jaw openings (the open vowels and [aCa] of the
-// paper's corpus do); otherwise it fails and LT stays unmeasured (the model imputes it).
+// (another bright run: the upper teeth, a highlight) and the solve redone. With a prior (the
+// lip shape's LT) the rays are weighed against it instead (see lt_from_teeth).
+// Pitfalls: the crossing needs the teeth to show at several jaw openings; where the jaw turns
+// by only a few degrees across them, the depth along the rays is as good as the jaw's angle
+// from the chin beads (measured on webcam sessions: rays within 0.1–0.2 mm of the true LT, the
+// chin's jaw 0.3–1.3 mm off), which is why the prior keeps a say in the depth.
 #pragma once
 
 #include <Eigen/Core>
@@ -44,9 +47,17 @@ struct TeethSighting {
 };
 
 struct LtFromTeethOptions {
-  int min_frames = 4;         // sightings needed
+  int min_frames = 4;         // sightings needed (inliers, with a prior)
   double outlier_mm = 1.0;    // a ray farther than this from the solution is dropped, mm
-  double min_spread_deg = 5;  // the jaw must turn at least this much across the sightings
+  double min_spread_deg = 5;  // no prior: the jaw must turn at least this much across the rays
+  // With a prior (lt_from_teeth's `prior`): its SD per head axis, mm — how far a generic
+  // placement of LT may be off on a face it was not learned on (lip thickness and the lower
+  // incisors' set differ by a few mm in depth between adults, less in height; LT is on the
+  // midline). Not tuned on any session: an assumption about faces, stated here.
+  double prior_sd_x_mm = 2.5, prior_sd_y_mm = 0.5, prior_sd_z_mm = 1.5;
+  // A ray's SD across itself, mm: at least this (the jaw's motion from the chin beads errs by
+  // a few tenths of a mm under a webcam), else the kept rays' RMS distance from the solution.
+  double ray_sd_floor_mm = 0.3;
   bool check(std::string* why) const;
 };
 
@@ -58,7 +69,15 @@ struct LtFromTeeth {
   double spread_deg = 0;   // range of jaw rotation over the kept rays
   std::string why;         // when !ok
 };
+// `prior` (chart frame, mm; null: none): without it LT is where the rays cross, which needs the
+// jaw to turn by min_spread_deg. With it, the rays are weighed against the prior (a Gaussian
+// one, prior_sd_*): the rays fix what they see well (LT's height, to ~0.1 mm where the teeth
+// show) and the prior keeps the depth where the jaw barely turned (a crossing of rays 4° apart
+// is 1–3 mm off along them when the jaw's angle errs by a few tenths of a degree). The rays are
+// first sorted by consensus: each ray with the prior proposes a solution, the one most rays
+// agree with (within outlier_mm) wins — a run of the upper teeth, 8 mm higher, is dropped.
 LtFromTeeth lt_from_teeth(const std::vector<TeethSighting>& sightings,
-                          const LtFromTeethOptions& options);
+                          const LtFromTeethOptions& options,
+                          const Eigen::Vector3d* prior = nullptr);
 
 }  // namespace mother::model

@@ -226,7 +226,11 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
     }
   }
   // Beads only the mirror saw: where the unpaired mirror rays meet, not near a two-view bead.
-  for (const Eigen::Vector3d& q : locate_mirror_only(mirror_rays, used, MirrorOnlyOptions{})) {
+  // Two beads' centres are at least a diameter apart: a meeting point nearer a two-view bead is
+  // that bead's own mirror blob (merged, or half hidden and off-centre), not another bead.
+  for (const Eigen::Vector3d& q :
+       locate_mirror_only(mirror_rays, used, MirrorOnlyOptions{}, beads,
+                          std::max(o.cluster_gate_mm, o.bead_diameter_mm))) {
     bool near = false;
     for (const Eigen::Vector3d& x : beads) near = near || (x - q).norm() < o.cluster_gate_mm;
     if (!near) h.mirror_only.push_back(q);
@@ -406,13 +410,14 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
       }
       LipChart med;
       const int n =
-          median_lip_chart(path, idx, poses, pts, rig, jaw_chart, o.jpeg_restore, lo, &med);
+          central_lip_chart(path, idx, poses, pts, rig, jaw_chart, o.jpeg_restore, lo, &med);
       if (n > 0) {
         lip_chart = med;
         for (int i = 0; i < kLipPoints; ++i) chart_points.set(kFirstLip + i, med[size_t(i)]);
       }
       if (log)
-        *log += path + ": lip chart: the median of " + std::to_string(n) + " frames' charts\n";
+        *log += path + ": lip chart: the interquartile mean of " + std::to_string(n) +
+                " frames' charts\n";
     }
   }
   if (log && !own_charts && !lips_on)

@@ -40,7 +40,14 @@ struct Cand {
 }  // namespace
 
 std::vector<Eigen::Vector3d> locate_mirror_only(const std::vector<MirrorRay>& rays, int frames,
-                                                const MirrorOnlyOptions& o) {
+                                                const MirrorOnlyOptions& o,
+                                                const std::vector<Eigen::Vector3d>& known,
+                                                double known_gate_mm) {
+  auto near_known = [&](const Eigen::Vector3d& x) {
+    for (const Eigen::Vector3d& k : known)
+      if ((k - x).norm() < known_gate_mm) return true;
+    return false;
+  };
   const int N = int(rays.size());
   const int need = std::max(3, int(std::ceil(o.min_frame_share * frames)));
   const double cos_spread = std::cos(o.min_spread_deg * M_PI / 180);
@@ -67,7 +74,9 @@ std::vector<Eigen::Vector3d> locate_mirror_only(const std::vector<MirrorRay>& ra
   std::vector<Eigen::Vector3d> out;
   const double voxel = 2 * o.gate_mm;
   const double s2 = std::pow(std::sin(o.min_spread_deg * M_PI / 180), 2);
-  for (int attempt = 0; attempt < 4 * o.max_points && int(out.size()) < o.max_points; ++attempt) {
+  for (int attempt = 0;
+       attempt < 4 * (o.max_points + int(known.size())) && int(out.size()) < o.max_points;
+       ++attempt) {
     // The densest voxel of live candidates (ties: the smallest key, for determinism).
     std::map<std::array<long, 3>, std::vector<int>> grid;
     for (size_t c = 0; c < cand.size(); ++c) {
@@ -115,10 +124,12 @@ std::vector<Eigen::Vector3d> locate_mirror_only(const std::vector<MirrorRay>& ra
     }
     for (int c : *best) cand_alive[size_t(c)] = false;
     if (!ok) continue;
-    out.push_back(x);
+    // A known bead's own unpaired blobs: their rays are spent, the point is not one of ours.
     for (int r : inl) ray_alive[r] = false;
     for (size_t c = 0; c < cand.size(); ++c)
       if (!ray_alive[cand[c].a] || !ray_alive[cand[c].b]) cand_alive[c] = false;
+    if (near_known(x)) continue;
+    out.push_back(x);
   }
   return out;
 }

@@ -51,7 +51,13 @@ struct MirrorOnlyOptions {
 };
 
 // Points where mirror rays of many frames meet (each frame counted once), strongest first.
+// `known`: the session's two-view beads (head frame, mm); a meeting point within known_gate_mm
+// of one is that bead's mirror blob left unpaired in some frames, not a bead of its own, and is
+// skipped without using up max_points (on the corpus fixture's calibration 14 of the first 16
+// points were such beads, which crowded out a real mirror-only bead).
 std::vector<Eigen::Vector3d> locate_mirror_only(const std::vector<MirrorRay>& rays, int frames,
-                                                const MirrorOnlyOptions& options);
+                                                const MirrorOnlyOptions& options,
+                                                const std::vector<Eigen::Vector3d>& known = {},
+                                                double known_gate_mm = 2.0);
 
 }  // namespace mother::model

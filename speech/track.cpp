@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "model/lip_measures.hpp"
+
 namespace mother::speech {
 
 const TrackRow* Track::at_sequence(int64_t seq) const {
@@ -178,7 +180,8 @@ base::Status load_track_csv(const std::string& path, Track* track) {
   return base::Status::Ok();
 }
 
-base::Status save_track_csv(const std::string& path, const Track& track) {
+base::Status save_track_csv(const std::string& path, const Track& track,
+                            const model::FaceModel* model) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) return base::Status::Errno(errno, path);
   bool bad = std::fprintf(f, "frame,sequence,timestamp_us") < 0;
@@ -186,14 +189,20 @@ base::Status save_track_csv(const std::string& path, const Track& track) {
     bad |= std::fprintf(f, ",%s", n.c_str()) < 0;
   bad |= std::fprintf(f,
                       ",rx,ry,rz,tx,ty,tz,rms_direct,rms_mirror,rms,iterations,status,"
-                      "latency_us\n") < 0;
+                      "latency_us%s\n",
+                      model ? ",lip_aperture_mm,lip_width_mm" : "") < 0;
   for (const TrackRow& r : track.rows) {
     bad |= std::fprintf(f, "%lld,%lld,%lld", (long long)r.frame, (long long)r.sequence,
                         (long long)r.timestamp_us) < 0;
     for (int k = 0; k < model::kParams; ++k) bad |= std::fprintf(f, ",%.4f", r.params[k]) < 0;
-    bad |= std::fprintf(f, ",%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,0,0,%.4f,0,%s,0\n", r.rot_deg[0],
+    bad |= std::fprintf(f, ",%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,0,0,%.4f,0,%s,0", r.rot_deg[0],
                         r.rot_deg[1], r.rot_deg[2], r.t_mm[0], r.t_mm[1], r.t_mm[2], r.rms,
                         r.status.c_str()) < 0;
+    if (model) {
+      const model::LipMeasures lm = model::lip_measures(*model, r.params);
+      bad |= std::fprintf(f, ",%.3f,%.3f", lm.aperture_mm, lm.width_mm) < 0;
+    }
+    bad |= std::fputc('\n', f) == EOF;
   }
   bad |= std::fclose(f) != 0;
   if (bad) return base::Status::Errno(errno ? errno : EIO, path + ": writing the track CSV");

@@ -7,8 +7,9 @@
 //
 // CSV (tracker/writers.hpp): frame, sequence, timestamp_us, the six parameters by name
 // (model::parameter_names()), rx, ry, rz (deg, XYZ Euler of camera_from_head), tx, ty, tz (mm),
-// rms_direct, rms_mirror, rms, iterations, status, latency_us. The reader finds columns by name
-// (order free; only frame or sequence and the six parameters are required).
+// rms_direct, rms_mirror, rms, iterations, status, latency_us, and — when save_track_csv is given
+// the model — lip_aperture_mm, lip_width_mm (model/lip_measures.hpp). The reader finds columns
+// by name (order free; only frame or sequence and the six parameters are required).
 // Refused (kBadInput, "FILE:LINE: column 'c' ..."): an empty file, a header without rows, a
 // row whose field count differs from the header's, a read column (parameters, pose, rms,
 // frame, sequence, timestamp_us) that is not a number or is ±inf, nan except on a "lost" row,
@@ -53,7 +54,10 @@ struct Track {
 };
 
 base::Status load_track_csv(const std::string& path, Track* track);
-base::Status save_track_csv(const std::string& path, const Track& track);
+// `model` (optional): adds the lip measures of each row's parameters, as `mother track` writes
+// them (`mother say --params`: the same columns as a track).
+base::Status save_track_csv(const std::string& path, const Track& track,
+                            const model::FaceModel* model = nullptr);
 
 // The labels YAML of a speech recording (sim/truth.hpp's layout: {scene, fps, frames,
 // segments: [{name, first_frame, last_frame, center?}]}): model::load_labels() with repeated

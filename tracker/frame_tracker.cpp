@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "base/clock.hpp"
+#include "model/lip_measures.hpp"
 
 namespace mother::tracker {
 
@@ -178,7 +179,9 @@ void FrameTracker::reinitialise(const cv::Mat& bgr) {
   // Candidates: each base, turned a little about the head's vertical axis and nodded.
   const int level = fitter_.levels() - 1;
   std::vector<std::pair<double, FitState>> ranked;
-  for (const Eigen::Isometry3d& base : bases) {
+  std::vector<int> base_of;  // per candidate, its base
+  for (size_t bi = 0; bi < bases.size(); ++bi) {
+    const Eigen::Isometry3d& base = bases[bi];
     const Eigen::Vector3d up = base.linear().col(2), side = base.linear().col(1);
     for (double yaw : {0.0, -12.0, 12.0})
       for (double pitch : {0.0, -8.0, 8.0}) {
@@ -191,14 +194,21 @@ void FrameTracker::reinitialise(const cv::Mat& bgr) {
         c.camera_from_head.linear() = turn * base.linear();
         c.camera_from_head.translation() = a - c.camera_from_head.linear() * anchor_in_head_;
         const double cost = fitter_.coarse_cost(c, level);
-        if (std::isfinite(cost)) ranked.emplace_back(cost, c);
+        if (std::isfinite(cost)) ranked.emplace_back(cost, c), base_of.push_back(int(bi));
       }
   }
-  // Best coarse cost first (stable: on a tie the earlier candidate, the unturned base).
-  std::stable_sort(ranked.begin(), ranked.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  // Best coarse cost first (stable: on a tie the earlier candidate, the unturned base), and the
+  // two best of every base: the coarse cost can prefer a wrong base's candidates (a face box
+  // triangulated 100 mm too near, speaker 1007's webcam session) over the right base turned
+  // the wrong way; track() descends from each in turn until one fits.
+  std::vector<size_t> order(ranked.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return ranked[a].first < ranked[b].first; });
   starts_.clear();
-  for (size_t i = 0; i < ranked.size() && i < 3; ++i) starts_.push_back(ranked[i].second);
+  std::vector<int> taken(bases.size(), 0);
+  for (size_t i : order)
+    if (taken[size_t(base_of[i])]++ < 2) starts_.push_back(ranked[i].second);
   if (starts_.empty()) {  // nothing projects: the last good pose
     starts_.emplace_back();
     starts_[0].camera_from_head = last_good_.camera_from_head;
@@ -249,21 +259,38 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
   if (was_lost && options_.method == Method::kGaussNewton) {
     // From a re-initialisation (the first frame, a recovery) the pose may be degrees off, more
     // than one pass covers (6.8° left on free.yaml's first frame): more passes until it settles,
-    // then (the shading released) until it settles again.
-    for (int k = 1; k < options_.settle_passes; ++k) {
-      const FitState before = state_;
-      const int iterations = st.iterations, syntheses = st.syntheses;
-      st = fitter_.fit_gn(&state_, hold);
-      st.iterations += iterations, st.syntheses += syntheses;
-      const double dr = Eigen::AngleAxisd(state_.camera_from_head.linear() *
-                                          before.camera_from_head.linear().transpose())
-                            .angle();
-      const double dt =
-          (state_.camera_from_head.translation() - before.camera_from_head.translation()).norm();
-      const double dp = (state_.params - before.params).cwiseAbs().maxCoeff();
-      if (dr < 0.02 * M_PI / 180 && dt < 0.05 && dp < 0.01) {
-        if (!hold) break;
-        hold = false;
+    // then (the shading released) until it settles again. From each of the best coarse
+    // candidates (reinitialise) in turn while the fit is bad, keeping the lowest RMS: the
+    // coarse cost alone preferred a face box triangulated 100 mm too near over the right
+    // training pose on a webcam session (speaker 1007) and lost its first 10 frames.
+    auto settle = [&](FitState* state, FitStats first, bool hold_shading) {
+      FitStats t = first;
+      for (int k = 1; k < options_.settle_passes; ++k) {
+        const FitState before = *state;
+        const int iterations = t.iterations, syntheses = t.syntheses;
+        t = fitter_.fit_gn(state, hold_shading);
+        t.iterations += iterations, t.syntheses += syntheses;
+        const double dr = Eigen::AngleAxisd(state->camera_from_head.linear() *
+                                            before.camera_from_head.linear().transpose())
+                              .angle();
+        const double dt =
+            (state->camera_from_head.translation() - before.camera_from_head.translation()).norm();
+        const double dp = (state->params - before.params).cwiseAbs().maxCoeff();
+        if (dr < 0.02 * M_PI / 180 && dt < 0.05 && dp < 0.01) {
+          if (!hold_shading) break;
+          hold_shading = false;
+        }
+      }
+      return t;
+    };
+    st = settle(&state_, st, hold);
+    for (size_t i = 1; i < starts_.size() && is_bad(st); ++i) {
+      FitState c = starts_[i];
+      const FitStats t = settle(&c, fitter_.fit_gn(&c, hold), hold);
+      if (t.rms < st.rms || (!std::isfinite(st.rms) && std::isfinite(t.rms))) {
+        const int iterations = st.iterations + t.iterations, syntheses = st.syntheses + t.syntheses;
+        st = t, state_ = c;
+        st.iterations = iterations, st.syntheses = syntheses;
       }
     }
   }
@@ -330,6 +357,9 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
     r->params = smooth_params_;
     r->camera_from_head = smooth_pose_;
   }
+  const model::LipMeasures lips =
+      model::lip_measures(model_, r->params);  // of the published parameters
+  r->lip_aperture_mm = lips.aperture_mm, r->lip_width_mm = lips.width_mm;
   r->rms_view = st.rms_view;
   r->rms = st.rms;
   r->samples = st.samples;

@@ -10,8 +10,9 @@
 // gain leaves [0.5, 2] (a black or blown-out frame is "explained" by a gain of 0), or too few
 // samples are visible. `lost_after` bad frames in a row declare the track lost: from then on
 // every frame is re-initialised — parameters neutral, head pose from the Haar face detection
-// (FaceLocator) or else the last good pose, the best of a few yaw/pitch candidates scored on
-// the coarsest level — and fitted; the first good frame after a loss is `recovered`.
+// (FaceLocator) and from the last good pose, a few yaw/pitch candidates about each scored on
+// the coarsest level — and fitted from the best candidate, then (while the fit is bad) from the
+// two best of each base in turn; the first good frame after a loss is `recovered`.
 //
 // The detector's anchor (where its box centre lies in the head frame, box width × depth) is
 // learned on the first good frame and re-learned every 251 good frames. That costs a Haar
@@ -93,7 +94,8 @@ class FrameTracker {
 
  private:
   void reinitialise(const cv::Mat& bgr);
-  // The re-initialisation's candidate poses, best coarse cost first (seed starts from several).
+  // The re-initialisation's candidate poses: the two best of each base (the detection, the last
+  // good pose), best coarse cost first; the fit starts from several while it is bad.
   std::vector<FitState> starts_;
   bool is_bad(const FitStats& st) const;
   // The anchor from a detection on a frame fitted to camera_from_head.

@@ -7,13 +7,16 @@
 // Pitfalls: `latency_us` is only meaningful for live sources (driver timestamp on the host's
 // clock); replays of recordings carry recorded timestamps and report −1. `frame` counts fitted
 // frames (0, 1, …), `sequence` is the camera's counter: gaps between consecutive results are
-// frames the tracker dropped (or the driver did).
+// frames the tracker dropped (or the driver did). A lost frame carries numbers in every field
+// like any other: its own (bad) fit, or neutral parameters at the last good pose when that fit
+// was implausible — and the lip measures of those parameters; check `status`.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "model/face_model.hpp"
 
@@ -34,6 +37,10 @@ struct TrackResult {
   std::array<double, 2> gain{1, 1}, offset{0, 0};  // illumination per view
   int iterations = 0;                              // LM iterations (gn) or cost evaluations (seed)
   TrackStatus status = TrackStatus::kTracking;
+  // The model's lips at `params` (model/lip_measures.hpp), head frame: the inner-lip gap on
+  // the mid-sagittal plane and the corner-to-corner width, mm. NaN until filled.
+  double lip_aperture_mm = std::numeric_limits<double>::quiet_NaN();
+  double lip_width_mm = std::numeric_limits<double>::quiet_NaN();
   int64_t latency_us = -1;  // host now − driver timestamp at publication, −1 when unknown
   double decode_us = 0;     // decoding the frame
   double fit_us = 0;        // fitting it (including any recovery), wall clock

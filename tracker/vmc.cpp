@@ -3,26 +3,40 @@
 #include <lo/lo.h>
 
 #include <algorithm>
+#include <cassert>
 
 namespace mother::tracker {
 
 namespace {
-float unit(double v) { return float(std::clamp(v / 3.0, 0.0, 1.0)); }
+// pos() and neg() of vmc.hpp's table: one sign of a parameter, 3 SDs = the full shape.
+float pos(double v) { return float(std::clamp(v / 3.0, 0.0, 1.0)); }
+float neg(double v) { return pos(-v); }
 }  // namespace
 
 VmcBlend vmc_blendshapes(const model::Params& p, bool mirror) {
   VmcBlend b;
-  const float close = unit(p[model::kLipClosing]);
-  const float raise = unit(p[model::kLipRaising]);
-  b.values[0] = {"jawOpen", unit(p[model::kJawOpening])};
-  b.values[1] = {"jawForward", unit(p[model::kJawAdvance])};
-  b.values[2] = {"mouthPucker", unit(p[model::kLipProtrusion])};
-  b.values[3] = {"mouthFunnel", unit(p[model::kLipProtrusion] * (1.0 - close))};
-  b.values[4] = {"mouthClose", close};
-  // The model is symmetric: both sides get the same value; the names still swap so a future
-  // asymmetric parameter is mirrored correctly.
-  b.values[5] = {mirror ? "mouthUpperUpRight" : "mouthUpperUpLeft", raise};
-  b.values[6] = {mirror ? "mouthUpperUpLeft" : "mouthUpperUpRight", raise};
+  const double protrusion = p[model::kLipProtrusion], closing = p[model::kLipClosing];
+  const double raising = p[model::kLipRaising];
+  const float close = pos(closing);
+  size_t i = 0;
+  auto put = [&](const char* name, float v) { b.values[i++] = {name, v}; };
+  // A symmetric pair: the model has no left/right parameter, so both get v; the names still
+  // swap with `mirror`, so the pair stays right if a parameter ever differs between the sides.
+  auto pair = [&](const char* left, const char* right, float v) {
+    put(mirror ? right : left, v);
+    put(mirror ? left : right, v);
+  };
+  put("jawOpen", pos(p[model::kJawOpening]));
+  put("jawForward", pos(p[model::kJawAdvance]));
+  put("mouthPucker", pos(protrusion));
+  put("mouthFunnel", pos(protrusion * (1.0 - close)));
+  put("mouthClose", close);
+  pair("mouthUpperUpLeft", "mouthUpperUpRight", pos(raising));
+  pair("mouthStretchLeft", "mouthStretchRight", neg(protrusion));
+  pair("mouthLowerDownLeft", "mouthLowerDownRight", neg(closing));
+  put("mouthRollLower", pos(raising));
+  put("mouthShrugLower", neg(raising));
+  assert(i == b.values.size());
   return b;
 }
 
@@ -60,12 +74,12 @@ base::Status VmcSender::open(const std::string& host_port, bool mirror) {
       std::all_of(port.begin(), port.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
   if (!digits || std::stoi(port) < 1 || std::stoi(port) > 65535)
     return base::Status::Error(base::Status::kBadInput,
-                                  "--osc " + host_port + ": expected HOST:PORT (port 1..65535)");
+                               "--osc " + host_port + ": expected HOST:PORT (port 1..65535)");
   if (address_) lo_address_free(static_cast<lo_address>(address_));
   address_ = lo_address_new(host.c_str(), port.c_str());
   if (!address_)
     return base::Status::Error(base::Status::kBadInput,
-                                  "--osc " + host_port + ": cannot make an OSC address");
+                               "--osc " + host_port + ": cannot make an OSC address");
   mirror_ = mirror;
   return base::Status::Ok();
 }

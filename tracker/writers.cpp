@@ -33,7 +33,7 @@ const std::vector<std::string>& csv_columns() {
     std::vector<std::string> c = {"frame", "sequence", "timestamp_us"};
     for (const std::string& n : model::parameter_names()) c.push_back(n);
     for (const char* n : {"rx", "ry", "rz", "tx", "ty", "tz", "rms_direct", "rms_mirror", "rms",
-                          "iterations", "status", "latency_us"})
+                          "iterations", "status", "latency_us", "lip_aperture_mm", "lip_width_mm"})
       c.push_back(n);
     return c;
   }();
@@ -79,9 +79,13 @@ void CsvWriter::write(const TrackResult& r) {
   int n = std::fprintf(f_, "%llu,%llu,%lld", (unsigned long long)r.frame,
                        (unsigned long long)r.sequence, (long long)r.timestamp_us);
   for (int k = 0; k < model::kParams; ++k) n |= std::fprintf(f_, ",%.4f", r.params[k]);
-  n |= std::fprintf(f_, ",%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%d,%s,%lld\n", rot[0],
-                    rot[1], rot[2], t[0], t[1], t[2], r.rms_view[0], r.rms_view[1], r.rms,
-                    r.iterations, status_name(r.status), (long long)r.latency_us);
+  n |= std::fprintf(f_, ",%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%d,%s,%lld", rot[0], rot[1],
+                    rot[2], t[0], t[1], t[2], r.rms_view[0], r.rms_view[1], r.rms, r.iterations,
+                    status_name(r.status), (long long)r.latency_us);
+  // Unmeasured (NaN) prints "nan", never the platform's "-nan".
+  for (const double mm : {r.lip_aperture_mm, r.lip_width_mm})
+    n |= std::isnan(mm) ? std::fprintf(f_, ",nan") : std::fprintf(f_, ",%.3f", mm);
+  n |= std::fputc('\n', f_) == EOF ? -1 : 0;
   if (n < 0) failed_ = true;
 }
 
@@ -119,6 +123,8 @@ void JsonlWriter::write(const TrackResult& r) {
   j["iterations"] = r.iterations;
   j["status"] = status_name(r.status);
   j["latency_us"] = r.latency_us;
+  j["lip_aperture_mm"] = r.lip_aperture_mm;  // NaN (unmeasured) is written as null
+  j["lip_width_mm"] = r.lip_width_mm;
   j["fit_us"] = r.fit_us;
   j["fit_cpu_us"] = r.fit_cpu_us;
   j["decode_us"] = r.decode_us;

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -44,8 +45,9 @@ TEST(Demo, RunsTheWholeChainFromTheCameraAloneAndTruthOnlyAddsFigures) {
   fs::remove_all(base);
   fs::create_directories(base / "camera-only");
   const fs::path src = fs::path(MOTHER_SOURCE_DIR) / "fixtures";
-  for (const char* f : {"calib.mkv", "corpus.mkv", "apa-ipi-upu.mkv", "pattern.mkv",
-                        "corpus.labels.yaml", "apa-ipi-upu.labels.yaml", "target.yaml"})
+  for (const char* f :
+       {"calib.mkv", "corpus.mkv", "apa-ipi-upu.mkv", "pattern.mkv", "heldout.mkv",
+        "corpus.labels.yaml", "apa-ipi-upu.labels.yaml", "heldout.labels.yaml", "target.yaml"})
     fs::copy_file(src / f, base / "camera-only" / f);
   for (const auto& e : fs::directory_iterator(base / "camera-only"))
     ASSERT_EQ(e.path().string().find("truth"), std::string::npos) << e.path();
@@ -65,8 +67,26 @@ TEST(Demo, RunsTheWholeChainFromTheCameraAloneAndTruthOnlyAddsFigures) {
   int lines = 0;
   for (std::string l; std::getline(csv, l);) ++lines;
   EXPECT_EQ(lines, 170) << "got " << lines << " lines, expected 170 (header + 169 frames)";
-  // The figures against the truth are in the model's report.
-  EXPECT_NE(slurp(a / "model.json").find("errors_mm"), std::string::npos);
+  // The figures against the truth are in the model's report; bounds a little above today's
+  // (beads 0.33 mm, lips 0.64, incisors 1.05, 0 misnamed on the calibrated rig) so that a
+  // regression in the chain shows here (a lost mirror-only bead once brought back 8 misnamed).
+  const nlohmann::json report = nlohmann::json::parse(slurp(a / "model.json"), nullptr, false);
+  ASSERT_TRUE(report.is_object() && report.contains("errors_mm")) << "model.json: no errors_mm";
+  const nlohmann::json& e = report["errors_mm"];
+  EXPECT_EQ(report.value("misnamed", -1), 0) << "misnamed beads: got " << report["misnamed"];
+  EXPECT_LT(e.value("beads", 1e9), 0.36) << "beads: got " << e["beads"] << " mm, expected < 0.36";
+  EXPECT_LT(e.value("lips", 1e9), 0.7) << "lips: got " << e["lips"] << " mm, expected < 0.7";
+  EXPECT_LT(e.value("incisors", 1e9), 1.2)
+      << "incisors: got " << e["incisors"] << " mm, expected < 1.2";
+  // Held-out resynthesis (camera-only issue): the 5 blended textures beat the neutral one.
+  const nlohmann::json r5 =
+      nlohmann::json::parse(slurp(a / "resynth-heldout.json"), nullptr, false);
+  const nlohmann::json r1 =
+      nlohmann::json::parse(slurp(a / "resynth-heldout-1.json"), nullptr, false);
+  ASSERT_TRUE(r5.is_object() && r1.is_object()) << "held-out resynthesis reports missing";
+  const double m5 = r5.value("mean", 1e9), m1 = r1.value("mean", 0.0);
+  EXPECT_LT(m5, 0.9 * m1) << "held-out resynthesis: 5 textures " << m5 << ", 1 texture " << m1
+                          << " grey levels: ratio " << m5 / m1 << ", expected < 0.9";
 
   const std::string log2 = demo(base / "camera-only", base / "camera-only-out", "--no-truth", &rc);
   ASSERT_EQ(rc, 0) << log2;

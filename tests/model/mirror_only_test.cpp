@@ -78,6 +78,45 @@ TEST(MirrorOnly, BeadsAreLocatedWhereTheirMirrorRaysMeet) {
   EXPECT_TRUE(locate_mirror_only(session(0, &seen), 40, {}).empty());
 }
 
+TEST(MirrorOnly, KnownBeadsUnpairedBlobsDoNotCrowdOutTheMirrorOnlyOnes) {
+  // The calibration's two-view beads leave their mirror blobs unpaired in some frames; those
+  // rays meet at the known beads. With more of them than max_points, the search must still
+  // reach the beads only the mirror sees (the corpus fixture: 14 of the first 16 points found
+  // were known beads, and a ghost pair went unresolved: 8 misnamed beads).
+  const calib::Rig rig = test::synthetic_rig();
+  std::vector<Eigen::Vector3d> known;
+  for (int i = 0; i < 8; ++i) known.push_back({-30.0 + 4 * i, 20.0 + 3 * (i % 3), -40.0 + 9 * i});
+  const std::vector<Eigen::Vector3d> only = {{5, 30, -25}, {-20, 25, -50}};
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0, 0.1);  // px
+  std::vector<MirrorRay> rays;
+  for (int f = 0; f < 40; ++f) {
+    const Eigen::Matrix4d cfh = head_pose(8 * std::sin(f * 0.3), 3.2 * std::cos(f * 0.23));
+    const Eigen::Matrix4d hfc = inverse(cfh);
+    for (int list = 0; list < 2; ++list)
+      for (const Eigen::Vector3d& b : list ? only : known) {
+        const calib::Rig::Projection pr = rig.project(to(cfh, b));
+        if (pr.mirror_valid)
+          rays.push_back(mirror_ray(rig, pr.mirror + cv::Point2d(noise(rng), noise(rng)), hfc, f));
+      }
+  }
+  MirrorOnlyOptions o;
+  o.max_points = 2;
+  const std::vector<Eigen::Vector3d> got = locate_mirror_only(rays, 40, o, known, 2.0);
+  ASSERT_EQ(got.size(), only.size());
+  for (const Eigen::Vector3d& b : only) {
+    double best = 1e9;
+    for (const Eigen::Vector3d& g : got) best = std::min(best, (g - b).norm());
+    EXPECT_LT(best, 0.5) << "bead at " << b.transpose() << ": nearest located " << best << " mm";
+  }
+  // Without the known beads the budget goes to them.
+  const std::vector<Eigen::Vector3d> crowded = locate_mirror_only(rays, 40, o);
+  int near_known = 0;
+  for (const Eigen::Vector3d& g : crowded)
+    for (const Eigen::Vector3d& k : known) near_known += (g - k).norm() < 2.0;
+  EXPECT_GT(near_known, 0);
+}
+
 TEST(MirrorOnly, GhostPairOfANamedBeadIsResolvedByTheMirrorOnlyBead) {
   const calib::Rig rig = test::synthetic_rig();
   const Eigen::Matrix4d cfh = head_pose(3, 0), hfc = inverse(cfh);

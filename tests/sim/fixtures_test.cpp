@@ -58,7 +58,8 @@ TEST_P(Fixture, RegeneratingTheFirstFramesReproducesTheCommittedOnes) {
   fs::remove_all(d);
 }
 
-INSTANTIATE_TEST_SUITE_P(Committed, Fixture, ::testing::Values("calib", "corpus", "apa-ipi-upu"));
+INSTANTIATE_TEST_SUITE_P(Committed, Fixture,
+                         ::testing::Values("calib", "corpus", "apa-ipi-upu", "heldout"));
 
 TEST(Fixtures, CommittedFilesStayUnderTwentyMegabytes) {
   uintmax_t total = 0;

@@ -7,10 +7,12 @@
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <vector>
 
+#include "render/avatar_params.hpp"
 #include "tracker/options.hpp"
 #include "tracker/vmc.hpp"
 #include "tracker/writers.hpp"
@@ -32,6 +34,7 @@ TrackResult sample_result() {
   r.iterations = 9;
   r.status = TrackStatus::kRecovered;
   r.latency_us = 4321;
+  r.lip_aperture_mm = 7.25, r.lip_width_mm = 48.5;
   return r;
 }
 
@@ -48,11 +51,12 @@ TEST(Writers, CsvHasTheColumnsInOrderAndTheValues) {
   EXPECT_EQ(header,
             "frame,sequence,timestamp_us,jaw_opening,lip_protrusion,lip_closing,lip_raising,"
             "jaw_advance,pharyngeal,rx,ry,rz,tx,ty,tz,rms_direct,rms_mirror,rms,iterations,"
-            "status,latency_us");
+            "status,latency_us,lip_aperture_mm,lip_width_mm");
   std::vector<std::string> cells;
   std::stringstream ss(row);
   for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-  ASSERT_EQ(cells.size(), 21u);
+  ASSERT_EQ(cells.size(), 23u);
+  ASSERT_EQ(csv_columns().size(), 23u);
   EXPECT_EQ(cells[0], "3");
   EXPECT_EQ(cells[1], "7");
   EXPECT_DOUBLE_EQ(std::stod(cells[3]), 1.5);
@@ -60,7 +64,47 @@ TEST(Writers, CsvHasTheColumnsInOrderAndTheValues) {
   EXPECT_NEAR(std::stod(cells[14]), 480, 1e-3);               // tz
   EXPECT_EQ(cells[19], "recovered");
   EXPECT_EQ(cells[20], "4321");
+  EXPECT_EQ(cells[21], "7.250");   // lip_aperture_mm
+  EXPECT_EQ(cells[22], "48.500");  // lip_width_mm
   EXPECT_FALSE(w.open("/nonexistent-dir/x.csv").ok());
+}
+
+// A result whose lips were never measured (TrackResult's NaN default) writes "nan" in the CSV
+// and null in the JSON lines, not a number that could be taken for a measure; the avatar's
+// parameter reader takes the new columns (it goes by name).
+TEST(Writers, UnmeasuredLipsAreNanAndTheReadersTakeTheColumns) {
+  const std::string csv_path = testing::TempDir() + "/trk_nan.csv";
+  const std::string jsonl_path = testing::TempDir() + "/trk_nan.jsonl";
+  TrackResult r = sample_result();
+  r.lip_aperture_mm = TrackResult().lip_aperture_mm;
+  r.lip_width_mm = -TrackResult().lip_width_mm;  // "-nan" from printf: must not appear
+  CsvWriter c;
+  JsonlWriter j;
+  ASSERT_TRUE(c.open(csv_path).ok());
+  ASSERT_TRUE(j.open(jsonl_path).ok());
+  c.write(sample_result());
+  r.frame = 4, r.sequence = 8, r.timestamp_us += 40000;
+  c.write(r);
+  j.write(r);
+  ASSERT_TRUE(c.close().ok());
+  ASSERT_TRUE(j.close().ok());
+  std::ifstream f(csv_path);
+  std::string line;
+  std::getline(f, line);
+  std::getline(f, line);
+  std::getline(f, line);
+  EXPECT_EQ(line.substr(line.size() - 8), ",nan,nan") << line;
+  std::ifstream jf(jsonl_path);
+  std::getline(jf, line);
+  const auto js = nlohmann::json::parse(line);
+  EXPECT_TRUE(js["lip_aperture_mm"].is_null());
+  EXPECT_TRUE(js["lip_width_mm"].is_null());
+  // (speech::load_track_csv, not linked here, is checked through `mother export --params`.)
+  std::vector<render::ParamSample> seq;
+  const base::Status s2 = render::load_param_csv(csv_path, &seq);
+  ASSERT_TRUE(s2.ok()) << s2.message;
+  ASSERT_EQ(seq.size(), 2u);
+  EXPECT_DOUBLE_EQ(seq[1].params[model::kJawOpening], 1.5);
 }
 
 TEST(Writers, JsonLinesParse) {
@@ -77,6 +121,8 @@ TEST(Writers, JsonLinesParse) {
     EXPECT_EQ(j["sequence"], 7);
     EXPECT_DOUBLE_EQ(j["params"]["lip_closing"].get<double>(), 2.0);
     EXPECT_EQ(j["status"], "recovered");
+    EXPECT_DOUBLE_EQ(j["lip_aperture_mm"].get<double>(), 7.25);
+    EXPECT_DOUBLE_EQ(j["lip_width_mm"].get<double>(), 48.5);
   }
   EXPECT_EQ(n, 2);
 }
@@ -137,14 +183,15 @@ TEST(Vmc, BundleArrivesWithTheVmcMessagesAndTypes) {
   for (int k = 0; k < 200; ++k) {
     {
       std::lock_guard<std::mutex> lock(rx.mu);
-      if (rx.msgs.size() >= 11) break;
+      if (rx.msgs.size() >= 17) break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   lo_server_thread_stop(st);
   lo_server_thread_free(st);
-  ASSERT_EQ(rx.msgs.size(), 11u);
-  for (int k = 0; k < 7; ++k) {
+  ASSERT_EQ(rx.msgs.size(), size_t(kVmcBlendshapes + 4));
+  ASSERT_EQ(kVmcBlendshapes, 13);
+  for (int k = 0; k < kVmcBlendshapes; ++k) {
     EXPECT_EQ(rx.msgs[k].path, "/VMC/Ext/Blend/Val");
     EXPECT_EQ(rx.msgs[k].types, "sf");
   }
@@ -154,15 +201,30 @@ TEST(Vmc, BundleArrivesWithTheVmcMessagesAndTypes) {
   EXPECT_NEAR(rx.msgs[4].f[0], 2.0f / 3, 1e-6);
   EXPECT_EQ(rx.msgs[2].s[0], "mouthPucker");
   EXPECT_NEAR(rx.msgs[2].f[0], 0.0f, 1e-6);  // protrusion −0.25 clamps to 0
-  EXPECT_EQ(rx.msgs[7].path, "/VMC/Ext/Blend/Apply");
-  EXPECT_EQ(rx.msgs[8].path, "/VMC/Ext/Bone/Pos");
-  EXPECT_EQ(rx.msgs[8].types, "sfffffff");
-  EXPECT_EQ(rx.msgs[8].s[0], "Head");
-  EXPECT_NEAR(rx.msgs[8].f[2], 0.48f, 1e-6);   // z, metres
-  EXPECT_NEAR(rx.msgs[8].f[1], -0.02f, 1e-6);  // y up = −camera y
-  EXPECT_EQ(rx.msgs[9].path, "/VMC/Ext/OK");
-  EXPECT_EQ(rx.msgs[9].types, "i");
-  EXPECT_EQ(rx.msgs[10].path, "/VMC/Ext/T");
+  // The names in the table's order (vmc.hpp), and values of the new ones for (1.5, −0.25, 2.0,
+  // 0.5, 0.75, −1): spreading from the negative protrusion, the lower lip rolled in by the
+  // raising, no lowering (closing > 0) and no shrug (raising > 0).
+  const char* names[] = {
+      "jawOpen",           "jawForward",         "mouthPucker",         "mouthFunnel",
+      "mouthClose",        "mouthUpperUpLeft",   "mouthUpperUpRight",   "mouthStretchLeft",
+      "mouthStretchRight", "mouthLowerDownLeft", "mouthLowerDownRight", "mouthRollLower",
+      "mouthShrugLower"};
+  for (int k = 0; k < kVmcBlendshapes; ++k) EXPECT_EQ(rx.msgs[k].s[0], names[k]) << k;
+  EXPECT_NEAR(rx.msgs[7].f[0], 0.25f / 3, 1e-6);  // mouthStretchLeft
+  EXPECT_NEAR(rx.msgs[8].f[0], 0.25f / 3, 1e-6);  // mouthStretchRight
+  EXPECT_NEAR(rx.msgs[9].f[0], 0.0f, 1e-6);       // mouthLowerDownLeft
+  EXPECT_NEAR(rx.msgs[11].f[0], 0.5f / 3, 1e-6);  // mouthRollLower
+  EXPECT_NEAR(rx.msgs[12].f[0], 0.0f, 1e-6);      // mouthShrugLower
+  const size_t head = kVmcBlendshapes + 1;
+  EXPECT_EQ(rx.msgs[head - 1].path, "/VMC/Ext/Blend/Apply");
+  EXPECT_EQ(rx.msgs[head].path, "/VMC/Ext/Bone/Pos");
+  EXPECT_EQ(rx.msgs[head].types, "sfffffff");
+  EXPECT_EQ(rx.msgs[head].s[0], "Head");
+  EXPECT_NEAR(rx.msgs[head].f[2], 0.48f, 1e-6);   // z, metres
+  EXPECT_NEAR(rx.msgs[head].f[1], -0.02f, 1e-6);  // y up = −camera y
+  EXPECT_EQ(rx.msgs[head + 1].path, "/VMC/Ext/OK");
+  EXPECT_EQ(rx.msgs[head + 1].types, "i");
+  EXPECT_EQ(rx.msgs[head + 2].path, "/VMC/Ext/T");
 }
 
 TEST(Vmc, FacingTheCameraIsTheIdentityAndMirrorSwapsSides) {
@@ -190,6 +252,78 @@ TEST(Vmc, FacingTheCameraIsTheIdentityAndMirrorSwapsSides) {
   const VmcBlend n = vmc_blendshapes(prm, false), m = vmc_blendshapes(prm, true);
   EXPECT_STREQ(n.values[5].first, "mouthUpperUpLeft");
   EXPECT_STREQ(m.values[5].first, "mouthUpperUpRight");
+}
+
+// Each parameter's sign drives its row of vmc.hpp's table, at 1/3 per SD, clamped to [0, 1].
+TEST(Vmc, BlendshapesFollowTheTable) {
+  auto value = [](const VmcBlend& b, const std::string& name) {
+    for (const auto& [n, v] : b.values)
+      if (name == n) return double(v);
+    ADD_FAILURE() << "no blendshape " << name;
+    return -1.0;
+  };
+  model::Params p = model::Params::Zero();
+  VmcBlend b = vmc_blendshapes(p, false);
+  for (const auto& [n, v] : b.values) EXPECT_EQ(v, 0.0f) << n;  // neutral: every shape at 0
+  // Spread, parted, labiodental-free lips: [i]-like negative protrusion, negative closing and
+  // negative raising.
+  p << 0.6, -1.5, -0.9, -2.4, -1, 2;
+  b = vmc_blendshapes(p, false);
+  EXPECT_NEAR(value(b, "jawOpen"), 0.2, 1e-6);
+  EXPECT_NEAR(value(b, "jawForward"), 0.0, 1e-6);  // retraction: no ARKit shape
+  EXPECT_NEAR(value(b, "mouthPucker"), 0.0, 1e-6);
+  EXPECT_NEAR(value(b, "mouthFunnel"), 0.0, 1e-6);
+  EXPECT_NEAR(value(b, "mouthStretchLeft"), 0.5, 1e-6);
+  EXPECT_NEAR(value(b, "mouthStretchRight"), 0.5, 1e-6);
+  EXPECT_NEAR(value(b, "mouthClose"), 0.0, 1e-6);
+  EXPECT_NEAR(value(b, "mouthLowerDownLeft"), 0.3, 1e-6);
+  EXPECT_NEAR(value(b, "mouthLowerDownRight"), 0.3, 1e-6);
+  EXPECT_NEAR(value(b, "mouthUpperUpLeft"), 0.0, 1e-6);
+  EXPECT_NEAR(value(b, "mouthRollLower"), 0.0, 1e-6);
+  EXPECT_NEAR(value(b, "mouthShrugLower"), 0.8, 1e-6);
+  // Rounded, closed, labiodental, far out of range: the opposite rows, clamped at 1.
+  p << 5, 4, 1.5, 1.2, 0.3, -2;
+  b = vmc_blendshapes(p, false);
+  EXPECT_NEAR(value(b, "jawOpen"), 1.0, 1e-6);
+  EXPECT_NEAR(value(b, "jawForward"), 0.1, 1e-6);
+  EXPECT_NEAR(value(b, "mouthPucker"), 1.0, 1e-6);
+  EXPECT_NEAR(value(b, "mouthFunnel"), 4 * 0.5 / 3, 1e-6);  // the protrusion left open
+  EXPECT_NEAR(value(b, "mouthClose"), 0.5, 1e-6);
+  EXPECT_NEAR(value(b, "mouthStretchLeft"), 0.0, 1e-6);
+  EXPECT_NEAR(value(b, "mouthLowerDownRight"), 0.0, 1e-6);
+  EXPECT_NEAR(value(b, "mouthUpperUpLeft"), 0.4, 1e-6);
+  EXPECT_NEAR(value(b, "mouthRollLower"), 0.4, 1e-6);
+  EXPECT_NEAR(value(b, "mouthShrugLower"), 0.0, 1e-6);
+  for (const auto& [n, v] : b.values) {
+    EXPECT_GE(v, 0.0f) << n;
+    EXPECT_LE(v, 1.0f) << n;
+  }
+  // Names are unique ARKit names.
+  std::set<std::string> seen;
+  for (const auto& [n, v] : b.values) EXPECT_TRUE(seen.insert(n).second) << n;
+}
+
+// `mirror` swaps every Left/Right name (and nothing else): same values in the same slots.
+TEST(Vmc, MirrorSwapsLeftAndRight) {
+  model::Params p;
+  p << 1, -2, -1, 0.5, 0.2, 0;
+  const VmcBlend n = vmc_blendshapes(p, false), m = vmc_blendshapes(p, true);
+  int swapped = 0;
+  for (int k = 0; k < kVmcBlendshapes; ++k) {
+    const std::string a = n.values[size_t(k)].first, b = m.values[size_t(k)].first;
+    EXPECT_EQ(n.values[size_t(k)].second, m.values[size_t(k)].second) << a;
+    std::string expect = a;
+    if (const size_t at = a.find("Left"); at != std::string::npos) {
+      expect.replace(at, 4, "Right");
+    } else if (const size_t at2 = a.find("Right"); at2 != std::string::npos) {
+      expect.replace(at2, 5, "Left");
+    }
+    swapped += expect != a;
+    EXPECT_EQ(b, expect) << k;
+  }
+  EXPECT_EQ(swapped, 6);  // mouthUpperUp, mouthStretch, mouthLowerDown pairs
+  EXPECT_STREQ(m.values[7].first, "mouthStretchRight");
+  EXPECT_STREQ(m.values[9].first, "mouthLowerDownRight");
 }
 
 }  // namespace

@@ -24,6 +24,7 @@
 #include "tests/common/run_command.hpp"
 #include "tests/common/truth_files.hpp"
 #include "tests/tracker/tracker_fixture_util.hpp"
+#include "tracker/writers.hpp"
 
 namespace {
 
@@ -160,11 +161,13 @@ TEST_F(TrackView, WindowShowsTheAvatarBesideTheCameraWithTheMesh) {
   // The CSV is complete: header + one row per fitted frame, in order, all tracked.
   const auto rows = read_csv(csv);
   ASSERT_EQ(rows.size(), size_t(n + 1));
-  ASSERT_EQ(rows[0].size(), 21u);
+  ASSERT_EQ(rows[0], tracker::csv_columns());
+  const size_t status =
+      size_t(std::find(rows[0].begin(), rows[0].end(), "status") - rows[0].begin());  // by name
   for (int i = 1; i <= n; ++i) {
-    ASSERT_EQ(rows[size_t(i)].size(), 21u) << i;
+    ASSERT_EQ(rows[size_t(i)].size(), rows[0].size()) << i;
     EXPECT_EQ(rows[size_t(i)][0], std::to_string(i - 1));
-    EXPECT_EQ(rows[size_t(i)][19], "tracking") << i;
+    EXPECT_EQ(rows[size_t(i)][status], "tracking") << i;
   }
 
   // Avatar (left 640 × 480) beside the camera panel (right 640 × 480: the frame fills it).
@@ -217,7 +220,7 @@ TEST_F(TrackView, ClosingTheWindowStopsTrackingAndWritesEverything) {
   EXPECT_LT(frames, 169);  // stopped early
   const auto rows = read_csv(csv);
   ASSERT_EQ(rows.size(), size_t(frames + 1));  // every fitted frame is in the CSV
-  EXPECT_EQ(rows.back().size(), 21u);
+  EXPECT_EQ(rows.back().size(), tracker::csv_columns().size());
   EXPECT_NE(out.find("track gn: " + std::to_string(frames) + " frames"), std::string::npos) << out;
 }
 
