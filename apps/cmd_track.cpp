@@ -1,7 +1,7 @@
 // `mother track --source SPEC --rig rig.yaml --model model.yaml [--method gn|seed] [--out
 // track.csv] [--jsonl FILE] [--plot track.png] [--osc [HOST:PORT]] [--mirror] [--truth FILE.json]
 // [--labels FILE.yaml] [--report FILE.json] [--realtime] [--rt-priority N] [--smooth]
-// [--max-frames N] [--view [--screenshot PNG] [--close-at-end]] [--training REC
+// [--max-frames N] [--reopen S] [--view [--screenshot PNG] [--close-at-end]] [--training REC
 // [--training-points P] [--training-labels L]] [--no-mirror]`:
 // analysis-by-synthesis tracking (tracker/) of a live camera, a recording or the fake device.
 // --no-mirror: a camera without a mirror (an ordinary webcam): the rig's mirror is dropped
@@ -29,8 +29,12 @@
 // --rt-priority N runs the live capture and tracker threads SCHED_FIFO (other processes then
 // cannot delay a frame on a busy machine; the tracker must keep up with the camera, or it
 // holds a core); the window stays at normal priority.
+// --reopen S (live, default 10): an unplugged camera (ENODEV) is reopened from the same --source
+// every 0.5 s for up to S s and the tracking goes on (report: reopens, reopen_lost_s); 0 ends.
+// --loop: a recording or the fake device starts again at its end (scripts/soak.sh).
 #include <time.h>
 
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <iomanip>
@@ -43,6 +47,7 @@
 #include "apps/out_path.hpp"
 
 #if defined(HAVE_MOTHER_TRACKER)
+#include "apps/track_collected.hpp"
 #include "apps/track_latency.hpp"
 #include "capture/capture_thread.hpp"
 #include "model/eval_points.hpp"
@@ -80,16 +85,10 @@ struct TrackCmd {
   int max_frames = 0;
   int rt_priority = 0;  // live: SCHED_FIFO priority of the capture and tracker threads (0: off)
   int view_frames = 0;  // --view: the window closes after this many frames (0: at q)
+  // Live: keep reopening an unplugged camera (ENODEV) this long, s (0: end at once).
+  double reopen_s = 10;
+  bool loop = false;  // replays and the fake device: start again at the end (soaks)
   TrackOptions opt;
-};
-
-struct Collected {
-  std::vector<double> t, rms, oracle, neutral, jaw, pro, clo, fit_us, decode_us, pts, rot, trans;
-  // Fit times of frames tracked from the previous frame's estimate (not the first frame, nor
-  // a re-initialisation with its face detection and settling passes): the tracking rate.
-  std::vector<double> fit_tracking_cpu_us, fit_cpu_us, decode_cpu_us;
-  bool prev_tracking = false;
-  std::vector<bool> lost;
 };
 
 int run_track(TrackCmd o) {
@@ -175,6 +174,7 @@ int run_track(TrackCmd o) {
 
   capture::SourceOptions so;
   so.paced = o.realtime;
+  so.loop = o.loop;
   std::unique_ptr<capture::FrameSource> src;
   if (s = capture::open_source(o.source, so, &src); !s.ok())
     return fail(s.exit_code(), cmd, s.message);
@@ -242,7 +242,7 @@ int run_track(TrackCmd o) {
     trk.set_published_timestamps(std::move(recorded));
   }
   trk.set_on_exit([&] { feed.close(); });
-  trk.set_consumer([&](const TrackResult& r, const cv::Mat& bgr) {
+  TrackerThread::Consumer consumer = [&](const TrackResult& r, const cv::Mat& bgr) {
     csv.write(r);
     jsonl.write(r);
     if (!o.osc.empty()) {
@@ -269,6 +269,12 @@ int run_track(TrackCmd o) {
       upd.status = status_name(r.status);
       feed.push(&upd);
     }
+    if (!o.quiet && r.frame % 25 == 0)
+      std::cerr << "track: frame " << r.frame << " rms " << std::fixed << std::setprecision(2)
+                << r.rms << " " << status_name(r.status) << "\n";
+    if (c.prev_tracking && r.status == TrackStatus::kTracking) c.add_tracking_fit(r.fit_cpu_us);
+    c.prev_tracking = r.status != TrackStatus::kLost;
+    if (!c.take()) return;
     c.t.push_back(double(r.timestamp_us) * 1e-6);
     c.rms.push_back(r.rms);
     c.jaw.push_back(r.params[model::kJawOpening]);
@@ -278,9 +284,6 @@ int run_track(TrackCmd o) {
     c.fit_us.push_back(r.fit_us);
     c.fit_cpu_us.push_back(r.fit_cpu_us);
     c.decode_cpu_us.push_back(r.decode_cpu_us);
-    if (c.prev_tracking && r.status == TrackStatus::kTracking)
-      c.fit_tracking_cpu_us.push_back(r.fit_cpu_us);
-    c.prev_tracking = r.status != TrackStatus::kLost;
     c.decode_us.push_back(r.decode_us);
     const model::TruthFrame* tf = have_truth ? truth.frame(int(r.sequence)) : nullptr;
     if (tf) {
@@ -295,10 +298,8 @@ int run_track(TrackCmd o) {
     } else if (have_truth) {
       for (auto* v : {&c.pts, &c.rot, &c.trans, &c.oracle, &c.neutral}) v->push_back(NAN);
     }
-    if (!o.quiet && r.frame % 25 == 0)
-      std::cerr << "track: frame " << r.frame << " rms " << std::fixed << std::setprecision(2)
-                << r.rms << " " << status_name(r.status) << "\n";
-  });
+  };
+  trk.set_consumer(consumer);
 
   std::string view_error;
   auto run_window = [&] {  // main thread; returns when the user quits (or the feed ends)
@@ -331,7 +332,21 @@ int run_track(TrackCmd o) {
   } else {
     const int clock = lclock.clock;
     capture::LatestSlot<capture::Frame> slot;
-    capture::CaptureThread cap(std::move(src), &slot);
+    capture::CaptureThreadOptions co;
+    co.reopen_s = o.reopen_s;
+    if (!co.check(&why)) return fail(2, cmd, "--reopen: " + why);
+    capture::CaptureThread cap(std::move(src), &slot, co);
+    // Unplugged: the same spec opened again; the tracker re-initialises (the flag is read by
+    // the consumer, on the tracker thread, so the frame after the first one back starts afresh).
+    std::atomic<bool> reopened{false};
+    cap.set_reopener([&](std::unique_ptr<capture::FrameSource>* out) {
+      return capture::open_source(o.source, so, out);
+    });
+    cap.set_reopen_hook([&] { reopened = true; });
+    trk.set_consumer([&, inner = std::move(consumer)](const TrackResult& r, const cv::Mat& bgr) {
+      inner(r, bgr);
+      if (reopened.exchange(false)) ft.reset();
+    });
     // --rt-priority: the capture and tracker threads inherit SCHED_FIFO from this thread while
     // it starts them; the window (this thread, its GL threads) stays at normal priority.
     if (o.rt_priority > 0) {
@@ -376,6 +391,10 @@ int run_track(TrackCmd o) {
   rep["dropped"] = st.dropped;
   rep["rt_priority"] = rt_granted;
   add_latency_report(trk.latency(), st, lclock, !o.osc.empty(), !replay, cap_stats, &rep);
+  if (!replay) {  // an unplugged camera opened again (--reopen), and the time without frames
+    rep["reopens"] = cap_stats.reopens;
+    rep["reopen_lost_s"] = cap_stats.reopen_lost_s;
+  }
   rep["decode_failed"] = st.decode_failed;
   rep["lost_frames"] = st.lost_frames;
   rep["lost"] = st.lost_frames;
@@ -504,6 +523,13 @@ void setup(CLI::App& root, Runner* run) {
   c->add_flag("--realtime", o->realtime, "Pace recordings like a camera (drops frames)");
   c->add_flag("--smooth", o->smooth, "Smooth the published results (off: raw fit)");
   c->add_option("--max-frames", o->max_frames, "Stop after N fitted frames (0: all)");
+  c->add_option("--reopen", o->reopen_s,
+                "Live: when the camera is unplugged (ENODEV), keep reopening the same --source "
+                "for up to this many seconds, every 0.5 s, and go on tracking (0: end)")
+      ->check(CLI::Range(0.0, 3600.0));
+  c->add_flag("--loop", o->loop,
+              "Recordings and the fake device: start again at the end (a camera that never "
+              "ends, for soaks; stop with --max-frames)");
   c->add_option("--rt-priority", o->rt_priority,
                 "Live: run the capture and tracker threads SCHED_FIFO at this priority (1..99; "
                 "needs CAP_SYS_NICE; 0: normal): no other process delays a frame")

@@ -55,10 +55,6 @@ Status FakeV4l2Device::create(std::unique_ptr<FakeFrameFeed> feed, const FakeStr
   d.feed = std::move(feed);
   Status s = parse_fake_faults(config.faults, &d.faults);
   if (!s.ok()) return Status::Error(s.code, config.device_path + ": " + s.message);
-  for (const auto& f : d.faults) {
-    if (f.kind == FakeFault::Kind::kEagain) d.eagain_left[f.frame] += f.count;
-    if (f.kind == FakeFault::Kind::kEintr) d.eintr_left[f.frame] += f.count;
-  }
   d.interval = fps_to_interval(d.format.fps);
   d.init_controls();
   *out = std::move(dev);
@@ -74,7 +70,20 @@ FakeV4l2Device::Counters FakeV4l2Device::counters() const {
   c.streaming = impl_->streaming;
   c.produced = impl_->produced;
   c.paced_drops = impl_->paced_drops;
+  c.unplugs = impl_->unplugs;
+  c.gone = impl_->gone;
   return c;
+}
+
+bool FakeV4l2Device::replug_pending() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->gone && impl_->replug;
+}
+
+bool FakeV4l2Device::node_present() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  const Impl& d = *impl_;
+  return !d.gone || (d.replug && Impl::Clock::now() >= d.replug_at);
 }
 
 int64_t FakeV4l2Device::control_value(uint32_t id) const {
@@ -86,6 +95,7 @@ int64_t FakeV4l2Device::control_value(uint32_t id) const {
 int FakeV4l2Device::open(const char* path, int flags) {
   std::lock_guard<std::mutex> lock(impl_->mu);
   Impl& d = *impl_;
+  if (d.gone && d.replug && Impl::Clock::now() >= d.replug_at) d.come_back();
   if (d.gone || path == nullptr || d.config.device_path != path) return fail(ENOENT);
   for (const auto& f : d.faults)
     if (f.kind == FakeFault::Kind::kEbusy) return fail(EBUSY);
@@ -154,7 +164,7 @@ int FakeV4l2Device::poll(pollfd* fds, nfds_t nfds, int timeout_ms) {
         p.revents = POLLERR | POLLHUP | POLLPRI;
       } else if (d.queue_error || !d.streaming || p.fd != d.owner_fd) {
         p.revents = POLLERR;
-      } else if (d.done.empty() && d.take_fault(&d.eintr_left, d.next_dequeue_index())) {
+      } else if (d.done.empty() && d.take_fault(FakeFault::Kind::kEintr, d.next_dequeue_index())) {
         any_eintr = true;
       } else {
         d.advance(Clock::now());
@@ -164,8 +174,9 @@ int FakeV4l2Device::poll(pollfd* fds, nfds_t nfds, int timeout_ms) {
           p.revents = POLLERR;
         } else if (!d.done.empty() || d.last_dequeued) {
           p.revents = p.events & (POLLIN | POLLRDNORM);
-        } else if (d.config.paced && d.have_pending) {
-          wake = std::min(wake, d.due_time());
+        } else {
+          if (d.config.paced && d.have_pending) wake = std::min(wake, d.due_time());
+          if (Clock::now() < d.hold_until) wake = std::min(wake, d.hold_until);  // a stall ends
         }
       }
       if (p.revents) ++ready;
@@ -402,7 +413,7 @@ int FakeV4l2Device::Impl::dqbuf(int fd, v4l2_buffer* b, uint32_t capture_type) {
   if (fd != owner_fd) return fail(EBUSY);
   if (queue_error) return fail(EIO);
   if (!streaming) return fail(EINVAL);
-  if (take_fault(&eagain_left, next_dequeue_index())) return fail(EAGAIN);
+  if (take_fault(FakeFault::Kind::kEagain, next_dequeue_index())) return fail(EAGAIN);
   if (done.empty()) {
     if (last_dequeued) return fail(EPIPE);
     advance(std::chrono::steady_clock::now());

@@ -52,16 +52,29 @@
 //   Unknown id: EINVAL. Setting an inactive or read-only control: EACCES (spec of VIDIOC_S_CTRL).
 //   Out of range: ERANGE; a menu index the menu lacks: EINVAL; ints rounded to the step.
 //   G/S_EXT_CTRLS and other ioctls: ENOTTY.
-// - Once the device is gone (fault enodev): every ioctl fails with ENODEV, poll() reports
-//   POLLERR | POLLHUP | POLLPRI, open() fails with ENOENT (the node vanished); close and munmap
-//   still work. After fault eio: DQBUF fails with EIO and poll() reports POLLERR (vb2's queue
-//   error state). A recording that cannot be read further behaves like eio.
+// - Once the device is gone (fault enodev or unplug): every ioctl fails with ENODEV, poll()
+//   reports POLLERR | POLLHUP | POLLPRI, open() fails with ENOENT (the node vanished); close and
+//   munmap still work. After unplug the node comes back (a cable pulled and pushed back in):
+//   open() succeeds again once its time has passed, on a fresh stream (no buffers, not
+//   streaming) that goes on at the frame that was due when it vanished, sequences and
+//   timestamps still increasing. A source made by open_fake_source*() whose device vanished
+//   this way parks the device when it is destroyed; the next open_fake_source*() with the same
+//   name and fault script takes it back (ENOENT until the node is back), as a reopen of the same
+//   /dev/videoN finds the same camera — that is how CaptureThread's reopen meets it again.
+// - After fault eio: DQBUF fails with EIO and poll() reports POLLERR (vb2's queue error state). A
+//   recording that cannot be read further behaves like eio.
 //
 // Fault script grammar (SourceOptions::faults; whitespace ignored, case-insensitive):
 //   script := "" | fault { "," fault }
 //   fault  := "ebusy"                       open() fails with EBUSY
-//           | kind "@" N [ "x" COUNT ]      N: 0-based index of the frame in the fake's stream
-//                                           (counted across loops); COUNT ≥ 1, default 1
+//           | kind "@" N [ "x" COUNT ] [ "/" PERIOD ]
+//                                           N: 0-based index of the frame in the fake's stream
+//                                           (counted across loops and unplugs); COUNT ≥ 1,
+//                                           default 1; PERIOD ≥ 1: the fault repeats at
+//                                           N + k·PERIOD for every k ≥ 0 (a soak's steady
+//                                           faults), e.g. corrupt@100x2/150 = frames 100, 101,
+//                                           250, 251, 400, …; for the frame ranges (error,
+//                                           empty, corrupt, black) COUNT ≤ PERIOD
 //   kind   := "eagain"   COUNT DQBUF calls fail with EAGAIN just before frame N is dequeued
 //           | "eintr"    COUNT poll() calls fail with EINTR just before frame N
 //           | "gap"      sequence numbers jump by COUNT before frame N (no frame lost)
@@ -70,10 +83,21 @@
 //           | "corrupt"  frames N..N+COUNT−1 cut to half their size (a truncated MJPEG)
 //           | "black"    frames N..N+COUNT−1 replaced by black frames of the same format
 //                        (a JPEG of zeros for MJPG, Y 0 / chroma 128 for YUYV and NV12)
-//           | "enodev"   the device vanishes when frame N is due (no COUNT)
-//           | "eio"      the queue enters the error state when frame N is due (no COUNT)
-//   e.g. "eagain@10x5,gap@20x3,error@30,empty@31,corrupt@32,black@50x12,enodev@40".
-//   A bad script is kBadInput naming the offending item.
+//           | "enodev"   the device vanishes for good when frame N is due (no COUNT, no
+//                        PERIOD)
+//           | "eio"      the queue enters the error state when frame N is due (no COUNT, no
+//                        PERIOD)
+//           | "unplug"   the device vanishes when frame N is due and its node comes back
+//                        COUNT ms later (default 1000; here COUNT is a time): see above
+//           | "stall"    the camera delivers nothing for COUNT ms (default 1000; a time)
+//                        from when frame N is due; N and the frames behind it come that much
+//                        later (paced: the timeline shifts, nothing is dropped)
+//           | "end"      the stream ends before frame N (the LAST buffer, as at a recording's
+//                        end), even with loop: a soak of a given length (no COUNT, no PERIOD)
+//   e.g. "eagain@10x5,gap@20x3,error@30,empty@31,corrupt@32,black@50x12,enodev@40",
+//   "corrupt@100/150,eagain@130x3/150,stall@600x2000,unplug@900x1500".
+//   A bad script is kBadInput naming the offending item. Pitfall: the faults count the fake's
+//   frames, not the reader's: paced, frames dropped for want of a buffer count too.
 //
 // Pitfalls: the device must outlive every source and fd made on it. It is thread-safe (one mutex;
 // poll() waits without holding it), but the V4L2 source over it is single-threaded, as always.
@@ -104,11 +128,20 @@ struct FakeFault {
     kCorrupt,
     kBlack,
     kEnodev,
-    kEio
+    kEio,
+    kUnplug,
+    kStall,
+    kEnd
   };
   Kind kind = Kind::kEbusy;
-  uint64_t frame = 0;  // N
-  uint64_t count = 1;  // COUNT
+  uint64_t frame = 0;   // N
+  uint64_t count = 1;   // COUNT (unplug: ms until the node comes back; stall: ms of silence)
+  uint64_t period = 0;  // PERIOD: repeats every PERIOD frames; 0 = once
+
+  // Whether an occurrence of the fault starts at frame k (N, N + PERIOD, …).
+  bool starts_at(uint64_t k) const;
+  // Whether frame k lies in an occurrence's COUNT frames (the frame-range kinds).
+  bool covers(uint64_t k) const;
 };
 // Parses the grammar above; appends to *out.
 Status parse_fake_faults(const std::string& script, std::vector<FakeFault>* out);
@@ -168,7 +201,13 @@ class FakeV4l2Device final : public V4l2Sys {
     bool streaming = false;
     uint64_t produced = 0;     // frames taken from the feed (index of the next one)
     uint64_t paced_drops = 0;  // due frames dropped for want of a queued buffer (paced only)
+    uint64_t unplugs = 0;      // times the device vanished by an unplug fault
+    bool gone = false;         // the node is away (enodev, or unplug until it comes back)
   };
+  // unplug: the device is away and will come back (and so is worth keeping for a reopen).
+  bool replug_pending() const;
+  // Whether open() would find the node now (not gone, or an unplug whose time has passed).
+  bool node_present() const;
   Counters counters() const;
   // Current value of a control by CID; 0 when the fake has no such control.
   int64_t control_value(uint32_t id) const;
@@ -194,6 +233,11 @@ Status open_fake_source_from_frames(std::vector<Frame> frames, const std::string
 Status wrap_fake_source(std::unique_ptr<FakeV4l2Device> device, const std::string& device_path,
                         const std::string& name, const SourceOptions& options,
                         std::unique_ptr<FrameSource>* out);
+// The device parked under `name` (and options' faults, paced, loop) by a source destroyed while
+// its device was unplugged (fault unplug): *found tells whether there was one; then Ok with *out
+// over it, or ENOENT while its node is still away. Used by open_fake_source*().
+Status take_parked_fake(const std::string& name, const SourceOptions& options,
+                        std::unique_ptr<FrameSource>* out, bool* found);
 // The device settings a SourceOptions asks for (faults, paced, loop), at `device_path`.
 FakeV4l2Config fake_config_for(const SourceOptions& options, const std::string& device_path);
 

@@ -44,7 +44,9 @@ struct FakeV4l2Device::Impl {
   FakeStreamFormat format;
   std::unique_ptr<FakeFrameFeed> feed;
   std::vector<FakeFault> faults;
-  std::map<uint64_t, uint64_t> eagain_left, eintr_left;  // frame index → calls left to fail
+  // Frame index → calls left to fail, filled when that frame is first asked about (periodic
+  // faults have no end); entries of frames already passed are dropped.
+  std::map<uint64_t, uint64_t> eagain_left, eintr_left;
   v4l2_fract interval{1, 30};
 
   // --- state (guarded by mu)
@@ -62,6 +64,14 @@ struct FakeV4l2Device::Impl {
   bool last_dequeued = false;  // DQBUF now fails with EPIPE
   bool gone = false;           // enodev: the device vanished
   bool queue_error = false;    // eio / unreadable recording
+  bool replug = false;         // gone by unplug: the node comes back at replug_at
+  Clock::time_point replug_at;
+  bool unplug_taken = false;  // the unplug at frame unplug_frame has fired (not again there)
+  uint64_t unplug_frame = 0;
+  uint64_t unplugs = 0;
+  Clock::time_point hold_until{};  // stall: nothing is delivered before this
+  bool stall_taken = false;        // the stall at frame stall_frame has fired
+  uint64_t stall_frame = 0;
   Clock::time_point stream_start;
   bool have_ts0 = false;
   int64_t ts0 = 0;
@@ -96,7 +106,10 @@ struct FakeV4l2Device::Impl {
   void stream_off();
 
   // frame production and faults (fake_v4l2_stream.cpp)
-  bool take_fault(std::map<uint64_t, uint64_t>* left, uint64_t frame);
+  bool take_fault(FakeFault::Kind kind, uint64_t frame);
+  // A once-per-frame fault (unplug, stall) starting at `frame` that has not fired there yet.
+  bool timed_fault_due(FakeFault::Kind kind, uint64_t frame, uint64_t* ms) const;
+  void come_back();  // an unplugged node reappears: a fresh, idle device
   bool fault_covers(FakeFault::Kind kind, uint64_t frame) const;
   uint64_t next_dequeue_index() const;
   bool load_pending();

@@ -36,6 +36,9 @@ Status FakeV4l2Device::from_recording(const std::string& path, const FakeV4l2Con
 Status open_fake_source(const std::string& recording_path, const SourceOptions& options,
                         std::unique_ptr<FrameSource>* out) {
   const std::string path = "fake:" + recording_path;
+  bool parked = false;
+  Status p = take_parked_fake(path, options, out, &parked);
+  if (parked) return p;
   std::unique_ptr<FakeV4l2Device> dev;
   Status s = FakeV4l2Device::from_recording(recording_path, fake_config_for(options, path), &dev);
   if (!s.ok()) return s;

@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -37,12 +39,38 @@ bool parse_u64(const std::string& s, uint64_t* v) {
   return true;
 }
 
+// Unplugged fake devices waiting to be opened again (fault unplug), by park_key(): the
+// process-wide stand-in for the kernel keeping a camera's identity across a replug.
+struct Parking {
+  std::mutex mu;
+  std::map<std::string, std::unique_ptr<FakeV4l2Device>> devices;
+};
+Parking& parking() {
+  static Parking* p = new Parking();  // never destroyed: sources may park during exit
+  return *p;
+}
+
+std::string park_key(const std::string& name, const SourceOptions& options) {
+  return name + "?faults=" + options.faults + (options.paced ? "&paced" : "") +
+         (options.loop ? "&loop" : "");
+}
+
 class FakeSource final : public FrameSource {
  public:
   FakeSource(std::unique_ptr<FakeV4l2Device> device, std::unique_ptr<FrameSource> inner,
-             SourceInfo info)
-      : device_(std::move(device)), inner_(std::move(inner)), info_(std::move(info)) {}
-  ~FakeSource() override { inner_.reset(); }  // the source closes its fd before the device goes
+             SourceInfo info, std::string key)
+      : device_(std::move(device)),
+        inner_(std::move(inner)),
+        info_(std::move(info)),
+        key_(std::move(key)) {}
+  ~FakeSource() override {
+    inner_.reset();                   // the source closes its fd before the device goes
+    if (device_->replug_pending()) {  // unplugged: it comes back for the next open
+      Parking& p = parking();
+      std::lock_guard<std::mutex> lock(p.mu);
+      p.devices[key_] = std::move(device_);
+    }
+  }
   Status start() override { return inner_->start(); }
   Status next(Frame* frame, int timeout_ms) override { return inner_->next(frame, timeout_ms); }
   Status stop() override { return inner_->stop(); }
@@ -53,24 +81,55 @@ class FakeSource final : public FrameSource {
   std::unique_ptr<FakeV4l2Device> device_;
   std::unique_ptr<FrameSource> inner_;
   SourceInfo info_;
+  std::string key_;
 };
 
 }  // namespace
+
+Status take_parked_fake(const std::string& name, const SourceOptions& options,
+                        std::unique_ptr<FrameSource>* out, bool* found) {
+  *found = false;
+  const std::string key = park_key(name, options);
+  std::unique_ptr<FakeV4l2Device> dev;
+  {
+    Parking& p = parking();
+    std::lock_guard<std::mutex> lock(p.mu);
+    auto it = p.devices.find(key);
+    if (it == p.devices.end()) return Status::Ok();
+    *found = true;
+    if (!it->second->node_present())  // still unplugged: like open() on a missing node
+      return Status::Error(ENOENT, name + ": no such device (unplugged)");
+    dev = std::move(it->second);
+    p.devices.erase(it);
+  }
+  return wrap_fake_source(std::move(dev), name, name, options, out);
+}
+
+bool FakeFault::starts_at(uint64_t k) const {
+  if (k < frame) return false;
+  return period == 0 ? k == frame : (k - frame) % period == 0;
+}
+
+bool FakeFault::covers(uint64_t k) const {
+  if (k < frame) return false;
+  const uint64_t off = period == 0 ? k - frame : (k - frame) % period;
+  return off < count;
+}
 
 Status parse_fake_faults(const std::string& script, std::vector<FakeFault>* out) {
   std::string s;
   for (char c : script)
     if (!std::isspace(static_cast<unsigned char>(c))) s += char(std::tolower((unsigned char)c));
   if (s.empty()) return Status::Ok();
-  static const std::pair<const char*, FakeFault::Kind> kinds[] = {
-      {"eagain", FakeFault::Kind::kEagain}, {"eintr", FakeFault::Kind::kEintr},
-      {"gap", FakeFault::Kind::kGap},       {"error", FakeFault::Kind::kError},
-      {"empty", FakeFault::Kind::kEmpty},   {"corrupt", FakeFault::Kind::kCorrupt},
-      {"black", FakeFault::Kind::kBlack},   {"enodev", FakeFault::Kind::kEnodev},
-      {"eio", FakeFault::Kind::kEio}};
+  using K = FakeFault::Kind;
+  static const std::pair<const char*, K> kinds[] = {
+      {"eagain", K::kEagain}, {"eintr", K::kEintr},   {"gap", K::kGap},
+      {"error", K::kError},   {"empty", K::kEmpty},   {"corrupt", K::kCorrupt},
+      {"black", K::kBlack},   {"enodev", K::kEnodev}, {"eio", K::kEio},
+      {"unplug", K::kUnplug}, {"stall", K::kStall},   {"end", K::kEnd}};
   const std::string help =
-      "expected ebusy or KIND@N[xCOUNT] with KIND one of eagain, eintr, gap, error, empty, "
-      "corrupt, black, enodev, eio";
+      "expected ebusy or KIND@N[xCOUNT][/PERIOD] with KIND one of eagain, eintr, gap, error, "
+      "empty, corrupt, black, enodev, eio, unplug, stall, end";
   size_t start = 0;
   while (start <= s.size()) {
     size_t comma = s.find(',', start);
@@ -97,14 +156,28 @@ Status parse_fake_faults(const std::string& script, std::vector<FakeFault>* out)
         known = true;
       }
     if (!known) return bad("unknown kind '" + name + "'; " + help);
+    const bool for_good = f.kind == K::kEnodev || f.kind == K::kEio || f.kind == K::kEnd;
+    const bool timed = f.kind == K::kUnplug || f.kind == K::kStall;  // COUNT is ms
+    if (timed) f.count = 1000;
+    size_t slash = rest.find('/');
+    if (slash != std::string::npos) {
+      if (for_good) return bad(name + " takes no period (it happens once, for good)");
+      if (!parse_u64(rest.substr(slash + 1), &f.period) || f.period == 0)
+        return bad("PERIOD must be a number >= 1 (frames)");
+      rest = rest.substr(0, slash);
+    }
     size_t x = rest.find('x');
     if (!parse_u64(rest.substr(0, x), &f.frame)) return bad("N must be a frame index");
     if (x != std::string::npos) {
-      if (f.kind == FakeFault::Kind::kEnodev || f.kind == FakeFault::Kind::kEio)
-        return bad(name + " takes no count");
+      if (for_good) return bad(name + " takes no count");
       if (!parse_u64(rest.substr(x + 1), &f.count) || f.count == 0)
-        return bad("COUNT must be a number >= 1");
+        return bad(timed ? "COUNT (ms) must be a number >= 1" : "COUNT must be a number >= 1");
     }
+    const bool range =
+        f.kind == K::kError || f.kind == K::kEmpty || f.kind == K::kCorrupt || f.kind == K::kBlack;
+    if (range && f.period > 0 && f.count > f.period)
+      return bad("COUNT " + std::to_string(f.count) + " > PERIOD " + std::to_string(f.period) +
+                 ": the occurrences would overlap");
     out->push_back(f);
   }
   return Status::Ok();
@@ -176,7 +249,8 @@ Status wrap_fake_source(std::unique_ptr<FakeV4l2Device> device, const std::strin
   info.kind = "fake";
   info.name = name;
   if (!options.faults.empty()) info.tags["fake_faults"] = options.faults;
-  *out = std::make_unique<FakeSource>(std::move(device), std::move(inner), std::move(info));
+  *out = std::make_unique<FakeSource>(std::move(device), std::move(inner), std::move(info),
+                                      park_key(name, options));
   return Status::Ok();
 }
 
@@ -184,6 +258,9 @@ Status open_fake_source_from_frames(std::vector<Frame> frames, const std::string
                                     const SourceOptions& options,
                                     std::unique_ptr<FrameSource>* out) {
   const std::string path = "fake:" + name;
+  bool parked = false;
+  Status p = take_parked_fake(path, options, out, &parked);
+  if (parked) return p;
   std::unique_ptr<FakeV4l2Device> dev;
   Status s = FakeV4l2Device::from_frames(std::move(frames), fake_config_for(options, path), &dev);
   if (!s.ok()) return s;

@@ -8,19 +8,53 @@
 
 namespace mother::capture {
 
-bool FakeV4l2Device::Impl::take_fault(std::map<uint64_t, uint64_t>* left, uint64_t frame) {
-  auto it = left->find(frame);
-  if (it == left->end() || it->second == 0) return false;
+bool FakeV4l2Device::Impl::take_fault(FakeFault::Kind kind, uint64_t frame) {
+  std::map<uint64_t, uint64_t>& left = kind == FakeFault::Kind::kEagain ? eagain_left : eintr_left;
+  left.erase(left.begin(), left.lower_bound(frame));  // frames passed: nothing more to fail
+  auto it = left.find(frame);
+  if (it == left.end()) {
+    uint64_t n = 0;
+    for (const auto& f : faults)
+      if (f.kind == kind && f.starts_at(frame)) n += f.count;
+    it = left.emplace(frame, n).first;
+  }
+  if (it->second == 0) return false;
   --it->second;
   return true;
+}
+
+bool FakeV4l2Device::Impl::timed_fault_due(FakeFault::Kind kind, uint64_t frame,
+                                           uint64_t* ms) const {
+  // Fired at this frame already (the frame stays pending through the fault): not again.
+  if (kind == FakeFault::Kind::kUnplug && unplug_taken && unplug_frame == frame) return false;
+  if (kind == FakeFault::Kind::kStall && stall_taken && stall_frame == frame) return false;
+  for (const auto& f : faults)
+    if (f.kind == kind && f.starts_at(frame)) {
+      *ms = f.count;
+      return true;
+    }
+  return false;
+}
+
+void FakeV4l2Device::Impl::come_back() {
+  // Every fd of the vanished node was closed or is dead: the driver probes afresh. The feed's
+  // position (the pending frame), sequences and the loop offsets go on, as the world does.
+  gone = false;
+  replug = false;
+  streaming = false;
+  queued.clear();
+  done.clear();
+  last_produced = last_dequeued = false;
+  have_ts0 = false;
 }
 
 bool FakeV4l2Device::Impl::fault_covers(FakeFault::Kind kind, uint64_t frame) const {
   for (const auto& f : faults) {
     if (f.kind != kind) continue;
-    if (kind == FakeFault::Kind::kEnodev || kind == FakeFault::Kind::kEio) {
+    if (kind == FakeFault::Kind::kEnodev || kind == FakeFault::Kind::kEio ||
+        kind == FakeFault::Kind::kEnd) {
       if (frame >= f.frame) return true;
-    } else if (frame >= f.frame && frame - f.frame < f.count) {
+    } else if (f.covers(frame)) {
       return true;
     }
   }
@@ -79,6 +113,11 @@ void FakeV4l2Device::Impl::advance(Clock::time_point now) {
   if (!streaming || gone || queue_error) return;
   for (;;) {
     if (last_produced) return;
+    if (now < hold_until) return;  // a stall: the camera is silent
+    if (!feed_ended && fault_covers(FakeFault::Kind::kEnd, produced)) {
+      feed_ended = true;  // as if the recording ended here; a frame read ahead is dropped
+      have_pending = false;
+    }
     if (!load_pending()) {
       cv.notify_all();
       return;
@@ -104,6 +143,23 @@ void FakeV4l2Device::Impl::advance(Clock::time_point now) {
       cv.notify_all();
       return;
     }
+    if (uint64_t ms = 0; timed_fault_due(FakeFault::Kind::kStall, produced, &ms)) {
+      stall_taken = true;
+      stall_frame = produced;
+      hold_until = now + std::chrono::milliseconds(ms);
+      if (config.paced) stream_start += std::chrono::milliseconds(ms);  // all due that much later
+      return;
+    }
+    if (uint64_t away_ms = 0; timed_fault_due(FakeFault::Kind::kUnplug, produced, &away_ms)) {
+      gone = true;  // the pending frame stays pending: the first one after the return
+      replug = true;
+      replug_at = now + std::chrono::milliseconds(away_ms);
+      unplug_taken = true;
+      unplug_frame = produced;
+      ++unplugs;
+      cv.notify_all();
+      return;
+    }
     if (fault_covers(FakeFault::Kind::kEio, produced)) {
       queue_error = true;
       cv.notify_all();
@@ -125,7 +181,7 @@ void FakeV4l2Device::Impl::advance(Clock::time_point now) {
 void FakeV4l2Device::Impl::place(const Frame& frame) {
   const uint64_t k = produced;
   for (const auto& f : faults)
-    if (f.kind == FakeFault::Kind::kGap && f.frame == k) gap_offset += f.count;
+    if (f.kind == FakeFault::Kind::kGap && f.starts_at(k)) gap_offset += f.count;
   const std::vector<uint8_t>* payload = &frame.payload;
   if (fault_covers(FakeFault::Kind::kBlack, k)) {
     if (black.empty()) black = make_black_payload(format);

@@ -17,6 +17,7 @@ PKGS=(
   clang libfuzzer-14-dev
   libdlib-dev libdlib-data
   libtinygltf-dev
+  python3-matplotlib
 )
 
 missing=()
