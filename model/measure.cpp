@@ -225,12 +225,12 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
       }
     }
   }
-  // Beads only the mirror saw: where the unpaired mirror rays meet, not near a two-view bead.
-  // Two beads' centres are at least a diameter apart: a meeting point nearer a two-view bead is
-  // that bead's own mirror blob (merged, or half hidden and off-centre), not another bead.
+  // Beads only the mirror saw: where the unpaired mirror rays meet, not near a two-view bead
+  // (a meeting point within cluster_gate_mm of one is that bead's own unpaired mirror blob; a
+  // bead diameter there instead refused real mirror-only beads on the corpus fixture with the
+  // true rig: beads 0.28 → 0.40 mm).
   for (const Eigen::Vector3d& q :
-       locate_mirror_only(mirror_rays, used, MirrorOnlyOptions{}, beads,
-                          std::max(o.cluster_gate_mm, o.bead_diameter_mm))) {
+       locate_mirror_only(mirror_rays, used, MirrorOnlyOptions{}, beads, o.cluster_gate_mm)) {
     bool near = false;
     for (const Eigen::Vector3d& x : beads) near = near || (x - q).norm() < o.cluster_gate_mm;
     if (!near) h.mirror_only.push_back(q);
