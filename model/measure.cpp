@@ -225,16 +225,10 @@ Status head_beads_from_calibration(const std::string& path, const calib::Rig& ri
       }
     }
   }
-  // Beads only the mirror saw: where the unpaired mirror rays meet, not near a two-view bead
-  // (a meeting point within cluster_gate_mm of one is that bead's own unpaired mirror blob; a
-  // bead diameter there instead refused real mirror-only beads on the corpus fixture with the
-  // true rig: beads 0.28 → 0.40 mm).
-  for (const Eigen::Vector3d& q :
-       locate_mirror_only(mirror_rays, used, MirrorOnlyOptions{}, beads, o.cluster_gate_mm)) {
-    bool near = false;
-    for (const Eigen::Vector3d& x : beads) near = near || (x - q).norm() < o.cluster_gate_mm;
-    if (!near) h.mirror_only.push_back(q);
-  }
+  // Beads only the mirror saw: where the unpaired mirror rays meet, not within cluster_gate_mm
+  // of a two-view bead (there: that bead's own unpaired blob; locate_mirror_only skips them).
+  h.mirror_only =
+      locate_mirror_only(mirror_rays, used, MirrorOnlyOptions{}, beads, o.cluster_gate_mm);
   if (log)
     *log += path + ": " + std::to_string(h.mirror_only.size()) +
             " beads seen by the mirror only, located by their rays\n";
