@@ -25,6 +25,24 @@ if(MOTHER_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Sanitizer builds (scripts/sanitize.sh), each in its own build folder: "address" is ASan + UBSan
+# (every UB check fatal, so a finding fails its test), "thread" is TSan. -O1 keeps them usable
+# in time; Eigen's aligned malloc must agree with the prebuilt libceres (see
+# docs/notes/hardening.md: without EIGEN_MALLOC_ALREADY_ALIGNED=1 ASan reports a bad-free inside
+# Ceres' covariance on every calibration).
+set(MOTHER_SANITIZE "" CACHE STRING "Sanitizer build: '' (none), 'address' (ASan+UBSan), 'thread'")
+if(MOTHER_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer -g -O1)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_link_options(-fsanitize=address,undefined)
+elseif(MOTHER_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=thread)
+elseif(NOT MOTHER_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "MOTHER_SANITIZE must be '', 'address' or 'thread', not '${MOTHER_SANITIZE}'")
+endif()
+
 find_package(PkgConfig REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio objdetect)
 find_package(Eigen3 REQUIRED NO_MODULE)

@@ -8,9 +8,12 @@
 // tilted widely) calibrates the lens alone: pass its file to the rig calibration with
 // --intrinsics (e.g. a lens calibrated once, a rig re-calibrated whenever the mirror moves).
 // Bad input (no tags, one view empty, one pose only, unknown ids, unreadable files): exit 2.
+#include <algorithm>
+#include <chrono>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "apps/command.hpp"
 #include "apps/detector_flags.hpp"
@@ -30,7 +33,8 @@ struct CalibrateCmd {
   std::vector<std::string> recordings;
   std::string layout, out, report, intrinsics, plot, truth, split;
   bool quiet = false;
-  bool no_baseline = false;
+  bool baseline = false;  // --baseline: cv::stereoCalibrate beside ours (≈ the rest's time again)
+  int threads = 0;        // --threads: frames detected at once (0 = every core)
   bool no_edge_bias = false;         // --no-edge-bias: CalibOptions::fit_edge_bias off
   CornerRefinementFlags refinement;  // --no-refine, --no-occlusion-check, --no-grid
   bool single_pass = false;          // no second detection pass with the first pass's lens
@@ -69,7 +73,7 @@ int run_calibrate(const CalibrateCmd& o) {
   dopt.grid.fit_edge_bias = !o.no_edge_bias;
   if (!dopt.check(&why)) return fail(2, cmd, "detector options: " + why);
   CalibOptions copt = o.calib;
-  copt.baseline = !o.no_baseline;
+  copt.baseline = o.baseline;
   if (o.fix_tangential) copt.estimate_tangential = false;
   copt.fit_edge_bias = !o.no_edge_bias;
   if (!copt.check(&why)) return fail(2, cmd, why);
@@ -88,13 +92,21 @@ int run_calibrate(const CalibrateCmd& o) {
   TagDetector detector(dopt);
   std::vector<FrameTags> frames;
   cv::Size size;
+  const int threads =
+      o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::pair<std::string, double>> time_s;  // where the time goes, stage by stage
+  using Clock = std::chrono::steady_clock;
+  auto seconds_since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
   auto detect_all = [&]() -> base::Status {
     frames.clear();
     for (const std::string& rec : o.recordings) {
       cv::Size this_size;
       int skipped = 0;
-      base::Status st = detect_recording(rec, &detector, o.split.empty() ? nullptr : &split_arg,
-                                         int(frames.size()), &frames, &this_size, say, &skipped);
+      base::Status st =
+          detect_recording(rec, &detector, o.split.empty() ? nullptr : &split_arg,
+                           int(frames.size()), &frames, &this_size, say, &skipped, threads);
       if (!st.ok()) return st;
       if (size.area() && this_size != size)
         return base::Status::Error(base::Status::kBadInput,
@@ -121,6 +133,7 @@ int run_calibrate(const CalibrateCmd& o) {
   };
   // Known intrinsics: the refinement fits edges in undistorted coordinates from the start.
   if (!o.intrinsics.empty()) detector.set_lens(fixed.K, fixed.dist);
+  Clock::time_point t = Clock::now();
   s = detect_all();
   if (!s.ok()) return fail(2, cmd, s.message);
   const capture::SplitGeometry split =
@@ -139,18 +152,26 @@ int run_calibrate(const CalibrateCmd& o) {
     CalibOptions first = copt;
     first.baseline = false;
     first.precision = false;
+    time_s.emplace_back("detect_pass1", seconds_since(t));
     say("pass 1 of 2: corners from edges straight in the image");
+    t = Clock::now();
     s = calibrate(frames, layout, size, split, first, &res, nullptr, say);
     if (!s.ok()) return fail(s.exit_code(), cmd, s.message);
+    time_s.emplace_back("solve_pass1", seconds_since(t));
     say("pass 2 of 2: corners from edges straight in the undistorted image");
     detector.set_lens(res.rig.K, res.rig.dist);
+    t = Clock::now();
     s = detect_all();
     if (!s.ok()) return fail(2, cmd, s.message);
+    time_s.emplace_back("detect_pass2", seconds_since(t));
     res = CalibResult{};
+  } else {
+    time_s.emplace_back("detect", seconds_since(t));
   }
   s = calibrate(frames, layout, size, split, copt, &res, o.intrinsics.empty() ? nullptr : &fixed,
                 say);
   if (!s.ok()) return fail(s.exit_code(), cmd, s.message);
+  res.time_s.insert(res.time_s.begin(), time_s.begin(), time_s.end());
   s = res.rig.save(o.out);
   if (!s.ok()) return fail(1, cmd, s.message);
 
@@ -196,6 +217,12 @@ int run_calibrate(const CalibrateCmd& o) {
   out.precision(3);
   out << "  coverage: direct " << 100 * res.coverage_direct << " %, mirror "
       << 100 * res.coverage_mirror << " %\n";
+  {
+    double total = 0;
+    out << "  time (s):";
+    for (const auto& [stage, sec] : res.time_s) out << " " << stage << " " << sec, total += sec;
+    out << ", total " << total << " on " << threads << " threads\n";
+  }
   if (res.baseline.ok)
     out << "  baseline (" << res.baseline.method << "): RMS px direct "
         << res.baseline.rms_direct_px << ", mirror " << res.baseline.rms_mirror_px << ", all "
@@ -267,7 +294,11 @@ void setup(CLI::App& root, Runner* run) {
       ->check(CLI::IsMember({"direct", "mirror", "both"}));
   cmd->add_option("--truth-corners-seed", o->truth_corners_seed,
                   "Seed of the --truth-corners noise");
-  cmd->add_flag("--no-baseline", o->no_baseline, "Skip the two-free-cameras baseline");
+  cmd->add_flag("--baseline", o->baseline,
+                "Also calibrate with cv::stereoCalibrate (two free cameras) on the same "
+                "detections, for comparison: about doubles the time");
+  cmd->add_option("--threads", o->threads, "Frames detected at once (0 = one per core)")
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--blur-weight", o->calib.blur_weight_px,
                   "Sightings whose widest side's step is wider than the view's sharpest by e px "
                   "weigh 1/(1+(e/this)^2): motion blur biases corners (0 = every sighting at full "

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <map>
@@ -93,6 +94,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
                  cv::Size image_size, const capture::SplitGeometry& split,
                  const CalibOptions& options, CalibResult* result, const Rig* intrinsics,
                  const Progress& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
   auto say = [&](const std::string& m) {
     if (progress) progress(m);
   };
@@ -439,6 +441,11 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     say("edge bias (tag squares seen bigger by, per side; border fit / grid fit): direct " +
         fmt(p.bias[0][0], 3) + " / " + fmt(p.bias[0][1], 3) + " px, mirror " +
         fmt(p.bias[1][0], 3) + " / " + fmt(p.bias[1][1], 3) + " px");
+  const auto seconds_since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  res.time_s.emplace_back("solve", seconds_since(t_start));
+  const auto t_precision = std::chrono::steady_clock::now();
   if (opt.precision && estimate_uncertainty(solved, fixed, p, frames, &res.uncertainty)) {
     const Uncertainty& u = res.uncertainty;
     say("precision (1 sigma): " +
@@ -449,6 +456,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
                 : "mirror normal " + fmt(u.mirror_normal_std_deg, 4) + " deg, distance " +
                       fmt(u.mirror_distance_std_mm, 3) + " mm"));
   }
+  if (opt.precision) res.time_s.emplace_back("precision", seconds_since(t_precision));
   double sum[2] = {0, 0};
   int n[2] = {0, 0};
   std::set<int> used;
@@ -503,6 +511,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
 
   // 9. Baseline on the same detections.
   if (opt.baseline) {
+    const auto t_baseline = std::chrono::steady_clock::now();
     std::vector<BaselineFrame> bf;
     for (const WorkFrame& f : frames) {
       BaselineFrame b;
@@ -518,6 +527,7 @@ Status calibrate(const std::vector<FrameTags>& input, const TargetLayout& layout
     say(res.baseline.ok ? "baseline (stereoCalibrate): RMS " + fmt(res.baseline.rms_px) +
                               " px on " + std::to_string(res.baseline.frames) + " frames"
                         : "baseline failed: " + res.baseline.why);
+    res.time_s.emplace_back("baseline", seconds_since(t_baseline));
   }
   *result = std::move(res);
   return Status::Ok();

@@ -109,8 +109,10 @@ struct CalibOptions {
                                      // against the mirror and poses (by several px)
   double min_rotation_spread_deg = 4;  // degenerate below this spread of target orientations
   int max_iterations = 200;            // Ceres iterations per solve
-  int threads = 2;                     // Ceres threads
-  bool baseline = true;                // also run cv::stereoCalibrate as the baseline
+  int threads = 1;                     // Ceres threads. 1: the same rig from the same frames
+                                       // every run (with 2, the sums differ in the last bits)
+  bool baseline = false;               // also run cv::stereoCalibrate as the baseline, for
+                                       // comparison: about as long as the rest of calibrate()
   bool precision = true;               // estimate the 1σ precision (CalibResult::uncertainty)
   // A grid session (mother target --grid): K and dist only, no mirror unknowns (mirror-view tags
   // count as the reflected target seen directly); the rig file it writes serves as --intrinsics.
@@ -192,6 +194,9 @@ struct CalibResult {
   double edge_bias_px[2][2] = {{0, 0}, {0, 0}};
   BaselineResult baseline;
   Rig start;  // the closed-form start (before refinement)
+  // Wall time per stage (s), in order: "solve" (starts and refinement), "precision", "baseline"
+  // (those that ran). `mother calibrate` puts its detection passes before them.
+  std::vector<std::pair<std::string, double>> time_s;
 };
 
 using Progress = std::function<void(const std::string&)>;

@@ -304,6 +304,13 @@ void TagDetector::set_lens(const cv::Matx33d& K, const cv::Vec<double, 5>& dist)
 
 void TagDetector::clear_lens() { has_lens_ = false; }
 
+bool TagDetector::lens(cv::Matx33d* K, cv::Vec<double, 5>* dist) const {
+  if (!has_lens_) return false;
+  *K = cv::Matx33d(intr_[0], 0, intr_[2], 0, intr_[1], intr_[3], 0, 0, 1);
+  for (int i = 0; i < 5; ++i) (*dist)[i] = dist_[i];
+  return true;
+}
+
 std::vector<TagDetection> TagDetector::detect_views(const cv::Mat& gray,
                                                     const capture::MirrorSplit& split) {
   const capture::PixelRect& d = split.geometry().direct;

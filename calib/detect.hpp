@@ -141,6 +141,9 @@ class TagDetector {
   void set_lens(const cv::Matx33d& K, const cv::Vec<double, 5>& dist);
   void clear_lens();
   bool has_lens() const { return has_lens_; }
+  // The lens set_lens gave (false, and K and dist untouched, without one): to give other
+  // detectors (one per thread) the same state.
+  bool lens(cv::Matx33d* K, cv::Vec<double, 5>* dist) const;
 
  private:
   std::vector<TagDetection> detect_image(const cv::Mat& gray_view, TagView view,

@@ -70,6 +70,13 @@ std::string report_json(const CalibResult& r, const ReportInputs& in, const Trut
   j["layout"] = in.layout;
   if (!in.intrinsics.empty()) j["intrinsics_fixed_from"] = in.intrinsics;
   j["date"] = g.date;
+  if (!r.time_s.empty()) {
+    json t = json::object();
+    double total = 0;
+    for (const auto& [stage, sec] : r.time_s) t[stage] = sec, total += sec;
+    t["total"] = total;
+    j["time_s"] = t;  // wall time per stage (CalibResult::time_s), not a figure of the rig
+  }
   j["image_size"] = {g.image_size.width, g.image_size.height};
   j["split"] = {{"direct", rect(g.split.direct)}, {"mirror", rect(g.split.mirror)}};
   j["rms_px"] = {{"direct", g.rms_direct_px}, {"mirror", g.rms_mirror_px}, {"all", g.rms_all_px}};

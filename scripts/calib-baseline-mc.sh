@@ -22,7 +22,7 @@ for s in $(seq 1 "$N"); do
   echo "run $s/$N (seed $s)" >&2
   # shellcheck disable=SC2086
   "$BIN" calibrate "$REC" --layout fixtures/target.yaml --out "$OUT/run.$s.yaml" \
-    --report "$OUT/run.$s.json" --truth "$TRUTH" -q --truth-corners "$SIGMA" \
+    --report "$OUT/run.$s.json" --truth "$TRUTH" -q --baseline --truth-corners "$SIGMA" \
     --truth-corners-views both --truth-corners-seed "$s" ${CALIB_ARGS:-} > "$OUT/run.$s.log"
 done
 python3 - "$OUT" "$SIGMA" <<'PY'

@@ -53,12 +53,12 @@ for v in "${variants[@]}"; do
     "$BIN" simulate fixtures/scenes/grid.yaml $args --out "$g.mkv" --truth "$g.truth.json" --quiet
     echo "=== $name: intrinsics session ($g.mkv) ==="
     "$BIN" calibrate "$g.mkv" --layout fixtures/grid.yaml --intrinsics-only --out "$g.rig.yaml" \
-      --report "$g.json" --truth "$g.truth.json" --no-baseline -q | grep -E 'focal|principal'
+      --report "$g.json" --truth "$g.truth.json" -q | grep -E 'focal|principal'
     intr=(--intrinsics "$g.rig.yaml")
   fi
   echo "=== $name ($rec) ==="
   "$BIN" calibrate "$rec" --layout fixtures/target.yaml --out "$OUT/$name.rig.yaml" \
-    --report "$OUT/$name.json" --truth "$truth" -q "${intr[@]}" ${CALIB_ARGS:-} |
+    --report "$OUT/$name.json" --truth "$truth" -q --baseline "${intr[@]}" ${CALIB_ARGS:-} |
     sed -n '/coverage/p;/^vs truth/,$p'
   names+=("$name")
 done

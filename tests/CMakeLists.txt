@@ -1,5 +1,8 @@
 # One GoogleTest executable per room: tests/<room>/*_test.cpp -> mother_<room>_tests.
-# Tests find fixtures via MOTHER_SOURCE_DIR and the program via MOTHER_BIN.
+# Tests find fixtures via MOTHER_SOURCE_DIR and the program via MOTHER_BIN: the build's own
+# `mother`, or MOTHER_TEST_BIN when set (scripts/sanitize.sh ci: the sanitized test executables
+# of a few rooms run the release program for their CLI cases, so CI need not build all of it).
+set(MOTHER_TEST_BIN "" CACHE FILEPATH "The mother program the tests run (default: this build's)")
 foreach(room capture landmarks calib model render tracker speech sim apps)
   file(GLOB ROOM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/*_test.cpp)
   if(NOT ROOM_TESTS)
@@ -19,7 +22,11 @@ foreach(room capture landmarks calib model render tracker speech sim apps)
   endif()
   target_link_libraries(${exe} PRIVATE GTest::gtest_main GTest::gmock Threads::Threads
     nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
-  target_compile_definitions(${exe} PRIVATE MOTHER_BIN="$<TARGET_FILE:mother>")
-  add_dependencies(${exe} mother)
+  if(MOTHER_TEST_BIN)
+    target_compile_definitions(${exe} PRIVATE MOTHER_BIN="${MOTHER_TEST_BIN}")
+  else()
+    target_compile_definitions(${exe} PRIVATE MOTHER_BIN="$<TARGET_FILE:mother>")
+    add_dependencies(${exe} mother)
+  endif()
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${room})
 endforeach()

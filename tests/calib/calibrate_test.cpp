@@ -45,7 +45,9 @@ TEST(Calibrate, RecoversKnownRigFromNoisyCorners) {
     Rig truth = synth::make_rig(angle);
     TargetLayout layout = synth::make_layout();
     synth::Scene scene = synth::make_scene(truth, layout, 40, 0.05, 11 + unsigned(angle));
-    Outcome r = run(scene.frames, layout, truth);
+    CalibOptions opt = full_model();
+    opt.baseline = true;  // compared below
+    Outcome r = run(scene.frames, layout, truth, opt);
     ASSERT_TRUE(r.status.ok()) << r.status.message;
     const Rig& got = r.result.rig;
     SCOPED_TRACE("angle " + std::to_string(angle));

@@ -71,8 +71,11 @@ TEST(FixtureFigures, CalibrationMeetsTheIssueWhereItCanAndBeatsTheBaseline) {
   const std::vector<FrameTags>& frames = d.frames;
   const cv::Size size = d.size;
   CalibResult res;
+  CalibOptions with_baseline;
+  with_baseline.baseline = true;  // the figures compare ours with it
   base::Status s = calibrate(frames, layout, size,
-                                capture::SplitGeometry::halves(size.width, size.height), {}, &res);
+                             capture::SplitGeometry::halves(size.width, size.height),
+                             with_baseline, &res);
   ASSERT_TRUE(s.ok()) << s.message;
   TruthFigures ours, base;
   s = compare_with_truth(kDir + "calib.truth.json", res, layout, &ours, &base);
