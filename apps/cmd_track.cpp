@@ -289,6 +289,8 @@ int run_track(TrackCmd o) {
     if (tf) {
       const TruthErrors e = truth_errors(model, r.params, r.camera_from_head, *tf);
       c.pts.push_back(e.points_rmse_mm);
+      c.pts_beads.push_back(e.beads_rmse_mm), c.pts_lips.push_back(e.lips_rmse_mm);
+      c.pts_teeth.push_back(e.teeth_rmse_mm), c.pts_shape.push_back(e.shape_rmse_mm);
       c.rot.push_back(e.rot_err_deg);
       c.trans.push_back(e.trans_err_mm);
       eval->set_frame(bgr);
@@ -296,7 +298,9 @@ int run_track(TrackCmd o) {
       c.oracle.push_back(eval->evaluate(&os, true).rms);
       c.neutral.push_back(eval->evaluate(&ns, true).rms);
     } else if (have_truth) {
-      for (auto* v : {&c.pts, &c.rot, &c.trans, &c.oracle, &c.neutral}) v->push_back(NAN);
+      for (auto* v : {&c.pts, &c.pts_beads, &c.pts_lips, &c.pts_teeth, &c.pts_shape, &c.rot,
+                      &c.trans, &c.oracle, &c.neutral})
+        v->push_back(NAN);
     }
   };
   trk.set_consumer(consumer);
@@ -413,6 +417,11 @@ int run_track(TrackCmd o) {
     const Summary p = summarise(c.pts), r = summarise(c.rot), t = summarise(c.trans);
     const Summary ora = summarise(c.oracle), neu = summarise(c.neutral);
     rep["points_rmse_mm"] = p.mean;
+    // The same by kind of point, and without the head pose's share (TruthErrors).
+    rep["points_rmse_mm_by_kind"] = {{"beads", summarise(c.pts_beads).mean},
+                                     {"lips", summarise(c.pts_lips).mean},
+                                     {"incisors", summarise(c.pts_teeth).mean},
+                                     {"shape", summarise(c.pts_shape).mean}};
     rep["head_rot_err_deg"] = r.mean;
     rep["head_trans_err_mm"] = t.mean;
     rep["head_rot_err_deg_max"] = r.max;

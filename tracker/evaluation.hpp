@@ -31,6 +31,13 @@ struct TruthErrors {
   double points_rmse_mm = 0;  // RMS 3D distance over the 64 points, camera frame
   double rot_err_deg = 0;     // angle of R_fitᵀ R_true
   double trans_err_mm = 0;    // |t_fit − t_true| (the head origin: the upper incisors' edge)
+  // The same RMS over each kind of point: beads (0..kBeads), lips (kFirstLip..), incisors (UT,
+  // LT); NaN when a kind has no valid point.
+  double beads_rmse_mm = 0, lips_rmse_mm = 0, teeth_rmse_mm = 0;
+  // What is left after the one rigid motion that best lays the fitted points on the true ones
+  // (Kabsch, all valid points): the posture's error without the head pose's. A measured model
+  // sits in its own head frame, so the pose absorbs that offset: points − shape is the pose.
+  double shape_rmse_mm = 0;
 };
 
 TruthErrors truth_errors(const model::FaceModel& model, const model::Params& params,

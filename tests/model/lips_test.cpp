@@ -31,14 +31,14 @@ struct Session {
   std::map<int, std::string> names;
   bool ok = false;
 };
-Session load_session(const std::string& base, bool central_only) {
+Session load_session(const std::string& base, bool central_only, const std::string& dir = kDir) {
   Session s;
-  if (!load_truth(kDir + base + ".truth.json", &s.truth).ok()) return s;
+  if (!load_truth(dir + base + ".truth.json", &s.truth).ok()) return s;
   Labels labels;
-  if (central_only && !load_labels(kDir + base + ".labels.yaml", &labels).ok()) return s;
+  if (central_only && !load_labels(dir + base + ".labels.yaml", &labels).ok()) return s;
   for (const Segment& g : labels.segments) s.names[g.central_frame()] = g.name;
   capture::RecordingReader r;
-  if (!r.open(kDir + base + ".mkv").ok()) return s;
+  if (!r.open(dir + base + ".mkv").ok()) return s;
   capture::Frame fr;
   capture::Decoder dec;
   for (int i = 0; r.read(&fr).ok(); ++i) {
@@ -161,36 +161,67 @@ TEST(Lips, RefusesAFrameWithoutBlueLips) {
   EXPECT_FALSE(bad.check(&why));
 }
 
-// The generic model's baked coefficients are exactly what learn_lip_model gives on the
-// reference session (provenance), and the reference frames are fitted by it.
-TEST(Lips, GenericModelIsTheReferenceSessionsFit) {
-  const Session ref = load_session("apa-ipi-upu", false);
-  ASSERT_TRUE(ref.ok && charts().ok);
-  std::vector<LipTrainingFrame> frames;
+// One speaker's training frames: its own lips at the calibration session's posture (the true
+// chart, lower lip carried by the chin beads' jaw motion, as measure_recording carries its
+// measured chart) and the true lips of every frame of `base`, from the simulator's truth in
+// `dir`. (Learning against the chart measured as measure_recording measures it instead is not
+// a fixed point — that chart is measured with the generic model itself — and one step of it
+// gave the fixture's lips 1.43 mm instead of 0.74: docs/notes/model.md.)
+bool training_frames(const std::string& dir, const std::string& base,
+                     std::vector<LipTrainingFrame>* out, std::string* why) {
+  Truth calib;
+  LipChart lips;
+  JawChart jaw;
+  if (!load_truth(dir + "calib.truth.json", &calib).ok() || calib.frames.empty() ||
+      !lip_chart_from(calib.frames[0].points, &lips) ||
+      !jaw_chart_from(calib.frames[0].points, calib.rigid, {}, &jaw)) {
+    *why = dir + "calib.truth.json: no lip or jaw chart";
+    return false;
+  }
+  const Session ref = load_session(base, false, dir);
+  if (!ref.ok) {
+    *why = dir + base + ": not loaded";
+    return false;
+  }
   for (const auto& [index, bgr] : ref.bgr) {
     const TruthFrame* t = ref.truth.frame(index);
-    ASSERT_NE(t, nullptr);
-    LipChart truth;
-    ASSERT_TRUE(lip_chart_from(t->points, &truth));
+    LipChart truth, chart = lips;
+    if (!t || !lip_chart_from(t->points, &truth)) continue;
+    Eigen::Matrix4d m;
+    if (jaw_from_chin(jaw, t->points, &m))
+      for (int i = 0; i < kLipPoints; ++i)
+        if (lip_is_lower(i))
+          chart[i] = m.topLeftCorner<3, 3>() * lips[i] + m.topRightCorner<3, 1>();
     LipTrainingFrame f;
-    std::string why;
-    ASSERT_TRUE(observe_lip_training(bgr, ref.truth.rig, t->camera_from_head, carried(t->points),
-                                     truth, {}, &f, &why))
-        << index << ": " << why;
-    frames.push_back(f);
+    if (observe_lip_training(bgr, ref.truth.rig, t->camera_from_head, chart, truth, {}, &f))
+      out->push_back(f);
   }
-  LipModel m;
+  return true;
+}
+
+void print_table(const LipModel& m) {
+  for (int i = 0; i < kLipPoints; ++i)
+    std::printf("    {%.4f, %.4f, %.4f, %.4f, %.5f, %.6f, %.4f, %.4f, %.4f, %.4f},  // L%02d\n",
+                m.depth[i][0], m.depth[i][1], m.depth[i][2], m.depth[i][3], m.lateral[i][0],
+                m.lateral[i][1], m.height[i][0], m.height[i][1], m.height[i][2], m.height[i][3],
+                i + 1);
+}
+
+// The generic model's baked coefficients are exactly what learn_lip_model gives on the
+// reference session (provenance; MOTHER_PRINT_LIP_TABLE=1 prints the re-learned table in
+// model/lips_generic.cpp's layout, then clang-format the file), with the lips' anatomy. That
+// session is speaker 0's, the fixtures' speaker: learned on eight others instead (training_frames
+// on their sessions) the fixture's lips measure 0.74 mm and lip raising fails its label check
+// (docs/notes/model.md), so the "learned from other speakers" is not met yet.
+TEST(Lips, GenericModelIsTheReferenceSessionsFit) {
+  std::vector<LipTrainingFrame> frames;
   std::string why;
+  ASSERT_TRUE(training_frames(kDir, "apa-ipi-upu", &frames, &why)) << why;
+  ASSERT_EQ(frames.size(), 169u);
+  LipModel m;
   ASSERT_TRUE(learn_lip_model(frames, &m, &why)) << why;
+  if (std::getenv("MOTHER_PRINT_LIP_TABLE")) print_table(m);
   const LipModel& g = LipModel::generic();
-  // MOTHER_PRINT_LIP_TABLE=1: print the re-learned table in model/lips_generic.cpp's layout (how
-  // it is regenerated after the reference fixture is re-rendered; then clang-format the file).
-  if (std::getenv("MOTHER_PRINT_LIP_TABLE"))
-    for (int i = 0; i < kLipPoints; ++i)
-      std::printf("    {%.4f, %.4f, %.4f, %.4f, %.5f, %.6f, %.4f, %.4f, %.4f, %.4f},  // L%02d\n",
-                  m.depth[i][0], m.depth[i][1], m.depth[i][2], m.depth[i][3], m.lateral[i][0],
-                  m.lateral[i][1], m.height[i][0], m.height[i][1], m.height[i][2], m.height[i][3],
-                  i + 1);
   EXPECT_EQ(m.frames, g.frames);
   for (int i = 0; i < kLipPoints; ++i) {
     for (int k = 0; k < 4; ++k) EXPECT_NEAR(m.depth[i][k], g.depth[i][k], 2e-4) << i << " " << k;
