@@ -340,17 +340,12 @@ int run_track(TrackCmd o) {
     co.reopen_s = o.reopen_s;
     if (!co.check(&why)) return fail(2, cmd, "--reopen: " + why);
     capture::CaptureThread cap(std::move(src), &slot, co);
-    // Unplugged: the same spec opened again; the tracker re-initialises (the flag is read by
-    // the consumer, on the tracker thread, so the frame after the first one back starts afresh).
-    std::atomic<bool> reopened{false};
+    // Unplugged: the same spec opened again; the first frame back is re-initialised (from the
+    // face detection, not the estimate of before) and starts the sequence count afresh.
     cap.set_reopener([&](std::unique_ptr<capture::FrameSource>* out) {
       return capture::open_source(o.source, so, out);
     });
-    cap.set_reopen_hook([&] { reopened = true; });
-    trk.set_consumer([&, inner = std::move(consumer)](const TrackResult& r, const cv::Mat& bgr) {
-      inner(r, bgr);
-      if (reopened.exchange(false)) ft.reset();
-    });
+    cap.set_reopen_hook([&] { trk.request_reset(); });
     // --rt-priority: the capture and tracker threads inherit SCHED_FIFO from this thread while
     // it starts them; the window (this thread, its GL threads) stays at normal priority.
     if (o.rt_priority > 0) {
@@ -398,6 +393,7 @@ int run_track(TrackCmd o) {
   if (!replay) {  // an unplugged camera opened again (--reopen), and the time without frames
     rep["reopens"] = cap_stats.reopens;
     rep["reopen_lost_s"] = cap_stats.reopen_lost_s;
+    rep["tracker_resets"] = st.resets;  // one per reopen: the first frame back re-initialised
   }
   rep["decode_failed"] = st.decode_failed;
   rep["lost_frames"] = st.lost_frames;

@@ -256,6 +256,9 @@ def report(a):
     n_unplug = sum(1 for e in events if e[1] == "unplug")
     crit.append(("every unplug reopened (reopens = %d)" % n_unplug,
                  track.get("reopens", -1) == n_unplug))
+    if "tracker_resets" in track:  # the first frame after each reopen re-initialised
+        crit.append(("the tracker re-initialised after every reopen (resets = %d)"
+                     % track["tracker_resets"], track["tracker_resets"] == n_unplug))
     last_fault = max((e[0] for e in events if e[2] > 0), default=0)  # the last long one
     crit.append(("output resumed after every fault (no gap > fault + 1 s; frames after the last)",
                  not too_slow and publish[-1] > last_fault + 1 and ok))

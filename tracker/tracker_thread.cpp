@@ -79,6 +79,8 @@ int64_t now_us(int clock) {
 }
 }  // namespace
 
+void TrackerThread::request_reset() { reset_requested_.store(true); }
+
 void TrackerThread::mark_sent() {
   if (clock_ < 0) return;
   const int64_t now = now_us(clock_);
@@ -98,6 +100,13 @@ void TrackerThread::handle(const capture::Frame& f, int latency_clock) {
   const int64_t decoded = now_us(CLOCK_MONOTONIC);
   const double decode_us = double(decoded - taken);
   const double decode_cpu_us = thread_cpu_us() - cpu0;
+  if (reset_requested_.exchange(false)) {
+    tracker_->reset();
+    have_last_ = false;  // a reopened device counts its sequence from 0 again
+    last_steady_ = false;
+    std::lock_guard<std::mutex> lock(mu_);
+    ++stats_.resets;
+  }
   uint64_t gap = 0;
   if (have_last_ && f.sequence > last_sequence_ + 1) gap = f.sequence - last_sequence_ - 1;
   have_last_ = true;

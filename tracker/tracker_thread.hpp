@@ -54,6 +54,7 @@ struct TrackerThreadStats {
   uint64_t dropped_tracking = 0;
   uint64_t decode_failed = 0;  // frames that did not decode (corrupt, wrong size)
   uint64_t lost_frames = 0;    // results with status lost
+  uint64_t resets = 0;         // request_reset()s carried out (each before the next frame)
   double fit_us_total = 0, decode_us_total = 0;
 };
 
@@ -107,6 +108,11 @@ class TrackerThread {
   // From the consumer only (on the tracker thread): records now − the current frame's arrival
   // in latency().sent, e.g. right after the VMC/OSC send. Does nothing without a clock.
   void mark_sent();
+  // Any thread: the next frame is re-initialised as after a loss (FrameTracker::reset: from the
+  // face detection and the last good pose, not from the previous estimate) and the sequence
+  // gaps are counted afresh from it. For the capture thread's reopen hook: a replugged camera's
+  // sequence restarts, and the head has moved while it was away.
+  void request_reset();
 
  private:
   void handle(const capture::Frame& f, int latency_clock);
@@ -120,6 +126,7 @@ class TrackerThread {
   std::map<uint64_t, double> seed_targets_;
   std::map<uint64_t, int64_t> published_ts_;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> reset_requested_{false};
   mutable std::mutex mu_;
   base::Status status_;
   TrackerThreadStats stats_;

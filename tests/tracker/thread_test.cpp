@@ -64,6 +64,40 @@ void recovers_after_black_frames(bool face_detector, bool known_start) {
 
 TEST(TrackerThread, RecoversAfterADozenBlackFrames) { recovers_after_black_frames(false, true); }
 
+// request_reset (the capture thread's reopen hook calls it): the next frame is re-initialised —
+// published as recovered, not tracked from the previous estimate — and counted; the track goes
+// on as good as before.
+TEST(TrackerThread, ResetRequestReinitialisesTheNextFrame) {
+  const auto& in = inputs();
+  TrackOptions opt;
+  opt.use_face_detector = false;
+  FrameTracker ft(in.model, in.mesh, in.textures, in.rig, opt);
+  ft.set_initial_pose([&] {
+    Eigen::Isometry3d p;
+    p.matrix() = in.apa_truth.frames[0].camera_from_head;
+    return p;
+  }());
+  std::unique_ptr<capture::FrameSource> src;
+  ASSERT_TRUE(capture::open_source("fake:" + fixture("apa-ipi-upu.mkv"), {}, &src).ok());
+  ASSERT_TRUE(src->start().ok());
+  std::vector<TrackResult> results;
+  TrackerThread trk(&ft);
+  trk.set_consumer([&](const TrackResult& r, const cv::Mat&) {
+    results.push_back(r);
+    if (results.size() == 15) trk.request_reset();  // from the tracker thread, as any thread may
+  });
+  trk.start_replay(src.get(), 24);
+  trk.join();
+  src->stop();
+  ASSERT_EQ(results.size(), 24u);
+  EXPECT_EQ(trk.stats().resets, 1u);
+  EXPECT_EQ(trk.stats().dropped, 0u);
+  for (size_t i = 1; i < results.size(); ++i) {
+    EXPECT_EQ(results[i].status, i == 15 ? TrackStatus::kRecovered : TrackStatus::kTracking) << i;
+    EXPECT_LT(results[i].rms, opt.lost_rms) << i;
+  }
+}
+
 // As `mother track` runs: the face detector on, no initial pose given (the neutral texture's).
 TEST(TrackerThread, RecoversAfterADozenBlackFramesWithTheFaceDetector) {
   recovers_after_black_frames(true, false);
