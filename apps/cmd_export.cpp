@@ -1,5 +1,7 @@
-// `mother export MODEL.yaml --out head.glb [--params track.csv] [--no-parts]`: the model as a
-// glTF 2.0 binary (render/gltf_export.hpp): the neutral mesh, the six parameters as six morph
+// `mother export MODEL.yaml --out head.glb [--params track.csv] [--no-parts] [--measured]`: the
+// model as a glTF 2.0 binary (render/gltf_export.hpp): the neutral mesh — the avatar face (the
+// symmetric face, beads and make-up cleaned from its texture, as `mother view` shows it), or
+// with --measured the half face as measured — the six parameters as six morph
 // targets named by model::parameter_names(), the neutral texture of <model>.textures/ (when
 // `mother textures` made one; else a flat skin colour, said on stdout), the teeth and inner
 // mouth; with --params, an animation of the morph weights and the head pose at the track's
@@ -36,6 +38,7 @@ using namespace mother;
 struct Args {
   std::string model, out, params;
   bool no_parts = false;
+  bool measured = false;
 };
 
 // The columns the animation needs beyond what speech::load_track_csv requires.
@@ -117,12 +120,14 @@ int run(const Args& a) {
 
   render::GltfExportOptions opt;
   opt.mouth_parts = !a.no_parts;
+  opt.avatar_face = !a.measured;
   render::GltfExportReport rep;
   const base::Status s =
       render::export_glb(m, has_textures ? &set : nullptr, keys, opt, a.out, &rep);
   if (!s.ok()) return apps::fail(s.exit_code(), cmd, s.message);
-  std::printf("wrote %s (%zu bytes): %d vertices, %d face triangles", a.out.c_str(), rep.bytes,
-              rep.face_vertices, rep.face_triangles);
+  std::printf("wrote %s (%zu bytes): %s, %d vertices, %d face triangles", a.out.c_str(), rep.bytes,
+              rep.avatar_face ? "the avatar face" : "the measured half face", rep.face_vertices,
+              rep.face_triangles);
   if (rep.textured)
     std::printf(" (direct crop %d, mirror crop %d, unseen %d, left out %d)", rep.triangles_direct,
                 rep.triangles_mirror, rep.triangles_unseen, rep.triangles_left_out);
@@ -147,6 +152,9 @@ void setup(CLI::App& root, apps::Runner* run_out) {
   c->add_option("--out", a->out, "Output .glb")->required();
   c->add_option("--params", a->params, "Track CSV (`mother track`): animate weights and head pose");
   c->add_flag("--no-parts", a->no_parts, "Leave out the teeth, tongue and inner mouth");
+  c->add_flag("--measured", a->measured,
+              "The half face as measured (beads and make-up in its texture), not the symmetric "
+              "avatar face");
   *run_out = [a] { return run(*a); };
 }
 MOTHER_COMMAND(67, setup);

@@ -6,8 +6,8 @@
 // posture without --params. Keys: space pause, m mirror, s screenshot, q/Esc quit. --frames N
 // renders N frames as fast as possible and prints the frame rate; with --screenshot it saves the
 // last one. --video and --pngs render the whole sequence offscreen at --fps (OpenGL, or the CPU
-// synthesis when there is no display; the offscreen renderer draws the measured half face for
-// now). The model's textures (<model>.textures/, `mother textures`) are required.
+// synthesis when there is no display), with the same look (--measured too). The model's textures
+// (<model>.textures/, `mother textures`) are required.
 #if HAVE_MOTHER_RENDER
 #include <cstdio>
 #include <iostream>
@@ -40,6 +40,7 @@ render::OffscreenOptions offscreen_options(const render::AvatarWindowOptions& w)
   oo.textures = w.textures;
   oo.overlay = w.overlay;
   oo.background_bgr = w.background_bgr;
+  oo.avatar_face = w.avatar_face;
   return oo;
 }
 

@@ -108,8 +108,9 @@ void fill_masked(const cv::Mat& mask, cv::Mat* bgr) {
 }
 
 // Inpaints the beads seen in one view; returns the number of beads.
+// *unplaced counts the green blobs inpainted that no bead of the model placed.
 int inpaint_beads(const FaceMesh& mesh, const Texture& tx, const AvatarFaceOptions& o,
-                  ViewTexture* vt, int* pixels) {
+                  ViewTexture* vt, int* pixels, int* unplaced) {
   if (vt->bgr.empty()) return 0;
   const double scale = view_scale(mesh, tx, *vt);
   if (scale <= 0) return 0;
@@ -140,7 +141,48 @@ int inpaint_beads(const FaceMesh& mesh, const Texture& tx, const AvatarFaceOptio
         if (int(p[1]) - std::max<int>(p[0], p[2]) > 15) mask.at<uint8_t>(y, x) = 255;
       }
   }
-  if (!beads) return 0;
+  // Beads the model does not place (a camera-only model leaves out beads it never named, or
+  // names them elsewhere; a bead may sit on a triangle, not at a vertex): every blob of bead
+  // green (G above both R and B by 15) over the seen triangles — grown by the bead's radius —
+  // no larger than a bead seen at twice its size. Skin, lips and teeth are never green-dominant;
+  // a larger green region (a shirt, a backdrop) is not a bead and stays.
+  cv::Mat face(vt->bgr.size(), CV_8U, cv::Scalar(0));
+  for (size_t t = 0; t < mesh.triangles.size() && t < vt->triangle_seen.size(); ++t) {
+    if (!vt->triangle_seen[t]) continue;
+    cv::Point p[3];
+    bool ok = true;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector2f uv = vt->uv[size_t(mesh.triangles[t][size_t(k)])];
+      ok &= uv.allFinite() && std::abs(uv.x()) < 1e6f && std::abs(uv.y()) < 1e6f;
+      if (ok) p[k] = cv::Point(int(std::lround(uv.x())), int(std::lround(uv.y())));
+    }
+    if (ok) cv::fillConvexPoly(face, p, 3, cv::Scalar(255));
+  }
+  const int grow = int(std::ceil(r));
+  cv::dilate(face, face,
+             cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * grow + 1, 2 * grow + 1}));
+  cv::Mat green(vt->bgr.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < green.rows; ++y)
+    for (int x = 0; x < green.cols; ++x) {
+      if (!face.at<uint8_t>(y, x) || mask.at<uint8_t>(y, x)) continue;
+      const cv::Vec3b p = vt->bgr.at<cv::Vec3b>(y, x);
+      if (int(p[1]) - std::max<int>(p[0], p[2]) > 15) green.at<uint8_t>(y, x) = 255;
+    }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(green, labels, stats, centroids, 8, CV_32S);
+  const double max_area = M_PI * 4 * r * r;
+  cv::Mat extra(vt->bgr.size(), CV_8U, cv::Scalar(0));
+  for (int k = 1; k < n; ++k) {
+    const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+    if (area < 2 || area > max_area) continue;  // a stray pixel; not a bead
+    extra.setTo(255, labels == k);
+    ++*unplaced;  // fragments next to a placed bead's disc count too: an upper bound
+  }
+  if (!beads && !*unplaced) return 0;
+  // Their anti-aliased rim (skin and green mixed, below the threshold): the margin around them.
+  const int m = int(std::ceil(o.bead_margin_px));
+  cv::dilate(extra, extra, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * m + 1, 2 * m + 1}));
+  mask |= extra;
   cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
   *pixels += cv::countNonZero(mask);
   fill_masked(mask, &vt->bgr);
@@ -256,7 +298,8 @@ Status clean_textures(const FaceMesh& half, const AvatarFaceOptions& o, TextureS
   for (Texture& tx : set->textures)
     for (ViewTexture& vt : tx.views) {
       vt.bgr = vt.bgr.clone();  // never write into a crop another set shares
-      st.beads_inpainted += inpaint_beads(half, tx, o, &vt, &st.inpainted_pixels);
+      st.beads_inpainted +=
+          inpaint_beads(half, tx, o, &vt, &st.inpainted_pixels, &st.unplaced_green_blobs);
       st.recoloured_pixels += recolour_lips(half, o, &vt);
     }
   return Status::Ok();

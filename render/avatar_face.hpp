@@ -34,6 +34,9 @@
 //  - beads: a disc of the bead's image radius (bead_diameter_mm at the view's px/mm, measured
 //    from the crop's seen triangles) + bead_margin_px around every bead seen in the view, grown
 //    by the greenish pixels near it, is inpainted (a harmonic fill from the disc's surroundings);
+//    and so is every other blob of bead green over the seen triangles no larger than a bead at
+//    twice its size (with its rim): beads the model does not place — a camera-only model leaves
+//    out beads it never named — are cleaned too;
 //  - lips: inside the seen lip triangles (dilated by lip_margin_px), pixels with blueness
 //    (b − max(r,g))/(r+g+b) ≥ min_blueness take the chroma of `lip_bgr` (CIE Lab a*, b*), their
 //    own lightness kept (so the shading stays); from min_blueness/2 up the change fades in, and
@@ -79,18 +82,19 @@ struct AvatarFaceOptions {
 
 struct AvatarFaceStats {
   int half_vertices = 0, half_triangles = 0;
-  int seam_vertices = 0;        // beads welded on the seam (+ the lips' middle column)
-  int added_vertices = 0;       // vertices of the mirrored triangles
-  int dropped_triangles = 0;    // right-side sewing/skin triangles of the half mesh
-  int mirrored_triangles = 0;   // added by mirroring
-  int seam_triangles = 0;       // kept, not mirrored: all three corners on the seam
-  int crossing_triangles = 0;   // kept ones with a corner beyond the seam (y < −tolerance)
-  int seam_notches = 0;         // border edges whose gap to their mirror image is closed
-  int seam_fill_triangles = 0;  // triangles closing them
-  int unseen_filled = 0;        // (texture, triangle) pairs drawn from the direct projection
-  int beads_inpainted = 0;      // bead discs, over all texture views
-  int inpainted_pixels = 0;     // over all texture views
-  int recoloured_pixels = 0;    // lip pixels whose chroma changed (weight > 0)
+  int seam_vertices = 0;         // beads welded on the seam (+ the lips' middle column)
+  int added_vertices = 0;        // vertices of the mirrored triangles
+  int dropped_triangles = 0;     // right-side sewing/skin triangles of the half mesh
+  int mirrored_triangles = 0;    // added by mirroring
+  int seam_triangles = 0;        // kept, not mirrored: all three corners on the seam
+  int crossing_triangles = 0;    // kept ones with a corner beyond the seam (y < −tolerance)
+  int seam_notches = 0;          // border edges whose gap to their mirror image is closed
+  int seam_fill_triangles = 0;   // triangles closing them
+  int unseen_filled = 0;         // (texture, triangle) pairs drawn from the direct projection
+  int beads_inpainted = 0;       // bead discs, over all texture views
+  int unplaced_green_blobs = 0;  // bead-green blobs inpainted that no bead of the model placed
+  int inpainted_pixels = 0;      // over all texture views
+  int recoloured_pixels = 0;     // lip pixels whose chroma changed (weight > 0)
 };
 
 struct AvatarFace {

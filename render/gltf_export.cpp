@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "render/avatar_face.hpp"
 #include "render/blend.hpp"
 #include "render/face_mesh.hpp"
 #include "render/parts.hpp"
@@ -393,9 +394,21 @@ Status build_glb(const model::FaceModel& model, const TextureSet* textures,
   std::string why;
   if (!options.check(&why)) return Status::Error(Status::kBadInput, "export options: " + why);
   GltfExportReport rep;
-  const FaceMesh mesh = FaceMesh::from_model(model);
+  // The avatar face (render/avatar_face.hpp: the half mirrored, seam notches closed, beads
+  // inpainted, make-up recoloured) or the half as measured. The full mesh keeps the half's
+  // vertex indices first, so the mouth parts and the blending read it as they read the half.
+  const FaceMesh half = FaceMesh::from_model(model);
+  AvatarFace full;
+  const TextureSet empty;
+  if (options.avatar_face) {
+    if (Status s = build_avatar_face(model, half, textures ? *textures : empty, {}, &full); !s.ok())
+      return s;
+    if (textures) textures = &full.textures;
+  }
+  const FaceMesh& mesh = options.avatar_face ? full.mesh : half;
   const int V = mesh.vertex_count();
   rep.face_vertices = V;
+  rep.avatar_face = options.avatar_face;
   Builder b;
   tinygltf::Model& m = b.model();
 

@@ -10,7 +10,10 @@
 //   s = render::export_glb(model, &set, anim, {}, "head.glb", &rep);
 //
 // What the file holds (one scene, one node "head" with one mesh "face"):
-// - primitives of the face mesh (FaceMesh::from_model at p = 0) sharing one POSITION, NORMAL and
+// - primitives of the face mesh — by default the avatar face (render/avatar_face.hpp: the
+//   measured half mirrored about the mid-sagittal plane, welded on the seam, its textures'
+//   beads inpainted and make-up recoloured; GltfExportOptions::avatar_face = false: the half
+//   FaceMesh::from_model as measured) at p = 0 — sharing one POSITION, NORMAL and
 //   six morph-target accessors, so the file's face has exactly the mesh's vertices; one
 //   primitive per view of the texture atlas (see below) with its own TEXCOORD_0;
 // - the mouth parts (render/parts.hpp: upper and lower teeth with the tongue, the inner mouth),
@@ -53,8 +56,8 @@
 //
 // Pitfalls: texture coordinates are interpolated linearly over each triangle (glTF), where
 // render/gl_avatar.cpp projects perspective-correctly from the source camera; on triangles of a
-// few mm seen from ~0.5 m the difference is well under a texel. The half face (beads, make-up,
-// no right cheek) is exported as measured: the avatar issue's symmetric face is not done here.
+// few mm seen from ~0.5 m the difference is well under a texel. The avatar face is still only the
+// face: no skull, neck, hair or eyes.
 // Keyframe times must increase strictly (kBadInput naming the keyframe otherwise).
 // Threads: no shared state; any thread may call these.
 #pragma once
@@ -73,6 +76,9 @@ namespace mother::render {
 
 struct GltfExportOptions {
   bool mouth_parts = true;  // the teeth, tongue and inner mouth (false: the face mesh alone)
+  bool avatar_face = true;  // the symmetric face with cleaned textures (render/avatar_face.hpp:
+                            // what `mother view` shows); false: the half face as measured,
+                            // beads and make-up in its texture (what the tracker synthesises)
   float roughness = 0.7f;   // PBR roughness of every material, 0..1 (skin ~0.6–0.8)
   bool check(std::string* why) const;
 };
@@ -86,7 +92,8 @@ struct GltfKeyframe {
 
 // What was written, for the command's summary and the tests.
 struct GltfExportReport {
-  int face_vertices = 0;       // = FaceMesh::vertex_count()
+  bool avatar_face = false;    // the symmetric, cleaned face (else the measured half)
+  int face_vertices = 0;       // = the exported FaceMesh's vertex_count()
   int face_triangles = 0;      // written (direct + mirror + unseen-but-projected)
   int triangles_direct = 0;    // textured from the direct crop
   int triangles_mirror = 0;    // from the mirror crop

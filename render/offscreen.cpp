@@ -8,6 +8,7 @@
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 
+#include "render/avatar_face.hpp"
 #include "render/face_mesh.hpp"
 #include "render/gl_avatar.hpp"
 #include "render/gl_context.hpp"
@@ -31,6 +32,7 @@ struct OffscreenRenderer::Impl {
   const TextureSet* textures = nullptr;
   OffscreenOptions opt;
   FaceMesh mesh;
+  AvatarFace face;  // the avatar face's mesh and cleaned textures (when options.avatar_face)
   AvatarCamera camera;
   std::string backend;
   // GL backend (the renderer is declared after the context: destroyed first).
@@ -67,7 +69,14 @@ Status OffscreenRenderer::create(const model::FaceModel& model, const TextureSet
   m.textures = &textures;
   m.opt = options;
   m.mesh = FaceMesh::from_model(model);
-  m.camera = AvatarCamera::frontal(model, options.camera);
+  AvatarCameraOptions cam = options.camera;
+  if (options.avatar_face) {  // as the window (render/avatar_window.cpp)
+    if (Status s = build_avatar_face(model, m.mesh, textures, {}, &m.face); !s.ok()) return s;
+    m.mesh = m.face.mesh;
+    m.textures = &m.face.textures;
+    cam.symmetric = true;
+  }
+  m.camera = AvatarCamera::frontal(model, cam);
   std::string gl_why = "disabled";
   if (options.allow_gl) {
     GlContextOptions co;
@@ -80,7 +89,7 @@ Status OffscreenRenderer::create(const model::FaceModel& model, const TextureSet
       GlAvatarOptions go;
       go.textures = options.textures;
       go.background_bgr = options.background_bgr;
-      s = GlAvatarRenderer::create(model, m.mesh, textures, m.camera, go, &m.glr);
+      s = GlAvatarRenderer::create(model, m.mesh, *m.textures, m.camera, go, &m.glr);
       if (s.ok()) m.backend = "OpenGL (" + m.gl->renderer() + ", " + m.gl->version() + ")";
     }
     if (!s.ok()) {
@@ -94,7 +103,7 @@ Status OffscreenRenderer::create(const model::FaceModel& model, const TextureSet
     SynthOptions so;
     so.textures = options.textures;
     so.images = true;
-    m.synth = std::make_unique<Synthesizer>(model, m.mesh, textures, m.rig, so);
+    m.synth = std::make_unique<Synthesizer>(model, m.mesh, *m.textures, m.rig, so);
     m.backend = "CPU synthesis (no OpenGL: " + gl_why + ")";
     static std::once_flag once;
     std::call_once(once, [&] {

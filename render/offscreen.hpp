@@ -14,6 +14,8 @@
 // virtual frontal camera (render/avatar_camera.hpp), and one line on stderr says so. Both draw
 // the same picture up to rasterisation details; backend() names the one in use.
 //
+// The look is the window's (render/avatar_window.hpp): the avatar face by default, the measured
+// half face with OffscreenOptions::avatar_face = false.
 // Pitfalls: the GL backend uses GLFW, so create and use the renderer on the main thread. The
 // model and textures must outlive the renderer. Sequences are sampled at t = i/fps from their
 // first timestamp (the last sample at or before t), for i = 0 … ⌊duration·fps⌋.
@@ -42,14 +44,17 @@ struct OffscreenOptions {
   bool overlay = true;                         // the six parameter bars in the top-left corner
   Eigen::Vector3f background_bgr{48, 40, 36};  // BGR 0–255
   bool allow_gl = true;                        // false: always the CPU synthesis
+  bool avatar_face = true;                     // the symmetric face, beads and make-up cleaned
+                            // (render/avatar_face.hpp, framed from the midline), as the window
+                            // shows it; false: the half face as measured, with its real textures
   bool check(std::string* why) const;
 };
 
 class OffscreenRenderer {
  public:
   static base::Status create(const model::FaceModel& model, const TextureSet& textures,
-                                const OffscreenOptions& options,
-                                std::unique_ptr<OffscreenRenderer>* out);
+                             const OffscreenOptions& options,
+                             std::unique_ptr<OffscreenRenderer>* out);
   ~OffscreenRenderer();
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
@@ -70,10 +75,10 @@ class OffscreenRenderer {
 // Video of the sequence at `fps` (see VideoWriter for the codec), with `pcm` (mono, at
 // `sample_rate` Hz) as its audio track when not empty.
 base::Status render_video(OffscreenRenderer& renderer, const std::vector<ParamSample>& seq,
-                             double fps, const std::vector<int16_t>& pcm, int sample_rate,
-                             const std::string& path, const VideoOptions& video = {});
+                          double fps, const std::vector<int16_t>& pcm, int sample_rate,
+                          const std::string& path, const VideoOptions& video = {});
 // PNG frames dir/frame_00000.png, … (the directory is created); *count gets the frame count.
 base::Status render_pngs(OffscreenRenderer& renderer, const std::vector<ParamSample>& seq,
-                            double fps, const std::string& dir, int* count = nullptr);
+                         double fps, const std::string& dir, int* count = nullptr);
 
 }  // namespace mother::render

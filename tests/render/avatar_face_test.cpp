@@ -26,6 +26,8 @@ namespace mother::render {
 namespace {
 
 using testing::corpus;
+using Counts = testing::ColourCounts;
+using testing::count_bead_and_makeup;
 
 const Eigen::Vector3f kKey(255, 0, 255);  // background no face pixel has
 
@@ -122,25 +124,7 @@ cv::Mat face_mask(const cv::Mat& bgr) {
   return key == 0;
 }
 
-struct Counts {
-  int face = 0, green = 0, blue = 0;
-};
-// Bead green: G more than 40 levels above both R and B. Make-up blue: blueness ≥ 0.12 on
-// pixels bright enough for the ratio to mean something (r+g+b ≥ 90).
-Counts count_colours(const cv::Mat& bgr) {
-  Counts n;
-  const cv::Mat m = face_mask(bgr);
-  for (int y = 0; y < bgr.rows; ++y)
-    for (int x = 0; x < bgr.cols; ++x) {
-      if (!m.at<uint8_t>(y, x)) continue;
-      ++n.face;
-      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
-      const int b = p[0], g = p[1], r = p[2], sum = b + g + r;
-      n.green += g - r > 40 && g - b > 40;
-      n.blue += sum >= 90 && double(b - std::max(r, g)) / sum >= 0.12;
-    }
-  return n;
-}
+Counts count_colours(const cv::Mat& bgr) { return count_bead_and_makeup(bgr, face_mask(bgr)); }
 
 // Postures: neutral, [a] (jaw open), [u] (rounded, protruded), [i] (spread), closed [p], and
 // the five texture postures.
@@ -350,6 +334,82 @@ TEST(AvatarFace, FrontalRenderMirrorsItself) {
       EXPECT_LT(iou, 0.9);
     }
   }
+}
+
+// Beads the model does not place (a camera-only model leaves out the beads it never named): a
+// bead-green disc painted on the middle of seen skin triangles, away from every bead vertex, is
+// inpainted too; a green patch far larger than a bead (not a bead) is left alone.
+TEST(AvatarFace, BeadsTheModelDoesNotPlaceAreCleanedToo) {
+  const auto& c = corpus();
+  TextureSet set = fixture().textures;
+  ViewTexture& vt = set.textures[0].views[0];
+  vt.bgr = vt.bgr.clone();
+  double px_per_mm = 0;  // the crop's scale from a seen skin triangle's edge
+  // The patch's place: the middle of the seen vertices (on the face, so the cleaning looks there).
+  Eigen::Vector2f centre = Eigen::Vector2f::Zero();
+  int seen = 0;
+  for (size_t t = 0; t < c.mesh.triangles.size(); ++t)
+    if (vt.triangle_seen[t])
+      for (int i : c.mesh.triangles[t]) centre += vt.uv[size_t(i)], ++seen;
+  ASSERT_GT(seen, 0);
+  centre /= float(seen);
+  constexpr int kPatch = 40;  // px: well above a bead at twice its size (~350 px² here)
+  std::vector<cv::Point> dots;
+  for (size_t t = 0; t < c.mesh.triangles.size() && dots.size() < 6; ++t) {
+    const auto& tri = c.mesh.triangles[t];
+    if (c.mesh.triangle_group[t] == 0 || !vt.triangle_seen[t]) continue;
+    Eigen::Vector2f m = Eigen::Vector2f::Zero();
+    for (int i : tri) m += vt.uv[size_t(i)] / 3;
+    bool far = true;  // from every bead vertex of the mesh, and from the other dots
+    for (int b = 0; b < model::kBeads; ++b)
+      far &= !vt.uv[size_t(b)].allFinite() || (vt.uv[size_t(b)] - m).norm() > 14;
+    for (const cv::Point& d : dots) far &= std::hypot(d.x - m.x(), d.y - m.y()) > 30;
+    far &= (m - centre).norm() > kPatch;
+    if (!far) continue;
+    const double mm =
+        (c.mesh.vertex_mean.segment<3>(3 * tri[0]) - c.mesh.vertex_mean.segment<3>(3 * tri[1]))
+            .norm();
+    if (mm > 1) px_per_mm = (vt.uv[size_t(tri[0])] - vt.uv[size_t(tri[1])]).norm() / mm;
+    dots.push_back(cv::Point(int(std::lround(m.x())), int(std::lround(m.y()))));
+  }
+  ASSERT_GE(dots.size(), 3u);
+  ASSERT_GT(px_per_mm, 0);
+  const int r = std::max(2, int(std::lround(1.5 * px_per_mm)));  // a 3 mm bead
+  cv::Mat painted(vt.bgr.size(), CV_8U, cv::Scalar(0));
+  for (const cv::Point& d : dots) {
+    cv::circle(vt.bgr, d, r, cv::Scalar(60, 200, 70), cv::FILLED, cv::LINE_AA);
+    cv::circle(painted, d, r + 1, cv::Scalar(255), cv::FILLED);
+  }
+  // A green patch on the face, far larger than a bead: not a bead.
+  const cv::Rect patch(int(centre.x()) - kPatch / 2, int(centre.y()) - kPatch / 2, kPatch, kPatch);
+  ASSERT_EQ(patch & cv::Rect(0, 0, vt.bgr.cols, vt.bgr.rows), patch);
+  vt.bgr(patch).setTo(cv::Scalar(60, 200, 70));
+  auto greens = [](const cv::Mat& bgr, const cv::Mat& where) {
+    int n = 0;
+    for (int y = 0; y < bgr.rows; ++y)
+      for (int x = 0; x < bgr.cols; ++x) {
+        const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+        n += where.at<uint8_t>(y, x) && int(p[1]) - std::max<int>(p[0], p[2]) > 15;
+      }
+    return n;
+  };
+  const int before = greens(vt.bgr, painted);
+  AvatarFaceStats st;
+  ASSERT_TRUE(clean_textures(c.mesh, {}, &set, &st).ok());
+  const ViewTexture& out = set.textures[0].views[0];
+  const int after = greens(out.bgr, painted);
+  cv::Mat patch_mask(out.bgr.size(), CV_8U, cv::Scalar(0));
+  patch_mask(patch).setTo(255);
+  const int patch_after = greens(out.bgr, patch_mask);
+  std::printf(
+      "[avatar-unplaced] %zu painted beads (r %d px): %d green pixels before, %d after; %d green "
+      "blobs no bead placed; the %dx%d patch keeps %d of %d green pixels\n",
+      dots.size(), r, before, after, st.unplaced_green_blobs, patch.width, patch.height,
+      patch_after, patch.area());
+  EXPECT_GT(before, int(dots.size()) * 8);
+  EXPECT_EQ(after, 0);
+  EXPECT_GE(st.unplaced_green_blobs, int(dots.size()));
+  EXPECT_GT(patch_after, patch.area() * 9 / 10);  // (a placed bead's disc may reach into it)
 }
 
 TEST(AvatarFace, BadInputsAreErrors) {

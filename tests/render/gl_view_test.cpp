@@ -26,6 +26,7 @@
 #include "render/texture.hpp"
 #include "tests/common/run_command.hpp"
 #include "tests/common/truth_files.hpp"
+#include "tests/render/render_util.hpp"
 
 namespace mother::render {
 namespace {
@@ -104,9 +105,12 @@ class GlView : public ::testing::Test {
     ASSERT_NE(textures_, nullptr);
   }
 
-  static OffscreenOptions options(bool gl) {
+  // face: the avatar face (the default look); the tests below compare the measured half face
+  // unless they say otherwise.
+  static OffscreenOptions options(bool gl, bool face = false) {
     OffscreenOptions o;
     o.allow_gl = gl;
+    o.avatar_face = face;
     o.overlay = false;
     o.background_bgr = kKey;
     return o;
@@ -231,6 +235,68 @@ TEST_F(GlView, ScreenshotOfTheViewCommandMatchesCpuAndFollowsTheJaw) {
   std::printf("[jaw] %d pixels changed by jaw opening 2.5\n", n);
   EXPECT_GT(n, 1500);
   EXPECT_LT(n, 640 * 480 / 3);
+}
+
+// The offscreen renderer's default look is the window's: the avatar face — no bead green, no
+// make-up blue, left and right halves mirror images — on both backends, which agree; the
+// measured half face (avatar_face = false) has both colours, and is not symmetric.
+TEST_F(GlView, OffscreenDrawsTheCleanSymmetricAvatarFace) {
+  std::vector<bool> backends{false};
+  if (have_display()) backends.push_back(true);
+  model::Params open = model::Params::Zero();
+  open[model::kJawOpening] = 2.5;
+  cv::Mat first[2];
+  for (bool gl : backends) {
+    OffscreenOptions o = options(gl, true);
+    EXPECT_TRUE(OffscreenOptions().avatar_face);
+    o.camera.mirror = false;
+    std::unique_ptr<OffscreenRenderer> face, half;
+    ASSERT_TRUE(OffscreenRenderer::create(*model_, *textures_, o, &face).ok());
+    ASSERT_EQ(face->uses_gl(), gl) << face->backend();
+    o.avatar_face = false;
+    ASSERT_TRUE(OffscreenRenderer::create(*model_, *textures_, o, &half).ok());
+    for (const model::Params& p : {model::Params(model::Params::Zero()), open}) {
+      cv::Mat a, b, flipped;
+      ASSERT_TRUE(face->render(p, &a).ok());
+      ASSERT_TRUE(half->render(p, &b).ok());
+      const testing::ColourCounts ca = testing::count_bead_and_makeup(a, face_mask(a));
+      const testing::ColourCounts cb = testing::count_bead_and_makeup(b, face_mask(b));
+      cv::flip(a, flipped, 1);
+      const Comparison sym = compare(a, flipped);
+      cv::Mat bf;
+      cv::flip(b, bf, 1);
+      const Comparison asym = compare(b, bf);
+      std::printf(
+          "[offscreen-face] %s jaw %.1f: face %d px, green %d, blue %d (half face: %d px, green "
+          "%d, blue %d); mirror IoU %.4f, |flipped - picture| %.2f (half face: IoU %.4f)\n",
+          gl ? "GL" : "CPU", p[model::kJawOpening], ca.face, ca.green, ca.blue, cb.face, cb.green,
+          cb.blue, sym.iou, sym.mean_abs, asym.iou);
+      if (std::getenv("MOTHER_KEEP_TEST_FILES"))
+        cv::imwrite(dir_ + "/offscreen_face_" + (gl ? "gl_" : "cpu_") +
+                        std::to_string(int(p[model::kJawOpening])) + ".png",
+                    a);
+      EXPECT_GT(ca.face, cb.face * 3 / 2);  // both halves
+      EXPECT_EQ(ca.green, 0);
+      EXPECT_EQ(ca.blue, 0);
+      EXPECT_GT(cb.green, 50);  // so the counts can fail
+      EXPECT_GT(cb.blue, 50);
+      EXPECT_GT(sym.iou, 0.97);
+      EXPECT_LT(sym.mean_abs, 6.0);
+      EXPECT_LT(asym.iou, 0.8);  // the half face: ~0.64
+      if (p[model::kJawOpening] == 0) {
+        if (first[0].empty())
+          first[0] = a;
+        else
+          first[1] = a;
+      }
+    }
+  }
+  if (!first[1].empty()) {  // GL against the CPU synthesis, the avatar face at neutral
+    const Comparison c = compare(first[1], first[0]);
+    std::printf("[offscreen-face] GL vs CPU: IoU %.4f, colour error %.2f\n", c.iou, c.mean_abs);
+    EXPECT_GT(c.iou, 0.97);
+    EXPECT_LT(c.mean_abs, 3.0);
+  }
 }
 
 TEST_F(GlView, MirrorFlipsThePicture) {

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -20,6 +21,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "model/eval_truth.hpp"
+#include "render/avatar_face.hpp"
 #include "render/blend.hpp"
 #include "tests/render/render_util.hpp"
 
@@ -141,12 +143,28 @@ void expect_valid(const std::string& glb) {
   EXPECT_NE(out.find(": 0 errors, 0 warnings"), std::string::npos) << out;
 }
 
-TEST(GltfExport, MeshTargetsAndTextureParseBack) {
+// The file `mother export` writes, parsed back against what it was made from: the avatar face
+// (default) or, `measured`, the half face with its real textures.
+void mesh_targets_and_texture(bool measured) {
   const auto& c = corpus();
-  const std::string glb = (dir() / "head.glb").string();
+  const std::string glb = (dir() / (measured ? "half.glb" : "head.glb")).string();
   std::string out;
-  ASSERT_EQ(mother("export " + model_file() + " --out " + glb, &out), 0) << out;
+  ASSERT_EQ(
+      mother("export " + model_file() + " --out " + glb + (measured ? " --measured" : ""), &out), 0)
+      << out;
   std::printf("%s", out.c_str());
+  EXPECT_NE(out.find(measured ? "the measured half face" : "the avatar face"), std::string::npos);
+  TextureSet set;
+  ASSERT_TRUE(TextureSet::load(model_file(), &set).ok());
+  AvatarFace full;
+  if (!measured) {
+    ASSERT_TRUE(build_avatar_face(c.model, c.mesh, set, {}, &full).ok());
+  }
+  const FaceMesh& fm = measured ? c.mesh : full.mesh;
+  const TextureSet& tex = measured ? set : full.textures;
+  if (!measured) {
+    EXPECT_GT(fm.vertex_count(), c.mesh.vertex_count() * 6 / 5);  // both halves
+  }
   const tinygltf::Model m = parse(glb);
   ASSERT_EQ(m.meshes.size(), 1u);
   const tinygltf::Mesh& mesh = m.meshes[0];
@@ -165,23 +183,23 @@ TEST(GltfExport, MeshTargetsAndTextureParseBack) {
   // The face: its primitives share one POSITION accessor with the mesh's vertices at p = 0.
   const tinygltf::Primitive& face = mesh.primitives[0];
   ASSERT_TRUE(face.attributes.count("TEXCOORD_0"));
-  const int V = c.mesh.vertex_count();
+  const int V = fm.vertex_count();
   const std::vector<float> pos = floats(m, face.attributes.at("POSITION"));
   ASSERT_EQ(pos.size(), size_t(3 * V));
   double pos_err = 0, target_err = 0, target_max = 0;
   for (int i = 0; i < V; ++i) {
-    const Eigen::Vector3f want = gltf_from_head_point(c.mesh.vertex_mean.segment<3>(3 * i));
+    const Eigen::Vector3f want = gltf_from_head_point(fm.vertex_mean.segment<3>(3 * i));
     pos_err = std::max(pos_err, double((Eigen::Vector3f(&pos[size_t(3 * i)]) - want).norm()));
   }
   // Target i = displacement at parameter i = 1 (glTF axes, m), against the model itself.
   std::vector<Eigen::Vector3f> v0, v1;
-  c.mesh.vertices(model::Params::Zero(), &v0);
+  fm.vertices(model::Params::Zero(), &v0);
   for (int k = 0; k < model::kParams; ++k) {
     const std::vector<float> d = floats(m, face.targets[size_t(k)].at("POSITION"));
     ASSERT_EQ(d.size(), size_t(3 * V));
     model::Params e = model::Params::Zero();
     e[k] = 1;
-    c.mesh.vertices(e, &v1);
+    fm.vertices(e, &v1);
     for (int i = 0; i < V; ++i) {
       const Eigen::Vector3f want =
           gltf_from_head_point((v1[size_t(i)] - v0[size_t(i)]).cast<double>());
@@ -224,15 +242,14 @@ TEST(GltfExport, MeshTargetsAndTextureParseBack) {
     }
   }
   // Nearly all triangles are textured (a few the neutral texture saw in no view are left out).
-  EXPECT_GE(face_triangles, int(0.95 * double(c.mesh.triangles.size())));
-  EXPECT_LE(face_triangles, int(c.mesh.triangles.size()));
+  EXPECT_GE(face_triangles, int(0.95 * double(fm.triangles.size())));
+  EXPECT_LE(face_triangles, int(fm.triangles.size()));
   // Each face primitive's uv finds in the atlas the pixels of its crop of the neutral texture:
   // sampled at every vertex of its triangles, atlas and crop agree (same bilinear sample).
-  TextureSet set;
-  ASSERT_TRUE(TextureSet::load(model_file(), &set).ok());
   cv::Mat atlas_f, crop_f[2];
   img.convertTo(atlas_f, CV_32FC3);
-  for (int v = 0; v < 2; ++v) set.textures[0].views[size_t(v)].bgr.convertTo(crop_f[v], CV_32FC3);
+  for (int v = 0; v < 2; ++v) tex.textures[0].views[size_t(v)].bgr.convertTo(crop_f[v], CV_32FC3);
+  cv::Mat drawn(img.size(), CV_8U, cv::Scalar(0));  // the atlas texels the face's triangles use
   double colour_err = 0;
   int samples = 0;
   for (int view = 0; view < 2; ++view) {
@@ -243,7 +260,7 @@ TEST(GltfExport, MeshTargetsAndTextureParseBack) {
     const tinygltf::BufferView& ib = m.bufferViews[size_t(ia.bufferView)];
     ASSERT_EQ(ia.componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
     const auto* idx = reinterpret_cast<const uint16_t*>(m.buffers[0].data.data() + ib.byteOffset);
-    const ViewTexture& vt = set.textures[0].views[size_t(view)];
+    const ViewTexture& vt = tex.textures[0].views[size_t(view)];
     for (size_t k = 0; k < ia.count; ++k) {
       const int vi = idx[k];
       const Eigen::Vector2f px = vt.uv[size_t(vi)];
@@ -256,6 +273,29 @@ TEST(GltfExport, MeshTargetsAndTextureParseBack) {
       colour_err += cv::norm(a, b, cv::NORM_L1) / 3;
       ++samples;
     }
+    for (size_t k = 0; k + 2 < ia.count; k += 3) {
+      cv::Point tri[3];
+      for (int j = 0; j < 3; ++j) {
+        const int vi = idx[k + size_t(j)];
+        tri[j] = cv::Point(int(std::lround(uv[size_t(2 * vi)] * img.cols - 0.5f)),
+                           int(std::lround(uv[size_t(2 * vi + 1)] * img.rows - 0.5f)));
+      }
+      cv::fillConvexPoly(drawn, tri, 3, cv::Scalar(255));
+    }
+  }
+  // What a viewer shows of the texture: no bead green, no make-up blue on the avatar face (the
+  // half face as measured has both, so the count can fail).
+  cv::erode(drawn, drawn, cv::Mat());  // a texel off the triangles' edges: rasterisation
+  const testing::ColourCounts n = testing::count_bead_and_makeup(img, drawn);
+  std::printf("atlas texels under the face: %d; bead green %d, make-up blue %d\n", n.face, n.green,
+              n.blue);
+  EXPECT_GT(n.face, 5000);
+  if (measured) {
+    EXPECT_GT(n.green, 50);
+    EXPECT_GT(n.blue, 50);
+  } else {
+    EXPECT_EQ(n.green, 0);
+    EXPECT_EQ(n.blue, 0);
   }
   std::printf("atlas vs crops at %d corners: %.3f grey levels mean\n", samples,
               colour_err / samples);
@@ -266,13 +306,17 @@ TEST(GltfExport, MeshTargetsAndTextureParseBack) {
   expect_valid(glb);
 }
 
+TEST(GltfExport, MeshTargetsAndTextureParseBack) { mesh_targets_and_texture(false); }
+TEST(GltfExport, MeasuredHalfFaceParseBack) { mesh_targets_and_texture(true); }
+
 TEST(GltfExport, LibraryReportAndUntexturedFace) {
   const auto& c = corpus();
   std::vector<uint8_t> glb;
   GltfExportReport rep;
   ASSERT_TRUE(build_glb(c.model, nullptr, {}, {}, &glb, &rep).ok());
   EXPECT_FALSE(rep.textured);
-  EXPECT_EQ(rep.face_vertices, c.mesh.vertex_count());
+  EXPECT_TRUE(rep.avatar_face);
+  EXPECT_GT(rep.face_vertices, c.mesh.vertex_count());  // the untextured avatar face too
   EXPECT_GT(rep.part_triangles, 100);
   // The jaw turns the lower teeth; linear targets stay within a millimetre or two at ±3.
   std::printf("lower teeth linearised: %.2f mm at ±3\n", rep.lower_teeth_linear_error_mm);

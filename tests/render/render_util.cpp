@@ -1,12 +1,13 @@
 #include "tests/render/render_util.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
-#include "model/eval_truth.hpp"
 #include "model/build.hpp"
+#include "model/eval_truth.hpp"
 #include "render/raster.hpp"
 
 namespace mother::render::testing {
@@ -75,6 +76,20 @@ const Corpus& corpus() {
     return c;
   }();
   return *c;
+}
+
+ColourCounts count_bead_and_makeup(const cv::Mat& bgr, const cv::Mat& face) {
+  ColourCounts n;
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (!face.at<uint8_t>(y, x)) continue;
+      ++n.face;
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      const int b = p[0], g = p[1], r = p[2], sum = b + g + r;
+      n.green += g - r > 40 && g - b > 40;
+      n.blue += sum >= 90 && double(b - std::max(r, g)) / sum >= 0.12;
+    }
+  return n;
 }
 
 }  // namespace mother::render::testing

@@ -31,4 +31,12 @@ const Corpus& corpus();  // aborts the test binary when the fixture is missing
 // both views of a synthesis; *count receives the number of samples.
 double sample_rms(const cv::Mat& frame_bgr, const Synthesis& s, int* count = nullptr);
 
+// The avatar's colour checks: bead-green pixels (G more than 40 levels above both R and B) and
+// make-up-blue ones (blueness (b − max(r,g))/(r+g+b) ≥ 0.12, on pixels bright enough for the
+// ratio to mean something: r+g+b ≥ 90), among the non-zero pixels of `face` (CV_8U).
+struct ColourCounts {
+  int face = 0, green = 0, blue = 0;
+};
+ColourCounts count_bead_and_makeup(const cv::Mat& bgr, const cv::Mat& face);
+
 }  // namespace mother::render::testing
