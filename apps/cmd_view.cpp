@@ -1,5 +1,6 @@
 // `mother view --model model.yaml [--params FILE.csv] [--mirror|--no-mirror]
-//  [--screenshot OUT.png --frames N] [--video OUT.mp4] [--pngs DIR] [--no-overlay] [--measured]`:
+//  [--screenshot OUT.png --frames N] [--video OUT.mp4] [--pngs DIR] [--no-overlay] [--measured]
+//  [--light L]`:
 // the avatar window — the textured talking head (render/avatar_window.hpp: the symmetric face
 // with cleaned textures; --measured: the measured half face with its beads and make-up) playing
 // a parameter CSV (the tracker's or `mother say`'s columns) at its timestamps, or the neutral
@@ -41,6 +42,7 @@ render::OffscreenOptions offscreen_options(const render::AvatarWindowOptions& w)
   oo.overlay = w.overlay;
   oo.background_bgr = w.background_bgr;
   oo.avatar_face = w.avatar_face;
+  oo.light = w.light;
   return oo;
 }
 
@@ -136,6 +138,9 @@ void setup(CLI::App& root, Runner* run) {
                 "Turn the virtual camera toward the speaker's left, degrees");
   c->add_option("--fov", o->window.camera.fov_deg, "Vertical field of view, degrees");
   c->add_flag("!--no-overlay", o->window.overlay, "Hide the parameter bars and fps");
+  c->add_option("--light", o->window.light,
+                "Shading under a light above the camera, 0 (unlit: the textures' own shading) "
+                "to 1 (default 0.35; OpenGL only)");
   c->add_flag("!--measured", o->window.avatar_face,
               "Show the measured half face with its real textures (beads, make-up) instead of "
               "the symmetric, cleaned avatar face");

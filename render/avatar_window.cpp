@@ -29,6 +29,7 @@ bool AvatarWindowOptions::check(std::string* why) const {
   if (textures != 1 && textures != 5) return bad("textures must be 1 or 5");
   if (frames < 0) return bad("frames must be >= 0");
   if (panel_width < 0 || panel_width > 4096) return bad("panel_width must be in 0..4096");
+  if (!(light >= 0 && light <= 1)) return bad("light must be in 0..1");
   return true;
 }
 
@@ -121,6 +122,7 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
   GlAvatarOptions go;
   go.textures = o.textures;
   go.background_bgr = o.background_bgr;
+  go.light = o.light;
   if (feed) go.panel_width = o.panel_width > 0 ? o.panel_width : (o.camera.height * 4 / 3) & ~1;
   GlContextOptions co;
   co.visible = o.visible;

@@ -61,6 +61,8 @@ struct AvatarWindowOptions {
                                                // closed), not only after `frames`
   int panel_width = 0;                         // live camera panel, pixels; 0: 4/3 of the height
   Eigen::Vector3f background_bgr{48, 40, 36};  // BGR 0–255
+  float light = 0.35f;  // shading under a light above the camera (GlAvatarOptions::light), 0..1;
+                        // 0: unlit, the captured textures' own shading only
   std::string title = "mother view";
   bool check(std::string* why) const;
 };

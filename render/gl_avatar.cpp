@@ -27,15 +27,22 @@ layout(location = 2) in vec4 a1;
 layout(location = 3) in vec4 a2;
 layout(location = 4) in vec4 a3;
 layout(location = 5) in vec4 a4;
+layout(location = 6) in vec3 nrm;
 uniform mat4 mvp;
 out vec4 v0; out vec4 v1; out vec4 v2; out vec4 v3; out vec4 v4;
+out vec3 n;
 void main() {
   gl_Position = mvp * vec4(pos, 1.0);
   v0 = a0; v1 = a1; v2 = a2; v3 = a3; v4 = a4;
+  n = nrm;
 })";
 
 const char* kFaceFs = R"(#version 330 core
 in vec4 v0; in vec4 v1; in vec4 v2; in vec4 v3; in vec4 v4;
+in vec3 n;
+uniform vec3 light_dir;  // towards the light, head frame, unit
+uniform float light;     // the key light's share, 0 (unlit) .. 1
+uniform float light_ref; // light_dir.x: a normal facing the camera (+x) keeps its colour
 uniform sampler2D t0; uniform sampler2D t1; uniform sampler2D t2; uniform sampler2D t3;
 uniform sampler2D t4;
 uniform float alpha[5];
@@ -56,7 +63,12 @@ void main() {
   if (ntex > 3) acc(t3, v3, alpha[3], sum, ws);
   if (ntex > 4) acc(t4, v4, alpha[4], sum, ws);
   if (ws <= 0.0) discard;
-  colour = vec4(sum / ws, 1.0);
+  float shade = 1.0;
+  if (light > 0.0) {
+    float l = max(dot(normalize(n), light_dir), 0.0) / light_ref;
+    shade = 1.0 - light + light * min(l, 1.25);
+  }
+  colour = vec4(min(shade * sum / ws, vec3(1.0)), 1.0);
 })";
 
 // Mouth parts: flat colour per triangle.
@@ -104,6 +116,14 @@ bool GlAvatarOptions::check(std::string* why) const {
     if (why) *why = "panel_width must be even, in 0..4096";
     return false;
   }
+  if (!(light >= 0 && light <= 1)) {
+    if (why) *why = "light must be in 0..1";
+    return false;
+  }
+  if (!light_in_head.allFinite() || !(light_in_head.normalized().x() > 0.1f)) {
+    if (why) *why = "light_in_head must be finite and in front of the face (x > 0)";
+    return false;
+  }
   return true;
 }
 
@@ -115,16 +135,18 @@ struct GlAvatarRenderer::Impl {
   GlAvatarOptions opt;
   MouthParts parts;
   int ntex = 0, W = 0, H = 0;
-  std::vector<Eigen::Vector3f> v;  // mesh vertices (head frame)
-  std::vector<float> face_pos;     // 9 floats per triangle
-  std::vector<float> part_pos;     // 9 floats per part triangle
+  std::vector<Eigen::Vector3f> v;   // mesh vertices (head frame)
+  std::vector<float> face_pos;      // 9 floats per triangle
+  std::vector<float> face_nrm;      // 9 floats per triangle: the vertex normals (head frame)
+  std::vector<Eigen::Vector3f> vn;  // vertex normals (head frame)
+  std::vector<float> part_pos;      // 9 floats per part triangle
   std::vector<float> alpha;
   std::vector<Vertex2d> v2d;
   int part_triangles = 0;
   cv::Size panel_image;  // size of the panel image (for panel_pixel)
   GlProgram face_prog, flat_prog, prog2d;
   GlVertexArray face_vao, part_vao, vao2d;
-  GlBuffer face_pos_buf, face_attr_buf, part_pos_buf, part_col_buf, buf2d;
+  GlBuffer face_pos_buf, face_nrm_buf, face_attr_buf, part_pos_buf, part_col_buf, buf2d;
   GlTexture atlas[kMaxTextures];
   GlTexture panel_tex;
   GlFramebuffer fbo;
@@ -230,6 +252,12 @@ struct GlAvatarRenderer::Impl {
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(face_pos.size() * 4), nullptr, GL_DYNAMIC_DRAW);
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 12, nullptr);
+    face_nrm.assign(size_t(T) * 9, 0.f);
+    gen_buffer(&face_nrm_buf);
+    glBindBuffer(GL_ARRAY_BUFFER, face_nrm_buf.get());
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(face_nrm.size() * 4), nullptr, GL_DYNAMIC_DRAW);
+    glEnableVertexAttribArray(6);
+    glVertexAttribPointer(6, 3, GL_FLOAT, GL_FALSE, 12, nullptr);
     gen_buffer(&face_attr_buf);
     glBindBuffer(GL_ARRAY_BUFFER, face_attr_buf.get());
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(attr.size() * 4), attr.data(), GL_STATIC_DRAW);
@@ -413,10 +441,23 @@ void GlAvatarRenderer::draw(const model::Params& params, const Overlay* overlay)
   m.mesh.vertices(params, &m.v);
   m.parts.pose(m.model, params, m.v);
   blend_weights(m.tex, m.ntex, m.v, &m.alpha);
+  // Vertex normals of the posed mesh: area-weighted triangle normals (outward: counter-clockwise
+  // seen from outside, as the culling assumes).
+  m.vn.assign(m.v.size(), Eigen::Vector3f::Zero());
+  for (const auto& tr : m.mesh.triangles) {
+    const Eigen::Vector3f& a = m.v[size_t(tr[0])];
+    const Eigen::Vector3f c = (m.v[size_t(tr[1])] - a).cross(m.v[size_t(tr[2])] - a);
+    for (int i : tr) m.vn[size_t(i)] += c;
+  }
+  for (Eigen::Vector3f& n : m.vn)
+    n = n.squaredNorm() > 0 ? n.normalized() : Eigen::Vector3f(1, 0, 0);
   for (size_t t = 0; t < m.mesh.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3f& x = m.v[size_t(m.mesh.triangles[t][size_t(k)])];
+      const int vi = m.mesh.triangles[t][size_t(k)];
+      const Eigen::Vector3f& x = m.v[size_t(vi)];
       std::copy(x.data(), x.data() + 3, &m.face_pos[t * 9 + size_t(k) * 3]);
+      const Eigen::Vector3f& n = m.vn[size_t(vi)];
+      std::copy(n.data(), n.data() + 3, &m.face_nrm[t * 9 + size_t(k) * 3]);
     }
   size_t o = 0;
   for (const Part* p : m.parts.all())
@@ -448,6 +489,10 @@ void GlAvatarRenderer::draw(const model::Params& params, const Overlay* overlay)
   for (int i = 0; i < m.ntex && i < int(m.alpha.size()); ++i) a[i] = m.alpha[size_t(i)];
   glUniform1fv(glGetUniformLocation(m.face_prog.get(), "alpha"), kMaxTextures, a);
   glUniform1i(glGetUniformLocation(m.face_prog.get(), "ntex"), m.ntex);
+  const Eigen::Vector3f l = m.opt.light_in_head.normalized();
+  glUniform3f(glGetUniformLocation(m.face_prog.get(), "light_dir"), l.x(), l.y(), l.z());
+  glUniform1f(glGetUniformLocation(m.face_prog.get(), "light"), m.opt.light);
+  glUniform1f(glGetUniformLocation(m.face_prog.get(), "light_ref"), l.x());
   for (int i = 0; i < kMaxTextures; ++i) {
     const std::string name = "t" + std::to_string(i);
     glUniform1i(glGetUniformLocation(m.face_prog.get(), name.c_str()), i);
@@ -457,6 +502,8 @@ void GlAvatarRenderer::draw(const model::Params& params, const Overlay* overlay)
   glBindVertexArray(m.face_vao.get());
   glBindBuffer(GL_ARRAY_BUFFER, m.face_pos_buf.get());
   glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(m.face_pos.size() * 4), m.face_pos.data());
+  glBindBuffer(GL_ARRAY_BUFFER, m.face_nrm_buf.get());
+  glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(m.face_nrm.size() * 4), m.face_nrm.data());
   glDrawArrays(GL_TRIANGLES, 0, GLsizei(m.mesh.triangles.size() * 3));
   // Mouth parts: double-sided, same depth buffer (the lips hide the cup's rim).
   glDisable(GL_CULL_FACE);

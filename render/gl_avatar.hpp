@@ -46,6 +46,14 @@ struct GlAvatarOptions {
   int textures = 5;                            // blended textures: 1 (neutral only) or up to 5
   Eigen::Vector3f background_bgr{48, 40, 36};  // clear colour, BGR 0–255
   int panel_width = 0;                         // camera panel at the right, pixels (0: none)
+  // Shading under one light, fixed to the head: colour × (1 − light + light · max(0, n·l) / l_x)
+  // (capped at 1.25 before the mix), n the posed vertex normal, l towards the light. A normal
+  // facing the camera keeps the texture's colour; the cheeks' sides, under the nose and chin
+  // darken, so the shape reads. 0: unlit (the captured textures' own shading only, as the CPU
+  // synthesis draws); more: stronger relief, but the textures already hold the capture's light.
+  float light = 0.0f;                          // the key light's share, 0..1
+  Eigen::Vector3f light_in_head{1, 0, 0.6f};   // towards the light, head frame (x > 0): above
+                                               // the camera, on the midline (keeps symmetry)
   bool check(std::string* why) const;
 };
 

@@ -20,6 +20,10 @@ using base::Status;
 
 bool OffscreenOptions::check(std::string* why) const {
   if (!camera.check(why)) return false;
+  if (!(light >= 0 && light <= 1)) {
+    if (why) *why = "light must be in 0..1";
+    return false;
+  }
   if (textures != 1 && textures != 5) {
     if (why) *why = "textures must be 1 or 5";
     return false;
@@ -89,6 +93,7 @@ Status OffscreenRenderer::create(const model::FaceModel& model, const TextureSet
       GlAvatarOptions go;
       go.textures = options.textures;
       go.background_bgr = options.background_bgr;
+      go.light = options.light;
       s = GlAvatarRenderer::create(model, m.mesh, *m.textures, m.camera, go, &m.glr);
       if (s.ok()) m.backend = "OpenGL (" + m.gl->renderer() + ", " + m.gl->version() + ")";
     }

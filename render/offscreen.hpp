@@ -44,6 +44,8 @@ struct OffscreenOptions {
   bool overlay = true;                         // the six parameter bars in the top-left corner
   Eigen::Vector3f background_bgr{48, 40, 36};  // BGR 0–255
   bool allow_gl = true;                        // false: always the CPU synthesis
+  float light = 0.35f;  // shading under a light (GlAvatarOptions::light), 0..1, as the window;
+                        // the OpenGL backend only: the CPU synthesis draws unlit (0)
   bool avatar_face = true;                     // the symmetric face, beads and make-up cleaned
                             // (render/avatar_face.hpp, framed from the midline), as the window
                             // shows it; false: the half face as measured, with its real textures

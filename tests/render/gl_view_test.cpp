@@ -111,6 +111,7 @@ class GlView : public ::testing::Test {
     OffscreenOptions o;
     o.allow_gl = gl;
     o.avatar_face = face;
+    o.light = 0;  // as the CPU synthesis draws (LightShadesTheSidesAndKeepsTheFront lights it)
     o.overlay = false;
     o.background_bgr = kKey;
     return o;
@@ -197,10 +198,11 @@ TEST_F(GlView, ScreenshotOfTheViewCommandMatchesCpuAndFollowsTheJaw) {
   for (int i = 0; i < 2; ++i) {
     const std::string png = dir_ + (i ? "/open.png" : "/neutral.png");
     int code = 0;
-    const std::string out = run(std::string(MOTHER_BIN) + " view --model " + model_path_ +
-                                    " --params " + dir_ + (i ? "/open.csv" : "/neutral.csv") +
-                                    " --frames 3 --screenshot " + png + " --no-overlay --measured",
-                                &code);
+    const std::string out =
+        run(std::string(MOTHER_BIN) + " view --model " + model_path_ + " --params " + dir_ +
+                (i ? "/open.csv" : "/neutral.csv") + " --frames 3 --screenshot " + png +
+                " --no-overlay --measured --light 0",
+            &code);
     ASSERT_EQ(code, 0) << out;
     EXPECT_NE(out.find("frames: 3"), std::string::npos) << out;
     shots[i] = cv::imread(png);
@@ -418,6 +420,58 @@ TEST_F(GlView, ViewCommandErrorsAreClear) {
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("CPU synthesis"), std::string::npos) << out;
   EXPECT_FALSE(cv::imread(dir_ + "/cpu.png").empty());
+  // A light out of its range.
+  out = run(std::string(MOTHER_BIN) + " view --model " + model_path_ + " --light 1.5", &code);
+  EXPECT_EQ(code, 2) << out;
+  EXPECT_NE(out.find("light must be in 0..1"), std::string::npos) << out;
+}
+
+// The light (GlAvatarOptions::light, the window's and the offscreen renderer's default 0.35):
+// where the face looks at the camera the colour stays, its sides (turned away from the light
+// above the camera) darken, and the lit avatar face is still its own mirror image.
+TEST_F(GlView, LightShadesTheSidesAndKeepsTheFront) {
+  if (!have_display()) GTEST_SKIP() << "no display";
+  EXPECT_GT(OffscreenOptions().light, 0.f);
+  EXPECT_EQ(OffscreenOptions().light, AvatarWindowOptions().light);
+  OffscreenOptions o = options(true, true);
+  o.camera.mirror = false;
+  std::unique_ptr<OffscreenRenderer> flat, lit;
+  ASSERT_TRUE(OffscreenRenderer::create(*model_, *textures_, o, &flat).ok());
+  o.light = 0.35f;
+  ASSERT_TRUE(OffscreenRenderer::create(*model_, *textures_, o, &lit).ok());
+  cv::Mat a, b;
+  ASSERT_TRUE(flat->render(model::Params::Zero(), &a).ok());
+  ASSERT_TRUE(lit->render(model::Params::Zero(), &b).ok());
+  const cv::Mat mask = face_mask(a) & face_mask(b);
+  const cv::Rect box = cv::boundingRect(mask);
+  ASSERT_GT(box.width, 100);
+  cv::Mat ga, gb;
+  cv::cvtColor(a, ga, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(b, gb, cv::COLOR_BGR2GRAY);
+  // Mean grey of lit ÷ unlit over the middle fifth of the face's columns and over the outer
+  // tenth on each side.
+  auto ratio = [&](int x0, int x1) {
+    cv::Mat m = cv::Mat::zeros(mask.size(), CV_8U);
+    m(cv::Rect(x0, box.y, x1 - x0, box.height)).setTo(255);
+    m &= mask;
+    return cv::mean(gb, m)[0] / cv::mean(ga, m)[0];
+  };
+  const int w = box.width;
+  const double centre = ratio(box.x + 2 * w / 5, box.x + 3 * w / 5);
+  const double sides = 0.5 * (ratio(box.x, box.x + w / 10) + ratio(box.x + w - w / 10, box.x + w));
+  cv::Mat flipped;
+  cv::flip(b, flipped, 1);
+  const Comparison sym = compare(b, flipped);
+  std::printf(
+      "[light] lit / unlit grey: centre %.3f, sides %.3f; lit mirror IoU %.4f, |flipped - "
+      "picture| %.2f\n",
+      centre, sides, sym.iou, sym.mean_abs);
+  EXPECT_GT(centre, 0.9);  // the nose's sides and under it darken a little too (~0.93)
+  EXPECT_LT(centre, 1.08);
+  EXPECT_LT(sides, 0.9);
+  EXPECT_LT(sides, centre - 0.08);
+  EXPECT_GT(sym.iou, 0.97);
+  EXPECT_LT(sym.mean_abs, 6.0);
 }
 
 }  // namespace
