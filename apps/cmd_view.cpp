@@ -1,6 +1,6 @@
 // `mother view --model model.yaml [--params FILE.csv] [--mirror|--no-mirror]
 //  [--screenshot OUT.png --frames N] [--video OUT.mp4] [--pngs DIR] [--no-overlay] [--measured]
-//  [--light L]`:
+//  [--light L] [--no-head]`:
 // the avatar window — the textured talking head (render/avatar_window.hpp: the symmetric face
 // with cleaned textures; --measured: the measured half face with its beads and make-up) playing
 // a parameter CSV (the tracker's or `mother say`'s columns) at its timestamps, or the neutral
@@ -43,6 +43,7 @@ render::OffscreenOptions offscreen_options(const render::AvatarWindowOptions& w)
   oo.background_bgr = w.background_bgr;
   oo.avatar_face = w.avatar_face;
   oo.light = w.light;
+  oo.head = w.head;
   return oo;
 }
 
@@ -141,6 +142,8 @@ void setup(CLI::App& root, Runner* run) {
   c->add_option("--light", o->window.light,
                 "Shading under a light above the camera, 0 (unlit: the textures' own shading) "
                 "to 1 (default 0.35; OpenGL only)");
+  c->add_flag("!--no-head", o->window.head,
+              "The face alone, without the generic skull, hair and neck behind it");
   c->add_flag("!--measured", o->window.avatar_face,
               "Show the measured half face with its real textures (beads, make-up) instead of "
               "the symmetric, cleaned avatar face");

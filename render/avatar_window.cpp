@@ -123,6 +123,7 @@ Status run_avatar_window(const model::FaceModel& model, const TextureSet& textur
   go.textures = o.textures;
   go.background_bgr = o.background_bgr;
   go.light = o.light;
+  go.head = o.head && o.avatar_face;
   if (feed) go.panel_width = o.panel_width > 0 ? o.panel_width : (o.camera.height * 4 / 3) & ~1;
   GlContextOptions co;
   co.visible = o.visible;

@@ -63,6 +63,8 @@ struct AvatarWindowOptions {
   Eigen::Vector3f background_bgr{48, 40, 36};  // BGR 0–255
   float light = 0.35f;  // shading under a light above the camera (GlAvatarOptions::light), 0..1;
                         // 0: unlit, the captured textures' own shading only
+  bool head = true;     // the generic skull, hair and neck behind the avatar face
+                        // (render/head_shell.hpp; not with the measured half face)
   std::string title = "mother view";
   bool check(std::string* why) const;
 };

@@ -8,6 +8,7 @@
 
 #include "render/blend.hpp"
 #include "render/gl_context.hpp"
+#include "render/head_shell.hpp"
 #include "render/parts.hpp"
 
 namespace mother::render {
@@ -143,7 +144,9 @@ struct GlAvatarRenderer::Impl {
   std::vector<float> alpha;
   std::vector<Vertex2d> v2d;
   int part_triangles = 0;
-  cv::Size panel_image;  // size of the panel image (for panel_pixel)
+  int shell_triangles = 0;      // the head shell's, after the parts' in the parts' buffers
+  bool shell_uploaded = false;  // its corners are in the buffer
+  cv::Size panel_image;         // size of the panel image (for panel_pixel)
   GlProgram face_prog, flat_prog, prog2d;
   GlVertexArray face_vao, part_vao, vao2d;
   GlBuffer face_pos_buf, face_nrm_buf, face_attr_buf, part_pos_buf, part_col_buf, buf2d;
@@ -273,7 +276,14 @@ struct GlAvatarRenderer::Impl {
       for (const Eigen::Vector3f& c : p->triangle_bgr)
         for (int k = 0; k < 3; ++k) col.insert(col.end(), {c[2] / 255, c[1] / 255, c[0] / 255});
     }
+    // The head shell (render/head_shell.hpp) after the parts, static, its light baked in.
+    std::vector<float> shell_pos;
+    HeadShell shell;
+    if (opt.head && build_head_shell(mesh, &tex, {}, &shell).ok())
+      shell_triangles =
+          shell_triangle_arrays(shell, opt.light, opt.light_in_head, &shell_pos, &col);
     part_pos.assign(size_t(part_triangles) * 9, 0.f);
+    part_pos.insert(part_pos.end(), shell_pos.begin(), shell_pos.end());
     gen_vao(&part_vao);
     gen_buffer(&part_pos_buf);
     glBindBuffer(GL_ARRAY_BUFFER, part_pos_buf.get());
@@ -504,6 +514,10 @@ void GlAvatarRenderer::draw(const model::Params& params, const Overlay* overlay)
   glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(m.face_pos.size() * 4), m.face_pos.data());
   glBindBuffer(GL_ARRAY_BUFFER, m.face_nrm_buf.get());
   glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(m.face_nrm.size() * 4), m.face_nrm.data());
+  // Where the face draws, the stencil is 2 (the head shell stays out of it).
+  glEnable(GL_STENCIL_TEST);
+  glStencilFunc(GL_ALWAYS, 2, 0xff);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
   glDrawArrays(GL_TRIANGLES, 0, GLsizei(m.mesh.triangles.size() * 3));
   // Mouth parts: double-sided, same depth buffer (the lips hide the cup's rim).
   glDisable(GL_CULL_FACE);
@@ -511,7 +525,10 @@ void GlAvatarRenderer::draw(const model::Params& params, const Overlay* overlay)
   glUniformMatrix4fv(glGetUniformLocation(m.flat_prog.get(), "mvp"), 1, GL_FALSE, mvp.data());
   glBindVertexArray(m.part_vao.get());
   glBindBuffer(GL_ARRAY_BUFFER, m.part_pos_buf.get());
-  glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(m.part_pos.size() * 4), m.part_pos.data());
+  // The parts' corners move each frame; the shell's, after them, were uploaded once (first frame).
+  const size_t moving = m.shell_uploaded ? size_t(m.part_triangles) * 9 : m.part_pos.size();
+  glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(moving * 4), m.part_pos.data());
+  m.shell_uploaded = true;
   // As in the CPU synthesis, the parts show only through the mouth opening: the inner-mouth
   // cup's coverage (whatever its depth) is the stencil. Without it the teeth and the tongue
   // would show where the bead mesh has no skin (the speaker's right cheek).
@@ -531,6 +548,11 @@ void GlAvatarRenderer::draw(const model::Params& params, const Overlay* overlay)
   glStencilFunc(GL_EQUAL, 1, 0xff);
   glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
   glDrawArrays(GL_TRIANGLES, 0, GLsizei(m.part_triangles * 3));
+  if (m.shell_triangles > 0) {  // outside the face and the mouth opening, one-sided
+    glStencilFunc(GL_EQUAL, 0, 0xff);
+    glEnable(GL_CULL_FACE);
+    glDrawArrays(GL_TRIANGLES, GLint(m.part_triangles * 3), GLsizei(m.shell_triangles * 3));
+  }
   glDisable(GL_STENCIL_TEST);
   m.draw_2d(overlay);
   glBindVertexArray(0);

@@ -51,9 +51,11 @@ struct GlAvatarOptions {
   // facing the camera keeps the texture's colour; the cheeks' sides, under the nose and chin
   // darken, so the shape reads. 0: unlit (the captured textures' own shading only, as the CPU
   // synthesis draws); more: stronger relief, but the textures already hold the capture's light.
-  float light = 0.0f;                          // the key light's share, 0..1
-  Eigen::Vector3f light_in_head{1, 0, 0.6f};   // towards the light, head frame (x > 0): above
-                                               // the camera, on the midline (keeps symmetry)
+  float light = 0.0f;                         // the key light's share, 0..1
+  Eigen::Vector3f light_in_head{1, 0, 0.6f};  // towards the light, head frame (x > 0): above
+                                              // the camera, on the midline (keeps symmetry)
+  bool head = false;  // the generic skull, hair and neck behind the face (render/head_shell.hpp;
+                      // the window's and the offscreen renderer's default); false: the face only
   bool check(std::string* why) const;
 };
 
@@ -61,9 +63,9 @@ class GlAvatarRenderer {
  public:
   // The model, mesh and textures must outlive the renderer. Needs a current GL 3.3 context.
   static base::Status create(const model::FaceModel& model, const FaceMesh& mesh,
-                                const TextureSet& textures, const AvatarCamera& camera,
-                                const GlAvatarOptions& options,
-                                std::unique_ptr<GlAvatarRenderer>* out);
+                             const TextureSet& textures, const AvatarCamera& camera,
+                             const GlAvatarOptions& options,
+                             std::unique_ptr<GlAvatarRenderer>* out);
   ~GlAvatarRenderer();
   GlAvatarRenderer(const GlAvatarRenderer&) = delete;
   GlAvatarRenderer& operator=(const GlAvatarRenderer&) = delete;

@@ -94,6 +94,7 @@ Status OffscreenRenderer::create(const model::FaceModel& model, const TextureSet
       go.textures = options.textures;
       go.background_bgr = options.background_bgr;
       go.light = options.light;
+      go.head = options.head && options.avatar_face;
       s = GlAvatarRenderer::create(model, m.mesh, *m.textures, m.camera, go, &m.glr);
       if (s.ok()) m.backend = "OpenGL (" + m.gl->renderer() + ", " + m.gl->version() + ")";
     }

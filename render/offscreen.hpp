@@ -46,7 +46,9 @@ struct OffscreenOptions {
   bool allow_gl = true;                        // false: always the CPU synthesis
   float light = 0.35f;  // shading under a light (GlAvatarOptions::light), 0..1, as the window;
                         // the OpenGL backend only: the CPU synthesis draws unlit (0)
-  bool avatar_face = true;                     // the symmetric face, beads and make-up cleaned
+  bool head = true;     // the skull, hair and neck behind the avatar face (render/head_shell.hpp),
+                        // as the window; the OpenGL backend only
+  bool avatar_face = true;  // the symmetric face, beads and make-up cleaned
                             // (render/avatar_face.hpp, framed from the midline), as the window
                             // shows it; false: the half face as measured, with its real textures
   bool check(std::string* why) const;

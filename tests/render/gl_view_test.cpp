@@ -111,7 +111,8 @@ class GlView : public ::testing::Test {
     OffscreenOptions o;
     o.allow_gl = gl;
     o.avatar_face = face;
-    o.light = 0;  // as the CPU synthesis draws (LightShadesTheSidesAndKeepsTheFront lights it)
+    o.light = 0;     // as the CPU synthesis draws (LightShadesTheSidesAndKeepsTheFront lights it)
+    o.head = false;  // the face alone, as the CPU synthesis (HeadShellAroundTheFace adds it)
     o.overlay = false;
     o.background_bgr = kKey;
     return o;
@@ -201,7 +202,7 @@ TEST_F(GlView, ScreenshotOfTheViewCommandMatchesCpuAndFollowsTheJaw) {
     const std::string out =
         run(std::string(MOTHER_BIN) + " view --model " + model_path_ + " --params " + dir_ +
                 (i ? "/open.csv" : "/neutral.csv") + " --frames 3 --screenshot " + png +
-                " --no-overlay --measured --light 0",
+                " --no-overlay --measured --light 0 --no-head",
             &code);
     ASSERT_EQ(code, 0) << out;
     EXPECT_NE(out.find("frames: 3"), std::string::npos) << out;
@@ -424,6 +425,52 @@ TEST_F(GlView, ViewCommandErrorsAreClear) {
   out = run(std::string(MOTHER_BIN) + " view --model " + model_path_ + " --light 1.5", &code);
   EXPECT_EQ(code, 2) << out;
   EXPECT_NE(out.find("light must be in 0..1"), std::string::npos) << out;
+}
+
+// The head shell (render/head_shell.hpp, on by default in the window and offscreen): it adds a
+// skull, hair and neck around the face and leaves the face itself as it was — every face pixel
+// the same (the face draws on top, a stencil keeps the shell out) — and the head is still its
+// own mirror image, with no bead green nor make-up blue anywhere.
+TEST_F(GlView, HeadShellAroundTheFaceLeavesTheFaceWhole) {
+  if (!have_display()) GTEST_SKIP() << "no display";
+  EXPECT_TRUE(OffscreenOptions().head);
+  EXPECT_TRUE(AvatarWindowOptions().head);
+  model::Params open = model::Params::Zero();
+  open[model::kJawOpening] = 2.5;
+  for (const model::Params& p : {model::Params(model::Params::Zero()), open}) {
+    OffscreenOptions o = options(true, true);
+    o.camera.mirror = false;
+    std::unique_ptr<OffscreenRenderer> bare, head;
+    ASSERT_TRUE(OffscreenRenderer::create(*model_, *textures_, o, &bare).ok());
+    o.head = true;
+    ASSERT_TRUE(OffscreenRenderer::create(*model_, *textures_, o, &head).ok());
+    cv::Mat a, b, diff, flipped;
+    ASSERT_TRUE(bare->render(p, &a).ok());
+    ASSERT_TRUE(head->render(p, &b).ok());
+    const cv::Mat fa = face_mask(a), fb = face_mask(b);
+    cv::absdiff(a, b, diff);
+    cv::Mat grey;
+    cv::cvtColor(diff, grey, cv::COLOR_BGR2GRAY);
+    const int changed_in_face = cv::countNonZero((grey > 0) & fa);
+    cv::flip(b, flipped, 1);
+    const Comparison sym = compare(b, flipped);
+    const testing::ColourCounts n = testing::count_bead_and_makeup(b, fb);
+    std::printf(
+        "[head] jaw %.1f: face %d px, with the head %d px (%.2fx); face pixels changed %d; "
+        "mirror IoU %.4f, |flipped - picture| %.2f; green %d, blue %d\n",
+        p[model::kJawOpening], cv::countNonZero(fa), cv::countNonZero(fb),
+        double(cv::countNonZero(fb)) / cv::countNonZero(fa), changed_in_face, sym.iou, sym.mean_abs,
+        n.green, n.blue);
+    if (std::getenv("MOTHER_KEEP_TEST_FILES"))
+      cv::imwrite(dir_ + "/head_" + std::to_string(int(p[model::kJawOpening])) + ".png", b);
+    EXPECT_EQ(changed_in_face, 0);
+    EXPECT_EQ(cv::countNonZero(fa & ~fb), 0);                       // the face is all there
+    EXPECT_GT(cv::countNonZero(fb), cv::countNonZero(fa) * 6 / 5);  // and a head around it
+    EXPECT_GT(sym.iou, 0.97);
+    EXPECT_LT(sym.mean_abs, 6.0);
+    EXPECT_EQ(n.green, 0);
+    EXPECT_EQ(n.blue, 0);
+  }
 }
 
 // The light (GlAvatarOptions::light, the window's and the offscreen renderer's default 0.35):
