@@ -84,6 +84,26 @@ double smoothstep(double e0, double e1, double x) {
 
 }  // namespace
 
+std::vector<uint8_t> face_outline(const FaceMesh& face) {
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& t : face.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      ++edges[{std::min(a, b), std::max(a, b)}];
+    }
+  const size_t V = size_t(std::max(face.vertex_count(), 0));
+  std::vector<uint8_t> out(V, 0), lip(V, 0);
+  for (size_t t = 0; t < face.triangles.size() && t < face.triangle_group.size(); ++t)
+    if (face.triangle_group[t] == 0)
+      for (int i : face.triangles[t])
+        if (size_t(i) < V) lip[size_t(i)] = 1;
+  for (const auto& [e, n] : edges)
+    if (n == 1)
+      for (int i : {e.first, e.second})
+        if (size_t(i) < V && !lip[size_t(i)]) out[size_t(i)] = 1;
+  return out;
+}
+
 Status build_head_shell(const FaceMesh& face, const TextureSet* textures, const HeadShellOptions& o,
                         HeadShell* out) {
   std::string why;
@@ -93,16 +113,7 @@ Status build_head_shell(const FaceMesh& face, const TextureSet* textures, const 
     return Status::Error(Status::kBadInput, "head shell: the face mesh is empty or not finite");
   std::vector<Eigen::Vector3f> rest;
   face.vertices(model::Params::Zero(), &rest);
-  // The face's outline: vertices on an edge only one triangle uses.
-  std::map<std::pair<int, int>, int> edges;
-  for (const auto& t : face.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const int a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-      ++edges[{std::min(a, b), std::max(a, b)}];
-    }
-  std::vector<uint8_t> border(size_t(V), 0);
-  for (const auto& [e, n] : edges)
-    if (n == 1) border[size_t(e.first)] = border[size_t(e.second)] = 1;
+  const std::vector<uint8_t> border = face_outline(face);
   double ymax = 0, zmin = 1e9, zmax = -1e9, xmean = 0;
   for (const Eigen::Vector3f& x : rest) {
     ymax = std::max(ymax, double(std::abs(x.y())));

@@ -11,11 +11,11 @@
 // p = 0: W = 2·max|y| of its vertices (the face's width), H its height (z range), z_top its
 // highest vertex. The skull is an ellipsoid on the midline, semi-axes a_y = skull_width·W/2,
 // a_x = skull_length·a_y, a_z = skull_height·H, its top skull_top·H above z_top; its centre is
-// placed so that its surface meets the face's outline (the median outline vertex inside the
-// skull's outline lies on it), then gap_mm further back. The neck is an elliptic cylinder
-// (neck_width·W/2 wide, neck_depth·that deep) under the skull's front half, from the skull's
-// lower third down neck_length·H below the chin. The shell may pass in front of parts of the
-// face in 3D (a real face is not an ellipsoid): the renderer draws it only where the face did
+// placed so that its surface meets the face's outline (face_outline: the median outline vertex
+// inside the skull's outline lies on it), then gap_mm further back. The neck is an elliptic
+// cylinder (neck_width·W/2 wide, neck_depth·that deep) under the skull's front half, from the
+// skull's lower third down neck_length·H below the chin. The shell may pass in front of parts of
+// the face in 3D (a real face is not an ellipsoid): the renderer draws it only where the face did
 // not draw (render/gl_avatar.cpp: a stencil), so the face is always whole on top of it.
 // Colours: skin — the median colour of the texture's skin (non-lip) triangles
 // where its direct view saw them (TextureSet::textures[0]), or `skin_bgr` without textures —
@@ -65,6 +65,10 @@ struct HeadShell {
   Eigen::Vector3d skull_centre{0, 0, 0};  // mm
   Eigen::Vector3d skull_axes{0, 0, 0};    // a_x, a_y, a_z, mm
 };
+
+// The face's outline (and the rims of its holes): per vertex, 1 when an edge only one triangle
+// uses touches it, except the lips' vertices (the mouth opening is not an outline).
+std::vector<uint8_t> face_outline(const FaceMesh& face);
 
 // EINVAL for bad options, kBadInput for an empty or non-finite mesh.
 base::Status build_head_shell(const FaceMesh& face, const TextureSet* textures,

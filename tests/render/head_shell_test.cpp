@@ -25,6 +25,17 @@ TEST(HeadShell, FitsTheFaceFacesOutwardAndMirrorsItself) {
   ASSERT_TRUE(capture_textures(c.model, c.mesh, c.truth.rig, frames, &set).ok());
   AvatarFace face;
   ASSERT_TRUE(build_avatar_face(c.model, c.mesh, set, {}, &face).ok());
+  // The outline: some vertices, none of the lips' (the mouth opening is not an outline).
+  const std::vector<uint8_t> outline = face_outline(face.mesh);
+  ASSERT_EQ(outline.size(), size_t(face.mesh.vertex_count()));
+  int on = 0, lips = 0;
+  for (size_t t = 0; t < face.mesh.triangles.size(); ++t)
+    for (int i : face.mesh.triangles[t])
+      lips += face.mesh.triangle_group[t] == 0 && outline[size_t(i)];
+  for (uint8_t b : outline) on += b;
+  std::printf("[head-shell] outline: %d of %d vertices\n", on, face.mesh.vertex_count());
+  EXPECT_GT(on, 20);
+  EXPECT_EQ(lips, 0);
   HeadShellOptions o;
   HeadShell s;
   ASSERT_TRUE(build_head_shell(face.mesh, &face.textures, o, &s).ok());
