@@ -28,7 +28,9 @@
 // notch_width_mm of the midline — to the next seam vertex, or out to the outline — the two
 // halves would touch only at the seam vertex; a strip of triangles between that border chain
 // and its mirror image closes the diamond- or V-shaped hole (the border's texture, stretched
-// across the midline).
+// across the midline). Holes (close_holes in avatar_face.cpp): the other border loops — not the
+// outline, not the mouth opening, of at most 16 edges — are filled by a fan of triangles, so the
+// half's slits beside the nose and their mirror images are closed.
 //
 // Textures (`clean_textures`, also applied by build_avatar_face): per texture view,
 //  - beads: a disc of the bead's image radius (bead_diameter_mm at the view's px/mm, measured
@@ -90,6 +92,8 @@ struct AvatarFaceStats {
   int crossing_triangles = 0;    // kept ones with a corner beyond the seam (y < −tolerance)
   int seam_notches = 0;          // border edges whose gap to their mirror image is closed
   int seam_fill_triangles = 0;   // triangles closing them
+  int holes_closed = 0;          // other holes of the mesh (the half's nasolabial slits, ...)
+  int hole_fill_triangles = 0;   // triangles closing them
   int unseen_filled = 0;         // (texture, triangle) pairs drawn from the direct projection
   int beads_inpainted = 0;       // bead discs, over all texture views
   int unplaced_green_blobs = 0;  // bead-green blobs inpainted that no bead of the model placed
@@ -102,7 +106,7 @@ struct AvatarFace {
   std::vector<int> source;  // per vertex: the half-mesh vertex whose texture coordinates it uses
   std::vector<int> triangle_source;    // per triangle: the half-mesh triangle it copies
   std::vector<uint8_t> triangle_kind;  // per triangle: 0 the half's, 1 a mirror image,
-                                       // 2 closing a seam notch
+                                       // 2 closing a seam notch, 3 closing a hole
   TextureSet textures;  // cleaned crops; per-vertex/per-triangle entries for the full mesh
   AvatarFaceStats stats;
 };

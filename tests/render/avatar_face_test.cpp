@@ -180,8 +180,14 @@ TEST(AvatarFace, MeshIsTheWeldedMirrorOfTheHalf) {
   int lips = 0, other = 0;
   for (uint8_t g : half.triangle_group) (g == 0 ? lips : other)++;
   const int kept_other = other - st.dropped_triangles;
-  EXPECT_EQ(int(f.mesh.triangles.size()),
-            lips + 2 * kept_other - st.seam_triangles + st.seam_fill_triangles);
+  EXPECT_EQ(int(f.mesh.triangles.size()), lips + 2 * kept_other - st.seam_triangles +
+                                              st.seam_fill_triangles + st.hole_fill_triangles);
+  // The half's two slits beside the nose (one hole each side after mirroring) are closed.
+  std::printf("[avatar-mesh] holes closed %d by %d triangles\n", st.holes_closed,
+              st.hole_fill_triangles);
+  EXPECT_GE(st.holes_closed, 2);
+  EXPECT_EQ(st.holes_closed % 2, 0);  // the face is symmetric: holes come in pairs
+  EXPECT_GE(st.hole_fill_triangles, st.holes_closed);
   EXPECT_GE(st.seam_notches, 1);  // the corpus's half has them (between the nose and the lip)
   EXPECT_EQ(st.mirrored_triangles, kept_other - st.seam_triangles);
   EXPECT_GT(st.mirrored_triangles, other / 2);  // most of the skin is on the speaker's left
