@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -158,10 +159,21 @@ struct Receiver {
     Msg m;
     m.path = path;
     m.types = types;
+    // liblo's argument pointers are 4-byte aligned into the message; lo_arg (a union with
+    // 8-byte members) must not be read through them: copy the bytes.
     for (int k = 0; k < argc; ++k) {
-      if (types[k] == 's') m.s.push_back(&argv[k]->s);
-      if (types[k] == 'f') m.f.push_back(argv[k]->f);
-      if (types[k] == 'i') m.i.push_back(argv[k]->i);
+      const char* raw = reinterpret_cast<const char*>(argv[k]);
+      if (types[k] == 's') m.s.push_back(raw);
+      if (types[k] == 'f') {
+        float v = 0;
+        std::memcpy(&v, raw, sizeof v);
+        m.f.push_back(v);
+      }
+      if (types[k] == 'i') {
+        int32_t v = 0;
+        std::memcpy(&v, raw, sizeof v);
+        m.i.push_back(v);
+      }
     }
     std::lock_guard<std::mutex> lock(self->mu);
     self->msgs.push_back(m);
