@@ -5,6 +5,11 @@
 #include <GLFW/glfw3.h>
 
 #include <cstdlib>
+#include <cstring>
+#if defined(__SANITIZE_ADDRESS__)
+#include <dlfcn.h>
+#include <link.h>
+#endif
 #include <mutex>
 
 namespace mother::render {
@@ -43,6 +48,21 @@ bool display_available(std::string* why) {
   return false;
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+// Sanitizer builds only: pin the DRI drivers Mesa has loaded (RTLD_NODELETE), so they stay mapped
+// until exit. Why: Mesa dlcloses its driver when the last context goes; LeakSanitizer attributes
+// leaks to modules by address at exit, so the driver's own small leaks would show as "<unknown
+// module>" frames that scripts/lsan.supp cannot name (its swrast_dri.so entry then matches).
+static int pin_dri(dl_phdr_info* info, size_t, void*) {
+  if (info->dlpi_name && std::strstr(info->dlpi_name, "_dri.so"))
+    dlopen(info->dlpi_name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);  // a reference never closed
+  return 0;
+}
+static void pin_dri_drivers() { dl_iterate_phdr(pin_dri, nullptr); }
+#else
+static void pin_dri_drivers() {}
+#endif
+
 Status GlContext::create(const GlContextOptions& options, std::unique_ptr<GlContext>* out) {
   std::string why;
   if (!options.check(&why)) return Status::Error(EINVAL, "window: " + why);
@@ -67,6 +87,7 @@ Status GlContext::create(const GlContextOptions& options, std::unique_ptr<GlCont
                          "cannot open an OpenGL 3.3 core window: " + g_last_error);
   }
   ++g_contexts;
+  pin_dri_drivers();
   std::unique_ptr<GlContext> c(new GlContext());
   c->window_ = w;
   glfwMakeContextCurrent(w);
