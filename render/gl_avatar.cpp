@@ -62,9 +62,8 @@ struct GlAvatarRenderer::Impl {
   std::vector<float> alpha;
   std::vector<Vertex2d> v2d;
   int part_triangles = 0;
-  int shell_triangles = 0;      // the head shell's, after the parts' in the parts' buffers
-  bool shell_uploaded = false;  // its corners are in the buffer
-  cv::Size panel_image;         // size of the panel image (for panel_pixel)
+  int shell_triangles = 0;  // the head shell's, after the parts' in the parts' buffers
+  cv::Size panel_image;     // size of the panel image (for panel_pixel)
   GlProgram face_prog, flat_prog, prog2d;
   GlVertexArray face_vao, part_vao, vao2d;
   GlBuffer face_pos_buf, face_nrm_buf, face_attr_buf, part_pos_buf, part_col_buf, buf2d;
@@ -205,7 +204,9 @@ struct GlAvatarRenderer::Impl {
     gen_vao(&part_vao);
     gen_buffer(&part_pos_buf);
     glBindBuffer(GL_ARRAY_BUFFER, part_pos_buf.get());
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(part_pos.size() * 4), nullptr, GL_DYNAMIC_DRAW);
+    // The shell's corners (after the parts') are uploaded here once; draw() updates the parts'.
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(part_pos.size() * 4), part_pos.data(),
+                 GL_DYNAMIC_DRAW);
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 12, nullptr);
     gen_buffer(&part_col_buf);
@@ -443,10 +444,8 @@ void GlAvatarRenderer::draw(const model::Params& params, const Overlay* overlay)
   glUniformMatrix4fv(glGetUniformLocation(m.flat_prog.get(), "mvp"), 1, GL_FALSE, mvp.data());
   glBindVertexArray(m.part_vao.get());
   glBindBuffer(GL_ARRAY_BUFFER, m.part_pos_buf.get());
-  // The parts' corners move each frame; the shell's, after them, were uploaded once (first frame).
-  const size_t moving = m.shell_uploaded ? size_t(m.part_triangles) * 9 : m.part_pos.size();
-  glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(moving * 4), m.part_pos.data());
-  m.shell_uploaded = true;
+  glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(size_t(m.part_triangles) * 9 * 4),
+                  m.part_pos.data());  // the parts move; the shell after them does not
   // As in the CPU synthesis, the parts show only through the mouth opening: the inner-mouth
   // cup's coverage (whatever its depth) is the stencil. Without it the teeth and the tongue
   // would show where the bead mesh has no skin (the speaker's right cheek).

@@ -156,6 +156,13 @@ Comparison compare(const cv::Mat& a, const cv::Mat& b) {
   return c;
 }
 
+// A picture against its own mirror image.
+Comparison compare_with_mirror(const cv::Mat& img) {
+  cv::Mat flipped;
+  cv::flip(img, flipped, 1);
+  return compare(img, flipped);
+}
+
 TEST_F(GlView, OpenGlMatchesCpuSynthesis) {
   if (!have_display()) GTEST_SKIP() << "no display (run under Xvfb: scripts/test.sh does)";
   std::unique_ptr<OffscreenRenderer> gl, cpu;
@@ -259,16 +266,12 @@ TEST_F(GlView, OffscreenDrawsTheCleanSymmetricAvatarFace) {
     o.avatar_face = false;
     ASSERT_TRUE(OffscreenRenderer::create(*model_, *textures_, o, &half).ok());
     for (const model::Params& p : {model::Params(model::Params::Zero()), open}) {
-      cv::Mat a, b, flipped;
+      cv::Mat a, b;
       ASSERT_TRUE(face->render(p, &a).ok());
       ASSERT_TRUE(half->render(p, &b).ok());
       const testing::ColourCounts ca = testing::count_bead_and_makeup(a, face_mask(a));
       const testing::ColourCounts cb = testing::count_bead_and_makeup(b, face_mask(b));
-      cv::flip(a, flipped, 1);
-      const Comparison sym = compare(a, flipped);
-      cv::Mat bf;
-      cv::flip(b, bf, 1);
-      const Comparison asym = compare(b, bf);
+      const Comparison sym = compare_with_mirror(a), asym = compare_with_mirror(b);
       std::printf(
           "[offscreen-face] %s jaw %.1f: face %d px, green %d, blue %d (half face: %d px, green "
           "%d, blue %d); mirror IoU %.4f, |flipped - picture| %.2f (half face: IoU %.4f)\n",
@@ -444,7 +447,7 @@ TEST_F(GlView, HeadShellAroundTheFaceLeavesTheFaceWhole) {
     ASSERT_TRUE(OffscreenRenderer::create(*model_, *textures_, o, &bare).ok());
     o.head = true;
     ASSERT_TRUE(OffscreenRenderer::create(*model_, *textures_, o, &head).ok());
-    cv::Mat a, b, diff, flipped;
+    cv::Mat a, b, diff;
     ASSERT_TRUE(bare->render(p, &a).ok());
     ASSERT_TRUE(head->render(p, &b).ok());
     const cv::Mat fa = face_mask(a), fb = face_mask(b);
@@ -452,8 +455,7 @@ TEST_F(GlView, HeadShellAroundTheFaceLeavesTheFaceWhole) {
     cv::Mat grey;
     cv::cvtColor(diff, grey, cv::COLOR_BGR2GRAY);
     const int changed_in_face = cv::countNonZero((grey > 0) & fa);
-    cv::flip(b, flipped, 1);
-    const Comparison sym = compare(b, flipped);
+    const Comparison sym = compare_with_mirror(b);
     const testing::ColourCounts n = testing::count_bead_and_makeup(b, fb);
     std::printf(
         "[head] jaw %.1f: face %d px, with the head %d px (%.2fx); face pixels changed %d; "
@@ -506,9 +508,7 @@ TEST_F(GlView, LightShadesTheSidesAndKeepsTheFront) {
   const int w = box.width;
   const double centre = ratio(box.x + 2 * w / 5, box.x + 3 * w / 5);
   const double sides = 0.5 * (ratio(box.x, box.x + w / 10) + ratio(box.x + w - w / 10, box.x + w));
-  cv::Mat flipped;
-  cv::flip(b, flipped, 1);
-  const Comparison sym = compare(b, flipped);
+  const Comparison sym = compare_with_mirror(b);
   std::printf(
       "[light] lit / unlit grey: centre %.3f, sides %.3f; lit mirror IoU %.4f, |flipped - "
       "picture| %.2f\n",
