@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "model/points.hpp"
+#include "render/avatar_outline.hpp"
 
 namespace mother::render {
 
@@ -249,78 +250,6 @@ int recolour_lips(const FaceMesh& mesh, const AvatarFaceOptions& o, ViewTexture*
   return changed;
 }
 
-// Holes of the mesh (the nasolabial slits of the measured half, and their mirror images): every
-// loop of border edges — directed edges whose reverse no triangle has — except the outline (the
-// longest), the mouth opening (lip vertices only) and loops through a vertex with two ways on,
-// of at most 16 edges and a quarter of all border edges' length, is filled by a fan from its first
-// vertex, wound against the border so the new triangles face the same way as their neighbours. No
-// vertex is added; each new triangle takes its texture flags from the triangle across its first
-// border edge.
-void close_holes(int V, const std::vector<Eigen::Vector3d>& new_mean, const FaceMesh& half,
-                 AvatarFace* f, AvatarFaceStats* st) {
-  auto pos = [&](int i) -> Eigen::Vector3d {
-    return i < V ? Eigen::Vector3d(half.vertex_mean.segment<3>(3 * i)) : new_mean[size_t(i - V)];
-  };
-  std::map<std::pair<int, int>, int> edge;  // directed edge -> triangle
-  for (size_t t = 0; t < f->mesh.triangles.size(); ++t) {
-    const auto& tr = f->mesh.triangles[t];
-    for (int k = 0; k < 3; ++k) edge[{tr[size_t(k)], tr[size_t((k + 1) % 3)]}] = int(t);
-  }
-  std::map<int, std::vector<std::pair<int, int>>> out;  // vertex -> (next, triangle)
-  for (const auto& [e, t] : edge)
-    if (!edge.count({e.second, e.first})) out[e.first].push_back({e.second, t});
-  std::map<int, uint8_t> lip;  // vertex of a lip triangle
-  for (size_t t = 0; t < f->mesh.triangles.size(); ++t)
-    if (f->mesh.triangle_group[t] == 0)
-      for (int i : f->mesh.triangles[t]) lip[i] = 1;
-  std::map<int, uint8_t> done;
-  struct Loop {
-    std::vector<int> v;
-    int triangle = -1;
-    double length = 0;
-  };
-  std::vector<Loop> loops;
-  for (const auto& [a, nexts] : out) {
-    if (done.count(a)) continue;
-    Loop l;
-    bool ok = true;
-    int c = a;
-    do {
-      done[c] = 1;
-      const auto it = out.find(c);
-      if (it == out.end() || it->second.size() != 1 || l.v.size() > 64) {
-        ok = false;
-        break;
-      }
-      if (l.triangle < 0) l.triangle = it->second[0].second;
-      l.v.push_back(c);
-      l.length += (pos(it->second[0].first) - pos(c)).norm();
-      c = it->second[0].first;
-    } while (c != a);
-    if (ok) loops.push_back(l);
-  }
-  double longest = 0;
-  for (const Loop& l : loops) longest = std::max(longest, l.length);
-  double border = 0;  // all border edges' length: a hole is a small part of it
-  for (const auto& [a, nexts] : out)
-    for (const auto& n : nexts) border += (pos(n.first) - pos(a)).norm();
-  for (const Loop& l : loops) {
-    bool mouth = true;
-    for (int i : l.v) mouth = mouth && lip.count(i);
-    if (l.length >= longest || l.length > 0.25 * border || mouth || l.v.size() < 3 ||
-        l.v.size() > 16)
-      continue;
-    for (size_t k = 1; k + 1 < l.v.size(); ++k) {
-      f->mesh.triangles.push_back({l.v[0], l.v[k + 1], l.v[k]});
-      f->mesh.triangle_group.push_back(2);
-      f->triangle_source.push_back(f->triangle_source[size_t(l.triangle)]);
-      f->triangle_kind.push_back(3);
-      ++st->hole_fill_triangles;
-    }
-    ++st->holes_closed;
-  }
-}
-
 Status check_fits(const FaceMesh& mesh, const TextureSet& set) {
   const size_t V = size_t(mesh.vertex_count()), T = mesh.triangles.size();
   for (size_t i = 0; i < set.textures.size(); ++i) {
@@ -356,6 +285,9 @@ bool AvatarFaceOptions::check(std::string* why) const {
   if (!(lip_margin_px >= 0 && lip_margin_px <= 20)) return bad("lip_margin_px must be in [0, 20]");
   if (!((lip_bgr.array() >= 0).all() && (lip_bgr.array() <= 255).all()))
     return bad("lip_bgr must be in 0..255");
+  std::string w;
+  if (!outline.check(&w)) return bad(w.c_str());
+
   return true;
 }
 
@@ -528,7 +460,37 @@ Status build_avatar_face(const model::FaceModel& model, const FaceMesh& half,
     }
     st.seam_notches = int(fill.size());
   }
-  close_holes(V, new_mean, half, &f, &st);
+  {  // Holes closed, then the outline's pockets filled (render/avatar_outline.hpp).
+    const size_t n = size_t(V) + new_mean.size();
+    std::vector<Eigen::Vector3d> pos(n);
+    std::vector<Eigen::Vector2d> frontal(n);
+    for (size_t i = 0; i < n; ++i) {
+      pos[i] = i < size_t(V) ? Eigen::Vector3d(half.vertex_mean.segment<3>(3 * long(i)))
+                             : new_mean[i - size_t(V)];
+      frontal[i] = pos[i].tail<2>();  // y (the speaker's left), z (up)
+    }
+    std::vector<uint8_t> lip(n, 0);
+    for (size_t t = 0; t < f.mesh.triangles.size(); ++t)
+      if (f.mesh.triangle_group[t] == 0)
+        for (int i : f.mesh.triangles[t]) lip[size_t(i)] = 1;
+    auto take = [&](const BorderFill& b, uint8_t kind) {
+      for (size_t k = 0; k < b.triangles.size(); ++k) {
+        f.mesh.triangles.push_back(b.triangles[k]);
+        f.mesh.triangle_group.push_back(2);
+        f.triangle_source.push_back(f.triangle_source[size_t(b.across[k])]);
+        f.triangle_kind.push_back(kind);
+      }
+      return int(b.triangles.size());
+    };
+    const BorderFill holes = fill_holes(pos, f.mesh.triangles, lip);
+    st.holes_closed = holes.filled;
+    st.hole_fill_triangles = take(holes, 3);
+    const BorderFill pockets = fill_outline_pockets(frontal, f.mesh.triangles, lip, o.outline);
+    st.outline_pockets = pockets.filled;
+    st.outline_pockets_left = pockets.skipped;
+    st.outline_deepest_mm = pockets.deepest_mm;
+    st.outline_fill_triangles = take(pockets, 4);
+  }
 
   st.added_vertices = int(new_mean.size());  // after the notches: they may add mirrors
   const int W = V + st.added_vertices;

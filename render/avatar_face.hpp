@@ -28,9 +28,11 @@
 // notch_width_mm of the midline — to the next seam vertex, or out to the outline — the two
 // halves would touch only at the seam vertex; a strip of triangles between that border chain
 // and its mirror image closes the diamond- or V-shaped hole (the border's texture, stretched
-// across the midline). Holes (close_holes in avatar_face.cpp): the other border loops — not the
+// across the midline). Holes (render/avatar_outline.hpp): the other border loops — not the
 // outline, not the mouth opening, of at most 16 edges — are filled by a fan of triangles, so the
-// half's slits beside the nose and their mirror images are closed.
+// half's slits beside the nose and their mirror images are closed. The outline: its notches seen
+// from the front (the forehead's on the midline, the chin's, kinks along the jaw) are filled to
+// its convex hull, for a clean border.
 //
 // Textures (`clean_textures`, also applied by build_avatar_face): per texture view,
 //  - beads: a disc of the bead's image radius (bead_diameter_mm at the view's px/mm, measured
@@ -59,6 +61,7 @@
 
 #include "base/status.hpp"
 #include "model/face_model.hpp"
+#include "render/avatar_outline.hpp"
 #include "render/face_mesh.hpp"
 #include "render/texture.hpp"
 
@@ -77,6 +80,7 @@ struct AvatarFaceOptions {
   double bead_margin_px = 2;       // added to the bead's image radius, pixels (blur, halo)
   double min_blueness = 0.12;      // model/lips.hpp LipOptions::min_blueness: make-up above it
   double lip_margin_px = 3;        // the lip region's dilation, pixels (contour, soft edge)
+  OutlineOptions outline;          // the outline's notches filled (render/avatar_outline.hpp)
   Eigen::Vector3f lip_bgr{98, 104, 181};  // natural lip colour, BGR 0–255: a muted rose
                                           // (sRGB 181, 104, 98), only its chroma is used
   bool check(std::string* why) const;
@@ -84,21 +88,25 @@ struct AvatarFaceOptions {
 
 struct AvatarFaceStats {
   int half_vertices = 0, half_triangles = 0;
-  int seam_vertices = 0;         // beads welded on the seam (+ the lips' middle column)
-  int added_vertices = 0;        // vertices of the mirrored triangles
-  int dropped_triangles = 0;     // right-side sewing/skin triangles of the half mesh
-  int mirrored_triangles = 0;    // added by mirroring
-  int seam_triangles = 0;        // kept, not mirrored: all three corners on the seam
-  int crossing_triangles = 0;    // kept ones with a corner beyond the seam (y < −tolerance)
-  int seam_notches = 0;          // border edges whose gap to their mirror image is closed
-  int seam_fill_triangles = 0;   // triangles closing them
-  int holes_closed = 0;          // other holes of the mesh (the half's nasolabial slits, ...)
-  int hole_fill_triangles = 0;   // triangles closing them
-  int unseen_filled = 0;         // (texture, triangle) pairs drawn from the direct projection
-  int beads_inpainted = 0;       // bead discs, over all texture views
-  int unplaced_green_blobs = 0;  // bead-green blobs inpainted that no bead of the model placed
-  int inpainted_pixels = 0;      // over all texture views
-  int recoloured_pixels = 0;     // lip pixels whose chroma changed (weight > 0)
+  int seam_vertices = 0;           // beads welded on the seam (+ the lips' middle column)
+  int added_vertices = 0;          // vertices of the mirrored triangles
+  int dropped_triangles = 0;       // right-side sewing/skin triangles of the half mesh
+  int mirrored_triangles = 0;      // added by mirroring
+  int seam_triangles = 0;          // kept, not mirrored: all three corners on the seam
+  int crossing_triangles = 0;      // kept ones with a corner beyond the seam (y < −tolerance)
+  int seam_notches = 0;            // border edges whose gap to their mirror image is closed
+  int seam_fill_triangles = 0;     // triangles closing them
+  int holes_closed = 0;            // other holes of the mesh (the half's nasolabial slits, ...)
+  int hole_fill_triangles = 0;     // triangles closing them
+  int outline_pockets = 0;         // notches of the outline filled to its convex hull (frontal)
+  int outline_pockets_left = 0;    // pockets not filled (too deep, too long, folded over)
+  double outline_deepest_mm = 0;   // deepest pocket filled, mm
+  int outline_fill_triangles = 0;  // triangles filling them
+  int unseen_filled = 0;           // (texture, triangle) pairs drawn from the direct projection
+  int beads_inpainted = 0;         // bead discs, over all texture views
+  int unplaced_green_blobs = 0;    // bead-green blobs inpainted that no bead of the model placed
+  int inpainted_pixels = 0;        // over all texture views
+  int recoloured_pixels = 0;       // lip pixels whose chroma changed (weight > 0)
 };
 
 struct AvatarFace {
@@ -106,7 +114,8 @@ struct AvatarFace {
   std::vector<int> source;  // per vertex: the half-mesh vertex whose texture coordinates it uses
   std::vector<int> triangle_source;    // per triangle: the half-mesh triangle it copies
   std::vector<uint8_t> triangle_kind;  // per triangle: 0 the half's, 1 a mirror image,
-                                       // 2 closing a seam notch, 3 closing a hole
+                                       // 2 closing a seam notch, 3 closing a hole,
+                                       // 4 filling a pocket of the outline
   TextureSet textures;  // cleaned crops; per-vertex/per-triangle entries for the full mesh
   AvatarFaceStats stats;
 };

@@ -181,7 +181,16 @@ TEST(AvatarFace, MeshIsTheWeldedMirrorOfTheHalf) {
   for (uint8_t g : half.triangle_group) (g == 0 ? lips : other)++;
   const int kept_other = other - st.dropped_triangles;
   EXPECT_EQ(int(f.mesh.triangles.size()), lips + 2 * kept_other - st.seam_triangles +
-                                              st.seam_fill_triangles + st.hole_fill_triangles);
+                                              st.seam_fill_triangles + st.hole_fill_triangles +
+                                              st.outline_fill_triangles);
+  // The outline's notches (the forehead's on the midline, the chin's) filled to its hull.
+  std::printf(
+      "[avatar-mesh] outline: %d pockets filled by %d triangles (deepest %.1f mm), %d left\n",
+      st.outline_pockets, st.outline_fill_triangles, st.outline_deepest_mm,
+      st.outline_pockets_left);
+  EXPECT_GE(st.outline_pockets, 1);
+  EXPECT_GE(st.outline_fill_triangles, st.outline_pockets);
+  EXPECT_LE(st.outline_deepest_mm, AvatarFaceOptions().outline.max_depth_mm);
   // The half's two slits beside the nose (one hole each side after mirroring) are closed.
   std::printf("[avatar-mesh] holes closed %d by %d triangles\n", st.holes_closed,
               st.hole_fill_triangles);
