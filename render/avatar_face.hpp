@@ -46,6 +46,11 @@
 //    own lightness kept (so the shading stays); from min_blueness/2 up the change fades in, and
 //    its weight is spread by a small blur for a soft edge. Teeth, tongue and the inner mouth are
 //    not in the lip triangles (and not blue): untouched.
+// Triangles both views saw, the direct one edge-on (cosine < grazing_cos, from their image
+// area), whose colour in the mirror view is nearer that view's skin (median chroma) than in the
+// direct view, are drawn from the mirror view, its crop's colours levelled to the direct crop's
+// (a gain per channel): the jaw's sides, where the direct view's texture is a smear or the wall
+// behind the speaker (the measured mesh reaches past the face's silhouette).
 // Triangles a texture saw in neither view (fill_unseen) take that texture's direct projection.
 // The result is a copy in memory; the model's files stay as they are (the tracker needs them).
 //
@@ -81,6 +86,10 @@ struct AvatarFaceOptions {
   double min_blueness = 0.12;      // model/lips.hpp LipOptions::min_blueness: make-up above it
   double lip_margin_px = 3;        // the lip region's dilation, pixels (contour, soft edge)
   OutlineOptions outline;          // the outline's notches filled (render/avatar_outline.hpp)
+  double grazing_cos = 0.5;        // a triangle the direct view saw more edge-on than this
+                                   // (cosine of its normal to the line of sight, by its image
+                                   // area) is drawn from the mirror view when it looks more like
+                                   // skin there, [0, 1); 0: the direct view wherever it saw
   Eigen::Vector3f lip_bgr{98, 104, 181};  // natural lip colour, BGR 0–255: a muted rose
                                           // (sRGB 181, 104, 98), only its chroma is used
   bool check(std::string* why) const;
@@ -102,11 +111,13 @@ struct AvatarFaceStats {
   int outline_pockets_left = 0;    // pockets not filled (too deep, too long, folded over)
   double outline_deepest_mm = 0;   // deepest pocket filled, mm
   int outline_fill_triangles = 0;  // triangles filling them
-  int unseen_filled = 0;           // (texture, triangle) pairs drawn from the direct projection
-  int beads_inpainted = 0;         // bead discs, over all texture views
-  int unplaced_green_blobs = 0;    // bead-green blobs inpainted that no bead of the model placed
-  int inpainted_pixels = 0;        // over all texture views
-  int recoloured_pixels = 0;       // lip pixels whose chroma changed (weight > 0)
+  int squarer_view = 0;     // (texture, triangle) pairs drawn from the mirror view, which saw them
+                            // more squarely than the grazing direct view
+  int unseen_filled = 0;    // (texture, triangle) pairs drawn from the direct projection
+  int beads_inpainted = 0;  // bead discs, over all texture views
+  int unplaced_green_blobs = 0;  // bead-green blobs inpainted that no bead of the model placed
+  int inpainted_pixels = 0;      // over all texture views
+  int recoloured_pixels = 0;     // lip pixels whose chroma changed (weight > 0)
 };
 
 struct AvatarFace {
@@ -125,6 +136,9 @@ struct AvatarFace {
 base::Status build_avatar_face(const model::FaceModel& model, const FaceMesh& half,
                                const TextureSet& textures, const AvatarFaceOptions& options,
                                AvatarFace* out);
+
+// kBadInput when `set` does not fit `mesh` (per-vertex or per-triangle sizes), naming the texture.
+base::Status check_texture_fit(const FaceMesh& mesh, const TextureSet& set);
 
 // Cleans `set`'s crops in place (beads inpainted, make-up recoloured), on the half mesh it was
 // captured on; `stats` (may be null) gets the counts.

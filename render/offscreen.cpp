@@ -109,6 +109,7 @@ Status OffscreenRenderer::create(const model::FaceModel& model, const TextureSet
     SynthOptions so;
     so.textures = options.textures;
     so.images = true;
+    so.other_view = true;  // as the OpenGL renderer draws the avatar
     m.synth = std::make_unique<Synthesizer>(model, m.mesh, *m.textures, m.rig, so);
     m.backend = "CPU synthesis (no OpenGL: " + gl_why + ")";
     static std::once_flag once;

@@ -13,12 +13,16 @@ namespace {
 
 constexpr float kOcclusionMm = 3;  // a sample is hidden only by surfaces this much nearer
 
-// Whether texture `tx` saw triangle t in view v (only then does it texture it there: the other
-// view's pixels are lit and foreshortened differently, and a triangle hidden at capture time
-// would get its occluder's colours).
-int source_view(const Texture& tx, int t, int v) {
-  const auto& seen = tx.views[size_t(v)].triangle_seen;
-  return seen.size() > size_t(t) && seen[size_t(t)] ? v : -1;
+// The view of texture `tx` that textures triangle t in view v: v when it saw the triangle there
+// (only then, for the tracker: the other view's pixels are lit and foreshortened differently, and
+// a triangle hidden at capture time would get its occluder's colours); with `other`, else the
+// other view when that saw it (the avatar's look: render/gl_avatar.cpp's rule), else −1.
+int source_view(const Texture& tx, int t, int v, bool other) {
+  auto saw = [&](int u) {
+    const auto& seen = tx.views[size_t(u)].triangle_seen;
+    return seen.size() > size_t(t) && seen[size_t(t)];
+  };
+  return saw(v) ? v : other && saw(1 - v) ? 1 - v : -1;
 }
 
 // Texture pixel of the surface point with 3D barycentrics b on triangle t (perspective-correct:
@@ -110,7 +114,7 @@ struct Synthesizer::Impl {
       int n = 0;
       float wsum = 0;
       for (int i = 0; i < ntex && n < 16; ++i) {
-        const int sv = source_view(tex.textures[size_t(i)], t, view);
+        const int sv = source_view(tex.textures[size_t(i)], t, view, opt.other_view);
         if (sv < 0) continue;
         src[n] = &tex.textures[size_t(i)].views[size_t(sv)];
         w[n] = alpha[size_t(i)];
@@ -233,7 +237,7 @@ struct Synthesizer::Impl {
       for (int i = 0; i < ntex; ++i) {
         const Texture& tx = tex.textures[size_t(i)];
         for (size_t s = 0; s < N; ++s) {
-          const int t = sample_tri[s], sv = source_view(tx, t, view);
+          const int t = sample_tri[s], sv = source_view(tx, t, view, opt.other_view);
           if (sv < 0) continue;
           const ViewTexture& vt = tx.views[size_t(sv)];
           colour[size_t(view)][s * size_t(ntex) + size_t(i)] =

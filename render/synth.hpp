@@ -55,6 +55,9 @@ struct SynthOptions {
   double sample_spacing_px = 2.0;  // distance between surface samples on the mean posture in the
                                    // direct view, pixels (> 0); smaller = more samples, slower
   double zbuffer_scale = 0.5;      // resolution of the occlusion test relative to the view (0–1]
+  bool other_view = false;         // texture a triangle a texture did not see in this view from
+                                   // its other view (the avatar's look, as OpenGL draws it);
+                                   // false for the tracker (the other view is lit differently)
   bool check(std::string* why) const;
 };
 

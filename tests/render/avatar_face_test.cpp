@@ -84,6 +84,7 @@ class Painter {
     if (!glr_) {
       rig_ = camera_.rig();
       SynthOptions so;
+      so.other_view = true;  // as OpenGL draws the avatar
       synth_ = std::make_unique<Synthesizer>(c.model, mesh, tex, rig_, so);
     }
   }
@@ -349,6 +350,71 @@ TEST(AvatarFace, FrontalRenderMirrorsItself) {
       EXPECT_LT(iou, 0.9);
     }
   }
+}
+
+// The border: pixels of a frontal render 2–10 px inside the face's silhouette whose chroma
+// is far (> 12, CIE a*, b*) from the face's median — the wall behind the speaker, sampled where
+// the measured mesh reaches past the face (the jaw's sides, seen edge-on by the direct view) —
+// are fewer than with every triangle drawn from the direct view where it saw it (the test can
+// fail: grazing_cos 0 is that rule).
+int background_on_border(const cv::Mat& img, int* ring_px) {
+  // The silhouette (its holes filled: the key colour shows through the mouth), the outer 2 px
+  // left out (blended with the key colour).
+  cv::Mat face(img.size(), CV_8U, cv::Scalar(0)), inner, lab;
+  std::vector<std::vector<cv::Point>> outline;
+  cv::findContours(face_mask(img), outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::drawContours(face, outline, -1, cv::Scalar(255), cv::FILLED);
+  cv::erode(face, face, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  cv::erode(face, inner, cv::getStructuringElement(cv::MORPH_ELLIPSE, {17, 17}));
+  const cv::Mat ring = face & ~inner;
+  cv::cvtColor(img, lab, cv::COLOR_BGR2Lab);
+  std::vector<int> a, b;
+  for (int y = 0; y < lab.rows; ++y)
+    for (int x = 0; x < lab.cols; ++x)
+      if (inner.at<uint8_t>(y, x))
+        a.push_back(lab.at<cv::Vec3b>(y, x)[1]), b.push_back(lab.at<cv::Vec3b>(y, x)[2]);
+  std::nth_element(a.begin(), a.begin() + long(a.size() / 2), a.end());
+  std::nth_element(b.begin(), b.begin() + long(b.size() / 2), b.end());
+  int n = 0;
+  *ring_px = cv::countNonZero(ring);
+  for (int y = 0; y < lab.rows; ++y)
+    for (int x = 0; x < lab.cols; ++x)
+      if (ring.at<uint8_t>(y, x)) {
+        const cv::Vec3b c = lab.at<cv::Vec3b>(y, x);
+        n += std::hypot(c[1] - a[a.size() / 2], c[2] - b[b.size() / 2]) > 12;
+      }
+  return n;
+}
+
+TEST(AvatarFace, BorderShowsSkinNotTheWallBehind) {
+  const auto& c = corpus();
+  const Fixture& fx = fixture();
+  AvatarFaceOptions direct;
+  direct.grazing_cos = 0;
+  AvatarFace old;
+  ASSERT_TRUE(build_avatar_face(c.model, c.mesh, fx.textures, direct, &old).ok());
+  EXPECT_EQ(old.stats.squarer_view, 0);
+  Painter now(fx.face.mesh, fx.face.textures, true, false),
+      before(old.mesh, old.textures, true, false);
+  int worse = 0;
+  for (const auto& [name, p] : postures()) {
+    int ring = 0, ring0 = 0;
+    const cv::Mat a = now.draw(p), b = before.draw(p);
+    const int n = background_on_border(a, &ring), n0 = background_on_border(b, &ring0);
+    if (!keep_dir().empty()) {
+      cv::imwrite(keep_dir() + "/border_" + name + ".png", a);
+      cv::imwrite(keep_dir() + "/border_direct_" + name + ".png", b);
+    }
+    std::printf(
+        "[avatar-border] %-12s (%s): background-coloured border pixels %d of %d; drawn "
+        "from the direct view wherever it saw: %d of %d\n",
+        name.c_str(), now.gl() ? "GL" : "CPU", n, ring, n0, ring0);
+    worse += n >= n0;
+  }
+  std::printf("[avatar-border] %d (texture, triangle) pairs drawn from the mirror view\n",
+              fx.face.stats.squarer_view);
+  EXPECT_GT(fx.face.stats.squarer_view, 0);
+  EXPECT_EQ(worse, 0);
 }
 
 // Beads the model does not place (a camera-only model leaves out the beads it never named): a
