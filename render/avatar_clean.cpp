@@ -2,10 +2,12 @@
 // the better view chosen along the border (render/avatar_face.hpp).
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 #include "model/points.hpp"
 #include "render/avatar_face.hpp"
+#include "render/avatar_outline.hpp"
 
 namespace mother::render {
 
@@ -369,6 +371,106 @@ Status clean_textures(const FaceMesh& half, const AvatarFaceOptions& o, TextureS
       st.recoloured_pixels += recolour_lips(half, o, &vt);
     }
   for (Texture& tx : set->textures) st.squarer_view += prefer_squarer_view(half, o, &tx);
+  return Status::Ok();
+}
+
+Status clean_border(const FaceMesh& mesh, const AvatarFaceOptions& o, TextureSet* set,
+                    AvatarFaceStats* stats) {
+  Status s = check_texture_fit(mesh, *set);
+  if (!s.ok() || o.background_chroma <= 0) return s;
+  const size_t T = mesh.triangles.size();
+  std::vector<uint8_t> lip(size_t(mesh.vertex_count()), 0), touches(T, 0);
+  std::vector<Eigen::Vector2d> frontal(lip.size());
+  for (size_t t = 0; t < T; ++t)
+    if (mesh.triangle_group[t] == 0)
+      for (int i : mesh.triangles[t]) lip[size_t(i)] = 1;
+  for (int i = 0; i < mesh.vertex_count(); ++i)
+    frontal[size_t(i)] = mesh.vertex_mean.segment<2>(3 * i + 1);
+  const std::vector<uint8_t> rim = outer_outline_vertices(frontal, mesh.triangles, lip);
+  for (size_t t = 0; t < T; ++t)
+    for (int i : mesh.triangles[t]) touches[t] = touches[t] || rim[size_t(i)];
+
+  for (Texture& tx : set->textures)
+    for (int v = 0; v < 2; ++v) {
+      ViewTexture& vt = tx.views[size_t(v)];
+      if (vt.bgr.empty()) continue;
+      cv::Mat any(vt.bgr.size(), CV_8U, cv::Scalar(0)), region = any.clone();
+      std::vector<double> a, b;
+      cv::Mat lab;
+      cv::cvtColor(vt.bgr, lab, cv::COLOR_BGR2Lab);  // 8-bit: a*, b* + 128
+      cv::Mat inner = any.clone(), lips = any.clone(), keep;
+      for (size_t t = 0; t < T; ++t) {
+        const auto& tr = mesh.triangles[t];
+        bool ok = vt.triangle_seen[t];
+        for (int i : tr) ok = ok && vt.uv[size_t(i)].allFinite();
+        if (!ok) continue;
+        cv::Point p[3];
+        for (int k = 0; k < 3; ++k)
+          p[k] = {cvRound(vt.uv[size_t(tr[size_t(k)])].x() * 16),
+                  cvRound(vt.uv[size_t(tr[size_t(k)])].y() * 16)};
+        cv::fillConvexPoly(any, p, 3, cv::Scalar(255), cv::LINE_8, 4);
+        // Drawn from this view (render/gl_avatar.cpp: the direct view where it saw, else the
+        // mirror), skin, touching the outline: where the wall may show.
+        const bool drawn = v == 0 || !tx.views[0].triangle_seen[t];
+        if (drawn)
+          cv::fillConvexPoly(mesh.triangle_group[t] == 0 ? lips
+                             : touches[t]                ? region
+                                                         : inner,
+                             p, 3, cv::Scalar(255), cv::LINE_8, 4);
+      }
+      // Never touched: the other triangles drawn from this view and 2 px round them (their
+      // bilinear samples at the edges read there).
+      cv::dilate(inner | lips, keep, cv::Mat(), {-1, -1}, 2);
+      for (int y = 0; y < lab.rows; ++y)
+        for (int x = 0; x < lab.cols; ++x)
+          if (inner.at<uint8_t>(y, x))
+            a.push_back(lab.at<cv::Vec3b>(y, x)[1]), b.push_back(lab.at<cv::Vec3b>(y, x)[2]);
+      if (a.size() < 16) continue;
+      const double ma = median(a), mb = median(b);
+      // Far from skin, in the rim's triangles or outside every triangle; kept where connected to
+      // outside the face (the wall), so that eyes, brows, nostrils and the lips inside stay.
+      cv::Mat far(lab.size(), CV_8U, cv::Scalar(0));
+      for (int y = 0; y < lab.rows; ++y)
+        for (int x = 0; x < lab.cols; ++x) {
+          const cv::Vec3b c = lab.at<cv::Vec3b>(y, x);
+          if ((region.at<uint8_t>(y, x) || !any.at<uint8_t>(y, x)) && !keep.at<uint8_t>(y, x) &&
+              std::hypot(c[1] - ma, c[2] - mb) > o.background_chroma)
+            far.at<uint8_t>(y, x) = 255;
+        }
+      cv::Mat labels;
+      const int n = cv::connectedComponents(far, labels, 4, CV_32S);
+      // Outside the face: the crop's frame (the crop may end inside a triangle that reaches past
+      // the face) and the uncovered pixels connected to it (not the mouth's opening, which the
+      // lips enclose).
+      cv::Mat open_labels, uncovered = any == 0;
+      const int m = cv::connectedComponents(uncovered, open_labels, 4, CV_32S);
+      std::vector<uint8_t> exterior(size_t(m), 0), outside(size_t(n), 0);
+      for (int y = 0; y < lab.rows; ++y)
+        for (int x = 0; x < lab.cols; ++x)
+          if ((x == 0 || y == 0 || x == lab.cols - 1 || y == lab.rows - 1) &&
+              uncovered.at<uint8_t>(y, x))
+            exterior[size_t(open_labels.at<int>(y, x))] = 1;
+      for (int y = 0; y < lab.rows; ++y)
+        for (int x = 0; x < lab.cols; ++x) {
+          const bool frame = x == 0 || y == 0 || x == lab.cols - 1 || y == lab.rows - 1;
+          if (far.at<uint8_t>(y, x) && (frame || (uncovered.at<uint8_t>(y, x) &&
+                                                  exterior[size_t(open_labels.at<int>(y, x))])))
+            outside[size_t(labels.at<int>(y, x))] = 1;
+        }
+
+      cv::Mat mask(lab.size(), CV_8U, cv::Scalar(0));
+      int filled = 0;
+      for (int y = 0; y < lab.rows; ++y)
+        for (int x = 0; x < lab.cols; ++x)
+          if (far.at<uint8_t>(y, x) && outside[size_t(labels.at<int>(y, x))]) {
+            mask.at<uint8_t>(y, x) = 255;
+            filled += region.at<uint8_t>(y, x) != 0;
+          }
+      if (!filled) continue;
+      vt.bgr = vt.bgr.clone();
+      fill_masked(mask, &vt.bgr);
+      if (stats) stats->border_pixels_filled += filled;
+    }
   return Status::Ok();
 }
 

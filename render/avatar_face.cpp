@@ -57,6 +57,8 @@ bool AvatarFaceOptions::check(std::string* why) const {
   std::string w;
   if (!outline.check(&w)) return bad(w.c_str());
   if (!(grazing_cos >= 0 && grazing_cos < 1)) return bad("grazing_cos must be in [0, 1)");
+  if (!(background_chroma >= 0 && background_chroma <= 100))
+    return bad("background_chroma must be in [0, 100]");
 
   return true;
 }
@@ -292,6 +294,7 @@ Status build_avatar_face(const model::FaceModel& model, const FaceMesh& half,
       if (ok) d.triangle_seen[t] = 1, ++st.unseen_filled;
     }
   }
+  if (o.clean && !(s = clean_border(f.mesh, o, &f.textures, &st)).ok()) return s;
   *out = std::move(f);
   return Status::Ok();
 }

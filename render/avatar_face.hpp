@@ -90,6 +90,10 @@ struct AvatarFaceOptions {
                                    // (cosine of its normal to the line of sight, by its image
                                    // area) is drawn from the mirror view when it looks more like
                                    // skin there, [0, 1); 0: the direct view wherever it saw
+  double background_chroma = 12;   // along the outline, a pixel is the wall behind the speaker
+                                   // when its chroma (CIE a*, b*) is farther than this from the
+                                   // view's median skin and it connects to outside the face,
+                                   // [0, 100], 0: off; a grey wall is ~15 from the fixtures' skin
   Eigen::Vector3f lip_bgr{98, 104, 181};  // natural lip colour, BGR 0–255: a muted rose
                                           // (sRGB 181, 104, 98), only its chroma is used
   bool check(std::string* why) const;
@@ -111,10 +115,11 @@ struct AvatarFaceStats {
   int outline_pockets_left = 0;    // pockets not filled (too deep, too long, folded over)
   double outline_deepest_mm = 0;   // deepest pocket filled, mm
   int outline_fill_triangles = 0;  // triangles filling them
-  int squarer_view = 0;     // (texture, triangle) pairs drawn from the mirror view, which saw them
-                            // more squarely than the grazing direct view
-  int unseen_filled = 0;    // (texture, triangle) pairs drawn from the direct projection
-  int beads_inpainted = 0;  // bead discs, over all texture views
+  int squarer_view = 0;  // (texture, triangle) pairs drawn from the mirror view, which saw them
+                         // more squarely than the grazing direct view
+  int border_pixels_filled = 0;  // wall pixels filled in the outline's triangles (clean_border)
+  int unseen_filled = 0;         // (texture, triangle) pairs drawn from the direct projection
+  int beads_inpainted = 0;       // bead discs, over all texture views
   int unplaced_green_blobs = 0;  // bead-green blobs inpainted that no bead of the model placed
   int inpainted_pixels = 0;      // over all texture views
   int recoloured_pixels = 0;     // lip pixels whose chroma changed (weight > 0)
@@ -139,6 +144,15 @@ base::Status build_avatar_face(const model::FaceModel& model, const FaceMesh& ha
 
 // kBadInput when `set` does not fit `mesh` (per-vertex or per-triangle sizes), naming the texture.
 base::Status check_texture_fit(const FaceMesh& mesh, const TextureSet& set);
+
+// The wall behind the speaker inside the outline's triangles (a large triangle that reaches past
+// the jaw's silhouette): in each view, pixels of the triangles drawn from it that touch the outer
+// outline (a corner on it: render/avatar_outline.hpp outer_outline_vertices) whose chroma is
+// farther than background_chroma from the view's median skin, and that connect through such pixels
+// to outside every triangle, are filled from the skin beside them. `mesh` is the full mesh; `set`
+// its textures (build_avatar_face calls it last).
+base::Status clean_border(const FaceMesh& mesh, const AvatarFaceOptions& options, TextureSet* set,
+                          AvatarFaceStats* stats);
 
 // Cleans `set`'s crops in place (beads inpainted, make-up recoloured), on the half mesh it was
 // captured on; `stats` (may be null) gets the counts.

@@ -117,6 +117,33 @@ bool inside_polygon(const std::vector<P2>& p, const std::vector<int>& poly, cons
 
 }  // namespace
 
+std::vector<uint8_t> outer_outline_vertices(const std::vector<P2>& frontal,
+                                            const std::vector<std::array<int, 3>>& triangles,
+                                            const std::vector<uint8_t>& skip) {
+  std::map<std::pair<int, int>, int> edge;  // directed edge -> count
+  for (const auto& tr : triangles)
+    for (int k = 0; k < 3; ++k) ++edge[{tr[size_t(k)], tr[size_t((k + 1) % 3)]}];
+  std::map<int, std::vector<int>> nb;  // the outline's border edges, undirected
+  for (const auto& [e, n] : edge) {
+    if (n != 1 || edge.count({e.second, e.first})) continue;
+    if (skip[size_t(e.first)] || skip[size_t(e.second)]) continue;
+    nb[e.first].push_back(e.second);
+    nb[e.second].push_back(e.first);
+  }
+  std::vector<int> ids;
+  for (const auto& [v, n] : nb) ids.push_back(v);
+  std::vector<uint8_t> reached(frontal.size(), 0);
+  std::deque<int> q;
+  for (int v : convex_hull(frontal, ids)) reached[size_t(v)] = 1, q.push_back(v);
+  while (!q.empty()) {
+    const int c = q.front();
+    q.pop_front();
+    for (int n : nb[c])
+      if (!reached[size_t(n)]) reached[size_t(n)] = 1, q.push_back(n);
+  }
+  return reached;
+}
+
 BorderFill fill_holes(const std::vector<Eigen::Vector3d>& pos,
                       const std::vector<std::array<int, 3>>& triangles,
                       const std::vector<uint8_t>& lip, int max_edges) {

@@ -71,6 +71,13 @@ BorderFill fill_holes(const std::vector<Eigen::Vector3d>& pos,
                       const std::vector<std::array<int, 3>>& triangles,
                       const std::vector<uint8_t>& lip, int max_edges = 16);
 
+// The vertices of the outer outline: the ends of the outline's border edges (as for the pockets)
+// connected over border edges to a vertex of its frontal convex hull — the face's outer border,
+// without border edges inside it (a lip contour's sewing, folds of the measured mesh).
+std::vector<uint8_t> outer_outline_vertices(const std::vector<Eigen::Vector2d>& frontal,
+                                            const std::vector<std::array<int, 3>>& triangles,
+                                            const std::vector<uint8_t>& skip);
+
 // `frontal` and `skip` have one entry per vertex; triangles index into them.
 BorderFill fill_outline_pockets(const std::vector<Eigen::Vector2d>& frontal,
                                 const std::vector<std::array<int, 3>>& triangles,

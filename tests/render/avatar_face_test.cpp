@@ -389,14 +389,16 @@ int background_on_border(const cv::Mat& img, int* ring_px) {
 TEST(AvatarFace, BorderShowsSkinNotTheWallBehind) {
   const auto& c = corpus();
   const Fixture& fx = fixture();
-  AvatarFaceOptions direct;
+  AvatarFaceOptions direct;  // the previous rule: the direct view wherever it saw, no fill
   direct.grazing_cos = 0;
+  direct.background_chroma = 0;
   AvatarFace old;
   ASSERT_TRUE(build_avatar_face(c.model, c.mesh, fx.textures, direct, &old).ok());
   EXPECT_EQ(old.stats.squarer_view, 0);
+  EXPECT_EQ(old.stats.border_pixels_filled, 0);
   Painter now(fx.face.mesh, fx.face.textures, true, false),
       before(old.mesh, old.textures, true, false);
-  int worse = 0;
+  int worse = 0, total = 0, total0 = 0;
   for (const auto& [name, p] : postures()) {
     int ring = 0, ring0 = 0;
     const cv::Mat a = now.draw(p), b = before.draw(p);
@@ -409,12 +411,60 @@ TEST(AvatarFace, BorderShowsSkinNotTheWallBehind) {
         "[avatar-border] %-12s (%s): background-coloured border pixels %d of %d; drawn "
         "from the direct view wherever it saw: %d of %d\n",
         name.c_str(), now.gl() ? "GL" : "CPU", n, ring, n0, ring0);
-    worse += n >= n0;
+    worse += n > n0 || (n0 > 0 && n == n0);
+    total += n, total0 += n0;
   }
-  std::printf("[avatar-border] %d (texture, triangle) pairs drawn from the mirror view\n",
-              fx.face.stats.squarer_view);
+  std::printf(
+      "[avatar-border] %d (texture, triangle) pairs drawn from the mirror view, %d wall pixels "
+      "filled\n",
+      fx.face.stats.squarer_view, fx.face.stats.border_pixels_filled);
   EXPECT_GT(fx.face.stats.squarer_view, 0);
   EXPECT_EQ(worse, 0);
+  EXPECT_LE(total, total0 / 5) << "got " << total << " background-coloured border pixels, "
+                               << total0 << " before";
+  // The fill, where the wall does show in the rim's triangles (the demo's camera-only model has
+  // it at the lower jaw's corners; the fixture's true-pose crops end inside the face there): the
+  // bottom 8 rows of every direct crop painted wall-grey, as if the chin's triangles reached past
+  // it. Filled, the face's border shows far less of it; the face 20 px inside its silhouette is
+  // the same picture as without the fill (eyes, brows, nostrils, lips untouched).
+  TextureSet walled = fx.textures;
+  for (Texture& t : walled.textures) {
+    cv::Mat& d = t.views[0].bgr;
+    d = d.clone();
+    d.rowRange(std::max(0, d.rows - 8), d.rows).setTo(cv::Scalar(176, 178, 178));
+  }
+  AvatarFace filled, unfilled;
+  AvatarFaceOptions nofill;
+  nofill.background_chroma = 0;
+  ASSERT_TRUE(build_avatar_face(c.model, c.mesh, walled, {}, &filled).ok());
+  ASSERT_TRUE(build_avatar_face(c.model, c.mesh, walled, nofill, &unfilled).ok());
+  Painter pf(filled.mesh, filled.textures, true, false),
+      pu(unfilled.mesh, unfilled.textures, true, false);
+  int wall_f = 0, wall_u = 0, changed = 0, inside_px = 0;
+  for (const auto& [name, p] : postures()) {
+    int ring = 0;
+    const cv::Mat a = pf.draw(p), b = pu.draw(p);
+    wall_f += background_on_border(a, &ring);
+    wall_u += background_on_border(b, &ring);
+    cv::Mat inside, diff;
+    cv::erode(face_mask(a), inside, cv::getStructuringElement(cv::MORPH_ELLIPSE, {41, 41}));
+    cv::absdiff(a, b, diff);
+    cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+    changed += cv::countNonZero((diff > 2) & inside);
+    inside_px += cv::countNonZero(inside);
+    if (!keep_dir().empty()) {
+      cv::imwrite(keep_dir() + "/wall_filled_" + name + ".png", a);
+      cv::imwrite(keep_dir() + "/wall_unfilled_" + name + ".png", b);
+    }
+  }
+  std::printf(
+      "[avatar-border] a painted wall: %d pixels filled in the crops; background-coloured "
+      "border pixels %d (unfilled: %d); pixels changed 20 px inside the face %d of %d\n",
+      filled.stats.border_pixels_filled, wall_f, wall_u, changed, inside_px);
+  EXPECT_GT(filled.stats.border_pixels_filled, 0);
+  EXPECT_GT(wall_u, 100);  // the test can fail: the painted wall shows
+  EXPECT_LE(wall_f, wall_u / 4);
+  EXPECT_EQ(changed, 0);
 }
 
 // Beads the model does not place (a camera-only model leaves out the beads it never named): a

@@ -126,8 +126,9 @@ TEST(Textures, SaveLoadRoundTrip) {
       EXPECT_EQ(a.views[size_t(v)].triangle_seen, b.views[size_t(v)].triangle_seen);
       EXPECT_EQ(cv::norm(a.views[size_t(v)].bgr, b.views[size_t(v)].bgr, cv::NORM_INF), 0);
       for (size_t k = 0; k < a.vertices.size(); ++k)
-        if (std::isfinite(a.views[size_t(v)].uv[k].x()))
+        if (std::isfinite(a.views[size_t(v)].uv[k].x())) {
           EXPECT_LT((a.views[size_t(v)].uv[k] - b.views[size_t(v)].uv[k]).norm(), 1e-3);
+        }
     }
   }
   // Missing textures: a bad-input error naming the directory.
