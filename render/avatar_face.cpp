@@ -179,18 +179,44 @@ Status build_avatar_face(const model::FaceModel& model, const FaceMesh& half,
         next[e.first] = {e.second, t};
         prev[e.second] = {e.first, t};
       }
+    // A border edge is medial when, seen from the front, nothing of the kept half lies between
+    // it and the midline (at a quarter, half and three quarters of its length): the half's
+    // border faces the midline there, and its mirror image faces it back across a gap (a
+    // speaker whose beads leave the nose's ridge or the forehead's middle bare).
+    auto z_of = [&](int i) { return half.vertex_mean[3 * i + 2]; };
+    auto medial = [&](int c, int d) {
+      for (double u : {0.25, 0.5, 0.75}) {
+        const double ym = (1 - u) * y_of(c) + u * y_of(d), zm = (1 - u) * z_of(c) + u * z_of(d);
+        if (ym <= o.seam_tolerance_mm) return false;
+        for (size_t t = 0; t < kept; ++t) {  // the triangle's span along the line z = zm
+          const auto& tr = f.mesh.triangles[t];
+          double lo = 1e9, hi = -1e9;
+          for (int k = 0; k < 3; ++k) {
+            const int p = tr[size_t(k)], q = tr[size_t((k + 1) % 3)];
+            const double zp = z_of(p), zq = z_of(q);
+            if ((zp - zm) * (zq - zm) > 0 || zp == zq) continue;
+            const double y = y_of(p) + (zm - zp) / (zq - zp) * (y_of(q) - y_of(p));
+            lo = std::min(lo, y), hi = std::max(hi, y);
+          }
+          if (lo < ym - 0.5 && hi > 0.5) return false;
+        }
+      }
+      return true;
+    };
     // From every seam vertex on the border, both ways: the border edges over vertices within
-    // notch_width_mm of the midline (at most 4 edges, up to the next seam vertex).
+    // notch_width_mm of the midline (at most 4 edges), or medial ones (at most 24), up to the
+    // next seam vertex.
     std::map<std::pair<int, int>, int> fill;  // border edge c → d -> its kept triangle
     for (int a = 0; a < V; ++a) {
       if (!self[size_t(a)]) continue;
       for (auto* step : {&next, &prev}) {
         int c = a;
-        for (int k = 0; k < 4; ++k) {
+        for (int k = 0; k < 24; ++k) {
           const auto it = step->find(c);
           if (it == step->end()) break;
           const int d = it->second.first;
-          if (!self[size_t(d)] && std::abs(y_of(d)) > o.notch_width_mm) break;
+          const bool near = self[size_t(d)] || std::abs(y_of(d)) <= o.notch_width_mm;
+          if (!(near && k < 4) && !medial(c, d)) break;
           fill[step == &next ? std::pair(c, d) : std::pair(d, c)] = it->second.second;
           if (self[size_t(d)]) break;
           c = d;
