@@ -223,6 +223,10 @@ Status build_avatar_face(const model::FaceModel& model, const FaceMesh& half,
         }
       }
     }
+    // Medial edges anywhere on the border, not only in a chain from a seam vertex (where the
+    // half's nose, say, reaches the midline between them): each closes to its mirror image.
+    for (const auto& [c, nt] : next)
+      if (!fill.count({c, nt.first}) && medial(c, nt.first)) fill[{c, nt.first}] = nt.second;
     auto add = [&](int p, int q, int r, int source) {
       if (p == q || q == r || p == r) return;
       f.mesh.triangles.push_back({p, q, r});

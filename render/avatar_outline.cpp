@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <set>
 
 namespace mother::render {
 namespace {
@@ -156,32 +157,52 @@ BorderFill fill_holes(const std::vector<Eigen::Vector3d>& pos,
   std::map<int, std::vector<std::pair<int, int>>> out;  // vertex -> (next, triangle)
   for (const auto& [e, t] : edge)
     if (!edge.count({e.second, e.first})) out[e.first].push_back({e.second, t});
-  std::map<int, uint8_t> done;
   struct Loop {
     std::vector<int> v;
     int triangle = -1;
     double length = 0;
   };
+  // The border edge after u → v: turn round v through the triangles from u → v's, across each
+  // interior edge, to the first edge out of v that is border — the loop's way on, also through a
+  // vertex where two loops touch.
+  auto after = [&](int u, int v) {
+    int t = edge.at({u, v});
+    for (int step = 0; step < 64; ++step) {
+      const auto& tr = triangles[size_t(t)];
+      int w = -1;
+      for (int k = 0; k < 3; ++k)
+        if (tr[size_t(k)] == v) w = tr[size_t((k + 1) % 3)];
+      const auto back = edge.find({w, v});
+      if (back == edge.end()) return w;
+      t = back->second;
+    }
+    return -1;
+  };
+  std::set<std::pair<int, int>> used;
   std::vector<Loop> loops;
-  for (const auto& [a, nexts] : out) {
-    if (done.count(a)) continue;
-    Loop l;
-    bool ok = true;
-    int c = a;
-    do {
-      done[c] = 1;
-      const auto it = out.find(c);
-      if (it == out.end() || it->second.size() != 1 || l.v.size() > 64) {
-        ok = false;
-        break;
+  for (const auto& [a, nexts] : out)
+    for (const auto& [b0, t0] : nexts) {
+      if (used.count({a, b0})) continue;
+      Loop l;
+      l.triangle = t0;
+      bool ok = true;
+      int u = a, v = b0;
+      std::set<int> seen;
+      while (true) {
+        used.insert({u, v});
+        ok = ok && seen.insert(u).second;  // a loop through one vertex twice is not a hole
+        l.v.push_back(u);
+        l.length += (pos[size_t(v)] - pos[size_t(u)]).norm();
+        if (v == a || l.v.size() > 64) break;
+        const int w = after(u, v);
+        if (w < 0) {
+          ok = false;
+          break;
+        }
+        u = v, v = w;
       }
-      if (l.triangle < 0) l.triangle = it->second[0].second;
-      l.v.push_back(c);
-      l.length += (pos[size_t(it->second[0].first)] - pos[size_t(c)]).norm();
-      c = it->second[0].first;
-    } while (c != a);
-    if (ok) loops.push_back(l);
-  }
+      if (ok && v == a) loops.push_back(l);
+    }
   double longest = 0;
   for (const Loop& l : loops) longest = std::max(longest, l.length);
   double border = 0;  // all border edges' length: a hole is a small part of it

@@ -1,9 +1,10 @@
 // render/avatar_outline.hpp — a clean border for the avatar face: the holes of the mesh closed,
 // and the notches of its outline, seen from the front, filled with triangles.
 //
-// fill_holes: every loop of border edges — directed edges whose reverse no triangle has —
-// except the outline (the longest), the mouth opening (lip vertices only) and loops through a
-// vertex with two ways on, of at most max_edges edges and a quarter of all border edges' length,
+// fill_holes: every loop of border edges — directed edges whose reverse no triangle has, followed
+// through a vertex where two loops touch by turning round it through its triangles — except the
+// outline (the longest), the mouth opening (lip vertices only) and loops through one vertex
+// twice, of at most max_edges edges and a quarter of all border edges' length,
 // is filled by a fan from its first vertex, wound against the border so the new triangles face
 // the same way as their neighbours (the half face's nasolabial slits and their mirror images).
 //

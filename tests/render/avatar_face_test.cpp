@@ -1,9 +1,9 @@
 // Tests of the avatar's face (render/avatar_face.hpp): the symmetric mesh (welded seam, flipped
 // windings, exact mirror images, triangle counts), the cleaned textures (no bead green, no
 // make-up blue at several postures, where the measured face has plenty), and the left/right
-// symmetry of a frontal render. Renders with OpenGL under a display (xvfb-run -a), else with
-// the CPU synthesis on the same mesh and textures. MOTHER_KEEP_TEST_FILES=1 keeps the pictures
-// in /tmp/mother_avatar_face/.
+// symmetry of a frontal render (the border: avatar_border_test.cpp). Renders with OpenGL under a
+// display (xvfb-run -a), else with the CPU synthesis on the same mesh and textures.
+// MOTHER_KEEP_TEST_FILES=1 keeps the pictures in /tmp/mother_avatar_face/.
 #include "render/avatar_face.hpp"
 
 #include <gtest/gtest.h>
@@ -15,143 +15,17 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "render/avatar_camera.hpp"
 #include "render/avatar_outline.hpp"
-#include "render/blend.hpp"
-#include "render/gl_avatar.hpp"
-#include "render/gl_context.hpp"
-#include "render/synth.hpp"
-#include "tests/render/render_util.hpp"
+#include "tests/render/avatar_util.hpp"
 
 namespace mother::render {
 namespace {
 
-using testing::corpus;
+using namespace avatar_testing;  // NOLINT: the shared fixture, painter and postures
 using Counts = testing::ColourCounts;
 using testing::count_bead_and_makeup;
 
-const Eigen::Vector3f kKey(255, 0, 255);  // background no face pixel has
-
-// Captured textures of the corpus fixture (5 farthest postures, true poses), and the avatar
-// face built from them — once per process.
-struct Fixture {
-  TextureSet textures;
-  AvatarFace face, uncleaned;
-};
-const Fixture& fixture() {
-  static Fixture* f = [] {
-    auto* f = new Fixture;
-    const auto& c = corpus();
-    std::vector<CaptureFrame> frames;
-    for (int p : pick_extremes(c.model, 5)) frames.push_back(c.capture_frame(p));
-    if (!capture_textures(c.model, c.mesh, c.truth.rig, frames, &f->textures).ok()) std::abort();
-    fit_blending(c.model, c.mesh, &f->textures);
-    if (!build_avatar_face(c.model, c.mesh, f->textures, {}, &f->face).ok()) std::abort();
-    AvatarFaceOptions raw;
-    raw.clean = false;
-    if (!build_avatar_face(c.model, c.mesh, f->textures, raw, &f->uncleaned).ok()) std::abort();
-    return f;
-  }();
-  return *f;
-}
-
-std::string keep_dir() {
-  if (!std::getenv("MOTHER_KEEP_TEST_FILES")) return "";
-  const std::string d = "/tmp/mother_avatar_face";
-  std::filesystem::create_directories(d);
-  return d;
-}
-
-// The avatar picture of (mesh, textures): OpenGL when there is a display, else the CPU
-// synthesis seen by the same camera (as render/offscreen.cpp composes it).
-class Painter {
- public:
-  Painter(const FaceMesh& mesh, const TextureSet& tex, bool symmetric, bool mirror) {
-    const auto& c = corpus();
-    AvatarCameraOptions co;
-    co.symmetric = symmetric;
-    co.mirror = mirror;
-    camera_ = AvatarCamera::frontal(c.model, co);
-    std::string why;
-    if (display_available(&why)) {
-      GlContextOptions go;
-      go.visible = false;
-      if (GlContext::create(go, &gl_).ok()) {
-        GlAvatarOptions ao;
-        ao.background_bgr = kKey;
-        if (!GlAvatarRenderer::create(c.model, mesh, tex, camera_, ao, &glr_).ok()) glr_.reset();
-      }
-    }
-    if (!glr_) {
-      rig_ = camera_.rig();
-      SynthOptions so;
-      so.other_view = true;  // as OpenGL draws the avatar
-      synth_ = std::make_unique<Synthesizer>(c.model, mesh, tex, rig_, so);
-    }
-  }
-  ~Painter() {
-    if (gl_) gl_->make_current();
-    glr_.reset();
-  }
-  bool gl() const { return glr_ != nullptr; }
-  cv::Mat draw(const model::Params& p) {
-    cv::Mat img;
-    if (glr_) {
-      gl_->make_current();
-      glr_->draw(p, nullptr);
-      glr_->read(&img);
-      return img;
-    }
-    synth_->run(p, camera_.camera_from_head, &out_);
-    img.create(camera_.height, camera_.width, CV_8UC3);
-    img.setTo(cv::Scalar(kKey[0], kKey[1], kKey[2]));
-    out_.view[kDirect].bgr.copyTo(img, out_.view[kDirect].mask);
-    if (camera_.mirror) cv::flip(img, img, 1);
-    return img;
-  }
-
- private:
-  AvatarCamera camera_;
-  std::unique_ptr<GlContext> gl_;
-  std::unique_ptr<GlAvatarRenderer> glr_;
-  calib::Rig rig_;
-  std::unique_ptr<Synthesizer> synth_;
-  Synthesis out_;
-};
-
-cv::Mat face_mask(const cv::Mat& bgr) {
-  cv::Mat key;
-  cv::inRange(bgr, cv::Scalar(kKey[0], kKey[1], kKey[2]), cv::Scalar(kKey[0], kKey[1], kKey[2]),
-              key);
-  return key == 0;
-}
-
 Counts count_colours(const cv::Mat& bgr) { return count_bead_and_makeup(bgr, face_mask(bgr)); }
-
-// Postures: neutral, [a] (jaw open), [u] (rounded, protruded), [i] (spread), closed [p], and
-// the five texture postures.
-std::vector<std::pair<std::string, model::Params>> postures() {
-  std::vector<std::pair<std::string, model::Params>> out;
-  model::Params p = model::Params::Zero();
-  out.push_back({"neutral", p});
-  p[model::kJawOpening] = 2.5;
-  p[model::kLipClosing] = -0.8;
-  out.push_back({"a", p});
-  p = model::Params::Zero();
-  p[model::kLipProtrusion] = 2.5;
-  p[model::kJawOpening] = 0.5;
-  out.push_back({"u", p});
-  p = model::Params::Zero();
-  p[model::kLipProtrusion] = -2;
-  p[model::kLipRaising] = 1;
-  out.push_back({"i", p});
-  p = model::Params::Zero();
-  p[model::kLipClosing] = 2.5;
-  out.push_back({"p", p});
-  for (const Texture& t : fixture().textures.textures)
-    out.push_back({"tex_" + t.posture, t.params});
-  return out;
-}
 
 TEST(AvatarFace, MeshIsTheWeldedMirrorOfTheHalf) {
   const auto& c = corpus();
@@ -364,121 +238,6 @@ TEST(AvatarFace, FrontalRenderMirrorsItself) {
       EXPECT_LT(iou, 0.9);
     }
   }
-}
-
-// The border: pixels of a frontal render 2–10 px inside the face's silhouette whose chroma
-// is far (> 12, CIE a*, b*) from the face's median — the wall behind the speaker, sampled where
-// the measured mesh reaches past the face (the jaw's sides, seen edge-on by the direct view) —
-// are fewer than with every triangle drawn from the direct view where it saw it (the test can
-// fail: grazing_cos 0 is that rule).
-int background_on_border(const cv::Mat& img, int* ring_px) {
-  // The silhouette (its holes filled: the key colour shows through the mouth), the outer 2 px
-  // left out (blended with the key colour).
-  cv::Mat face(img.size(), CV_8U, cv::Scalar(0)), inner, lab;
-  std::vector<std::vector<cv::Point>> outline;
-  cv::findContours(face_mask(img), outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  cv::drawContours(face, outline, -1, cv::Scalar(255), cv::FILLED);
-  cv::erode(face, face, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
-  cv::erode(face, inner, cv::getStructuringElement(cv::MORPH_ELLIPSE, {17, 17}));
-  const cv::Mat ring = face & ~inner;
-  cv::cvtColor(img, lab, cv::COLOR_BGR2Lab);
-  std::vector<int> a, b;
-  for (int y = 0; y < lab.rows; ++y)
-    for (int x = 0; x < lab.cols; ++x)
-      if (inner.at<uint8_t>(y, x))
-        a.push_back(lab.at<cv::Vec3b>(y, x)[1]), b.push_back(lab.at<cv::Vec3b>(y, x)[2]);
-  std::nth_element(a.begin(), a.begin() + long(a.size() / 2), a.end());
-  std::nth_element(b.begin(), b.begin() + long(b.size() / 2), b.end());
-  int n = 0;
-  *ring_px = cv::countNonZero(ring);
-  for (int y = 0; y < lab.rows; ++y)
-    for (int x = 0; x < lab.cols; ++x)
-      if (ring.at<uint8_t>(y, x)) {
-        const cv::Vec3b c = lab.at<cv::Vec3b>(y, x);
-        n += std::hypot(c[1] - a[a.size() / 2], c[2] - b[b.size() / 2]) > 12;
-      }
-  return n;
-}
-
-TEST(AvatarFace, BorderShowsSkinNotTheWallBehind) {
-  const auto& c = corpus();
-  const Fixture& fx = fixture();
-  AvatarFaceOptions direct;  // the previous rule: the direct view wherever it saw, no fill
-  direct.grazing_cos = 0;
-  direct.background_chroma = 0;
-  AvatarFace old;
-  ASSERT_TRUE(build_avatar_face(c.model, c.mesh, fx.textures, direct, &old).ok());
-  EXPECT_EQ(old.stats.squarer_view, 0);
-  EXPECT_EQ(old.stats.border_pixels_filled, 0);
-  Painter now(fx.face.mesh, fx.face.textures, true, false),
-      before(old.mesh, old.textures, true, false);
-  int worse = 0, total = 0, total0 = 0;
-  for (const auto& [name, p] : postures()) {
-    int ring = 0, ring0 = 0;
-    const cv::Mat a = now.draw(p), b = before.draw(p);
-    const int n = background_on_border(a, &ring), n0 = background_on_border(b, &ring0);
-    if (!keep_dir().empty()) {
-      cv::imwrite(keep_dir() + "/border_" + name + ".png", a);
-      cv::imwrite(keep_dir() + "/border_direct_" + name + ".png", b);
-    }
-    std::printf(
-        "[avatar-border] %-12s (%s): background-coloured border pixels %d of %d; drawn "
-        "from the direct view wherever it saw: %d of %d\n",
-        name.c_str(), now.gl() ? "GL" : "CPU", n, ring, n0, ring0);
-    worse += n > n0 || (n0 > 0 && n == n0);
-    total += n, total0 += n0;
-  }
-  std::printf(
-      "[avatar-border] %d (texture, triangle) pairs drawn from the mirror view, %d wall pixels "
-      "filled\n",
-      fx.face.stats.squarer_view, fx.face.stats.border_pixels_filled);
-  EXPECT_GT(fx.face.stats.squarer_view, 0);
-  EXPECT_EQ(worse, 0);
-  EXPECT_LE(total, total0 / 5) << "got " << total << " background-coloured border pixels, "
-                               << total0 << " before";
-  // The fill, where the wall does show in the rim's triangles (the demo's camera-only model has
-  // it at the lower jaw's corners; the fixture's true-pose crops end inside the face there): the
-  // bottom 8 rows of every direct crop painted wall-grey, as if the chin's triangles reached past
-  // it. Filled, the face's border shows far less of it; the face 20 px inside its silhouette is
-  // the same picture as without the fill (eyes, brows, nostrils, lips untouched).
-  TextureSet walled = fx.textures;
-  for (Texture& t : walled.textures) {
-    cv::Mat& d = t.views[0].bgr;
-    d = d.clone();
-    d.rowRange(std::max(0, d.rows - 8), d.rows).setTo(cv::Scalar(176, 178, 178));
-  }
-  AvatarFace filled, unfilled;
-  AvatarFaceOptions nofill;
-  nofill.background_chroma = 0;
-  ASSERT_TRUE(build_avatar_face(c.model, c.mesh, walled, {}, &filled).ok());
-  ASSERT_TRUE(build_avatar_face(c.model, c.mesh, walled, nofill, &unfilled).ok());
-  Painter pf(filled.mesh, filled.textures, true, false),
-      pu(unfilled.mesh, unfilled.textures, true, false);
-  int wall_f = 0, wall_u = 0, changed = 0, inside_px = 0;
-  for (const auto& [name, p] : postures()) {
-    int ring = 0;
-    const cv::Mat a = pf.draw(p), b = pu.draw(p);
-    wall_f += background_on_border(a, &ring);
-    wall_u += background_on_border(b, &ring);
-    cv::Mat inside, diff;
-    cv::erode(face_mask(a), inside, cv::getStructuringElement(cv::MORPH_ELLIPSE, {41, 41}));
-    cv::absdiff(a, b, diff);
-    cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
-    changed += cv::countNonZero((diff > 2) & inside);
-    inside_px += cv::countNonZero(inside);
-    if (!keep_dir().empty()) {
-      cv::imwrite(keep_dir() + "/wall_filled_" + name + ".png", a);
-      cv::imwrite(keep_dir() + "/wall_unfilled_" + name + ".png", b);
-    }
-  }
-  std::printf(
-      "[avatar-border] a painted wall: %d pixels filled in the crops; background-coloured "
-      "border pixels %d (unfilled: %d); pixels changed 20 px inside the face %d of %d\n",
-      filled.stats.border_pixels_filled, wall_f, wall_u, changed, inside_px);
-  EXPECT_GT(filled.stats.border_pixels_filled, 0);
-  EXPECT_GT(wall_u, 100);  // the test can fail: the painted wall shows
-  EXPECT_LE(wall_f, wall_u / 4);
-  EXPECT_EQ(changed, 0);
 }
 
 // Beads the model does not place (a camera-only model leaves out the beads it never named): a
