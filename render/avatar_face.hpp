@@ -28,7 +28,9 @@
 // notch_width_mm of the midline — to the next seam vertex, or out to the outline — the two
 // halves would touch only at the seam vertex; a strip of triangles between that border chain
 // and its mirror image closes the diamond- or V-shaped hole (the border's texture, stretched
-// across the midline). Holes (render/avatar_outline.hpp): the other border loops — not the
+// across the midline). So does every medial border edge — nothing of the half lies between it
+// and the midline, seen from the front — whatever the gap's width (a speaker whose beads leave
+// the nose's ridge bare). Holes (render/avatar_outline.hpp): the other border loops — not the
 // outline, not the mouth opening, of at most 16 edges — are filled by a fan of triangles, so the
 // half's slits beside the nose and their mirror images are closed. The outline: its notches seen
 // from the front (the forehead's on the midline, the chin's, kinks along the jaw) are filled to
@@ -52,7 +54,9 @@
 // (a gain per channel): the jaw's sides, where the direct view's texture is a smear or the wall
 // behind the speaker (the measured mesh reaches past the face's silhouette).
 // Triangles a texture saw in neither view (fill_unseen) take that texture's direct projection.
-// The result is a copy in memory; the model's files stay as they are (the tracker needs them).
+// Last, the wall still showing in the outer outline's triangles is filled (clean_border, below).
+// The texture work is in render/avatar_clean.cpp. The result is a copy in memory; the model's files
+// stay as they are (the tracker needs them).
 //
 // Pitfalls: the mirrored half of a face is the measured half's mirror image, asymmetries
 // included (a lopsided smile is mirrored too). A model without beads or make-up (natural

@@ -2,7 +2,8 @@
 # Builds the suite under the sanitizers, each in its own build folder, and runs it:
 #   address  ASan + UBSan (every UB check fatal), the whole CTest suite     -> build-asan/
 #   thread   TSan, the threaded tests (capture thread, reopen, latest-wins slot, tracker
-#            thread, latency, avatar feed and the live view)                -> build-tsan/
+#            thread and its anchor worker, latency, avatar feed, the live view, the
+#            calibration's parallel tag detection)                          -> build-tsan/
 #   ci       ASan + UBSan on the rooms whose tests fit in CI's time: capture and calib, their
 #            CLI cases on the release program                              -> build-asan/ too
 #
@@ -62,9 +63,10 @@ case $MODE in
     B=build-tsan
     configure $B thread -DMOTHER_TEST_BIN="$here/build/bin/mother"
     echo "sanitize: building $B (TSan: capture, tracker and render tests)"
-    cmake --build $B -j"$JOBS" --target mother_capture_tests mother_tracker_tests \
-      mother_render_tests >$B/sanitize-build.log 2>&1 || { tail -40 $B/sanitize-build.log; exit 1; }
-    run_ctest $B -R "${R:-CaptureThread|Reopen|LatestSlot|TrackerThread|Latency|AvatarFeed|GlView}"
+    cmake --build $B -j"$JOBS" --target mother_capture_tests mother_calib_tests \
+      mother_tracker_tests mother_render_tests >$B/sanitize-build.log 2>&1 ||
+      { tail -40 $B/sanitize-build.log; exit 1; }
+    run_ctest $B -R "${R:-CaptureThread|Reopen|LatestSlot|TrackerThread|Latency|AvatarFeed|GlView|DetectRecording|AnchorWorker}"
     ;;
   ci)
     # CI's share: the rooms that parse recordings, rigs and layouts and run the capture thread,
