@@ -19,19 +19,6 @@ namespace {
 
 using namespace avatar_testing;  // NOLINT: the shared fixture, painter and postures
 
-// The final outline seen from the front: fill_outline_pockets finds no notch to fill (nor one
-// it would leave for being too deep or folded).
-BorderFill notches_left(const FaceMesh& mesh) {
-  const int W = mesh.vertex_count();
-  std::vector<Eigen::Vector2d> yz(static_cast<size_t>(W));
-  std::vector<uint8_t> lip(size_t(W), 0);
-  for (int i = 0; i < W; ++i) yz[size_t(i)] = mesh.vertex_mean.segment<2>(3 * i + 1).cast<double>();
-  for (size_t t = 0; t < mesh.triangles.size(); ++t)
-    if (mesh.triangle_group[t] == 0)
-      for (int i : mesh.triangles[t]) lip[size_t(i)] = 1;
-  return fill_outline_pockets(yz, mesh.triangles, lip, {});
-}
-
 // A speaker whose beads leave the nose's ridge and the forehead's middle bare: the half mesh
 // without its skin triangles within 20 mm of the midline above the nose's tip. Mirrored, the
 // two halves would leave a V-shaped gap from the forehead down to the nose; the medial border

@@ -67,14 +67,7 @@ TEST(AvatarFace, MeshIsTheWeldedMirrorOfTheHalf) {
   EXPECT_GE(st.outline_fill_triangles, st.outline_pockets);
   EXPECT_LE(st.outline_deepest_mm, AvatarFaceOptions().outline.max_depth_mm);
   {  // the outline is convex now (seen from the front): a second pass finds no notch
-    std::vector<Eigen::Vector2d> yz(static_cast<size_t>(W));
-    std::vector<uint8_t> lip(size_t(W), 0);
-    for (int i = 0; i < W; ++i)
-      yz[size_t(i)] = f.mesh.vertex_mean.segment<2>(3 * i + 1).cast<double>();
-    for (size_t t = 0; t < f.mesh.triangles.size(); ++t)
-      if (f.mesh.triangle_group[t] == 0)
-        for (int i : f.mesh.triangles[t]) lip[size_t(i)] = 1;
-    const BorderFill again = fill_outline_pockets(yz, f.mesh.triangles, lip, {});
+    const BorderFill again = notches_left(f.mesh);
     std::printf("[avatar-mesh] outline notches left: %d (and %d too deep or folded)\n",
                 again.filled, again.skipped);
     EXPECT_EQ(again.filled, 0);

@@ -15,6 +15,7 @@
 
 #include "render/avatar_camera.hpp"
 #include "render/avatar_face.hpp"
+#include "render/avatar_outline.hpp"
 #include "render/blend.hpp"
 #include "render/gl_avatar.hpp"
 #include "render/gl_context.hpp"
@@ -144,6 +145,19 @@ inline std::vector<std::pair<std::string, model::Params>> postures() {
   for (const Texture& t : fixture().textures.textures)
     out.push_back({"tex_" + t.posture, t.params});
   return out;
+}
+
+// The final outline seen from the front: fill_outline_pockets finds no notch to fill (nor one
+// it would leave for being too deep or folded).
+inline BorderFill notches_left(const FaceMesh& mesh) {
+  const int W = mesh.vertex_count();
+  std::vector<Eigen::Vector2d> yz(static_cast<size_t>(W));
+  std::vector<uint8_t> lip(size_t(W), 0);
+  for (int i = 0; i < W; ++i) yz[size_t(i)] = mesh.vertex_mean.segment<2>(3 * i + 1).cast<double>();
+  for (size_t t = 0; t < mesh.triangles.size(); ++t)
+    if (mesh.triangle_group[t] == 0)
+      for (int i : mesh.triangles[t]) lip[size_t(i)] = 1;
+  return fill_outline_pockets(yz, mesh.triangles, lip, {});
 }
 
 }  // namespace mother::render::avatar_testing
