@@ -116,18 +116,29 @@ bool inside_polygon(const std::vector<P2>& p, const std::vector<int>& poly, cons
   return in;
 }
 
+// The outline: directed border edges (used by one triangle, reverse by none) without a skipped
+// vertex, each with its triangle.
+std::map<std::pair<int, int>, int> outline_edges(const std::vector<std::array<int, 3>>& triangles,
+                                                 const std::vector<uint8_t>& skip) {
+  std::map<std::pair<int, int>, std::vector<int>> edge;  // directed edge -> its triangles
+  for (size_t t = 0; t < triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      edge[{triangles[t][size_t(k)], triangles[t][size_t((k + 1) % 3)]}].push_back(int(t));
+  std::map<std::pair<int, int>, int> out;
+  for (const auto& [e, ts] : edge)
+    if (ts.size() == 1 && !edge.count({e.second, e.first}) && !skip[size_t(e.first)] &&
+        !skip[size_t(e.second)])
+      out[e] = ts[0];
+  return out;
+}
+
 }  // namespace
 
 std::vector<uint8_t> outer_outline_vertices(const std::vector<P2>& frontal,
                                             const std::vector<std::array<int, 3>>& triangles,
                                             const std::vector<uint8_t>& skip) {
-  std::map<std::pair<int, int>, int> edge;  // directed edge -> count
-  for (const auto& tr : triangles)
-    for (int k = 0; k < 3; ++k) ++edge[{tr[size_t(k)], tr[size_t((k + 1) % 3)]}];
   std::map<int, std::vector<int>> nb;  // the outline's border edges, undirected
-  for (const auto& [e, n] : edge) {
-    if (n != 1 || edge.count({e.second, e.first})) continue;
-    if (skip[size_t(e.first)] || skip[size_t(e.second)]) continue;
+  for (const auto& [e, t] : outline_edges(triangles, skip)) {
     nb[e.first].push_back(e.second);
     nb[e.second].push_back(e.first);
   }
@@ -243,18 +254,11 @@ BorderFill fill_outline_pockets(const std::vector<P2>& frontal,
                                 const std::vector<uint8_t>& skip, const OutlineOptions& o) {
   BorderFill fill;
   if (o.max_depth_mm <= 0) return fill;
-  std::map<std::pair<int, int>, std::vector<int>> edge;  // directed edge -> its triangles
-  for (size_t t = 0; t < triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k)
-      edge[{triangles[t][size_t(k)], triangles[t][size_t((k + 1) % 3)]}].push_back(int(t));
-  std::map<int, std::vector<int>> next;                // the outline's directed edges
-  std::map<std::pair<int, int>, int> border_triangle;  // outline edge -> its triangle
-  for (const auto& [e, ts] : edge) {
-    if (ts.size() != 1 || edge.count({e.second, e.first})) continue;
-    if (skip[size_t(e.first)] || skip[size_t(e.second)]) continue;
+  const std::map<std::pair<int, int>, int> border_triangle = outline_edges(triangles, skip);
+  std::map<int, std::vector<int>> next;  // the outline's directed edges
+  for (const auto& [e, t] : border_triangle) {
     next[e.first].push_back(e.second);
     next[e.second];  // an end is an outline vertex too
-    border_triangle[e] = ts[0];
   }
   std::vector<int> ids;
   for (const auto& [v, n] : next) ids.push_back(v);
