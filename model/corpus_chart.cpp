@@ -104,8 +104,8 @@ void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& f
   }
   c.points.set(kUT, Eigen::Vector3d::Zero());
   std::string w;
-  c.lips_on =
-      lip_chart_from_image(bgr, rig, frame.camera_from_head, LipShape::generic(), lo, &c.lips, &w);
+  c.lips_on = lip_chart_from_image(bgr, rig, frame.camera_from_head, LipShape::generic(), lo,
+                                   &c.lips, &c.lip_bias, &w);
   if (log)
     *log += c.lips_on ? std::string("lip chart from the chart posture and the generic lip shape\n")
                       : "lip chart not found at the chart posture (" + w +
@@ -176,8 +176,11 @@ bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen:
 int central_lip_chart(const std::string& path, const std::vector<int>& frames,
                       const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
                       const calib::Rig& rig, const JawChart& jaw,
-                      const ChromaRestoreOptions& restore, const LipOptions& lo, LipChart* out) {
+                      const ChromaRestoreOptions& restore, const LipOptions& lo, LipChart* out,
+                      LipBias* bias) {
   std::vector<LipChart> charts;
+  std::vector<LipBias> biases;
+  std::array<std::vector<double>, kLipPoints> depth_fix;
   capture::RecordingReader reader;
   if (!reader.open(path).ok()) return 0;
   capture::Decoder dec;
@@ -191,12 +194,23 @@ int central_lip_chart(const std::string& path, const std::vector<int>& frames,
     if (!jaw_from_chin(jaw, points[k], &j) || !decode_restored(dec, f, restore, &bgr).ok())
       continue;
     LipChart c;
+    LipBias b;
     std::string why;
-    if (!lip_chart_from_image(bgr, rig, cfh[k], LipShape::generic(), lo, &c, &why)) continue;
+    if (!lip_chart_from_image(bgr, rig, cfh[k], LipShape::generic(), lo, &c, &b, &why)) continue;
+    // The lateral outer points as the mirror sees them, against the shape's depth (the mirror
+    // guess: where the learned offset says the edge should be).
+    const LipModel& lm = LipModel::generic();
+    for (int p = 0; p < kLipPoints; ++p) {
+      double seen;
+      if (LipModel::uses_mirror_depth(p) &&
+          mirror_contour_depth(bgr, rig, cfh[k], c[p].y(), c[p].z(),
+                               c[p].x() - lm.mirror_dx[size_t(p)], lo, &seen))
+        depth_fix[size_t(p)].push_back(seen + lm.mirror_dx[size_t(p)] - c[p].x());
+    }
     const Eigen::Matrix4d back = j.inverse();  // frame → chart posture
     for (int p = 0; p < kLipPoints; ++p)
       if (lip_is_lower(p)) c[p] = apply_transform(back, c[p]);
-    charts.push_back(c);
+    charts.push_back(c), biases.push_back(b);
   }
   if (charts.empty()) return 0;
   // Per point and coordinate the interquartile mean (the mean of the middle half): as robust as
@@ -204,16 +218,30 @@ int central_lip_chart(const std::string& path, const std::vector<int>& frames,
   // widely (a speaker whose lips the generic shape fits poorly) the median jumps between
   // neighbouring values when one frame more or less is usable — 2 mm of upper-lip depth on a
   // webcam session for one frame of 28.
-  for (int p = 0; p < kLipPoints; ++p)
-    for (int a = 0; a < 3; ++a) {
-      std::vector<double> v;
+  auto iq_mean = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t lo = v.size() / 4, hi = std::max(lo + 1, v.size() - v.size() / 4);
+    double sum = 0;
+    for (size_t i = lo; i < hi; ++i) sum += v[i];
+    return sum / double(hi - lo);
+  };
+  for (int a = 0; a < 3; ++a) {
+    std::vector<double> v;
+    for (int p = 0; p < kLipPoints; ++p) {
+      v.clear();
       for (const LipChart& c : charts) v.push_back(c[p][a]);
-      std::sort(v.begin(), v.end());
-      const size_t lo = v.size() / 4, hi = std::max(lo + 1, v.size() - v.size() / 4);
-      double sum = 0;
-      for (size_t i = lo; i < hi; ++i) sum += v[i];
-      (*out)[p][a] = sum / double(hi - lo);
+      (*out)[p][a] = iq_mean(v);
     }
+    v.clear();
+    for (const LipBias& b : biases) v.push_back(b[a]);
+    (*bias)[a] = iq_mean(v);
+  }
+  // The chart's depth where the mirror saw the point in at least half the frames (a lower-lip
+  // point's fix was measured in its frame: the jaw's turn back to the chart posture, a few
+  // degrees, keeps a depth shift nearly a depth shift).
+  for (int p = 0; p < kLipPoints; ++p)
+    if (2 * depth_fix[size_t(p)].size() >= charts.size() && !depth_fix[size_t(p)].empty())
+      (*out)[p].x() += iq_mean(depth_fix[size_t(p)]);
   return int(charts.size());
 }
 

@@ -49,6 +49,7 @@ int rebase_prior(const std::vector<BeadFrame>& frames, const CorpusLabels& label
 struct CorpusCharts {
   bool lips_on = false, jaw_on = false;
   LipChart lips;
+  LipBias lip_bias = LipBias::Zero();  // the lip features' bias at the chart (model/lips.hpp)
   JawChart jaw;
   PointSet points;  // the chart posture: beads, lips (LT is added by measure_recording)
 };
@@ -66,12 +67,16 @@ void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& f
 // rather than the median: where the charts spread widely the median jumps between neighbours
 // with one usable frame more or less (2 mm of upper-lip depth on a webcam session). `frames`:
 // recording frame indices; `cfh`, `points`: their head poses and named beads (head frame). Returns
-// the frames used (0: none).
+// the frames used (0: none). `bias`: the charts' feature bias (model/lips.hpp), its
+// interquartile mean likewise. The lateral outer points (LipModel::uses_mirror_depth) then move
+// in depth by the interquartile mean of (mirror depth − the frame chart's), where the mirror saw
+// them in at least half the frames: the generic shape's arch is no speaker's own (speakers 7001,
+// 7002 and 8001 of the zoo: 1.3–1.9 mm too far forward there; docs/notes/model.md).
 int central_lip_chart(const std::string& path, const std::vector<int>& frames,
                       const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
                       const calib::Rig& rig, const JawChart& jaw,
                       const ChromaRestoreOptions& restore, const LipOptions& lip_options,
-                      LipChart* out);
+                      LipChart* out, LipBias* bias);
 
 // LT's chart position: the generic lip shape's LT against each frame's lower lip carried back to
 // the chart by the jaw (`generic`: homogeneous, chart frame; median per coordinate) is the

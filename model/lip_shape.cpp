@@ -78,12 +78,16 @@ bool learn_lip_shape(const std::vector<LipChart>& frames, const std::vector<Eige
 
 bool lip_chart_from_image(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
                           const LipShape& shape, const LipOptions& o, LipChart* out,
-                          std::string* why, int rounds) {
+                          LipBias* bias_out, std::string* why, int rounds) {
   LipChart chart = shape.place(shape.p_typical, shape.p_typical, shape.w_typical, shape.z_typical);
+  // The chart's bias: the features it was placed at, against its own points.
+  LipFeatures placed;
+  placed.p_up = placed.p_lo = shape.p_typical, placed.width = shape.w_typical;
+  LipBias bias = chart_feature_bias(placed, chart);
   LipMeasurement m;
   std::string w;
   for (int r = 0; r < std::max(1, rounds); ++r) {
-    if (!fit_lips(bgr, rig, cfh, chart, o, &m, &w))
+    if (!fit_lips(bgr, rig, cfh, chart, bias, o, &m, &w))
       return fail(why, "lip chart from the image, round " + std::to_string(r + 1) + ": " + w);
     const LipFeatures& f = m.features;
     LipChart next = shape.place(f.p_up, f.p_lo, f.width, f.z_slit);
@@ -92,9 +96,11 @@ bool lip_chart_from_image(const cv::Mat& bgr, const calib::Rig& rig, const Eigen
     double moved = 0;
     for (int i = 0; i < kLipPoints; ++i) moved = std::max(moved, (next[i] - chart[i]).norm());
     chart = next;
+    bias = chart_feature_bias(f, chart);
     if (moved < 0.02) break;
   }
   *out = chart;
+  if (bias_out) *bias_out = bias;
   return true;
 }
 

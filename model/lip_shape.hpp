@@ -6,8 +6,9 @@
 //   const model::LipShape& shape = model::LipShape::generic();
 //   model::LipChart chart;
 //   std::string why;
-//   if (model::lip_chart_from_image(bgr, rig, camera_from_head, shape, {}, &chart, &why))
-//     use(chart);        // head frame, mm: this speaker's lips in this frame
+//   model::LipBias bias;
+//   if (model::lip_chart_from_image(bgr, rig, camera_from_head, shape, {}, &chart, &bias, &why))
+//     use(chart, bias);  // head frame, mm: this speaker's lips in this frame, and their bias
 //
 // Per lip point i (head frame, mm), P_own the protrusion of the point's own lip (corners: the
 // mean of both), W the corner-to-corner width, z_s the midline slit height:
@@ -61,7 +62,7 @@ bool learn_lip_shape(const std::vector<LipChart>& frames, const std::vector<Eige
 // The speaker's lip chart in this frame, from the images alone (see above); rounds ≥ 1.
 bool lip_chart_from_image(const cv::Mat& bgr, const calib::Rig& rig,
                           const Eigen::Matrix4d& camera_from_head, const LipShape& shape,
-                          const LipOptions& options, LipChart* out, std::string* why,
+                          const LipOptions& options, LipChart* out, LipBias* bias, std::string* why,
                           int rounds = 6);
 
 }  // namespace mother::model

@@ -5,13 +5,11 @@
 #include <cmath>
 #include <vector>
 
-namespace mother::model {
-namespace {
+#include "model/lips_internal.hpp"
 
-bool fail(std::string* why, const std::string& m) {
-  if (why) *why = m;
-  return false;
-}
+namespace mother::model {
+
+namespace detail {
 
 // Bilinear blueness at a sub-pixel position (−1 outside the image).
 double blueness_at(const cv::Mat& bgr, cv::Point2d p) {
@@ -21,23 +19,6 @@ double blueness_at(const cv::Mat& bgr, cv::Point2d p) {
   auto b = [&](int x, int y) { return blueness(bgr.at<cv::Vec3b>(y, x)); };
   return (1 - fy) * ((1 - fx) * b(x0, y0) + fx * b(x0 + 1, y0)) +
          fy * ((1 - fx) * b(x0, y0 + 1) + fx * b(x0 + 1, y0 + 1));
-}
-
-// Bilinear brightness r + g + b (for the dark contact line of closed lips).
-double brightness_at(const cv::Mat& bgr, cv::Point2d p) {
-  const int x0 = int(std::floor(p.x)), y0 = int(std::floor(p.y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= bgr.cols || y0 + 1 >= bgr.rows) return 0;
-  const double fx = p.x - x0, fy = p.y - y0;
-  auto b = [&](int x, int y) {
-    const cv::Vec3b& v = bgr.at<cv::Vec3b>(y, x);
-    return double(v[0]) + v[1] + v[2];
-  };
-  return (1 - fy) * ((1 - fx) * b(x0, y0) + fx * b(x0 + 1, y0)) +
-         fy * ((1 - fx) * b(x0, y0 + 1) + fx * b(x0 + 1, y0 + 1));
-}
-
-Eigen::Vector3d on_plane_x(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double x) {
-  return o + d * ((x - o.x()) / d.x());
 }
 
 // Sub-sample position where a profile crosses the 50 % level between the lip and its outside,
@@ -62,6 +43,35 @@ double crossing(const std::vector<double>& b, int k, bool rising, int window) {
   for (int i = std::min(n - 2, out1); i >= in0; --i)
     if (b[i] >= level) return i + std::clamp((b[i] - level) / (b[i] - b[i + 1]), 0.0, 1.0);
   return k;
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::blueness_at;
+using detail::crossing;
+
+bool fail(std::string* why, const std::string& m) {
+  if (why) *why = m;
+  return false;
+}
+
+// Bilinear brightness r + g + b (for the dark contact line of closed lips).
+double brightness_at(const cv::Mat& bgr, cv::Point2d p) {
+  const int x0 = int(std::floor(p.x)), y0 = int(std::floor(p.y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= bgr.cols || y0 + 1 >= bgr.rows) return 0;
+  const double fx = p.x - x0, fy = p.y - y0;
+  auto b = [&](int x, int y) {
+    const cv::Vec3b& v = bgr.at<cv::Vec3b>(y, x);
+    return double(v[0]) + v[1] + v[2];
+  };
+  return (1 - fy) * ((1 - fx) * b(x0, y0) + fx * b(x0 + 1, y0)) +
+         fy * ((1 - fx) * b(x0, y0 + 1) + fx * b(x0 + 1, y0 + 1));
+}
+
+Eigen::Vector3d on_plane_x(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double x) {
+  return o + d * ((x - o.x()) / d.x());
 }
 
 // The front of the blue profile in the mirror view over [z0, z1] in the mid-sagittal plane:
@@ -187,10 +197,11 @@ bool measure_features(const Frame& f, const std::array<double, 2>& corner_x,
   return true;
 }
 
-// The frame's parameters against the chart: ΔP_up, ΔP_lo, ΔW.
-Eigen::Vector4d deltas(const LipFeatures& ft, const LipChart& chart) {
-  return {ft.p_up - chart[25].x(), ft.p_lo - chart[28].x(),
-          ft.width - (chart[1].y() - chart[0].y()), 1.0};
+// The frame's parameters against the chart, less what they read at the chart posture itself
+// (the speaker's bias, lips.hpp): ΔP_up, ΔP_lo, ΔW, and 1.
+Eigen::Vector4d deltas(const LipFeatures& ft, const LipChart& chart, const LipBias& bias) {
+  const Eigen::Vector3d raw = chart_feature_bias(ft, chart);
+  return {raw[0] - bias[0], raw[1] - bias[1], raw[2] - bias[2], 1.0};
 }
 
 double depth_of(const LipModel& m, const LipChart& chart, int i, const Eigen::Vector4d& d) {
@@ -226,6 +237,9 @@ bool LipOptions::check(std::string* why) const {
   if (!(max_shift_mm > 0)) return fail(why, "max_shift_mm must be > 0");
   if (iterations < 1 || iterations > 10) return fail(why, "iterations must be in 1..10");
   if (!(band_mm >= 0 && band_mm <= 3)) return fail(why, "band_mm must be in [0, 3]");
+  if (!(mirror_gate_mm > 0 && mirror_gate_mm <= 20))
+    return fail(why, "mirror_gate_mm must be in (0, 20]");
+  if (!(mirror_max_slide_mm > 0)) return fail(why, "mirror_max_slide_mm must be > 0");
   return true;
 }
 
@@ -323,14 +337,27 @@ bool contours_at(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4
   return true;
 }
 
-bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
-              const LipChart& chart, const LipOptions& o, LipMeasurement* out, std::string* why) {
-  return fit_lips(bgr, rig, cfh, chart, LipModel::generic(), o, out, why);
+Eigen::Vector3d chart_feature_bias(const LipFeatures& ft, const LipChart& chart) {
+  return {ft.p_up - chart[25].x(), ft.p_lo - chart[28].x(),
+          ft.width - (chart[1].y() - chart[0].y())};
+}
+
+LipBias lip_feature_bias(const std::vector<LipTrainingFrame>& frames) {
+  LipBias sum = LipBias::Zero();
+  for (const LipTrainingFrame& t : frames)
+    sum += chart_feature_bias(t.features, t.truth);  // measured − the true lips' own
+  return frames.empty() ? sum : LipBias(sum / double(frames.size()));
 }
 
 bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
-              const LipChart& chart, const LipModel& model, const LipOptions& o,
-              LipMeasurement* out, std::string* why) {
+              const LipChart& chart, const LipBias& bias, const LipOptions& o, LipMeasurement* out,
+              std::string* why) {
+  return fit_lips(bgr, rig, cfh, chart, bias, LipModel::generic(), o, out, why);
+}
+
+bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
+              const LipChart& chart, const LipBias& bias, const LipModel& model,
+              const LipOptions& o, LipMeasurement* out, std::string* why) {
   if (!o.check(why)) return false;
   const Frame f = make_frame(bgr, rig, cfh, chart, o);
   LipMeasurement m;
@@ -349,7 +376,7 @@ bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& 
   place();
   for (int it = 0; it < o.iterations; ++it) {
     if (!measure_features(f, {xs[0], xs[1]}, {xs[16], ys[16]}, &ft, why)) return false;
-    d = deltas(ft, chart);
+    d = deltas(ft, chart, bias);
     place();
   }
   for (int i = 0; i < kLipPoints; ++i) {
@@ -396,6 +423,14 @@ bool observe_lip_training(const cv::Mat& bgr, const calib::Rig& rig, const Eigen
     t.seen[i] =
         contours_at(bgr, rig, cfh, truth[i].x(), truth[i].y(), f.z_top, f.z_bottom, o, &t.at[i]);
   t.seen[0] = t.seen[1] = true;
+  for (int i = 0; i < kLipPoints; ++i) {
+    double x;
+    t.mirror_x[size_t(i)] =
+        LipModel::uses_mirror_depth(i) &&
+                mirror_contour_depth(bgr, rig, cfh, truth[i].y(), truth[i].z(), truth[i].x(), o, &x)
+            ? x
+            : std::nan("");
+  }
   *out = t;
   return true;
 }
@@ -424,7 +459,7 @@ bool learn_lip_model(const std::vector<LipTrainingFrame>& frames, LipModel* out,
     Eigen::VectorXd yx(n), yy(n), zo(n), zi(n), zt(n);
     for (int r = 0; r < n; ++r) {
       const LipTrainingFrame& t = *use[r];
-      const Eigen::Vector4d d = deltas(t.features, t.chart);
+      const Eigen::Vector4d d = deltas(t.features, t.chart, t.bias);
       for (size_t k = 0; k < cols.size(); ++k) A(r, k) = d[cols[k]];
       yx[r] = t.truth[i].x() - t.chart[i].x();
       L(r, 0) = 1, L(r, 1) = d[2];
@@ -445,7 +480,7 @@ bool learn_lip_model(const std::vector<LipTrainingFrame>& frames, LipModel* out,
     const double share = kind(i) == 1 ? 1.0 : 0.0;
     Eigen::MatrixXd H(n, free_share ? 4 : 3);
     for (int r = 0; r < n; ++r) {
-      const Eigen::Vector4d d = deltas(use[r]->features, use[r]->chart);
+      const Eigen::Vector4d d = deltas(use[r]->features, use[r]->chart, use[r]->bias);
       const double dp = lo ? d[1] : up ? d[0] : 0.5 * (d[0] + d[1]);
       int k = 0;
       if (free_share) H(r, k++) = zi[r] - zo[r];
@@ -455,6 +490,16 @@ bool learn_lip_model(const std::vector<LipTrainingFrame>& frames, LipModel* out,
     const Eigen::VectorXd ch = H.colPivHouseholderQr().solve(target);
     m.height[i] = free_share ? std::array<double, 4>{ch[0], ch[1], ch[2], ch[3]}
                              : std::array<double, 4>{share, ch[0], ch[1], ch[2]};
+    if (LipModel::uses_mirror_depth(i)) {  // the mirror depth's offset: true − seen, the mean
+      double sum = 0;
+      int k = 0;
+      for (const LipTrainingFrame* t : use)
+        if (std::isfinite(t->mirror_x[size_t(i)]))
+          sum += t->truth[i].x() - t->mirror_x[size_t(i)], ++k;
+      if (k < 8)
+        return fail(why, "too few frames see " + point_names()[kFirstLip + i] + " in the mirror");
+      m.mirror_dx[size_t(i)] = sum / k;
+    }
   }
   *out = m;
   return true;

@@ -2,9 +2,10 @@
 // views: a generic 3D lip model (after Revéret & Benoit 1998) driven by anatomy-like parameters
 // measured in the images.
 //
-//   model::LipChart chart;  model::lip_chart_from(chart_points, &chart);  // a near-rest posture
+//   model::LipChart chart;  model::LipBias bias;  // a posture's lips, from its images:
+//   model::lip_chart_from_image(bgr0, rig, cfh0, model::LipShape::generic(), {}, &chart, &bias);
 //   model::LipMeasurement m;
-//   if (model::fit_lips(bgr, rig, camera_from_head, chart, {}, &m)) use(m.x);  // head frame, mm
+//   if (model::fit_lips(bgr, rig, camera_from_head, chart, bias, {}, &m)) use(m.x);  // head, mm
 //
 // Layout (sim/speaker.hpp documents it): L01/L02 corners, L03..L09 upper outer contour,
 // L10..L14 lower outer, L15..L19 upper inner (contact edge), L20..L24 lower inner, L25..L30 the
@@ -16,6 +17,8 @@
 //    range, a 50 % crossing between background and lip levels);
 //  - W: the mouth width — the extreme blue columns of the direct view (the commissures), their
 //    rays cut at the corners' depth.
+// ΔP and ΔW are the features against the chart's own, less the speaker's bias (what they read
+// at the chart itself: LipBias below), so 0 at the chart posture for any speaker.
 // Per point: depth x = chart x + a·ΔP + b·ΔW + c; lateral y = a fixed (width-dependent) share
 // of the corner-to-corner span; height z from the direct view: on the vertical line (x, y) of
 // the head frame, projected into the image, the contour's 50 % blueness crossing (outer and
@@ -25,8 +28,12 @@
 // in depth where the lip's measured protrusion and width put it.
 // The generic coefficients (LipModel::generic(), model/lips_generic.cpp) were learned by
 // learn_lip_model on a reference session with known 3D lips (fixtures/apa-ipi-upu: another
-// recording than the corpus, as Revéret & Benoit's model came from a reference speaker); a
-// real speaker's model would come from such a session too (observe_lip_training).
+// recording than the corpus, as Revéret & Benoit's model came from a reference speaker — but
+// of the fixtures' speaker: learned on other speakers, the lip-raising label check fails on
+// the fixture; docs/notes/model.md). tests/model/lips_test.cpp re-learns them;
+// MOTHER_LIP_MODEL_FROM=DIR:DIR… learns them from other sessions (observe_lip_training).
+// The lateral outer points' depth in a speaker's chart is the mirror's (mirror_contour_depth,
+// model/corpus_chart.hpp): the profile shows where the lip's blue ends at their height.
 // Pitfalls: the learned constants absorb the measurement's systematic offsets for this rig's
 // geometry (mirror angle, resolution): another rig wants a re-learned model. Corners are hidden
 // in the cheeks: they are extrapolated from the extreme blue columns.
@@ -44,16 +51,20 @@
 namespace mother::model {
 
 struct LipOptions {
-  double min_blueness = 0.12;  // chroma (b − max(r,g))/(r+g+b) of lip pixels, 0..1 (skin < 0)
-  int margin_px = 14;          // corner search window round the chart's projected lips, px
-  double step_mm = 0.1;        // sampling step along the vertical lines and profiles, mm
-  double search_mm = 10;       // vertical search beyond the chart's lips, mm
-  double min_run_mm = 0.8;     // a lip run is at least this tall, mm (shorter: noise)
-  double edge_window_mm = 2;   // levels for the 50 % crossing: within this of the edge, mm
-  double max_shift_mm = 16;    // protrusion search range round the chart, ± mm
-  int iterations = 3;          // depth ↔ width ↔ slit refinement rounds, 1..10
-  double band_mm = 0.6;        // contours: mean of the lines at y ± this and y, mm (0: one line;
-                               // wider averages more noise but rounds the Cupid's bow)
+  double min_blueness = 0.12;      // chroma (b − max(r,g))/(r+g+b) of lip pixels, 0..1 (skin < 0)
+  int margin_px = 14;              // corner search window round the chart's projected lips, px
+  double step_mm = 0.1;            // sampling step along the vertical lines and profiles, mm
+  double search_mm = 10;           // vertical search beyond the chart's lips, mm
+  double min_run_mm = 0.8;         // a lip run is at least this tall, mm (shorter: noise)
+  double edge_window_mm = 2;       // levels for the 50 % crossing: within this of the edge, mm
+  double max_shift_mm = 16;        // protrusion search range round the chart, ± mm
+  int iterations = 3;              // depth ↔ width ↔ slit refinement rounds, 1..10
+  double mirror_gate_mm = 4;       // a mirror depth (mirror_contour_depth) is taken within this of
+                                   // the expected depth, mm
+  double mirror_max_slide_mm = 1;  // ... and refused where it moves more than this over ±0.5 mm
+                                   // of height (a border level in profile), mm
+  double band_mm = 0.6;  // contours: mean of the lines at y ± this and y, mm (0: one line;
+                         // wider averages more noise but rounds the Cupid's bow)
   bool check(std::string* why) const;
 };
 
@@ -63,7 +74,8 @@ bool lip_chart_from(const PointSet& chart, LipChart* out);
 
 // The generic lip model: per point i, how it moves with the frame's parameters.
 struct LipModel {
-  // x − chart x = d[0]·ΔP_up + d[1]·ΔP_lo + d[2]·ΔW + d[3]  (mm; ΔP, ΔW against the chart).
+  // x − chart x = d[0]·ΔP_up + d[1]·ΔP_lo + d[2]·ΔW + d[3]  (mm; ΔP, ΔW against the chart,
+  // less the bias).
   std::array<std::array<double, 4>, kLipPoints> depth{};
   // Corners: y = y_seen + l[0] + l[1]·ΔW; others: y = y_L01 + (l[0] + l[1]·ΔW)(y_L02 − y_L01).
   std::array<std::array<double, 2>, kLipPoints> lateral{};
@@ -71,6 +83,14 @@ struct LipModel {
   // h[0] = 0 for outer, 1 for inner; the offsets: where the landmark sits against the image
   // edge, which turns with the lip); corners: z seen at the extreme column + the offsets.
   std::array<std::array<double, 4>, kLipPoints> height{};
+  // The outer contours' lateral points (L03, L04, L08, L09, L10, L14: where the border runs
+  // steeply in profile) are seen in depth by the mirror view (mirror_contour_depth); the seen
+  // depth plus this learned offset (true − seen x, mm; the mean over the training frames) is
+  // where the point is. A speaker's chart takes its depth from it (model/corpus_chart.hpp): a
+  // lip arch deeper or flatter than the generic shape's. Near the midline the border runs level
+  // in profile and the scan at its height only grazes it; the inner contours are hidden.
+  std::array<double, kLipPoints> mirror_dx{};
+  static bool uses_mirror_depth(int i);
   int frames = 0;  // training frames
   static const LipModel& generic();
 };
@@ -116,24 +136,46 @@ bool contours_at(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4
                  double x, double y, double z_top, double z_bottom, const LipOptions& options,
                  LipContours* out);
 
-bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& camera_from_head,
-              const LipChart& chart, const LipOptions& options, LipMeasurement* out,
-              std::string* why = nullptr);
-bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& camera_from_head,
-              const LipChart& chart, const LipModel& model, const LipOptions& options,
-              LipMeasurement* out, std::string* why = nullptr);
+// The speaker's bias: what the features read at the chart posture itself, against the chart's
+// own values — (P_up − x(L26), P_lo − x(L29), W − (y(L02) − y(L01))), mm. The profile's 50 %
+// front and the extreme blue columns sit where this speaker's lip thickness and shape put them,
+// not on the landmarks; the model's ΔP and ΔW are the features less this bias, so that they are
+// 0 at the chart posture for every speaker and a model learned on some speakers holds for
+// others. A chart measured from the images (model/lip_shape.hpp) brings its bias with it; a
+// known chart (training) takes the mean of measured − true over the speaker's frames.
+using LipBias = Eigen::Vector3d;
+Eigen::Vector3d chart_feature_bias(const LipFeatures& features, const LipChart& chart);
 
+bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& camera_from_head,
+              const LipChart& chart, const LipBias& bias, const LipOptions& options,
+              LipMeasurement* out, std::string* why = nullptr);
+bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& camera_from_head,
+              const LipChart& chart, const LipBias& bias, const LipModel& model,
+              const LipOptions& options, LipMeasurement* out, std::string* why = nullptr);
+
+// The depth x of a lip contour point at (y, z) (head frame, mm) from the mirror (profile) view:
+// on the line (x, ±y, z) — the side the mirror sees — the back edge of a blue run (lip, then
+// skin, going back), the one nearest x_guess and within LipOptions::mirror_gate_mm of it. Seen
+// from the side, the outer contour is where the lip's blue ends at that height. false: no such
+// edge, or no mirror.
+bool mirror_contour_depth(const cv::Mat& bgr, const calib::Rig& rig,
+                          const Eigen::Matrix4d& camera_from_head, double y, double z,
+                          double x_guess, const LipOptions& options, double* x);
 // Learning the generic model from a reference session with known lips (truth, head frame).
 struct LipTrainingFrame {
   LipChart chart, truth;
   LipFeatures features;                    // measured at the true depths
   std::array<LipContours, kLipPoints> at;  // contours on each point's true (x, y)
   std::array<bool, kLipPoints> seen{};
+  std::array<double, kLipPoints> mirror_x{};  // mirror_contour_depth at the true (y, z); NaN: none
+  LipBias bias = LipBias::Zero();  // the frame's speaker's (lip_feature_bias over its frames)
 };
 bool observe_lip_training(const cv::Mat& bgr, const calib::Rig& rig,
                           const Eigen::Matrix4d& camera_from_head, const LipChart& chart,
                           const LipChart& truth, const LipOptions& options, LipTrainingFrame* out,
                           std::string* why = nullptr);
+// One speaker's bias from its training frames: the mean of measured − true features.
+LipBias lip_feature_bias(const std::vector<LipTrainingFrame>& one_speaker);
 // Least squares per point and coordinate (needs ≥ 8 frames).
 bool learn_lip_model(const std::vector<LipTrainingFrame>& frames, LipModel* out,
                      std::string* why = nullptr);

@@ -370,6 +370,9 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
           ? cv::Point2d(ref.mirror_offset_px.x(), ref.mirror_offset_px.y())
           : cv::Point2d(0, 0);
   LipChart lip_chart;
+  // The lip features' bias at the chart (model/lips.hpp): a chart measured here brings its own;
+  // one given with the reference is taken as unbiased.
+  LipBias lip_bias = LipBias::Zero();
   JawChart jaw_chart;
   // Without a chart given with the reference (the normal case), both charts come from this
   // corpus: the lips' at its first posed frame (the generic shape placed on what the images
@@ -390,7 +393,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
     corpus_charts(bgr0, rig, bf[size_t(k0)], cl.names[size_t(k0)], ref, lo, io, &cc, &clog);
     if (log) *log += path + ": frame " + std::to_string(obs[size_t(k0)].index) + ": " + clog;
     lips_on = cc.lips_on, jaw_on = cc.jaw_on;
-    lip_chart = cc.lips, jaw_chart = cc.jaw, chart_points = cc.points;
+    lip_chart = cc.lips, lip_bias = cc.lip_bias, jaw_chart = cc.jaw, chart_points = cc.points;
     if (jaw_on) {  // the lips' chart: the median over the labelled (else every third) frames
       std::vector<int> idx;
       std::vector<Eigen::Matrix4d> poses;
@@ -403,10 +406,11 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
         idx.push_back(obs[k].index), poses.push_back(*obs[k].cfh), pts.push_back(q);
       }
       LipChart med;
-      const int n =
-          central_lip_chart(path, idx, poses, pts, rig, jaw_chart, o.jpeg_restore, lo, &med);
+      LipBias med_bias;
+      const int n = central_lip_chart(path, idx, poses, pts, rig, jaw_chart, o.jpeg_restore, lo,
+                                      &med, &med_bias);
       if (n > 0) {
-        lip_chart = med;
+        lip_chart = med, lip_bias = med_bias;
         for (int i = 0; i < kLipPoints; ++i) chart_points.set(kFirstLip + i, med[size_t(i)]);
       }
       if (log)
@@ -501,7 +505,7 @@ Status measure_recording(const std::string& path, const calib::Rig& rig, const H
         for (int i = 0; i < kLipPoints; ++i)
           if (lip_is_lower(i))
             chart_here[i] = jaw.topLeftCorner<3, 3>() * lip_chart[i] + jaw.topRightCorner<3, 1>();
-      if (lips_on && fit_lips(bgr, rig, cfh, chart_here, lo, &lm)) {
+      if (lips_on && fit_lips(bgr, rig, cfh, chart_here, lip_bias, lo, &lm)) {
         ++lips_fitted;
         for (int i = 0; i < kLipPoints; ++i) mf.points.set(kFirstLip + i, lm.x[i]);
         lip_px = lm.direct_px, have_lip_px = true;

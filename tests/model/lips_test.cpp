@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <sstream>
 
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
@@ -84,6 +85,22 @@ LipChart carried(const PointSet& frame) {
   return out;
 }
 
+bool training_frames(const std::string& dir, const std::string& base,
+                     std::vector<LipTrainingFrame>* out, std::string* why);
+
+// The fixtures' speaker's feature bias for the true chart (model/lips.hpp), from another
+// recording of that speaker (apa-ipi-upu) against its truth, as a training session gives it.
+const LipBias& speaker_bias() {
+  static const LipBias b = [] {
+    std::vector<LipTrainingFrame> frames;
+    std::string why;
+    return training_frames(kDir, "apa-ipi-upu", &frames, &why) && !frames.empty()
+               ? frames[0].bias
+               : LipBias(LipBias::Constant(1e9));
+  }();
+  return b;
+}
+
 TEST(Lips, FitsTheOpenMouthOfTheCorpus) {
   const Session& s = corpus();
   ASSERT_TRUE(s.ok && charts().ok);
@@ -91,8 +108,8 @@ TEST(Lips, FitsTheOpenMouthOfTheCorpus) {
   ASSERT_NE(t, nullptr);
   LipMeasurement m;
   std::string why;
-  ASSERT_TRUE(
-      fit_lips(s.bgr.at(1), s.truth.rig, t->camera_from_head, carried(t->points), {}, &m, &why))
+  ASSERT_TRUE(fit_lips(s.bgr.at(1), s.truth.rig, t->camera_from_head, carried(t->points),
+                       speaker_bias(), {}, &m, &why))
       << why;
   EXPECT_TRUE(m.open);  // lips apart
   double s2 = 0, chart2 = 0;
@@ -125,7 +142,8 @@ TEST(Lips, CorpusPosturesWithinTheTarget) {
     ASSERT_NE(t, nullptr);
     LipMeasurement m;
     std::string why;
-    ASSERT_TRUE(fit_lips(bgr, s.truth.rig, t->camera_from_head, carried(t->points), {}, &m, &why))
+    ASSERT_TRUE(fit_lips(bgr, s.truth.rig, t->camera_from_head, carried(t->points), speaker_bias(),
+                         {}, &m, &why))
         << s.names.at(index) << ": " << why;
     double f2 = 0;
     for (int i = 0; i < kLipPoints; ++i) {
@@ -150,8 +168,8 @@ TEST(Lips, RefusesAFrameWithoutBlueLips) {
   cv::Mat grey(s.bgr.at(1).size(), CV_8UC3, cv::Scalar(128, 128, 128));
   LipMeasurement m;
   std::string why;
-  EXPECT_FALSE(
-      fit_lips(grey, s.truth.rig, s.truth.frames[1].camera_from_head, charts().lips, {}, &m, &why));
+  EXPECT_FALSE(fit_lips(grey, s.truth.rig, s.truth.frames[1].camera_from_head, charts().lips,
+                        LipBias::Zero(), {}, &m, &why));
   EXPECT_NE(why.find("no blue"), std::string::npos) << why;
   LipOptions bad;
   bad.iterations = 0;
@@ -169,20 +187,22 @@ TEST(Lips, RefusesAFrameWithoutBlueLips) {
 // gave the fixture's lips 1.43 mm instead of 0.74: docs/notes/model.md.)
 bool training_frames(const std::string& dir, const std::string& base,
                      std::vector<LipTrainingFrame>* out, std::string* why) {
-  Truth calib;
-  LipChart lips;
-  JawChart jaw;
-  if (!load_truth(dir + "calib.truth.json", &calib).ok() || calib.frames.empty() ||
-      !lip_chart_from(calib.frames[0].points, &lips) ||
-      !jaw_chart_from(calib.frames[0].points, calib.rigid, {}, &jaw)) {
-    *why = dir + "calib.truth.json: no lip or jaw chart";
-    return false;
-  }
   const Session ref = load_session(base, false, dir);
   if (!ref.ok) {
     *why = dir + base + ": not loaded";
     return false;
   }
+  // The chart: the calibration session's posture where there is one, else the session's first.
+  Truth calib;
+  if (!load_truth(dir + "calib.truth.json", &calib).ok()) calib = ref.truth;
+  LipChart lips;
+  JawChart jaw;
+  if (calib.frames.empty() || !lip_chart_from(calib.frames[0].points, &lips) ||
+      !jaw_chart_from(calib.frames[0].points, calib.rigid, {}, &jaw)) {
+    *why = dir + ": no lip or jaw chart";
+    return false;
+  }
+  const size_t first = out->size();
   for (const auto& [index, bgr] : ref.bgr) {
     const TruthFrame* t = ref.truth.frame(index);
     LipChart truth, chart = lips;
@@ -196,37 +216,55 @@ bool training_frames(const std::string& dir, const std::string& base,
     if (observe_lip_training(bgr, ref.truth.rig, t->camera_from_head, chart, truth, {}, &f))
       out->push_back(f);
   }
+  // This speaker's feature bias (model/lips.hpp), over its own frames.
+  const std::vector<LipTrainingFrame> mine(out->begin() + long(first), out->end());
+  const LipBias bias = lip_feature_bias(mine);
+  for (size_t k = first; k < out->size(); ++k) (*out)[k].bias = bias;
   return true;
 }
 
 void print_table(const LipModel& m) {
   for (int i = 0; i < kLipPoints; ++i)
-    std::printf("    {%.4f, %.4f, %.4f, %.4f, %.5f, %.6f, %.4f, %.4f, %.4f, %.4f},  // L%02d\n",
-                m.depth[i][0], m.depth[i][1], m.depth[i][2], m.depth[i][3], m.lateral[i][0],
-                m.lateral[i][1], m.height[i][0], m.height[i][1], m.height[i][2], m.height[i][3],
-                i + 1);
+    std::printf(
+        "    {%.4f, %.4f, %.4f, %.4f, %.5f, %.6f, %.4f, %.4f, %.4f, %.4f, %.4f},  // L%02d\n",
+        m.depth[i][0], m.depth[i][1], m.depth[i][2], m.depth[i][3], m.lateral[i][0],
+        m.lateral[i][1], m.height[i][0], m.height[i][1], m.height[i][2], m.height[i][3],
+        m.mirror_dx[size_t(i)], i + 1);
 }
 
 // The generic model's baked coefficients are exactly what learn_lip_model gives on the
 // reference session (provenance; MOTHER_PRINT_LIP_TABLE=1 prints the re-learned table in
 // model/lips_generic.cpp's layout, then clang-format the file), with the lips' anatomy. That
-// session is speaker 0's, the fixtures' speaker: learned on eight others instead (training_frames
-// on their sessions) the fixture's lips measure 0.74 mm and lip raising fails its label check
-// (docs/notes/model.md), so the "learned from other speakers" is not met yet.
+// session is speaker 0's, the fixtures' speaker: learned on eight others instead
+// (MOTHER_LIP_MODEL_FROM=DIR:DIR…, each DIR with apa-ipi-upu.mkv and its truth, and
+// calib.truth.json where there is one) the fixture's lips measure 0.69 mm and lip raising fails
+// its label check (docs/notes/model.md), so the "learned from other speakers" is not
+// met yet.
 TEST(Lips, GenericModelIsTheReferenceSessionsFit) {
   std::vector<LipTrainingFrame> frames;
   std::string why;
-  ASSERT_TRUE(training_frames(kDir, "apa-ipi-upu", &frames, &why)) << why;
-  ASSERT_EQ(frames.size(), 169u);
+  if (const char* env = std::getenv("MOTHER_LIP_MODEL_FROM")) {
+    std::stringstream ss(env);
+    for (std::string d; std::getline(ss, d, ':');) {
+      if (d.empty()) continue;
+      ASSERT_TRUE(training_frames(d + "/", "apa-ipi-upu", &frames, &why)) << why;
+    }
+    std::printf("%zu training frames\n", frames.size());
+  } else {
+    ASSERT_TRUE(training_frames(kDir, "apa-ipi-upu", &frames, &why)) << why;
+    ASSERT_EQ(frames.size(), 169u);
+  }
   LipModel m;
   ASSERT_TRUE(learn_lip_model(frames, &m, &why)) << why;
   if (std::getenv("MOTHER_PRINT_LIP_TABLE")) print_table(m);
+  if (std::getenv("MOTHER_LIP_MODEL_FROM")) GTEST_SKIP() << "printed a table from other sources";
   const LipModel& g = LipModel::generic();
   EXPECT_EQ(m.frames, g.frames);
   for (int i = 0; i < kLipPoints; ++i) {
     for (int k = 0; k < 4; ++k) EXPECT_NEAR(m.depth[i][k], g.depth[i][k], 2e-4) << i << " " << k;
     for (int k = 0; k < 2; ++k) EXPECT_NEAR(m.lateral[i][k], g.lateral[i][k], 2e-5) << i;
     for (int k = 0; k < 4; ++k) EXPECT_NEAR(m.height[i][k], g.height[i][k], 2e-4) << i << " " << k;
+    EXPECT_NEAR(m.mirror_dx[size_t(i)], g.mirror_dx[size_t(i)], 2e-4) << i;
   }
   // Anatomy the model learned: the midline moves more than the corners with protrusion, and
   // spreading (ΔW > 0) pulls the lateral points back.
