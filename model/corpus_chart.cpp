@@ -197,14 +197,14 @@ int central_lip_chart(const std::string& path, const std::vector<int>& frames,
     LipBias b;
     std::string why;
     if (!lip_chart_from_image(bgr, rig, cfh[k], LipShape::generic(), lo, &c, &b, &why)) continue;
-    // The lateral outer points as the mirror sees them, against the shape's depth (the mirror
-    // guess: where the learned offset says the edge should be).
+    // The outer points the mirror sees, against the shape's depth (the search from where the
+    // learned offset says the edge should be).
     const LipModel& lm = LipModel::generic();
     for (int p = 0; p < kLipPoints; ++p) {
       double seen;
-      if (LipModel::uses_mirror_depth(p) &&
-          mirror_contour_depth(bgr, rig, cfh[k], c[p].y(), c[p].z(),
-                               c[p].x() - lm.mirror_dx[size_t(p)], lo, &seen))
+      if (mirror_contour_depth(bgr, rig, cfh[k], c[p].y(), c[p].z(),
+                               c[p].x() - lm.mirror_dx[size_t(p)], LipModel::mirror_edge(p), lo,
+                               &seen))
         depth_fix[size_t(p)].push_back(seen + lm.mirror_dx[size_t(p)] - c[p].x());
     }
     const Eigen::Matrix4d back = j.inverse();  // frame → chart posture
@@ -239,9 +239,20 @@ int central_lip_chart(const std::string& path, const std::vector<int>& frames,
   // The chart's depth where the mirror saw the point in at least half the frames (a lower-lip
   // point's fix was measured in its frame: the jaw's turn back to the chart posture, a few
   // degrees, keeps a depth shift nearly a depth shift).
+  std::array<double, kLipPoints> fix{};
+  std::array<bool, kLipPoints> fixed{};
   for (int p = 0; p < kLipPoints; ++p)
     if (2 * depth_fix[size_t(p)].size() >= charts.size() && !depth_fix[size_t(p)].empty())
-      (*out)[p].x() += iq_mean(depth_fix[size_t(p)]);
+      fix[size_t(p)] = iq_mean(depth_fix[size_t(p)]), fixed[size_t(p)] = true;
+  // The points between a lateral one and the midline's (L05, L07, L11, L13): the mean of the
+  // two neighbours' fixes where both are known.
+  for (const std::array<int, 3>& t :
+       {std::array<int, 3>{4, 3, 5}, {6, 5, 7}, {10, 9, 11}, {12, 11, 13}}) {
+    const size_t p = size_t(t[0]), a = size_t(t[1]), b = size_t(t[2]);
+    if (!fixed[p] && fixed[a] && fixed[b]) fix[p] = 0.5 * (fix[a] + fix[b]), fixed[p] = true;
+  }
+  for (int p = 0; p < kLipPoints; ++p)
+    if (fixed[size_t(p)]) (*out)[p].x() += fix[size_t(p)];
   return int(charts.size());
 }
 

@@ -68,10 +68,11 @@ void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& f
 // with one usable frame more or less (2 mm of upper-lip depth on a webcam session). `frames`:
 // recording frame indices; `cfh`, `points`: their head poses and named beads (head frame). Returns
 // the frames used (0: none). `bias`: the charts' feature bias (model/lips.hpp), its
-// interquartile mean likewise. The lateral outer points (LipModel::uses_mirror_depth) then move
-// in depth by the interquartile mean of (mirror depth − the frame chart's), where the mirror saw
-// them in at least half the frames: the generic shape's arch is no speaker's own (speakers 7001,
-// 7002 and 8001 of the zoo: 1.3–1.9 mm too far forward there; docs/notes/model.md).
+// interquartile mean likewise. The outer points the mirror sees (LipModel::mirror_edge) then
+// move in depth by the interquartile mean of (mirror depth − the frame chart's), where the mirror
+// saw them in at least half the frames, and L05, L07, L11, L13 by the mean of their neighbours'
+// moves: the generic shape's arch is no speaker's own (speakers 7001, 7002 and 8001 of the zoo:
+// 1.2–1.9 mm too far forward there; docs/notes/model.md).
 int central_lip_chart(const std::string& path, const std::vector<int>& frames,
                       const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
                       const calib::Rig& rig, const JawChart& jaw,

@@ -22,8 +22,10 @@ double mirror_side(const calib::Rig& rig, const Eigen::Matrix4d& cfh) {
 
 namespace {
 
-bool back_edge(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh, double y,
-               double z, double x_guess, const LipOptions& o, double* x) {
+// The lip edge on the line (x, ±y, z) nearest x_guess: the back edge of a blue run (front to
+// back: lip, then not) or, `front`, its front edge (not, then lip).
+bool edge_at(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh, double y,
+             double z, double x_guess, bool front, const LipOptions& o, double* x) {
   const double yn = std::abs(y) * mirror_side(rig, cfh);  // the side the mirror sees
   const double x_front = x_guess + o.mirror_gate_mm + o.edge_window_mm;
   const double x_back = x_guess - o.mirror_gate_mm - o.edge_window_mm;
@@ -35,7 +37,6 @@ bool back_edge(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d&
     if (!pr.mirror_valid) return false;
     b[size_t(k)] = detail::blueness_at(bgr, pr.mirror);
   }
-  // Back edges of lip runs (front to back: lip, then not), the one nearest the guess.
   const int min_run = std::max(2, int(std::lround(o.min_run_mm / o.step_mm)));
   const int win = std::max(2, int(std::lround(o.edge_window_mm / o.step_mm)));
   double best = 1e9, best_x = 0;
@@ -43,8 +44,10 @@ bool back_edge(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d&
     if (b[size_t(k)] <= o.min_blueness) continue;
     int e = k;
     while (e + 1 < n && b[size_t(e + 1)] > o.min_blueness) ++e;
-    if (e - k + 1 >= min_run && e + 1 < n) {
-      const double xe = x_front - detail::crossing(b, e, false, win) * o.step_mm;
+    if (e - k + 1 >= min_run && (front ? k > 0 : e + 1 < n)) {
+      const double xe = x_front - (front ? detail::crossing(b, k, true, win)
+                                         : detail::crossing(b, e, false, win)) *
+                                      o.step_mm;
       if (std::abs(xe - x_guess) < best) best = std::abs(xe - x_guess), best_x = xe;
     }
     k = e;
@@ -57,21 +60,31 @@ bool back_edge(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d&
 }  // namespace
 
 bool mirror_contour_depth(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh,
-                          double y, double z, double x_guess, const LipOptions& o, double* x) {
-  if (!rig.has_mirror()) return false;
-  // The edge at the point's height and half a millimetre above and below: where the border runs
-  // level in profile the edge slides far with a small error of height (the direct view's), and
-  // the sighting is refused; else the middle of the three.
+                          double y, double z, double x_guess, MirrorEdge edge, const LipOptions& o,
+                          double* x) {
+  if (!rig.has_mirror() || edge == MirrorEdge::kNone) return false;
+  // Three heights: a back edge at the point's height and half a millimetre above and below;
+  // a front edge (the midline's border, on the profile's silhouette) 0.3, 0.6 and 0.9 mm inside
+  // the lip (at the border's own height the silhouette is half skin). Where the edge slides
+  // more than mirror_max_slide_mm over them (a border level in profile: a small error of height
+  // moves it far) the sighting is refused; else the middle of the three.
   double xs[3];
-  for (int k = 0; k < 3; ++k)
-    if (!back_edge(bgr, rig, cfh, y, z + 0.5 * (k - 1), x_guess, o, &xs[k])) return false;
+  for (int k = 0; k < 3; ++k) {
+    const double zk = edge == MirrorEdge::kBack         ? z + 0.5 * (k - 1)
+                      : edge == MirrorEdge::kFrontUpper ? z - 0.3 * (k + 1)
+                                                        : z + 0.3 * (k + 1);
+    if (!edge_at(bgr, rig, cfh, y, zk, x_guess, edge != MirrorEdge::kBack, o, &xs[k])) return false;
+  }
   if (std::abs(xs[2] - xs[0]) > o.mirror_max_slide_mm) return false;
   *x = std::max(std::min(xs[0], xs[1]), std::min(std::max(xs[0], xs[1]), xs[2]));
   return true;
 }
 
-bool LipModel::uses_mirror_depth(int i) {
-  return i == 2 || i == 3 || i == 7 || i == 8 || i == 9 || i == 13;
+MirrorEdge LipModel::mirror_edge(int i) {
+  if (i == 2 || i == 3 || i == 7 || i == 8 || i == 9 || i == 13) return MirrorEdge::kBack;
+  if (i == 5) return MirrorEdge::kFrontUpper;   // L06
+  if (i == 11) return MirrorEdge::kFrontLower;  // L12
+  return MirrorEdge::kNone;
 }
 
 }  // namespace mother::model

@@ -425,11 +425,10 @@ bool observe_lip_training(const cv::Mat& bgr, const calib::Rig& rig, const Eigen
   t.seen[0] = t.seen[1] = true;
   for (int i = 0; i < kLipPoints; ++i) {
     double x;
-    t.mirror_x[size_t(i)] =
-        LipModel::uses_mirror_depth(i) &&
-                mirror_contour_depth(bgr, rig, cfh, truth[i].y(), truth[i].z(), truth[i].x(), o, &x)
-            ? x
-            : std::nan("");
+    t.mirror_x[size_t(i)] = mirror_contour_depth(bgr, rig, cfh, truth[i].y(), truth[i].z(),
+                                                 truth[i].x(), LipModel::mirror_edge(i), o, &x)
+                                ? x
+                                : std::nan("");
   }
   *out = t;
   return true;

@@ -32,8 +32,8 @@
 // of the fixtures' speaker: learned on other speakers, the lip-raising label check fails on
 // the fixture; docs/notes/model.md). tests/model/lips_test.cpp re-learns them;
 // MOTHER_LIP_MODEL_FROM=DIR:DIR… learns them from other sessions (observe_lip_training).
-// The lateral outer points' depth in a speaker's chart is the mirror's (mirror_contour_depth,
-// model/corpus_chart.hpp): the profile shows where the lip's blue ends at their height.
+// The outer points' depth in a speaker's chart is the mirror's where it sees them
+// (mirror_contour_depth, model/corpus_chart.hpp).
 // Pitfalls: the learned constants absorb the measurement's systematic offsets for this rig's
 // geometry (mirror angle, resolution): another rig wants a re-learned model. Corners are hidden
 // in the cheeks: they are extrapolated from the extreme blue columns.
@@ -61,8 +61,8 @@ struct LipOptions {
   int iterations = 3;              // depth ↔ width ↔ slit refinement rounds, 1..10
   double mirror_gate_mm = 4;       // a mirror depth (mirror_contour_depth) is taken within this of
                                    // the expected depth, mm
-  double mirror_max_slide_mm = 1;  // ... and refused where it moves more than this over ±0.5 mm
-                                   // of height (a border level in profile), mm
+  double mirror_max_slide_mm = 1;  // ... and refused where it moves more than this over its
+                                   // three heights (a border level in profile), mm
   double band_mm = 0.6;  // contours: mean of the lines at y ± this and y, mm (0: one line;
                          // wider averages more noise but rounds the Cupid's bow)
   bool check(std::string* why) const;
@@ -71,6 +71,9 @@ struct LipOptions {
 using LipChart = std::array<Eigen::Vector3d, kLipPoints>;  // head frame, mm
 // The chart's lip points (all 30 must be valid; false otherwise).
 bool lip_chart_from(const PointSet& chart, LipChart* out);
+
+// Which edge of the lip's blue the mirror view shows a point on (mirror_contour_depth).
+enum class MirrorEdge { kNone, kBack, kFrontUpper, kFrontLower };
 
 // The generic lip model: per point i, how it moves with the frame's parameters.
 struct LipModel {
@@ -83,14 +86,17 @@ struct LipModel {
   // h[0] = 0 for outer, 1 for inner; the offsets: where the landmark sits against the image
   // edge, which turns with the lip); corners: z seen at the extreme column + the offsets.
   std::array<std::array<double, 4>, kLipPoints> height{};
-  // The outer contours' lateral points (L03, L04, L08, L09, L10, L14: where the border runs
-  // steeply in profile) are seen in depth by the mirror view (mirror_contour_depth); the seen
-  // depth plus this learned offset (true − seen x, mm; the mean over the training frames) is
-  // where the point is. A speaker's chart takes its depth from it (model/corpus_chart.hpp): a
-  // lip arch deeper or flatter than the generic shape's. Near the midline the border runs level
-  // in profile and the scan at its height only grazes it; the inner contours are hidden.
+  // Outer contour points the mirror view sees in depth (mirror_contour_depth, mirror_edge): the
+  // lateral ones L03, L04, L08, L09, L10, L14 (the back edge of the lip's blue at their height:
+  // there the border runs steeply in profile) and the midline's L06, L12 (on the profile's
+  // silhouette: its front edge just inside the lip). The seen depth plus this learned offset
+  // (true − seen x, mm; the mean over the training frames) is where the point is. A speaker's
+  // chart takes its depth from them (model/corpus_chart.hpp): a lip arch deeper or flatter than
+  // the generic shape's. Between the lateral points and the midline the border runs level in
+  // profile and a scan at its height only grazes it; the inner contours are hidden.
   std::array<double, kLipPoints> mirror_dx{};
-  static bool uses_mirror_depth(int i);
+  static MirrorEdge mirror_edge(int i);
+  static bool uses_mirror_depth(int i) { return mirror_edge(i) != MirrorEdge::kNone; }
   int frames = 0;  // training frames
   static const LipModel& generic();
 };
@@ -153,14 +159,17 @@ bool fit_lips(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& 
               const LipChart& chart, const LipBias& bias, const LipModel& model,
               const LipOptions& options, LipMeasurement* out, std::string* why = nullptr);
 
-// The depth x of a lip contour point at (y, z) (head frame, mm) from the mirror (profile) view:
-// on the line (x, ±y, z) — the side the mirror sees — the back edge of a blue run (lip, then
-// skin, going back), the one nearest x_guess and within LipOptions::mirror_gate_mm of it. Seen
-// from the side, the outer contour is where the lip's blue ends at that height. false: no such
-// edge, or no mirror.
+// The depth x of a lip contour point at (y, z) (head frame, mm) from the mirror (profile) view,
+// on the line (x, ±y, z) through the side the mirror sees: kBack, the back edge of a blue run
+// (lip, then skin, going back: seen from the side, a lateral outer contour is where the lip's
+// blue ends at its height); kFrontUpper / kFrontLower, the front edge just below / above z (a
+// midline border point on the profile's silhouette). The edge nearest x_guess, within
+// LipOptions::mirror_gate_mm of it and steady over three heights (mirror_max_slide_mm). false:
+// no such edge, kNone, or no mirror.
 bool mirror_contour_depth(const cv::Mat& bgr, const calib::Rig& rig,
                           const Eigen::Matrix4d& camera_from_head, double y, double z,
-                          double x_guess, const LipOptions& options, double* x);
+                          double x_guess, MirrorEdge edge, const LipOptions& options, double* x);
+
 // Learning the generic model from a reference session with known lips (truth, head frame).
 struct LipTrainingFrame {
   LipChart chart, truth;
