@@ -1,5 +1,5 @@
 // model/lip_mirror_depth.cpp — the outer lip contours' depth from the mirror (profile) view
-// (model/lips.hpp, mirror_contour_depth and LipOptions::mirror_depth).
+// (model/lips.hpp, mirror_contour_depth; used by central_lip_chart, model/corpus_chart.cpp).
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -18,22 +18,17 @@ double mirror_side(const calib::Rig& rig, const Eigen::Matrix4d& cfh) {
   return c.y() >= 0 ? 1.0 : -1.0;
 }
 
-}  // namespace
-
-namespace {
-
-// The lip edge on the line (x, ±y, z) nearest x_guess: the back edge of a blue run (front to
+// The lip edge on the line (x, y, z) nearest x_guess: the back edge of a blue run (front to
 // back: lip, then not) or, `front`, its front edge (not, then lip).
 bool edge_at(const cv::Mat& bgr, const calib::Rig& rig, const Eigen::Matrix4d& cfh, double y,
              double z, double x_guess, bool front, const LipOptions& o, double* x) {
-  const double yn = std::abs(y) * mirror_side(rig, cfh);  // the side the mirror sees
   const double x_front = x_guess + o.mirror_gate_mm + o.edge_window_mm;
   const double x_back = x_guess - o.mirror_gate_mm - o.edge_window_mm;
   const int n = int((x_front - x_back) / o.step_mm) + 1;
   std::vector<double> b(static_cast<size_t>(n));
   for (int k = 0; k < n; ++k) {
     const calib::Rig::Projection pr =
-        rig.project(apply_transform(cfh, Eigen::Vector3d(x_front - k * o.step_mm, yn, z)));
+        rig.project(apply_transform(cfh, Eigen::Vector3d(x_front - k * o.step_mm, y, z)));
     if (!pr.mirror_valid) return false;
     b[size_t(k)] = detail::blueness_at(bgr, pr.mirror);
   }
@@ -68,12 +63,14 @@ bool mirror_contour_depth(const cv::Mat& bgr, const calib::Rig& rig, const Eigen
   // the lip (at the border's own height the silhouette is half skin). Where the edge slides
   // more than mirror_max_slide_mm over them (a border level in profile: a small error of height
   // moves it far) the sighting is refused; else the middle of the three.
+  const double yn = std::abs(y) * mirror_side(rig, cfh);  // the side the mirror sees
   double xs[3];
   for (int k = 0; k < 3; ++k) {
     const double zk = edge == MirrorEdge::kBack         ? z + 0.5 * (k - 1)
                       : edge == MirrorEdge::kFrontUpper ? z - 0.3 * (k + 1)
                                                         : z + 0.3 * (k + 1);
-    if (!edge_at(bgr, rig, cfh, y, zk, x_guess, edge != MirrorEdge::kBack, o, &xs[k])) return false;
+    if (!edge_at(bgr, rig, cfh, yn, zk, x_guess, edge != MirrorEdge::kBack, o, &xs[k]))
+      return false;
   }
   if (std::abs(xs[2] - xs[0]) > o.mirror_max_slide_mm) return false;
   *x = std::max(std::min(xs[0], xs[1]), std::min(std::max(xs[0], xs[1]), xs[2]));

@@ -3,7 +3,8 @@
 // measured in the images.
 //
 //   model::LipChart chart;  model::LipBias bias;  // a posture's lips, from its images:
-//   model::lip_chart_from_image(bgr0, rig, cfh0, model::LipShape::generic(), {}, &chart, &bias);
+//   model::lip_chart_from_image(bgr0, rig, cfh0, model::LipShape::generic(), {}, &chart, &bias,
+//                               nullptr);
 //   model::LipMeasurement m;
 //   if (model::fit_lips(bgr, rig, camera_from_head, chart, bias, {}, &m)) use(m.x);  // head, mm
 //
