@@ -134,15 +134,20 @@ int run(const Args& a) {
   j["loadings"] = lc;
   j["lip_rank"] = r.lip_rank;
   j["imputed_from_chart"] = r.imputed_from_chart;
+  j["imputed_from_neighbours"] = r.imputed_from_neighbours;
   j["unused_beads"] = r.unused_beads;
   if (!r.unused_beads.empty()) {
     std::string u;
     for (const std::string& n : r.unused_beads) u += " " + n;
     std::fprintf(stderr, "bead names measured in no posture, not in the model:%s\n", u.c_str());
   }
-  for (const std::string& n : r.imputed_from_chart)
-    std::fprintf(stderr, "warning: %s measured in no posture: set to the chart's position\n",
-                 n.c_str());
+  for (const std::string& n : r.imputed_from_chart) {
+    const bool moved = std::find(r.imputed_from_neighbours.begin(), r.imputed_from_neighbours.end(),
+                                 n) != r.imputed_from_neighbours.end();
+    std::fprintf(stderr, "warning: %s measured in no posture: %s\n", n.c_str(),
+                 moved ? "moved with its nearest measured beads from the chart's position"
+                       : "set to the chart's position");
+  }
   if (r.loo_rmse_mm >= 0) {
     j["loo_rmse_mm"] = r.loo_rmse_mm;
     nlohmann::json per = nlohmann::json::object();

@@ -296,10 +296,15 @@ int run_track(TrackCmd o) {
       eval->set_frame(bgr);
       FitState os = oracle_state(model, *tf), ns = neutral_state(*tf);
       c.oracle.push_back(eval->evaluate(&os, true).rms);
+      const TruthErrors eo = truth_errors(model, os.params, os.camera_from_head, *tf);
+      c.pts_oracle.push_back(eo.points_rmse_mm);
+      c.ora_beads.push_back(eo.beads_rmse_mm), c.ora_lips.push_back(eo.lips_rmse_mm);
+      c.ora_teeth.push_back(eo.teeth_rmse_mm), c.ora_shape.push_back(eo.shape_rmse_mm);
       c.neutral.push_back(eval->evaluate(&ns, true).rms);
     } else if (have_truth) {
-      for (auto* v : {&c.pts, &c.pts_beads, &c.pts_lips, &c.pts_teeth, &c.pts_shape, &c.rot,
-                      &c.trans, &c.oracle, &c.neutral})
+      for (auto* v : {&c.pts, &c.pts_beads, &c.pts_lips, &c.pts_teeth, &c.pts_shape, &c.pts_oracle,
+                      &c.ora_beads, &c.ora_lips, &c.ora_teeth, &c.ora_shape, &c.rot, &c.trans,
+                      &c.oracle, &c.neutral})
         v->push_back(NAN);
     }
   };
@@ -418,6 +423,13 @@ int run_track(TrackCmd o) {
                                      {"lips", summarise(c.pts_lips).mean},
                                      {"incisors", summarise(c.pts_teeth).mean},
                                      {"shape", summarise(c.pts_shape).mean}};
+    // The oracle's: the model fitted to the true points at the true pose — what this model can
+    // reach at best on these frames (its measurement and its 6 parameters' limits).
+    rep["points_rmse_mm_oracle"] = summarise(c.pts_oracle).mean;
+    rep["points_rmse_mm_oracle_by_kind"] = {{"beads", summarise(c.ora_beads).mean},
+                                            {"lips", summarise(c.ora_lips).mean},
+                                            {"incisors", summarise(c.ora_teeth).mean},
+                                            {"shape", summarise(c.ora_shape).mean}};
     rep["head_rot_err_deg"] = r.mean;
     rep["head_trans_err_mm"] = t.mean;
     rep["head_rot_err_deg_max"] = r.max;

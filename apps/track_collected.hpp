@@ -23,6 +23,8 @@ struct Collected {
   size_t max_rows = 8192;  // rows kept before thinning (4.5 min at 30 fps), even, ≥ 2
   std::vector<double> t, rms, oracle, neutral, jaw, pro, clo, fit_us, decode_us, pts, rot, trans;
   std::vector<double> pts_beads, pts_lips, pts_teeth, pts_shape;  // TruthErrors' kinds and shape
+  // The same at the oracle state (the model's own limit): all, beads, lips, incisors, shape.
+  std::vector<double> pts_oracle, ora_beads, ora_lips, ora_teeth, ora_shape;
   std::vector<double> fit_cpu_us, decode_cpu_us;
   std::vector<bool> lost;
   // Fit times of frames tracked from the previous frame's estimate (not the first frame, nor
@@ -41,15 +43,18 @@ struct Collected {
   // Whether this frame's row is kept (call once per published frame).
   bool take() {
     if (frames == 0)  // all the memory the series will ever hold, at once (no regrowth copies)
-      for (auto* v : {&t, &rms, &oracle, &neutral, &jaw, &pro, &clo, &fit_us, &decode_us, &pts,
-                      &rot, &trans, &pts_beads, &pts_lips, &pts_teeth, &pts_shape, &fit_cpu_us,
-                      &decode_cpu_us, &fit_tracking_cpu_us})
+      for (auto* v :
+           {&t,         &rms,       &oracle,    &neutral,    &jaw,           &pro,
+            &clo,       &fit_us,    &decode_us, &pts,        &rot,           &trans,
+            &pts_beads, &pts_lips,  &pts_teeth, &pts_shape,  &pts_oracle,    &ora_beads,
+            &ora_lips,  &ora_teeth, &ora_shape, &fit_cpu_us, &decode_cpu_us, &fit_tracking_cpu_us})
         v->reserve(max_rows);
     if (frames++ % stride != 0) return false;
     if (t.size() >= max_rows) {
-      for (auto* v :
-           {&t, &rms, &oracle, &neutral, &jaw, &pro, &clo, &fit_us, &decode_us, &pts, &rot, &trans,
-            &pts_beads, &pts_lips, &pts_teeth, &pts_shape, &fit_cpu_us, &decode_cpu_us})
+      for (auto* v : {&t,         &rms,       &oracle,    &neutral,    &jaw,          &pro,
+                      &clo,       &fit_us,    &decode_us, &pts,        &rot,          &trans,
+                      &pts_beads, &pts_lips,  &pts_teeth, &pts_shape,  &pts_oracle,   &ora_beads,
+                      &ora_lips,  &ora_teeth, &ora_shape, &fit_cpu_us, &decode_cpu_us})
         halve(v);
       halve(&lost);
       stride *= 2;

@@ -1,7 +1,9 @@
 #include "model/build.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <utility>
 
 namespace mother::model {
 namespace {
@@ -23,6 +25,10 @@ bool BuildOptions::check(std::string* why) const {
   }
   if (!(max_dropped_share >= 0 && max_dropped_share <= 0.5)) {
     if (why) *why = "max_dropped_share must be in [0, 0.5]";
+    return false;
+  }
+  if (!(impute_neighbours >= 1 && impute_neighbours <= 16)) {
+    if (why) *why = "impute_neighbours must be in [1, 16]";
     return false;
   }
   return pca.check(why);
@@ -145,13 +151,38 @@ bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& 
                   std::to_string(beads) + " of the corpus's " + std::to_string(corpus_beads) +
                   " beads measured");
   }
-  std::vector<std::string> from_chart;
-  for (int q = 0; q < kPoints && chart; ++q) {
-    bool seen = false;
-    for (const Posture& p : ps) seen = seen || p.points.valid[q];
-    if (seen || !chart->valid[q]) continue;
-    for (Posture& p : ps) p.points.set(q, chart->x[q]);
-    from_chart.push_back(point_names()[q]);
+  std::vector<std::string> from_chart, from_neighbours;
+  if (chart) {
+    std::vector<bool> seen(kPoints, false);
+    for (const Posture& p : ps)
+      for (int q = 0; q < kPoints; ++q) seen[q] = seen[q] || p.points.valid[q];
+    std::vector<int> candidates;  // measured beads and LT the chart knows
+    for (int q = 0; q < kPoints; ++q)
+      if ((q < kBeads || q == kLT) && seen[q] && chart->valid[q]) candidates.push_back(q);
+    for (int q = 0; q < kPoints; ++q) {
+      if (seen[q] || !chart->valid[q]) continue;
+      from_chart.push_back(point_names()[q]);
+      const bool moving = q < kBeads && rigid.size() == kPoints && !rigid[q];
+      if (moving && !candidates.empty()) from_neighbours.push_back(point_names()[q]);
+      for (Posture& p : ps) {
+        Eigen::Vector3d x = chart->x[q];
+        if (moving) {
+          std::vector<std::pair<double, int>> near;  // squared chart distance, point
+          for (int c : candidates)
+            if (p.points.valid[c]) near.push_back({(chart->x[c] - chart->x[q]).squaredNorm(), c});
+          const size_t k = std::min(near.size(), size_t(options.impute_neighbours));
+          std::partial_sort(near.begin(), near.begin() + k, near.end());
+          Eigen::Vector3d d = Eigen::Vector3d::Zero();
+          double w_sum = 0;
+          for (size_t i = 0; i < k; ++i) {
+            const double w = 1 / (near[i].first + 1.0);  // + 1 mm²: no division by zero
+            d += w * (p.points.x[near[i].second] - chart->x[near[i].second]), w_sum += w;
+          }
+          if (w_sum > 0) x += d / w_sum;
+        }
+        p.points.set(q, x);
+      }
+    }
   }
   // A bead slot no posture measured and no chart knows (a name the reference never gave, or a
   // bead hidden in every frame) is not part of the model: held at the origin (no variance) and
@@ -194,6 +225,7 @@ bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& 
   r.loadings = check_loadings(g.basis);
   r.lip_rank = g.lip_rank;
   r.imputed_from_chart = from_chart;
+  r.imputed_from_neighbours = from_neighbours;
   r.unused_beads = unused_names;
   if (options.leave_one_out) r.loo_rmse_mm = leave_one_out(ps, options.pca, &r.loo_per_posture_mm);
   *model = std::move(m);

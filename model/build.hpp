@@ -43,6 +43,10 @@ struct BuildOptions {
   // bead measured) are left out, up to this share of the corpus, [0, 0.5]; more is an error
   // (the labels, the rig or the reference are wrong, not one frame). 0: every posture needed.
   double max_dropped_share = 0.1;
+  // A moving bead measured in no posture (build_model below) follows its nearest measured
+  // beads (and LT): this many of them, [1, 16]. Fewer follow the closest skin more tightly;
+  // more smooth over a wider patch (and mix in beads across a fold of the face).
+  int impute_neighbours = 4;
   bool check(std::string* why) const;
 };
 
@@ -56,6 +60,8 @@ struct BuildReport {
   std::vector<LoadingCheck> loadings;
   std::array<int, 3> lip_rank{};
   std::vector<std::string> imputed_from_chart;  // points never measured, set to the chart's
+  // Of those, the moving beads, moved in each posture with their measured neighbours.
+  std::vector<std::string> imputed_from_neighbours;
 };
 
 // The labelled central frame of each posture (labels given), or every frame with a label
@@ -69,10 +75,15 @@ bool select_postures(const PointsFile& pf, const Labels* labels, std::vector<Pos
 std::vector<std::string> drop_thin_postures(std::vector<Posture>* postures,
                                             const BuildOptions& options);
 
-// A point measured in no posture (e.g. a bead no view sees) cannot be imputed from the data: with
-// a chart (a posture of known points, e.g. the chart that named the beads) it is set to the
-// chart's position in every posture — a fixed point of the model, no variance, named in
-// report->imputed_from_chart; without one the guided PCA refuses it by name.
+// A point measured in no posture (e.g. a bead no view sees, or one named in too few frames to be
+// trusted) cannot be imputed from its own data: with a chart (a posture of known points, e.g.
+// the chart that named the beads) it starts from the chart's position, named in
+// report->imputed_from_chart; without one the guided PCA refuses it by name. A rigid point stays
+// there (a fixed point of the model). A moving bead is carried in each posture by the inverse
+// squared distance weighted mean of its options.impute_neighbours nearest measured beads' (and
+// LT's) displacements from the chart, distances at the chart (report->imputed_from_neighbours):
+// skin moves smoothly, and a bead held still on a moving cheek was 4.9 mm off its true place
+// over the fixture's apa-ipi-upu. An approximation: it ignores the face's folds between them.
 bool build_model(const std::vector<Posture>& postures, const std::vector<bool>& rigid,
                  const BuildOptions& options, FaceModel* model, BuildReport* report,
                  std::string* why, const PointSet* chart = nullptr);
