@@ -576,8 +576,12 @@ void setup(CLI::App& root, Runner* run) {
                 "gn: iterations on the finest level (the costliest)");
   c->add_option("--huber", o->opt.huber_delta,
                 "gn: Huber threshold on a residual, grey levels (large: plain least squares)");
-  c->add_option("--param-prior", o->opt.param_prior,
-                "gn: weight of the zero-mean prior on the six parameters (0: none)");
+  c->add_option(
+      "--param-prior", o->opt.param_prior,
+      "gn: weight of the zero-mean prior on the six parameters at the coarse levels (0: none)");
+  c->add_option(
+      "--param-prior-finest", o->opt.param_prior_finest,
+      "gn: the same prior at the finest pyramid level (default 0.1; < 0: as --param-prior)");
   c->add_flag("--quiet", o->quiet, "No progress on stderr");
   *run = [o, c] {
     TrackCmd a = *o;

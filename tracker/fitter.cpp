@@ -329,7 +329,8 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     n->cost = kInf;
     return;
   }
-  const double mu = options_.param_prior;
+  const double mu = level == 0 && options_.param_prior_finest >= 0 ? options_.param_prior_finest
+                                                                   : options_.param_prior;
   // Normalised by (the articulated samples' mean weight × samples): the parameters' data term
   // and prior keep the balance they have with every weight 1 (only articulated samples depend on
   // the parameters).

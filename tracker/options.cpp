@@ -1,5 +1,7 @@
 #include "tracker/options.hpp"
 
+#include <cmath>
+
 namespace mother::tracker {
 
 const char* method_name(Method m) { return m == Method::kSeed ? "seed" : "gn"; }
@@ -27,6 +29,7 @@ bool TrackOptions::check(std::string* why) const {
     return bad("reuse thresholds must be >= 0");
   if (!(huber_delta > 0)) return bad("huber_delta must be > 0");
   if (!(param_prior >= 0)) return bad("param_prior must be >= 0");
+  if (std::isnan(param_prior_finest)) return bad("param_prior_finest must be a number");
   if (!(articulated_weight > 0 && articulated_weight <= 1))
     return bad("articulated_weight must be in (0, 1]");
   if (!(facing_power >= 0 && facing_power <= 8)) return bad("facing_power must be in [0, 8]");

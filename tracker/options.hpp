@@ -55,6 +55,13 @@ struct TrackOptions {
   double param_prior = 0.2;      // weight of a zero-mean prior on the six parameters, per
                                  // sample, ≥ 0 (keeps unobservable directions at neutral); 0.5:
                                  // points 0.64 mm instead of 0.43 on the fixture; 0.05 loses track
+  // The same prior at the finest level only, ≥ 0; < 0: param_prior. The coarse levels need the
+  // prior to keep a fast articulation from running off (0.1 at every level lost an [a] onset),
+  // the finest level has the most samples to place the face with: a weaker prior there lets the
+  // parameters reach postures outside the corpus (the lips at rest), which the prior held
+  // towards the mean posture. 0.05 did better on clean renders and worse under a webcam's
+  // noise and compression (docs/notes/tracker.md); 0.1 did no worse anywhere tried.
+  double param_prior_finest = 0.1;
   // Weight of the surface samples that move with the parameters (lips, chin, cheeks) against
   // those rigid with the skull (1), in (0, 1]. For a given pose the parameters' fit is unchanged
   // (only moving samples depend on them; the prior keeps its balance), but the pose leans on the

@@ -64,6 +64,30 @@ TEST(Fit, GaussNewtonReachesTheOracleOnAnOpenJawFrame) {
   EXPECT_NEAR(s.params[model::kJawOpening], oracle.params[model::kJawOpening], 0.6);
 }
 
+// At rest (lips closed, jaw up: a posture outside the 34 of the corpus, its parameters 2–4 SD
+// from the mean) the weaker prior at the finest level (TrackOptions::param_prior_finest) lets the
+// fit reach it; the coarse levels' prior alone held it towards the mean posture.
+TEST(Fit, WeakerFinestPriorReachesTheRestPosture) {
+  const auto& in = inputs();
+  const int idx = 10;  // rest, before [apa]
+  const model::TruthFrame& t = truth_frame(idx);
+  const cv::Mat& frame = tracker_test::fixture_frames("apa-ipi-upu.mkv")[idx];
+  double err[2];
+  for (int k = 0; k < 2; ++k) {
+    TrackOptions opt;
+    if (k == 0) opt.param_prior_finest = opt.param_prior;  // one prior at every level
+    FrameFitter fit(in.model, in.mesh, in.textures, in.rig, opt);
+    fit.set_frame(frame);
+    FitState s = perturbed(t);
+    s.params = oracle_state(in.model, truth_frame(idx - 1)).params;
+    for (int pass = 0; pass < 3; ++pass) fit.fit_gn(&s);  // as over a few still frames
+    err[k] = truth_errors(in.model, s.params, s.camera_from_head, t).points_rmse_mm;
+  }
+  std::printf("rest frame %d: points %.3f mm with one prior, %.3f with the finest's weaker\n", idx,
+              err[0], err[1]);
+  EXPECT_LT(err[1], 0.9 * err[0]);
+}
+
 // A fitter (method as in opt) holding the fixture's frame idx.
 std::unique_ptr<FrameFitter> fitter_on(int idx, const TrackOptions& opt) {
   const auto& in = inputs();
