@@ -329,8 +329,11 @@ void FrameFitter::accumulate(int level, const FitState& s, Normal* n, bool need_
     n->cost = kInf;
     return;
   }
-  const double mu = level == 0 && options_.param_prior_finest >= 0 ? options_.param_prior_finest
-                                                                   : options_.param_prior;
+  // The finest level's own prior only below coarser levels (a one-level fit, e.g. seed's, has
+  // no coarse level to hold it: it keeps param_prior).
+  const bool finest = level == 0 && levels_.size() > 1;
+  const double mu = finest && options_.param_prior_finest >= 0 ? options_.param_prior_finest
+                                                               : options_.param_prior;
   // Normalised by (the articulated samples' mean weight × samples): the parameters' data term
   // and prior keep the balance they have with every weight 1 (only articulated samples depend on
   // the parameters).

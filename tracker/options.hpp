@@ -55,7 +55,8 @@ struct TrackOptions {
   double param_prior = 0.2;      // weight of a zero-mean prior on the six parameters, per
                                  // sample, ≥ 0 (keeps unobservable directions at neutral); 0.5:
                                  // points 0.64 mm instead of 0.43 on the fixture; 0.05 loses track
-  // The same prior at the finest level only, ≥ 0; < 0: param_prior. The coarse levels need the
+  // The same prior at the finest level only (of two or more levels: a one-level fit keeps
+  // param_prior), ≥ 0; < 0: param_prior. The coarse levels need the
   // prior to keep a fast articulation from running off (0.1 at every level lost an [a] onset),
   // the finest level has the most samples to place the face with: a weaker prior there lets the
   // parameters reach postures outside the corpus (the lips at rest), which the prior held
