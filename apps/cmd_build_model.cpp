@@ -32,6 +32,7 @@ using namespace mother;
 struct Args {
   std::string input, rig, labels, out, report, truth;
   bool no_loo = false;
+  double misname_mm = model::BuildOptions{}.misname_mm;
   int textures = 5;               // recording input: textures captured beside the model (0 = none)
   apps::BeadReferenceFlags ref;   // recording input: --calib-rec + --layout, or --head-beads
   model::MeasureOptions measure;  // bead detection (recording input)
@@ -88,6 +89,8 @@ int run(const Args& a) {
   }
   model::BuildOptions opt;
   opt.leave_one_out = !a.no_loo;
+  opt.misname_mm = a.misname_mm;
+  if (!opt.check(&why)) return apps::fail(2, cmd, why);
   // A posture whose frame got no head pose has no beads: left out (a few), named.
   const std::vector<std::string> dropped = model::drop_thin_postures(&postures, opt);
   for (const std::string& d : dropped)
@@ -136,6 +139,27 @@ int run(const Args& a) {
   j["imputed_from_chart"] = r.imputed_from_chart;
   j["imputed_from_neighbours"] = r.imputed_from_neighbours;
   j["unused_beads"] = r.unused_beads;
+  nlohmann::json md = nlohmann::json::array();
+  for (const auto& d : r.misname_drops) {
+    md.push_back({{"bead", d.bead}, {"posture", d.posture}, {"off_mm", d.off_mm}});
+    std::fprintf(stderr,
+                 "warning: %s left out of posture %s: %.1f mm from where the posture's other "
+                 "points put it (a misname?)\n",
+                 d.bead.c_str(), d.posture.c_str(), d.off_mm);
+  }
+  j["misname_drops"] = md;
+  if (!a.truth.empty() && !r.misname_drops.empty()) {
+    // Evaluation only: the figures again over the points the model was built from; the
+    // measured points' own misnames stay in misnamed_measured.
+    const nlohmann::json before = j["misnamed"];
+    for (const auto& d : r.misname_drops)
+      for (model::Posture& p : postures)
+        if (p.name == d.posture) p.points.valid[size_t(model::point_index(d.bead))] = false;
+    std::string err;
+    if (!apps::eval_build_model(a.truth, postures, pf.rigid, &j, &err))
+      return apps::fail(2, cmd, err);
+    j["misnamed_measured"] = before;
+  }
   if (!r.unused_beads.empty()) {
     std::string u;
     for (const std::string& n : r.unused_beads) u += " " + n;
@@ -194,6 +218,10 @@ void setup(CLI::App& root, apps::Runner* run_out) {
        .head_beads = "Bead reference in the head frame (recording input)",
        .missing = "a recording needs --calib-rec REC --layout FILE (or --head-beads FILE)"});
   c->add_flag("--no-loo", a->no_loo, "Skip the leave-one-out figure");
+  c->add_option("--misname-mm", a->misname_mm,
+                "A bead this far (mm) from where its posture's other points put it is left out "
+                "of that posture (a misname); 0 = keep every bead")
+      ->check(CLI::Range(0.0, 50.0));
   c->add_option("--textures", a->textures,
                 "Recording input: textures captured into <model>.textures/: 5 (blended, the "
                 "default), 1, or 0 (none)")

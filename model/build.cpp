@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -29,6 +30,10 @@ bool BuildOptions::check(std::string* why) const {
   }
   if (!(impute_neighbours >= 1 && impute_neighbours <= 16)) {
     if (why) *why = "impute_neighbours must be in [1, 16]";
+    return false;
+  }
+  if (!(misname_mm >= 0 && misname_mm <= 50)) {
+    if (why) *why = "misname_mm must be in [0, 50]";
     return false;
   }
   return pca.check(why);
@@ -138,6 +143,29 @@ bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& 
   };
   if (!options.check(why)) return false;
   std::vector<Posture> ps = measured;
+  std::vector<BuildReport::MisnameDrop> drops;
+  if (options.misname_mm > 0) {
+    // A first model, then each measured bead predicted from its posture's other points (the
+    // model's parameters fitted without it): one posture's misname cannot hide in its own fit.
+    BuildOptions first = options;
+    first.misname_mm = 0, first.leave_one_out = false;
+    FaceModel m0;
+    if (!build_model(measured, rigid, first, &m0, nullptr, why, chart)) return false;
+    for (Posture& p : ps) {
+      const Eigen::VectorXd x = p.points.flat();
+      std::vector<int> off;
+      for (int b = 0; b < kBeads; ++b) {
+        if (!p.points.valid[b]) continue;
+        Eigen::VectorXd y = x;
+        y.segment<3>(3 * b).setConstant(std::numeric_limits<double>::quiet_NaN());
+        const Eigen::VectorXd rec = m0.mean + m0.basis * fit_params(m0.mean, m0.basis, y);
+        const double d = (rec.segment<3>(3 * b) - p.points.x[b]).norm();
+        if (d > options.misname_mm)
+          drops.push_back({point_names()[b], p.name, d}), off.push_back(b);
+      }
+      for (int b : off) p.points.valid[b] = false;
+    }
+  }
   if (int(ps.size()) < kParams + 1)
     return fail(std::to_string(ps.size()) + " postures: the 6 components need at least " +
                 std::to_string(kParams + 1));
@@ -227,6 +255,7 @@ bool build_model(const std::vector<Posture>& measured, const std::vector<bool>& 
   r.imputed_from_chart = from_chart;
   r.imputed_from_neighbours = from_neighbours;
   r.unused_beads = unused_names;
+  r.misname_drops = drops;
   if (options.leave_one_out) r.loo_rmse_mm = leave_one_out(ps, options.pca, &r.loo_per_posture_mm);
   *model = std::move(m);
   if (report) *report = std::move(r);

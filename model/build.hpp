@@ -47,6 +47,12 @@ struct BuildOptions {
   // beads (and LT): this many of them, [1, 16]. Fewer follow the closest skin more tightly;
   // more smooth over a wider patch (and mix in beads across a fold of the face).
   int impute_neighbours = 4;
+  // A bead measured in a posture farther than this (mm) from where the model, fitted to that
+  // posture's other points, puts it is dropped there (report->misname_drops) and the model built
+  // again without it: a bead that took its neighbour's blob in one posture. Beads are glued at
+  // least 8 mm apart, so a misname moves a bead by about that; the model's own error per bead is
+  // 0.3–2 mm. [0, 50]; 0 = off. Lower drops real but poorly modelled motion.
+  double misname_mm = 4.0;
   bool check(std::string* why) const;
 };
 
@@ -62,6 +68,12 @@ struct BuildReport {
   std::vector<std::string> imputed_from_chart;  // points never measured, set to the chart's
   // Of those, the moving beads, moved in each posture with their measured neighbours.
   std::vector<std::string> imputed_from_neighbours;
+  // Beads dropped from a posture by the misname check (BuildOptions::misname_mm).
+  struct MisnameDrop {
+    std::string bead, posture;
+    double off_mm = 0;  // distance from the model's prediction from the posture's other points
+  };
+  std::vector<MisnameDrop> misname_drops;
 };
 
 // The labelled central frame of each posture (labels given), or every frame with a label
@@ -84,6 +96,9 @@ std::vector<std::string> drop_thin_postures(std::vector<Posture>* postures,
 // LT's) displacements from the chart, distances at the chart (report->imputed_from_neighbours):
 // skin moves smoothly, and a bead held still on a moving cheek was 4.9 mm off its true place
 // over the fixture's apa-ipi-upu. An approximation: it ignores the face's folds between them.
+// With options.misname_mm > 0 the model is first built once, then each measured bead of each
+// posture predicted from the posture's other points; beads off by more are dropped there
+// (report->misname_drops) and the model built again.
 bool build_model(const std::vector<Posture>& postures, const std::vector<bool>& rigid,
                  const BuildOptions& options, FaceModel* model, BuildReport* report,
                  std::string* why, const PointSet* chart = nullptr);

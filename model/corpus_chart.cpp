@@ -117,8 +117,21 @@ void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& f
       if (names[b] >= 0) seen.set(b, c.points.x[b]);
     c.jaw_on =
         jaw_chart_from_lips(seen, ref.rigid, c.lips, io.chin_below_lip_mm, io.chin_gate_mm, &c.jaw);
+    int from_ref = 0;
+    if (!c.jaw_on) {
+      // Fewer than 3 chin beads named at the chart posture (merged pairs in the mirror are
+      // refused there): those the calibration located stand in at its positions, the posture
+      // nearest to this one (a millimetre or so of jaw motion away).
+      c.jaw_on = jaw_chart_from_lips(c.points, ref.rigid, c.lips, io.chin_below_lip_mm,
+                                     io.chin_gate_mm, &c.jaw);
+      for (int b : c.jaw.chin) from_ref += c.jaw_on && !seen.valid[size_t(b)];
+    }
     if (log)
-      *log += c.jaw_on ? std::to_string(c.jaw.chin.size()) + " chin beads carry the jaw\n"
+      *log += c.jaw_on ? std::to_string(c.jaw.chin.size()) + " chin beads carry the jaw" +
+                             (from_ref ? " (" + std::to_string(from_ref) +
+                                             " not named at the chart posture: at the "
+                                             "calibration's positions)\n"
+                                       : std::string("\n"))
                        : std::string(
                              "fewer than 3 moving beads below the lower lip: LT not "
                              "measured\n");
@@ -173,6 +186,78 @@ bool corpus_lt(const std::vector<TeethSighting>& teeth, const std::vector<Eigen:
   return true;
 }
 
+namespace {
+// Per point and coordinate the interquartile mean (the mean of the middle half): as robust as
+// the median to the odd frame whose fit went wrong, but where the frames' charts spread
+// widely (a speaker whose lips the generic shape fits poorly) the median jumps between
+// neighbouring values when one frame more or less is usable — 2 mm of upper-lip depth on a
+// webcam session for one frame of 28.
+double iq_mean(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t lo = v.size() / 4, hi = std::max(lo + 1, v.size() - v.size() / 4);
+  double sum = 0;
+  for (size_t i = lo; i < hi; ++i) sum += v[i];
+  return sum / double(hi - lo);
+}
+}  // namespace
+
+void mirror_depth_fixes(const std::array<std::vector<double>, kLipPoints>& sightings, int frames,
+                        std::array<double, kLipPoints>* fix_out,
+                        std::array<bool, kLipPoints>* fixed_out) {
+  std::array<double, kLipPoints>& fix = *fix_out;
+  std::array<bool, kLipPoints>& fixed = *fixed_out;
+  fix.fill(0), fixed.fill(false);
+  const size_t n_frames = size_t(std::max(frames, 0));
+  // Sightings that agree: quartiles within kMaxSpreadMm. The back edge nearest the expected
+  // depth is sometimes another run's (two modes 3–3.5 mm apart on the upper laterals of the
+  // fixture and of zoo speakers 9001 and 9002); their mean is neither edge.
+  constexpr double kMaxSpreadMm = 2.0;
+  std::array<double, kLipPoints> mean{};
+  std::array<bool, kLipPoints> agree{};
+  for (size_t p = 0; p < size_t(kLipPoints); ++p) {
+    std::vector<double> v = sightings[p];
+    if (v.empty()) continue;
+    std::sort(v.begin(), v.end());
+    agree[p] = v[3 * v.size() / 4] - v[v.size() / 4] <= kMaxSpreadMm;
+    mean[p] = iq_mean(v);
+    // Its own fix where the mirror saw it in at least half the frames.
+    if (agree[p] && 2 * v.size() >= n_frames) fix[p] = mean[p], fixed[p] = true;
+  }
+  // The points between a lateral one and the midline's (L05, L07, L11, L13): the mean of the
+  // two neighbours' fixes where both are known.
+  for (const std::array<int, 3>& t :
+       {std::array<int, 3>{4, 3, 5}, {6, 5, 7}, {10, 9, 11}, {12, 11, 13}}) {
+    const size_t p = size_t(t[0]), a = size_t(t[1]), b = size_t(t[2]);
+    if (!fixed[p] && fixed[a] && fixed[b]) fix[p] = 0.5 * (fix[a] + fix[b]), fixed[p] = true;
+  }
+  // The other points of an outer contour (upper L03..L09, lower L10..L14): the mean of its
+  // points' agreeing sightings where the mirror saw them in a quarter of the frames at least,
+  // weighed by their number; the corners, which the mirror does not reach, the mean of the two
+  // contours'. The generic shape's error is a shape's, smooth along a contour: on zoo speakers
+  // 9001, 9003 and 9005 the unfixed points were off by about what their contour's seen ones
+  // were (docs/notes/model.md). An approximation: a contour's midline can differ from its sides
+  // by a millimetre.
+  auto contour_mean = [&](int first, int last, double* m) {
+    double sum = 0, n = 0;
+    for (int q = first; q <= last; ++q) {
+      const size_t k = sightings[size_t(q)].size();
+      if (agree[size_t(q)] && 4 * k >= n_frames && k >= 3)
+        sum += double(k) * mean[size_t(q)], n += double(k);
+    }
+    if (n > 0) *m = sum / n;
+    return n > 0;
+  };
+  double up = 0, lo = 0;
+  const bool has_up = contour_mean(2, 8, &up), has_lo = contour_mean(9, 13, &lo);
+  auto fill = [&](int first, int last, double m) {
+    for (int q = first; q <= last; ++q)
+      if (!fixed[size_t(q)]) fix[size_t(q)] = m, fixed[size_t(q)] = true;
+  };
+  if (has_up) fill(2, 8, up);
+  if (has_lo) fill(9, 13, lo);
+  if (has_up || has_lo) fill(0, 1, has_up && has_lo ? 0.5 * (up + lo) : has_up ? up : lo);
+}
+
 int central_lip_chart(const std::string& path, const std::vector<int>& frames,
                       const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
                       const calib::Rig& rig, const JawChart& jaw,
@@ -213,18 +298,7 @@ int central_lip_chart(const std::string& path, const std::vector<int>& frames,
     charts.push_back(c), biases.push_back(b);
   }
   if (charts.empty()) return 0;
-  // Per point and coordinate the interquartile mean (the mean of the middle half): as robust as
-  // the median to the odd frame whose fit went wrong, but where the frames' charts spread
-  // widely (a speaker whose lips the generic shape fits poorly) the median jumps between
-  // neighbouring values when one frame more or less is usable — 2 mm of upper-lip depth on a
-  // webcam session for one frame of 28.
-  auto iq_mean = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const size_t lo = v.size() / 4, hi = std::max(lo + 1, v.size() - v.size() / 4);
-    double sum = 0;
-    for (size_t i = lo; i < hi; ++i) sum += v[i];
-    return sum / double(hi - lo);
-  };
+  // Per point and coordinate the interquartile mean (iq_mean).
   for (int a = 0; a < 3; ++a) {
     std::vector<double> v;
     for (int p = 0; p < kLipPoints; ++p) {
@@ -236,21 +310,12 @@ int central_lip_chart(const std::string& path, const std::vector<int>& frames,
     for (const LipBias& b : biases) v.push_back(b[a]);
     (*bias)[a] = iq_mean(v);
   }
-  // The chart's depth where the mirror saw the point in at least half the frames (a lower-lip
-  // point's fix was measured in its frame: the jaw's turn back to the chart posture, a few
-  // degrees, keeps a depth shift nearly a depth shift).
+  // The chart's depth where the mirror saw the point (a lower-lip point's fix was measured in
+  // its frame: the jaw's turn back to the chart posture, a few degrees, keeps a depth shift
+  // nearly a depth shift).
   std::array<double, kLipPoints> fix{};
   std::array<bool, kLipPoints> fixed{};
-  for (int p = 0; p < kLipPoints; ++p)
-    if (2 * depth_fix[size_t(p)].size() >= charts.size() && !depth_fix[size_t(p)].empty())
-      fix[size_t(p)] = iq_mean(depth_fix[size_t(p)]), fixed[size_t(p)] = true;
-  // The points between a lateral one and the midline's (L05, L07, L11, L13): the mean of the
-  // two neighbours' fixes where both are known.
-  for (const std::array<int, 3>& t :
-       {std::array<int, 3>{4, 3, 5}, {6, 5, 7}, {10, 9, 11}, {12, 11, 13}}) {
-    const size_t p = size_t(t[0]), a = size_t(t[1]), b = size_t(t[2]);
-    if (!fixed[p] && fixed[a] && fixed[b]) fix[p] = 0.5 * (fix[a] + fix[b]), fixed[p] = true;
-  }
+  mirror_depth_fixes(depth_fix, int(charts.size()), &fix, &fixed);
   for (int p = 0; p < kLipPoints; ++p)
     if (fixed[size_t(p)]) (*out)[p].x() += fix[size_t(p)];
   return int(charts.size());

@@ -70,14 +70,25 @@ void corpus_charts(const cv::Mat& bgr, const calib::Rig& rig, const BeadFrame& f
 // the frames used (0: none). `bias`: the charts' feature bias (model/lips.hpp), its
 // interquartile mean likewise. The outer points the mirror sees (LipModel::mirror_edge) then
 // move in depth by the interquartile mean of (mirror depth − the frame chart's), where the mirror
-// saw them in at least half the frames, and L05, L07, L11, L13 by the mean of their neighbours'
-// moves: the generic shape's arch is no speaker's own (speakers 7001, 7002 and 8001 of the zoo:
-// 1.2–1.9 mm too far forward there; docs/notes/model.md).
+// saw them in at least half the frames, the others as mirror_depth_fixes below completes them:
+// the generic shape's arch is no speaker's own (speakers 7001, 7002 and 8001 of the zoo: 1.2–1.9
+// mm too far forward there; docs/notes/model.md).
 int central_lip_chart(const std::string& path, const std::vector<int>& frames,
                       const std::vector<Eigen::Matrix4d>& cfh, const std::vector<PointSet>& points,
                       const calib::Rig& rig, const JawChart& jaw,
                       const ChromaRestoreOptions& restore, const LipOptions& lip_options,
                       LipChart* out, LipBias* bias);
+
+// The chart's depth fixes from the mirror's sightings (per lip point: mirror depth − the frame
+// chart's depth, mm, one per frame that saw it; `frames` the frames charted). Sightings agree
+// when their quartiles are within 2 mm. A point whose agreeing sightings come from at least half
+// the frames: their interquartile mean; L05, L07, L11, L13 between two such neighbours: their
+// mean; the other points of an outer contour (upper L03..L09, lower L10..L14): the mean over its
+// points seen (agreeing) in a quarter of the frames, weighed by their sightings; the corners L01,
+// L02 (which the mirror does not reach): the mean of the two contours'. Inner and anterior
+// lines: none (0, false). An approximation: the shape's error is taken as even along a contour.
+void mirror_depth_fixes(const std::array<std::vector<double>, kLipPoints>& sightings, int frames,
+                        std::array<double, kLipPoints>* fix, std::array<bool, kLipPoints>* fixed);
 
 // LT's chart position: the generic lip shape's LT against each frame's lower lip carried back to
 // the chart by the jaw (`generic`: homogeneous, chart frame; median per coordinate) is the

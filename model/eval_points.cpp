@@ -31,28 +31,34 @@ std::vector<bool> NameMatch::renamed_rigid(const std::vector<bool>& truth_rigid)
 
 NameMatch match_bead_names(const std::vector<PointSet>& meas, const std::vector<PointSet>& tru,
                            double gate_mm) {
+  // A name is an identity over the session: each pair (ours, theirs) is scored by the median of
+  // its distances over the postures where both are measured, so that one posture's misname
+  // (a bead that took its neighbour's blob there) counts as one misname, not as a wrong match
+  // that makes every other posture of that bead misnamed.
+  struct Pair {
+    double d;
+    int ours, theirs;
+  };
+  std::vector<Pair> c;
+  const size_t n = std::min(meas.size(), tru.size());
+  std::vector<double> d;
+  for (int b = 0; b < kBeads; ++b)
+    for (int t = 0; t < kBeads; ++t) {
+      d.clear();
+      for (size_t k = 0; k < n; ++k)
+        if (meas[k].valid[b] && tru[k].valid[t]) d.push_back((meas[k].x[b] - tru[k].x[t]).norm());
+      if (d.empty()) continue;
+      std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+      if (d[d.size() / 2] < gate_mm) c.push_back({d[d.size() / 2], b, t});
+    }
+  std::sort(c.begin(), c.end(), [](const Pair& a, const Pair& b) {
+    return a.d != b.d ? a.d < b.d : a.ours != b.ours ? a.ours < b.ours : a.theirs < b.theirs;
+  });
   NameMatch m;
   std::array<bool, kBeads> taken{};
-  // The chart posture first, then the later ones for beads it lacks.
-  for (size_t k = 0; k < meas.size() && k < tru.size(); ++k) {
-    struct Pair {
-      double d;
-      int ours, theirs;
-    };
-    std::vector<Pair> c;
-    for (int b = 0; b < kBeads; ++b) {
-      if (m.truth_of[b] >= 0 || !meas[k].valid[b]) continue;
-      for (int t = 0; t < kBeads; ++t)
-        if (!taken[t] && tru[k].valid[t]) {
-          const double d = (meas[k].x[b] - tru[k].x[t]).norm();
-          if (d < gate_mm) c.push_back({d, b, t});
-        }
-    }
-    std::sort(c.begin(), c.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
-    for (const Pair& p : c)
-      if (m.truth_of[p.ours] < 0 && !taken[p.theirs])
-        m.truth_of[p.ours] = p.theirs, taken[p.theirs] = true;
-  }
+  for (const Pair& p : c)
+    if (m.truth_of[p.ours] < 0 && !taken[p.theirs])
+      m.truth_of[p.ours] = p.theirs, taken[p.theirs] = true;
   return m;
 }
 

@@ -9,10 +9,11 @@
 //   // j: errors_mm {beads, lips, incisors}, misnamed, per-point and per-bead detail
 //
 // Our bead names follow the naming convention (model/reference.hpp), the truth's are the
-// simulator's: before any comparison each of our beads is matched one-to-one to a truth bead, at
-// the chart posture (the first posture; beads it lacks at later postures), greedily by distance
-// within match_gate_mm. A bead is then *misnamed* in a posture when it lies farther than 2.5 mm
-// from its matched truth bead there (it took another bead's blob, or a ghost pair).
+// simulator's: before any comparison each of our beads is matched one-to-one to a truth bead,
+// greedily by the median of their distances over the postures where both are measured, within
+// match_gate_mm (a name is an identity over the session: one posture's misname must not decide
+// the match). A bead is then *misnamed* in a posture when it lies farther than 2.5 mm from its
+// matched truth bead there (it took another bead's blob, or a ghost pair).
 // Pitfalls: a bead never matched (farther than the gate from every truth bead at every posture)
 // counts as misnamed in every posture it was measured in.
 // Threads: no shared state; any thread may call these, one writer per object at a time.

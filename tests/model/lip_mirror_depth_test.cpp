@@ -13,6 +13,7 @@
 #include "capture/decode.hpp"
 #include "capture/recording.hpp"
 #include "model/chroma_restore.hpp"
+#include "model/corpus_chart.hpp"
 #include "model/eval_truth.hpp"
 #include "model/lip_shape.hpp"
 #include "model/lips.hpp"
@@ -132,6 +133,40 @@ TEST(LipMirrorDepth, RefusedWithoutAMirror) {
   double x = 0;
   EXPECT_FALSE(mirror_contour_depth(bgr, mono, Eigen::Matrix4d::Identity(), 10, -5, 8,
                                     MirrorEdge::kBack, {}, &x));
+}
+
+// The chart's fixes from the mirror's sightings: points seen in half the frames take theirs;
+// sightings that disagree (two edges) are refused; the rest of each outer contour takes its
+// contour's mean, the corners the two contours'; the inner and anterior lines, which the mirror
+// does not see, nothing.
+TEST(LipMirrorDepth, FixesSpreadAlongTheOuterContours) {
+  std::array<std::vector<double>, kLipPoints> s;
+  const int frames = 10;
+  auto seen = [&](int point, int n, double v) {  // point: 1-based L number
+    for (int k = 0; k < n; ++k) s[size_t(point - 1)].push_back(v + 0.01 * (k % 3 - 1));
+  };
+  seen(3, 8, -1.6), seen(9, 6, -2.0);   // upper laterals
+  seen(10, 9, -2.4);                    // a lower lateral
+  seen(14, 3, -2.6), seen(14, 3, 1.0);  // the other: two edges 3.6 mm apart, refused
+  seen(6, 2, +5.0);                     // the upper midline, in too few frames to count
+  std::array<double, kLipPoints> fix;
+  std::array<bool, kLipPoints> fixed;
+  mirror_depth_fixes(s, frames, &fix, &fixed);
+  auto at = [&](int point) { return fix[size_t(point - 1)]; };
+  EXPECT_NEAR(at(3), -1.6, 0.02);
+  EXPECT_NEAR(at(9), -2.0, 0.02);
+  const double up = (8 * -1.6 + 6 * -2.0) / 14, lo = -2.4;
+  for (int q : {4, 5, 6, 7, 8}) {
+    EXPECT_TRUE(fixed[size_t(q - 1)]) << "L" << q;
+    EXPECT_NEAR(at(q), up, 0.02) << "L" << q;  // the upper contour's mean, not L06's own
+  }
+  for (int q : {11, 12, 13, 14}) EXPECT_NEAR(at(q), lo, 0.02) << "L" << q;
+  EXPECT_NEAR(at(1), 0.5 * (up + lo), 0.02);
+  EXPECT_NEAR(at(2), 0.5 * (up + lo), 0.02);
+  for (int q = 15; q <= 30; ++q) EXPECT_FALSE(fixed[size_t(q - 1)]) << "L" << q;
+  // No sighting at all: nothing moves.
+  mirror_depth_fixes({}, frames, &fix, &fixed);
+  for (int q = 0; q < kLipPoints; ++q) EXPECT_FALSE(fixed[size_t(q)]);
 }
 
 }  // namespace
