@@ -582,6 +582,8 @@ void setup(CLI::App& root, Runner* run) {
   c->add_option(
       "--param-prior-finest", o->opt.param_prior_finest,
       "gn: the same prior at the finest pyramid level (default 0.1; < 0: as --param-prior)");
+  c->add_option("--gn-restart", o->opt.gn_restart_ratio,
+                "gn: descend again when a frame's RMS ends above this x the last's (0: off)");
   c->add_flag("--quiet", o->quiet, "No progress on stderr");
   *run = [o, c] {
     TrackCmd a = *o;

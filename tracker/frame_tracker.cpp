@@ -240,17 +240,18 @@ void FrameTracker::track(const cv::Mat& bgr, TrackResult* r) {
       if (t.rms < st.rms) st = t, state_ = s;
     }
   }
-  if (!was_lost && options_.method == Method::kSeed && options_.seed_restart_ratio > 0 &&
-      last_rms_ > 0 && st.rms > options_.seed_restart_ratio * last_rms_) {
-    // Left in a local minimum (see TrackOptions::seed_restart_ratio): descend again from the
-    // pose reached with the parameters halfway to neutral, and from neutral (frame 1's start);
-    // keep the lowest RMS.
+  const bool seed = options_.method == Method::kSeed;
+  const double restart = seed ? options_.seed_restart_ratio : options_.gn_restart_ratio;
+  if (!was_lost && restart > 0 && last_rms_ > 0 && st.rms > restart * last_rms_) {
+    // Left in a local minimum (see TrackOptions::seed_restart_ratio, gn_restart_ratio): descend
+    // again from the pose reached with the parameters halfway to neutral, and from neutral
+    // (frame 1's start); keep the lowest RMS.
     const FitState reached = state_;
     int iterations = st.iterations;
     for (const double shrink : {0.5, 0.0}) {
       FitState s = reached;
       s.params *= shrink;
-      const FitStats t = fitter_.fit_seed(&s, hold, false);
+      const FitStats t = seed ? fitter_.fit_seed(&s, hold, false) : fitter_.fit_gn(&s, hold);
       iterations += t.iterations;
       if (t.rms < st.rms) st = t, state_ = s;
     }

@@ -43,6 +43,8 @@ bool TrackOptions::check(std::string* why) const {
   if (seed_max_evaluations < 10) return bad("seed_max_evaluations must be >= 10");
   if (!(seed_restart_ratio == 0 || seed_restart_ratio > 1))
     return bad("seed_restart_ratio must be 0 (off) or > 1");
+  if (!(gn_restart_ratio == 0 || gn_restart_ratio > 1))
+    return bad("gn_restart_ratio must be 0 (off) or > 1");
   if (!(lost_rms > 0)) return bad("lost_rms must be > 0");
   if (lost_after < 1) return bad("lost_after must be >= 1");
   if (!(max_abs_param > 0)) return bad("max_abs_param must be > 0");

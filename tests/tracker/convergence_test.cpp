@@ -37,12 +37,9 @@ GnResult gn_jump(int from, int to, int extra) {
   fit.evaluate(&s, true);  // its illumination, as the previous frame's fit would leave it
   fit.set_frame(frame(to));
   const FitStats st = fit.fit_gn(&s);
-  GnResult r;
-  r.rms = st.rms;
-  r.points_mm =
-      truth_errors(in.model, s.params, s.camera_from_head, truth_frame(to)).points_rmse_mm;
-  r.iterations = st.iterations;
-  return r;
+  return {st.rms,
+          truth_errors(in.model, s.params, s.camera_from_head, truth_frame(to)).points_rmse_mm,
+          st.iterations};
 }
 
 TEST(Convergence, GaussNewtonExtraCoarseIterationsFollowTheClosure) {
@@ -97,6 +94,37 @@ TEST(Convergence, SeedRestartLeavesTheClosuresMinimum) {
   EXPECT_GT(it_on, it_off);  // it did restart
 }
 
+// gn through the [a] onset from rest (frame `from`'s oracle estimate, then frame `to`), with the
+// restart or without: the RMS and the points error on frame `to`.
+GnResult gn_tracked_jump(int from, int to, double restart_ratio) {
+  const auto& in = inputs();
+  TrackOptions opt;
+  opt.use_face_detector = false;
+  opt.gn_restart_ratio = restart_ratio;
+  FrameTracker trk(in.model, in.mesh, in.textures, in.rig, opt);
+  FitState s = oracle_state(in.model, truth_frame(from));
+  trk.fitter().set_frame(frame(from));
+  trk.fitter().evaluate(&s, true);
+  trk.set_initial_state(s);
+  TrackResult r;
+  trk.track(frame(from), &r);
+  trk.track(frame(to), &r);
+  const double points =
+      truth_errors(in.model, r.params, r.camera_from_head, truth_frame(to)).points_rmse_mm;
+  return {r.rms, points, r.iterations};
+}
+
+TEST(Convergence, GaussNewtonRestartOpensTheJawFromRest) {
+  // Frame 16 (lips 3 mm apart) → 19 (19.4 mm): the descent from the closed estimate stops short.
+  const GnResult off = gn_tracked_jump(16, 19, 0),
+                 on = gn_tracked_jump(16, 19, TrackOptions().gn_restart_ratio);
+  std::printf("gn 16->19: without restart rms %.2f points %.2f mm (%d it), with %.2f %.2f (%d)\n",
+              off.rms, off.points_mm, off.iterations, on.rms, on.points_mm, on.iterations);
+  EXPECT_GT(on.iterations, off.iterations);  // it did restart
+  EXPECT_LT(on.rms, off.rms);
+  EXPECT_LT(on.points_mm, off.points_mm);
+}
+
 TEST(Convergence, OptionsAreChecked) {
   std::string why;
   TrackOptions o;
@@ -105,6 +133,9 @@ TEST(Convergence, OptionsAreChecked) {
   EXPECT_FALSE(o.check(&why));
   o = TrackOptions();
   o.extra_decrease = 0;
+  EXPECT_FALSE(o.check(&why));
+  o = TrackOptions();
+  o.gn_restart_ratio = 1.0;  // would restart every frame
   EXPECT_FALSE(o.check(&why));
   o = TrackOptions();
   o.seed_restart_ratio = 0.9;  // would restart every frame
