@@ -130,9 +130,9 @@ struct TrackOptions {
   // starts frees cases the other does not, so both are tried. Lower: more restarts, more CPU.
   double seed_restart_ratio = 1.15;
   // gn: the same restarts (from the parameters halved and from neutral) when a tracked frame's
-  // RMS ends above this × the previous frame's (> 1; 0: off). A fast opening from rest left the
-  // jaw shut for 7–13 frames at the [a] of a webcam speaker's apa-ipi-upu (8001: 2.51 → 2.25 mm
-  // of tracked points); about 1 frame in 10 restarts, +15 % iterations on average.
+  // RMS ends above this × the previous frame's (> 1; 0: off). Why: a fast opening from rest can
+  // leave the jaw shut for several frames with an RMS still under lost_rms. Lower: more
+  // restarts, more CPU (figures: docs/notes/tracker.md).
   double gn_restart_ratio = 1.15;
 
   // --- loss of track and recovery
